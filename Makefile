@@ -1,0 +1,182 @@
+# mocaprender: build, tests, benchmarks.
+#
+#   make            build out/bin/mocaprender (installs missing packages first)
+#   make demo       render the default example (configs/walk_study.ini) into out/
+#   make test       build and run every cmocka test binary
+#   make check      the tests again under AddressSanitizer + UBSan (out/san/)
+#   make bench      build and run the benchmarks; they print their figures
+#   make fuzz       run the parser fuzz targets (clang + libFuzzer), FUZZ_SECONDS each
+#   make deps       install the Debian packages the build needs (as root), or
+#                   print the apt-get command to run
+#   make install PREFIX=/usr/local
+#   make clean
+#
+# Variables: O (output folder, default out), OPT (optimisation/debug flags),
+# SAN (extra sanitizer flags), CI (non-empty: warnings are errors).
+
+O      ?= out
+PREFIX ?= /usr/local
+CC     ?= cc
+OPT    ?= -O2 -g
+SAN    ?=
+FUZZ_SECONDS ?= 20
+
+WARN := -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+ifneq ($(CI),)
+WARN += -Werror
+endif
+
+# pkg-config names, per wing. The flags are read once into $(O)/pkg.mk, after
+# tools/deps.sh has made sure the packages are installed.
+PKG_SRC      := inih libcjson
+PKG_ANALYSIS := openblas lapacke
+PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
+PKG_TEST     := cmocka
+
+NODEPS_GOALS := clean deps help
+ifeq ($(filter $(NODEPS_GOALS),$(MAKECMDGOALS)),)
+-include $(O)/pkg.mk
+endif
+
+$(O)/pkg.mk: Makefile tools/deps.sh
+	@sh tools/deps.sh
+	@mkdir -p $(@D)
+	@{ for w in SRC ANALYSIS RENDER TEST; do \
+	     case $$w in SRC) p="$(PKG_SRC)";; ANALYSIS) p="$(PKG_ANALYSIS)";; \
+	                 RENDER) p="$(PKG_RENDER)";; TEST) p="$(PKG_TEST)";; esac; \
+	     echo "PC_CFLAGS_$$w := $$(pkg-config --cflags $$p)"; \
+	     echo "PC_LIBS_$$w := $$(pkg-config --libs $$p)"; \
+	   done; } > $@.tmp && mv $@.tmp $@
+
+CFLAGS_ALL = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(SAN) -I. -MMD -MP \
+             $(PC_CFLAGS_SRC) $(PC_CFLAGS_ANALYSIS) $(PC_CFLAGS_RENDER) $(PC_CFLAGS_TEST)
+LDFLAGS_ALL = $(SAN)
+
+# ---- sources, per wing ----------------------------------------------------
+CORE_C     := src/err.c
+PIPE_C     := $(wildcard src/pipeline*.c)
+SRC_C      := $(filter-out $(CORE_C) $(PIPE_C) src/main.c,$(wildcard src/*.c))
+ANALYSIS_C := $(wildcard analysis/*.c)
+RENDER_C   := $(wildcard render/*.c)
+
+obj = $(patsubst %.c,$(O)/obj/%.o,$(1))
+
+LIB_CORE     := $(O)/lib/libmr_core.a
+LIB_SRC      := $(O)/lib/libmr_src.a
+LIB_ANALYSIS := $(O)/lib/libmr_analysis.a
+LIB_RENDER   := $(O)/lib/libmr_render.a
+LIB_PIPE     := $(O)/lib/libmr_pipe.a
+
+LIBS_SRC      = $(PC_LIBS_SRC) -lm
+LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -lm
+LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
+LIBS_ALL      = $(LIBS_SRC) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
+
+BIN := $(O)/bin/mocaprender
+
+.PHONY: all test check bench fuzz demo deps install clean help headers
+all: $(BIN)
+
+$(O)/obj/%.o: %.c $(O)/pkg.mk
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(LIB_CORE): $(call obj,$(CORE_C))
+$(LIB_SRC): $(call obj,$(SRC_C))
+$(LIB_ANALYSIS): $(call obj,$(ANALYSIS_C))
+$(LIB_RENDER): $(call obj,$(RENDER_C))
+$(LIB_PIPE): $(call obj,$(PIPE_C))
+$(O)/lib/%.a:
+	@mkdir -p $(@D)
+	@rm -f $@
+	ar rcs $@ $^
+
+ALL_LIBS = $(LIB_PIPE) $(LIB_SRC) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
+
+$(BIN): $(call obj,src/main.c) $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+
+# ---- tests: tests/<wing>/test_*.c, one binary per module -----------------
+# A test of one wing links that wing only (plus err), so the wings stay
+# independent; tests/pipeline/ links everything.
+TESTS_SRC      := $(patsubst %.c,$(O)/%,$(wildcard tests/src/test_*.c))
+TESTS_ANALYSIS := $(patsubst %.c,$(O)/%,$(wildcard tests/analysis/test_*.c))
+TESTS_RENDER   := $(patsubst %.c,$(O)/%,$(wildcard tests/render/test_*.c))
+TESTS_PIPE     := $(patsubst %.c,$(O)/%,$(wildcard tests/pipeline/test_*.c))
+TESTS := $(TESTS_SRC) $(TESTS_ANALYSIS) $(TESTS_RENDER) $(TESTS_PIPE)
+TEST_HELPERS_C := $(wildcard tests/common/*.c)
+
+$(TESTS_SRC): $(O)/tests/src/%: $(O)/obj/tests/src/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_SRC) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_SRC) $(PC_LIBS_TEST)
+$(TESTS_ANALYSIS): $(O)/tests/analysis/%: $(O)/obj/tests/analysis/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_ANALYSIS) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ANALYSIS) $(PC_LIBS_TEST)
+$(TESTS_RENDER): $(O)/tests/render/%: $(O)/obj/tests/render/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_RENDER) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_RENDER) $(PC_LIBS_TEST)
+$(TESTS_PIPE): $(O)/tests/pipeline/%: $(O)/obj/tests/pipeline/%.o $(call obj,$(TEST_HELPERS_C)) $(ALL_LIBS) | $(BIN)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL) $(PC_LIBS_TEST)
+
+# Every public header compiles on its own.
+HEADERS := $(wildcard src/*.h analysis/*.h render/*.h)
+HEADER_STAMPS := $(patsubst %.h,$(O)/hdr/%.ok,$(HEADERS))
+$(O)/hdr/%.ok: %.h $(O)/pkg.mk
+	@mkdir -p $(@D)
+	@printf '#include "%s"\n' $< | $(CC) $(CFLAGS_ALL) -MF /dev/null -x c -fsyntax-only - && touch $@
+headers: $(HEADER_STAMPS)
+
+# Tests run from the repository root (they read data/cmu/) and write under
+# $(O)/test-tmp/. MR_TEST_BIN tells the pipeline tests where the binary is.
+test: $(TESTS) $(BIN) headers
+	@mkdir -p $(O)/test-tmp
+	@fail=0; for t in $(TESTS); do \
+	   echo "== $$t"; \
+	   MR_TEST_BIN=$(BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
+	 done; \
+	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
+
+check:
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	$(MAKE) O=$(O)/san OPT="-O1 -g" SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" test
+
+# ---- benchmarks: bench/bench_*.c, link everything, print their figures ----
+BENCHES := $(patsubst %.c,$(O)/%,$(wildcard bench/bench_*.c))
+$(BENCHES): $(O)/bench/%: $(O)/obj/bench/%.o $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+bench: $(BENCHES) $(BIN)
+	@mkdir -p $(O)/bench-tmp
+	@for b in $(BENCHES); do echo "== $$b"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) ./$$b || exit 1; done
+
+# ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
+FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
+fuzz: $(O)/pkg.mk
+	@mkdir -p $(O)/fuzz
+	@for f in $(FUZZ_C); do n=$$(basename $$f .c); \
+	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined \
+	     $(PC_CFLAGS_SRC) -o $(O)/fuzz/$$n $$f $(SRC_C) $(CORE_C) $(PC_LIBS_SRC) -lm || exit 1; \
+	   mkdir -p $(O)/fuzz/$$n.corpus; \
+	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus tests/fuzz/seeds || exit 1; \
+	 done
+
+demo: $(BIN)
+	./$(BIN) configs/walk_study.ini
+
+deps:
+	@sh tools/deps.sh
+
+install: $(BIN)
+	install -d $(DESTDIR)$(PREFIX)/bin
+	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/mocaprender
+
+clean:
+	rm -rf $(O)
+
+help:
+	@sed -n '2,19p' Makefile | sed 's/^# \{0,1\}//'
+
+-include $(shell find $(O)/obj -name '*.d' 2>/dev/null)
