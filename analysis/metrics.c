@@ -1,0 +1,58 @@
+#include "analysis/metrics.h"
+
+#include <math.h>
+
+double metrics_rms(const double *a, const double *b, size_t n)
+{
+    if (n == 0)
+        return 0.0;
+    double s = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double d = a[i] - b[i];
+        s += d * d;
+    }
+    return sqrt(s / (double)n);
+}
+
+double metrics_wrap_deg(double d)
+{
+    if (!isfinite(d))
+        return d;
+    d = fmod(d, 360.0);          /* (-360, 360) */
+    if (d > 180.0)
+        d -= 360.0;
+    else if (d <= -180.0)
+        d += 360.0;
+    return d;
+}
+
+double metrics_angle_rms_deg(const double *a, const double *b, size_t n)
+{
+    if (n == 0)
+        return 0.0;
+    double s = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double d = metrics_wrap_deg(a[i] - b[i]);
+        s += d * d;
+    }
+    return sqrt(s / (double)n);
+}
+
+void metrics_positions(const double *P, const double *Q, int nframes, int njoints,
+                       double *rms, double *mean)
+{
+    double s2 = 0.0, s1 = 0.0;
+    size_t m = (nframes > 0 && njoints > 0) ? (size_t)nframes * (size_t)njoints : 0;
+    for (size_t i = 0; i < m; i++) {
+        double dx = P[3 * i] - Q[3 * i];
+        double dy = P[3 * i + 1] - Q[3 * i + 1];
+        double dz = P[3 * i + 2] - Q[3 * i + 2];
+        double e2 = dx * dx + dy * dy + dz * dz;
+        s2 += e2;
+        s1 += sqrt(e2);
+    }
+    if (rms)
+        *rms = m ? sqrt(s2 / (double)m) : 0.0;
+    if (mean)
+        *mean = m ? s1 / (double)m : 0.0;
+}

@@ -1,0 +1,124 @@
+/* reducer: one interface over PCA, Gaussian kernel PCA and Isomap.
+ *
+ * The pipeline, the study mode and the sweeps treat every method the same:
+ * fit once on training poses, project new poses into the reduced space,
+ * reconstruct poses from the first rr reduced coordinates.
+ *
+ *     reducer *rd = NULL;
+ *     mr_err err = {0};
+ *     reducer_desc d = { .method = REDUCER_KPCA, .r = 20 };
+ *     if (reducer_fit(&d, X, n, n, dim, &rd, &err) < 0) { ... err.msg ... }
+ *     reducer_project(rd, Xt, nt, nt, Y, nt, &err);          // Y: nt x rank
+ *     reducer_reconstruct(rd, 5, Y, nt, nt, Xhat, nt, &err); // first 5 coords
+ *     reducer_destroy(rd);
+ *
+ * Matrices are column-major with an explicit leading dimension (LAPACK
+ * layout): element (i, j) of X is X[i + j * ldx]. Poses are rows, features
+ * (e.g. DOF angles in degrees) are columns. The caller allocates every
+ * output; the reducer copies what it needs from X at fit time, so the caller
+ * may free X afterwards.
+ *
+ * Errors: every int function returns 0 or a negative MR_E* code and fills
+ * *err when err is non-NULL (MR_EARG for bad sizes or NULL arrays, MR_ENOMEM,
+ * MR_ENUMERIC when a factorisation fails, MR_EGRAPH for a disconnected
+ * Isomap graph). On failure the out-parameters are left unset (reducer_fit
+ * leaves *out NULL). A fitted reducer is immutable: project/reconstruct may
+ * be called from several threads at once.
+ *
+ * A fit with r components serves every smaller rr (truncate), so a sweep fits
+ * once at its largest r.
+ */
+#ifndef MR_REDUCER_H
+#define MR_REDUCER_H
+
+#include "src/err.h"
+
+typedef enum reducer_method { REDUCER_PCA, REDUCER_KPCA, REDUCER_ISOMAP } reducer_method;
+
+typedef enum preimage_method {
+    PREIMAGE_DEFAULT = 0,  /* KWOK_TSANG for KPCA, BARYCENTRIC for Isomap */
+    PREIMAGE_KWOK_TSANG,   /* KPCA: distance-based local linear solve (Kwok & Tsang 2004) */
+    PREIMAGE_FIXED_POINT,  /* KPCA: Mika et al. (1999) iteration from the Kwok-Tsang result */
+    PREIMAGE_LEARNED,      /* KPCA, Isomap: kernel ridge regression reduced -> poses (Bakir et al. 2004) */
+    PREIMAGE_BARYCENTRIC   /* Isomap: LLE-style weights of the k nearest training embeddings */
+} preimage_method;
+
+typedef enum kernel_type { KERNEL_GAUSSIAN = 0, KERNEL_LINEAR } kernel_type;
+
+/* Zero means default for every field. */
+typedef struct reducer_desc {
+    reducer_method method;
+    int r;                /* components to fit (the largest r of a sweep). 0: PCA keeps the
+                             var_fraction count, or all min(n, dim) components when var_fraction is
+                             0 too; KPCA and Isomap fit min(20, n - 1) */
+    double var_fraction;  /* PCA only: if r == 0, keep the fewest components explaining this fraction (0<f<=1) */
+    int uncentered;       /* PCA: 1 -> no mean subtraction: SVD of X itself, y = V^T p, p^ = V y */
+    kernel_type kernel;   /* KPCA: Gaussian (default) or linear (the pre-image is then exact and
+                             `preimage` is ignored; equals PCA) */
+    double sigma;         /* Gaussian width, k = exp(-|x-y|^2/(2 sigma^2)); 0 -> sigma_scale x median pairwise distance */
+    double sigma_scale;   /* 0 -> 1 */
+    preimage_method preimage; /* 0 -> KWOK_TSANG for KPCA, BARYCENTRIC for Isomap (PCA ignores it) */
+    int preimage_k;       /* neighbours used by Kwok-Tsang / barycentric; 0 -> 10 */
+    int fp_max_iter;      /* fixed point: 0 -> 100 */
+    double fp_tol;        /* fixed point: relative step tolerance, 0 -> 1e-6 */
+    double ridge;         /* learned pre-image: kernel ridge lambda added to the reduced-space Gaussian
+                             Gram matrix (unit diagonal), 0 -> 1e-3; barycentric: regulariser of the
+                             local Gram matrix, relative to its trace, 0 -> 1e-3 (LLE's usual value) */
+    int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
+    double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-10 */
+    int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
+} reducer_desc;
+
+typedef struct reducer reducer; /* opaque */
+
+/* Fits a reducer on X: n x dim (ldx >= n), training poses in rows. Copies what
+ * it needs. On success *out owns a new reducer (free with reducer_destroy);
+ * on failure *out is NULL. The fitted rank may be smaller than d->r when the
+ * data have fewer non-negligible components (see reducer_rank). */
+int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
+                reducer **out, mr_err *err);
+
+/* Components fitted (>= 1); 0 for NULL. */
+int reducer_rank(const reducer *r);
+
+/* Dimension of the poses the reducer was fitted on; 0 for NULL. */
+int reducer_dim(const reducer *r);
+
+/* Projects X: n x dim (ldx >= n) into Y: n x rank (ldy >= n). */
+int reducer_project(const reducer *r, const double *X, int ldx, int n,
+                    double *Y, int ldy, mr_err *err);
+
+/* Reconstructs poses from the first `rr` (1..rank) columns of Y (n x >= rr,
+ * ldy >= n) into Xhat: n x dim (ldxh >= n). Xhat must not overlap Y. */
+int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
+                        double *Xhat, int ldxh, mr_err *err);
+
+/* PCA: explained-variance ratio of the first k components into ratio[0..k-1];
+ * KPCA: share of the centred kernel's eigenvalue sum (its trace); Isomap:
+ * share of the MDS eigenvalue sum, taken as trace(B) of the double-centred
+ * squared geodesics (this equals the sum of the positive eigenvalues only when
+ * B has no negative ones; the full spectrum is never computed, so with
+ * negative eigenvalues the shares are somewhat overstated). Entries past rank
+ * are 0. Returns the number of ratios written
+ * (min(k, rank)) or a negative code for NULL arguments. */
+int reducer_explained_variance(const reducer *r, double *ratio, int k);
+
+/* Fit-time breakdown in seconds (kernel/graph build, eigen-solve or SVD, whole
+ * fit), the Gaussian sigma actually used (0 for PCA/Isomap/linear) and the
+ * neighbours used (Isomap; 0 otherwise). NULL r gives all zeros. */
+typedef struct reducer_stats {
+    double build_s, eig_s, total_fit_s;
+    double sigma;
+    int neighbors;
+} reducer_stats;
+void reducer_get_stats(const reducer *r, reducer_stats *st);
+
+/* Frees r; NULL is a no-op. */
+void reducer_destroy(reducer *r);
+
+/* "pca", "kpca", "isomap" ("?" for an unknown value). */
+const char *reducer_method_name(reducer_method m);
+/* "default", "kwok_tsang", "fixed_point", "learned", "barycentric" ("?" otherwise). */
+const char *preimage_method_name(preimage_method p);
+
+#endif
