@@ -1,0 +1,365 @@
+#include "analysis/la.h"
+
+#include <cblas.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LA_DEFAULT_SEED 0x9E3779B97F4A7C15ULL
+
+static CBLAS_TRANSPOSE tr(char t)
+{
+    return (t == 'T' || t == 't') ? CblasTrans : CblasNoTrans;
+}
+
+void la_gemm(char transa, char transb, int m, int n, int k, double alpha,
+             const double *A, int lda, const double *B, int ldb, double beta,
+             double *C, int ldc)
+{
+    if (m <= 0 || n <= 0)
+        return;
+    if (k <= 0) {
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < m; i++)
+                C[i + (size_t)j * ldc] = beta == 0.0 ? 0.0 : beta * C[i + (size_t)j * ldc];
+        return;
+    }
+    cblas_dgemm(CblasColMajor, tr(transa), tr(transb), m, n, k, alpha, A, lda, B, ldb,
+                beta, C, ldc);
+}
+
+void la_syrk_upper(char trans, int n, int k, double alpha, const double *A, int lda,
+                   double beta, double *C, int ldc)
+{
+    if (n <= 0)
+        return;
+    cblas_dsyrk(CblasColMajor, CblasUpper, tr(trans), n, k, alpha, A, lda, beta, C, ldc);
+}
+
+void la_symm_upper(int m, int n, double alpha, const double *A, int lda,
+                   const double *B, int ldb, double beta, double *C, int ldc)
+{
+    if (m <= 0 || n <= 0)
+        return;
+    cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, m, n, alpha, A, lda, B, ldb, beta,
+                C, ldc);
+}
+
+void la_mirror_upper(int n, double *A, int lda)
+{
+    /* Blocked so both the read (row of the upper part) and the write stay in
+     * cache. */
+    const int bs = 64;
+    for (int jb = 0; jb < n; jb += bs)
+        for (int ib = 0; ib <= jb; ib += bs) {
+            int je = jb + bs < n ? jb + bs : n;
+            int ie = ib + bs < n ? ib + bs : n;
+            for (int j = jb; j < je; j++)
+                for (int i = ib; i < ie && i < j; i++)
+                    A[j + (size_t)i * lda] = A[i + (size_t)j * lda];
+        }
+}
+
+void la_row_sqnorms(const double *A, int lda, int n, int d, double *out)
+{
+    for (int i = 0; i < n; i++)
+        out[i] = 0.0;
+    for (int j = 0; j < d; j++) {
+        const double *c = A + (size_t)j * lda;
+        for (int i = 0; i < n; i++)
+            out[i] += c[i] * c[i];
+    }
+}
+
+int la_sqdist(const double *A, int lda, int na, const double *B, int ldb, int nb, int d,
+              const double *aa, const double *bb, double *D, int ldd, mr_err *err)
+{
+    double *sa = NULL, *sb = NULL;
+    if (na <= 0 || nb <= 0)
+        return 0;
+    if (!aa) {
+        sa = malloc((size_t)na * sizeof *sa);
+        if (!sa)
+            goto nomem;
+        la_row_sqnorms(A, lda, na, d, sa);
+        aa = sa;
+    }
+    if (!bb) {
+        sb = malloc((size_t)nb * sizeof *sb);
+        if (!sb)
+            goto nomem;
+        la_row_sqnorms(B, ldb, nb, d, sb);
+        bb = sb;
+    }
+    la_gemm('N', 'T', na, nb, d, -2.0, A, lda, B, ldb, 0.0, D, ldd);
+    for (int j = 0; j < nb; j++) {
+        double *c = D + (size_t)j * ldd;
+        for (int i = 0; i < na; i++) {
+            double v = c[i] + aa[i] + bb[j];
+            c[i] = v > 0.0 ? v : 0.0;
+        }
+    }
+    free(sa);
+    free(sb);
+    return 0;
+nomem:
+    free(sa);
+    free(sb);
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_sqdist: out of memory (%d x %d)", na, nb);
+}
+
+int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
+                double *VT, int ldvt, mr_err *err)
+{
+    if (m <= 0 || n <= 0 || lda < m)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_svd_thin: bad size %d x %d (lda %d)",
+                          m, n, lda);
+    int p = m < n ? m : n;
+    lapack_int info;
+    if (U && VT) {
+        info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'S', m, n, A, lda, s, U, ldu, VT, ldvt);
+    } else {
+        double dummy = 0.0;
+        info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, A, lda, s, &dummy, 1, &dummy, 1);
+    }
+    (void)p;
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_svd_thin: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dgesdd failed (info %d) on %d x %d",
+                          (int)info, m, n);
+    return 0;
+}
+
+/* Reverses eigenvalue order (ascending -> descending) and the matching
+ * columns. */
+static void reverse_pairs(int n, int k, double *w, double *V, int ldv)
+{
+    for (int a = 0, b = k - 1; a < b; a++, b--) {
+        double t = w[a];
+        w[a] = w[b];
+        w[b] = t;
+        if (V) {
+            double *ca = V + (size_t)a * ldv, *cb = V + (size_t)b * ldv;
+            for (int i = 0; i < n; i++) {
+                t = ca[i];
+                ca[i] = cb[i];
+                cb[i] = t;
+            }
+        }
+    }
+}
+
+int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
+{
+    if (n <= 0 || lda < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_all_desc: bad size %d", n);
+    lapack_int info = LAPACKE_dsyev(LAPACK_COL_MAJOR, 'V', 'U', n, A, lda, w);
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_all_desc: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyev failed (info %d), n = %d",
+                          (int)info, n);
+    reverse_pairs(n, n, w, A, lda);
+    return 0;
+}
+
+int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double *V,
+                      int ldv, mr_err *err)
+{
+    int ret = 0;
+    double *Ac = NULL, *wall = NULL;
+    lapack_int *isuppz = NULL;
+    if (n <= 0 || k <= 0 || k > n || lda < n || ldv < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_top_dsyevr: bad size n %d k %d", n, k);
+    Ac = malloc((size_t)n * n * sizeof *Ac);
+    wall = malloc((size_t)n * sizeof *wall);
+    isuppz = malloc(2 * (size_t)k * sizeof *isuppz);
+    if (!Ac || !wall || !isuppz) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top_dsyevr: out of memory (n %d)", n);
+        goto fail;
+    }
+    for (int j = 0; j < n; j++)
+        memcpy(Ac + (size_t)j * n, A + (size_t)j * lda, (size_t)(j + 1) * sizeof *Ac);
+    lapack_int m = 0;
+    lapack_int info = LAPACKE_dsyevr(LAPACK_COL_MAJOR, 'V', 'I', 'U', n, Ac, n, 0.0, 0.0,
+                                     n - k + 1, n, 0.0, &m, wall, V, ldv, isuppz);
+    if (info == -1010) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "dsyevr: out of memory (n %d)", n);
+        goto fail;
+    }
+    if (info != 0 || m != k) {
+        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevr failed (info %d, %d of %d pairs)",
+                         (int)info, (int)m, k);
+        goto fail;
+    }
+    memcpy(w, wall, (size_t)k * sizeof *w);
+    reverse_pairs(n, k, w, V, ldv);
+fail:
+    free(Ac);
+    free(wall);
+    free(isuppz);
+    return ret;
+}
+
+/* Orthonormalises the columns of Q (n x b) in place by Householder QR. */
+static int orth(int n, int b, double *Q, int ldq, double *tau, mr_err *err)
+{
+    lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, n, b, Q, ldq, tau);
+    if (info == 0)
+        info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, n, b, b, Q, ldq, tau);
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "QR: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "QR failed (info %d)", (int)info);
+    return 0;
+}
+
+static unsigned long long xorshift(unsigned long long *s)
+{
+    unsigned long long x = *s;
+    x ^= x >> 12;
+    x ^= x << 25;
+    x ^= x >> 27;
+    *s = x;
+    return x * 0x2545F4914F6CDD1DULL;
+}
+
+void la_randn(unsigned long long *state, double *out, size_t n)
+{
+    if (*state == 0)
+        *state = LA_DEFAULT_SEED;
+    for (size_t i = 0; i < n; i += 2) {
+        /* Box-Muller on two uniforms in (0, 1]. */
+        double u1 = ((double)(xorshift(state) >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+        double u2 = (double)(xorshift(state) >> 11) * (1.0 / 9007199254740992.0);
+        double rad = sqrt(-2.0 * log(u1));
+        out[i] = rad * cos(2.0 * M_PI * u2);
+        if (i + 1 < n)
+            out[i + 1] = rad * sin(2.0 * M_PI * u2);
+    }
+}
+
+int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
+               double *w, double *V, int ldv, la_eig_info *info, mr_err *err)
+{
+    int ret = 0;
+    double *Q = NULL, *W = NULL, *T = NULL, *U = NULL, *AU = NULL, *theta = NULL, *tau = NULL;
+    la_eig_info inf = {0};
+    if (n <= 0 || k <= 0 || k > n || lda < n || ldv < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_top: bad size n %d k %d", n, k);
+    double tol = opts && opts->tol > 0 ? opts->tol : 1e-10;
+    int max_iter = opts && opts->max_iter > 0 ? opts->max_iter : 60;
+    int p = opts && opts->oversample > 0 ? opts->oversample : (k > 10 ? k : 10);
+    unsigned long long seed = opts && opts->seed ? opts->seed : LA_DEFAULT_SEED;
+    int b = k + p;
+    if (b > n)
+        b = n;
+    if (n <= 4 * b)
+        goto fallback;
+
+    size_t nb = (size_t)n * b;
+    Q = malloc(nb * sizeof *Q);
+    W = malloc(nb * sizeof *W);
+    U = malloc(nb * sizeof *U);
+    AU = malloc(nb * sizeof *AU);
+    T = malloc((size_t)b * b * sizeof *T);
+    theta = malloc((size_t)b * sizeof *theta);
+    tau = malloc((size_t)b * sizeof *tau);
+    if (!Q || !W || !U || !AU || !T || !theta || !tau) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory (n %d, block %d)",
+                         n, b);
+        goto fail;
+    }
+    la_randn(&seed, W, nb);
+    la_symm_upper(n, b, 1.0, A, lda, W, n, 0.0, Q, n);
+    inf.iterations = 1;
+    if ((ret = orth(n, b, Q, n, tau, err)) < 0)
+        goto fail;
+    for (int it = 0; it < max_iter; it++) {
+        la_symm_upper(n, b, 1.0, A, lda, Q, n, 0.0, W, n);      /* W = A Q */
+        inf.iterations++;
+        la_gemm('T', 'N', b, b, n, 1.0, Q, n, W, n, 0.0, T, b); /* T = Q^T A Q */
+        for (int j = 0; j < b; j++)
+            for (int i = 0; i < j; i++)
+                T[i + (size_t)j * b] = T[j + (size_t)i * b] =
+                    0.5 * (T[i + (size_t)j * b] + T[j + (size_t)i * b]);
+        if ((ret = la_eig_all_desc(b, T, b, theta, err)) < 0)
+            goto fail;
+        /* Ritz vectors of the top k and their images: U = Q S, AU = W S. */
+        la_gemm('N', 'N', n, k, b, 1.0, Q, n, T, b, 0.0, U, n);
+        la_gemm('N', 'N', n, k, b, 1.0, W, n, T, b, 0.0, AU, n);
+        double scale = 0.0;
+        for (int j = 0; j < b; j++)
+            if (fabs(theta[j]) > scale)
+                scale = fabs(theta[j]);
+        if (scale == 0.0)
+            scale = 1.0;
+        double worst = 0.0;
+        for (int j = 0; j < k; j++) {
+            double s = 0.0;
+            const double *u = U + (size_t)j * n, *au = AU + (size_t)j * n;
+            for (int i = 0; i < n; i++) {
+                double r = au[i] - theta[j] * u[i];
+                s += r * r;
+            }
+            s = sqrt(s) / scale;
+            if (s > worst)
+                worst = s;
+        }
+        inf.max_resid = worst;
+        if (worst <= tol) {
+            for (int j = 0; j < k; j++) {
+                w[j] = theta[j];
+                memcpy(V + (size_t)j * ldv, U + (size_t)j * n, (size_t)n * sizeof *V);
+            }
+            goto done;
+        }
+        /* Next basis: orth(A Q). */
+        double *t = Q;
+        Q = W;
+        W = t;
+        if ((ret = orth(n, b, Q, n, tau, err)) < 0)
+            goto fail;
+    }
+    free(Q);
+    free(W);
+    free(U);
+    free(AU);
+    free(T);
+    free(theta);
+    free(tau);
+    Q = W = U = AU = T = theta = tau = NULL;
+fallback:
+    inf.fell_back = 1;
+    if ((ret = la_eig_top_dsyevr(n, A, lda, k, w, V, ldv, err)) < 0)
+        goto fail;
+    inf.max_resid = 0.0; /* not measured for dsyevr */
+done:
+    if (info)
+        *info = inf;
+fail:
+    free(Q);
+    free(W);
+    free(U);
+    free(AU);
+    free(T);
+    free(theta);
+    free(tau);
+    return ret;
+}
+
+int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err)
+{
+    if (n <= 0 || nrhs <= 0 || lda < n || ldb < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_solve_spd: bad size n %d nrhs %d", n, nrhs);
+    lapack_int info = LAPACKE_dposv(LAPACK_COL_MAJOR, 'U', n, nrhs, A, lda, B, ldb);
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "dposv: out of memory (n %d)", n);
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "dposv failed (info %d): matrix of order %d is not positive definite",
+                          (int)info, n);
+    return 0;
+}

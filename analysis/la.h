@@ -1,0 +1,105 @@
+/* la: the linear algebra the analysis wing needs, on top of BLAS/LAPACK.
+ *
+ * The only file of the project that includes cblas.h / lapacke.h. Everything
+ * is column-major with an explicit leading dimension: element (i, j) of A is
+ * A[i + j * lda]. Functions return 0 or a negative MR_E* code (MR_EARG for
+ * bad sizes, MR_ENOMEM, MR_ENUMERIC when LAPACK reports a failure) and fill
+ * *err when it is non-NULL. No globals: every function is reentrant (the
+ * random numbers come from a caller-visible seed).
+ *
+ *     double w[20], *V = malloc(n * 20 * sizeof *V);
+ *     la_eig_info info;
+ *     la_eig_top(n, K, n, 20, &(la_eig_opts){0}, w, V, n, &info, &err);
+ */
+#ifndef MR_LA_H
+#define MR_LA_H
+
+#include <stddef.h>
+
+#include "src/err.h"
+
+/* C = alpha * op(A) op(B) + beta * C, op(X) = X or X^T (transa/transb 'N'
+ * or 'T'); C is m x n, the inner dimension k. */
+void la_gemm(char transa, char transb, int m, int n, int k, double alpha,
+             const double *A, int lda, const double *B, int ldb, double beta,
+             double *C, int ldc);
+
+/* C (n x n) = alpha * A A^T + beta * C for A: n x k ('N'), or alpha * A^T A +
+ * beta * C for A: k x n ('T'). Only the upper triangle of C is written. */
+void la_syrk_upper(char trans, int n, int k, double alpha, const double *A, int lda,
+                   double beta, double *C, int ldc);
+
+/* C = alpha * A B + beta * C with A (m x m) symmetric, upper triangle used;
+ * B, C: m x n. */
+void la_symm_upper(int m, int n, double alpha, const double *A, int lda,
+                   const double *B, int ldb, double beta, double *C, int ldc);
+
+/* Copies the upper triangle of the n x n matrix A into its lower triangle. */
+void la_mirror_upper(int n, double *A, int lda);
+
+/* Squared Euclidean distances between the rows of A (na x d) and the rows of
+ * B (nb x d) into D (na x nb, ldd >= na), via the Gram trick (one dgemm);
+ * rounding can leave ~1e-13 relative errors, negative results are clamped to
+ * 0. aa/bb: optional precomputed row norms squared (NULL: computed). Returns
+ * MR_ENOMEM if it needs scratch and cannot get it. */
+int la_sqdist(const double *A, int lda, int na, const double *B, int ldb, int nb, int d,
+              const double *aa, const double *bb, double *D, int ldd, mr_err *err);
+
+/* Row norms squared of A (n x d) into out[0..n-1]. */
+void la_row_sqnorms(const double *A, int lda, int n, int d, double *out);
+
+/* Thin SVD of A (m x n, destroyed): A = U diag(s) VT with p = min(m, n)
+ * singular values in s (descending), U: m x p (ldu >= m), VT: p x n
+ * (ldvt >= p). U and/or VT may be NULL when not wanted (then both are
+ * skipped: values only). dgesdd. */
+int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
+                double *VT, int ldvt, mr_err *err);
+
+/* All eigenpairs of the small symmetric n x n matrix A (upper triangle read,
+ * A destroyed: it receives the eigenvectors), eigenvalues in w DESCENDING and
+ * the columns of A reordered to match. dsyev. */
+int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err);
+
+/* The k largest (algebraic) eigenpairs of the symmetric n x n matrix A (upper
+ * triangle read, A unchanged) by LAPACK dsyevr with an index range: w[0..k-1]
+ * descending, V: n x k (ldv >= n). The reference solver; cost is a full
+ * tridiagonalisation (~2 s at n = 4000). */
+int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double *V,
+                      int ldv, mr_err *err);
+
+/* Options of la_eig_top; zero means default. */
+typedef struct la_eig_opts {
+    double tol;         /* residual |A v - l v| <= tol * max|l| for every pair; 0 -> 1e-10 */
+    int max_iter;       /* subspace iterations before falling back to dsyevr; 0 -> 60 */
+    int oversample;     /* extra block columns; 0 -> max(10, k) */
+    unsigned long long seed; /* start block; 0 -> a fixed constant (deterministic) */
+} la_eig_opts;
+
+typedef struct la_eig_info {
+    int iterations;     /* block products A Q done */
+    int fell_back;      /* 1: the subspace iteration did not converge (or n was
+                           too small for it to pay) and dsyevr answered */
+    double max_resid;   /* largest relative residual of the returned pairs */
+} la_eig_info;
+
+/* The k largest (algebraic) eigenpairs of the symmetric n x n matrix A (upper
+ * triangle read, A unchanged): w[0..k-1] descending, V: n x k (ldv >= n),
+ * orthonormal columns. Randomized subspace iteration with a Rayleigh-Ritz step
+ * on every block product, so the cost follows k: O(n^2 (k + p)) per
+ * iteration. Convergence is checked on the true residuals; if the
+ * iteration does not converge in max_iter steps (or n <= 4 (k + p)) it falls
+ * back to dsyevr, so the result always meets the tolerance dsyevr meets.
+ * Fixed seed: the same input gives the same output. info may be NULL. */
+int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
+               double *w, double *V, int ldv, la_eig_info *info, mr_err *err);
+
+/* Solves the symmetric positive definite system A X = B in place (A: n x n,
+ * upper triangle used and overwritten by its Cholesky factor; B: n x nrhs,
+ * overwritten by X). MR_ENUMERIC if A is not positive definite. dposv. */
+int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err);
+
+/* Fills out[0..n-1] with standard normal numbers from the xorshift state
+ * *state (updated; a zero state is replaced by a fixed constant). */
+void la_randn(unsigned long long *state, double *out, size_t n);
+
+#endif
