@@ -363,3 +363,35 @@ int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err
                           (int)info, n);
     return 0;
 }
+
+double la_select(double *v, size_t n, size_t k)
+{
+    /* Hoare partition with signed indices (no unsigned wrap-around). */
+    long lo = 0, hi = (long)n - 1, kk = (long)k;
+    while (lo < hi) {
+        long mid = lo + (hi - lo) / 2;
+        double a = v[lo], b = v[mid], c = v[hi];
+        double piv = (a < b) ? ((b < c) ? b : (a < c ? c : a)) : ((a < c) ? a : (b < c ? c : b));
+        long i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < piv)
+                i++;
+            while (v[j] > piv)
+                j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i] = v[j];
+                v[j] = t;
+                i++;
+                j--;
+            }
+        }
+        if (kk <= j)
+            hi = j;
+        else if (kk >= i)
+            lo = i;
+        else
+            return v[kk];
+    }
+    return v[kk];
+}

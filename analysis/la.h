@@ -98,6 +98,10 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
  * overwritten by X). MR_ENUMERIC if A is not positive definite. dposv. */
 int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err);
 
+/* The k-th smallest (0-based) of v[0..n-1] (quickselect; v is reordered).
+ * n must be > 0 and k < n. */
+double la_select(double *v, size_t n, size_t k);
+
 /* Fills out[0..n-1] with standard normal numbers from the xorshift state
  * *state (updated; a zero state is replaced by a fixed constant). */
 void la_randn(unsigned long long *state, double *out, size_t n);

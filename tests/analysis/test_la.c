@@ -203,6 +203,31 @@ static void test_randn_deterministic(void **state)
     assert_true(fabs(var - 1.0) < 0.15);
 }
 
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void test_select(void **state)
+{
+    (void)state;
+    unsigned long long seed = 3;
+    for (int n = 1; n < 200; n += 7) {
+        double v[200], s[200];
+        la_randn(&seed, v, (size_t)n);
+        for (int i = 0; i < n; i += 3)
+            v[i] = floor(v[i]); /* ties */
+        memcpy(s, v, sizeof v);
+        qsort(s, (size_t)n, sizeof *s, cmp_d);
+        for (int k = 0; k < n; k += 5) {
+            double c[200];
+            memcpy(c, v, sizeof v);
+            assert_true(la_select(c, (size_t)n, (size_t)k) == s[k]);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -213,6 +238,7 @@ int main(void)
         cmocka_unit_test(test_svd_known),
         cmocka_unit_test(test_solve_spd_and_dist),
         cmocka_unit_test(test_randn_deterministic),
+        cmocka_unit_test(test_select),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,246 @@
+#include "analysis/preimage.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/knn.h"
+#include "analysis/la.h"
+
+int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, const double *d2,
+                          int k, double *x, mr_err *err)
+{
+    int ret = 0;
+    if (k < 1 || dim < 1)
+        return mr_err_set(err, MR_EARG, NULL, 0, "preimage_local_linear: k %d, dim %d", k, dim);
+    int p = dim < k ? dim : k;
+    double *H = malloc((size_t)dim * k * sizeof *H);
+    double *U = malloc((size_t)dim * p * sizeof *U);
+    double *VT = malloc((size_t)p * k * sizeof *VT);
+    double *s = malloc((size_t)p * sizeof *s);
+    double *rhs = malloc((size_t)k * sizeof *rhs);
+    double *z = malloc((size_t)p * sizeof *z);
+    if (!H || !U || !VT || !s || !rhs || !z) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_local_linear: out of memory");
+        goto fail;
+    }
+    for (int c = 0; c < dim; c++) {
+        double mu = 0.0;
+        for (int j = 0; j < k; j++)
+            mu += X[nb[j] + (size_t)c * ldx];
+        mu /= k;
+        x[c] = mu;
+        for (int j = 0; j < k; j++)
+            H[c + (size_t)j * dim] = X[nb[j] + (size_t)c * ldx] - mu;
+    }
+    for (int j = 0; j < k; j++) {
+        double n2 = 0.0;
+        for (int c = 0; c < dim; c++)
+            n2 += H[c + (size_t)j * dim] * H[c + (size_t)j * dim];
+        rhs[j] = d2[j] - n2;
+    }
+    if (k == 1)
+        goto fail; /* the single neighbour itself: x is already its pose */
+    if ((ret = la_svd_thin(dim, k, H, dim, s, U, dim, VT, p, err)) < 0)
+        goto fail;
+    for (int i = 0; i < p; i++) {
+        z[i] = 0.0;
+        if (!(s[i] > 1e-10 * s[0]))
+            continue;
+        double t = 0.0;
+        for (int j = 0; j < k; j++)
+            t += VT[i + (size_t)j * p] * rhs[j];
+        z[i] = -0.5 * t / s[i];
+    }
+    for (int c = 0; c < dim; c++) {
+        double t = 0.0;
+        for (int i = 0; i < p; i++)
+            t += U[c + (size_t)i * dim] * z[i];
+        x[c] += t;
+    }
+fail:
+    free(H);
+    free(U);
+    free(VT);
+    free(s);
+    free(rhs);
+    free(z);
+    return ret;
+}
+
+int preimage_fixed_point(const double *X, int ldx, int n, int dim, const double *g,
+                         double sigma, int max_iter, double tol, double *z, mr_err *err)
+{
+    int ret = 0, it = 0;
+    double *num = malloc((size_t)dim * sizeof *num);
+    double *kz = malloc((size_t)n * sizeof *kz);
+    if (!num || !kz) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_fixed_point: out of memory");
+        goto fail;
+    }
+    double inv2s2 = 1.0 / (2.0 * sigma * sigma);
+    for (it = 0; it < max_iter; it++) {
+        for (int i = 0; i < n; i++)
+            kz[i] = 0.0;
+        for (int c = 0; c < dim; c++) {
+            const double *col = X + (size_t)c * ldx;
+            double zc = z[c];
+            for (int i = 0; i < n; i++) {
+                double d = col[i] - zc;
+                kz[i] += d * d;
+            }
+        }
+        double den = 0.0, absden = 0.0;
+        for (int i = 0; i < n; i++) {
+            kz[i] = g[i] * exp(-kz[i] * inv2s2);
+            den += kz[i];
+            absden += fabs(kz[i]);
+        }
+        if (!(fabs(den) > 1e-12 * absden) || absden == 0.0)
+            break; /* vanishing denominator: keep the last good iterate */
+        double step2 = 0.0, z2 = 0.0;
+        int finite = 1;
+        for (int c = 0; c < dim; c++) {
+            const double *col = X + (size_t)c * ldx;
+            double t = 0.0;
+            for (int i = 0; i < n; i++)
+                t += kz[i] * col[i];
+            num[c] = t / den;
+            if (!isfinite(num[c]))
+                finite = 0;
+        }
+        if (!finite)
+            break;
+        for (int c = 0; c < dim; c++) {
+            double d = num[c] - z[c];
+            step2 += d * d;
+            z2 += num[c] * num[c];
+            z[c] = num[c];
+        }
+        double zn = sqrt(z2);
+        if (sqrt(step2) <= tol * (zn > 1e-12 ? zn : 1e-12)) {
+            it++;
+            break;
+        }
+    }
+    ret = it;
+fail:
+    free(num);
+    free(kz);
+    return ret;
+}
+
+int preimage_barycentric(const double *Ytr, int ldyt, int n, int rr, const double *Xtr, int ldxt,
+                         int dim, const double *Yq, int ldyq, int m, int k, double ridge,
+                         double *Xhat, int ldxh, mr_err *err)
+{
+    int ret = 0;
+    if (k > n)
+        k = n;
+    int *idx = malloc((size_t)m * k * sizeof *idx);
+    double *G = malloc((size_t)k * k * sizeof *G);
+    double *w = malloc((size_t)k * sizeof *w);
+    double *diff = malloc((size_t)k * rr * sizeof *diff);
+    if (!idx || !G || !w || !diff) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_barycentric: out of memory");
+        goto fail;
+    }
+    if ((ret = knn_query(Ytr, ldyt, n, rr, Yq, ldyq, m, k, idx, NULL, err)) < 0)
+        goto fail;
+    for (int q = 0; q < m; q++) {
+        const int *nb = idx + (size_t)q * k;
+        for (int a = 0; a < k; a++)
+            for (int c = 0; c < rr; c++)
+                diff[a + (size_t)c * k] = Yq[q + (size_t)c * ldyq] - Ytr[nb[a] + (size_t)c * ldyt];
+        la_gemm('N', 'T', k, k, rr, 1.0, diff, k, diff, k, 0.0, G, k);
+        double tr = 0.0;
+        for (int a = 0; a < k; a++)
+            tr += G[a + (size_t)a * k];
+        double eps = tr > 0.0 ? ridge * tr : 1.0;
+        for (int a = 0; a < k; a++) {
+            G[a + (size_t)a * k] += eps;
+            w[a] = 1.0;
+        }
+        if ((ret = la_solve_spd(k, 1, G, k, w, k, err)) < 0)
+            goto fail;
+        double sw = 0.0;
+        for (int a = 0; a < k; a++)
+            sw += w[a];
+        for (int c = 0; c < dim; c++) {
+            double t = 0.0;
+            for (int a = 0; a < k; a++)
+                t += w[a] * Xtr[nb[a] + (size_t)c * ldxt];
+            Xhat[q + (size_t)c * ldxh] = t / sw;
+        }
+    }
+fail:
+    free(idx);
+    free(G);
+    free(w);
+    free(diff);
+    return ret;
+}
+
+int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *Xtr, int ldxt,
+                     int dim, const double *Yq, int ldyq, int m, double ridge, double *Xhat,
+                     int ldxh, mr_err *err)
+{
+    int ret = 0;
+    double *K = malloc((size_t)n * n * sizeof *K);
+    double *B = malloc((size_t)n * dim * sizeof *B);
+    double *yy = malloc((size_t)n * sizeof *yy);
+    double *Kq = NULL;
+    double *med = NULL;
+    if (!K || !B || !yy) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_learned: out of memory (n %d)", n);
+        goto fail;
+    }
+    la_row_sqnorms(Ytr, ldyt, n, rr, yy);
+    if ((ret = la_sqdist(Ytr, ldyt, n, Ytr, ldyt, n, rr, yy, yy, K, n, err)) < 0)
+        goto fail;
+    double w2 = 0.0;
+    size_t np = (size_t)n * (n - 1) / 2;
+    if (np > 0) {
+        med = malloc(np * sizeof *med);
+        if (!med) {
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_learned: out of memory");
+            goto fail;
+        }
+        size_t c = 0;
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < j; i++)
+                med[c++] = K[i + (size_t)j * n];
+        w2 = la_select(med, np, np / 2);
+        free(med);
+        med = NULL;
+    }
+    if (!(w2 > 0.0))
+        w2 = 1.0;
+    double inv = 1.0 / (2.0 * w2);
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i <= j; i++)
+            K[i + (size_t)j * n] = exp(-K[i + (size_t)j * n] * inv) + (i == j ? ridge : 0.0);
+    for (int c = 0; c < dim; c++)
+        memcpy(B + (size_t)c * n, Xtr + (size_t)c * ldxt, (size_t)n * sizeof *B);
+    if ((ret = la_solve_spd(n, dim, K, n, B, n, err)) < 0)
+        goto fail;
+    free(K);
+    K = NULL;
+    Kq = malloc((size_t)m * n * sizeof *Kq);
+    if (!Kq) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_learned: out of memory");
+        goto fail;
+    }
+    if ((ret = la_sqdist(Yq, ldyq, m, Ytr, ldyt, n, rr, NULL, yy, Kq, m, err)) < 0)
+        goto fail;
+    for (size_t i = 0; i < (size_t)m * n; i++)
+        Kq[i] = exp(-Kq[i] * inv);
+    la_gemm('N', 'N', m, dim, n, 1.0, Kq, m, B, n, 0.0, Xhat, ldxh);
+fail:
+    free(K);
+    free(B);
+    free(yy);
+    free(Kq);
+    free(med);
+    return ret;
+}

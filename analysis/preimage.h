@@ -1,0 +1,49 @@
+/* preimage: from reduced coordinates back to poses.
+ *
+ * The method-independent pieces: the Kwok & Tsang (2004) local linear solve
+ * from distances to a few neighbours, the Mika et al. (1999) fixed-point
+ * iteration for a Gaussian kernel expansion, LLE-style barycentric weights in
+ * the embedding, and the learned map (kernel ridge regression from the
+ * embedding to the poses, Bakir et al. 2004). kpca.c and isomap.c compose
+ * them. Matrices column-major (see analysis/reducer.h); functions return 0
+ * or a negative MR_E* code with *err filled.
+ */
+#ifndef MR_PREIMAGE_H
+#define MR_PREIMAGE_H
+
+#include "src/err.h"
+
+/* Kwok-Tsang: the point x of the affine span of the k training rows nb[] of X
+ * (n x dim, ldx) whose squared distances to them best match d2[0..k-1]:
+ * SVD of the centred neighbour matrix H = U L V^T, x = mean + U z with
+ * z = -1/2 L^-1 V^T (d2 - d0), d0_j the squared norm of centred neighbour j.
+ * Directions with singular values below 1e-10 of the largest are dropped. */
+int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, const double *d2,
+                          int k, double *x, mr_err *err);
+
+/* Mika et al. fixed point for a Gaussian kernel of width sigma: iterates
+ * z <- sum_i g_i k(z, x_i) x_i / sum_i g_i k(z, x_i) over the n training rows
+ * of X from z (dim values, updated in place), at most max_iter steps, until
+ * the step is <= tol * max(|z|, 1e-12). If the denominator vanishes
+ * (|sum| <= 1e-12 sum |g_i k_i|) or an iterate is not finite, z keeps the last
+ * good iterate. Returns the number of steps taken (>= 0) or a negative code. */
+int preimage_fixed_point(const double *X, int ldx, int n, int dim, const double *g,
+                         double sigma, int max_iter, double tol, double *z, mr_err *err);
+
+/* Barycentric: for each of the m query rows of Yq (m x rr), the k nearest
+ * rows of Ytr (n x rr, ldyt), weights w minimising |y - sum w_j y_j|^2 with
+ * sum w = 1 (local Gram matrix plus ridge * trace I), applied to the matching
+ * rows of Xtr (n x dim): Xhat (m x dim). ridge > 0. */
+int preimage_barycentric(const double *Ytr, int ldyt, int n, int rr, const double *Xtr, int ldxt,
+                         int dim, const double *Yq, int ldyq, int m, int k, double ridge,
+                         double *Xhat, int ldxh, mr_err *err);
+
+/* Learned: kernel ridge regression from Ytr (n x rr) to Xtr (n x dim) with a
+ * Gaussian kernel whose width is the median pairwise distance of the rows of
+ * Ytr; (Kappa + ridge I) B = Xtr, then Xhat = kappa(Yq, Ytr) B. ridge > 0.
+ * Cost: n^2 memory and one n x n Cholesky per call. */
+int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *Xtr, int ldxt,
+                     int dim, const double *Yq, int ldyq, int m, double ridge, double *Xhat,
+                     int ldxh, mr_err *err);
+
+#endif
