@@ -19,8 +19,9 @@
  *
  * Writing: :FULLY-SPECIFIED, :DEGREES, frames 1..N, bones in skeleton order
  * (the CMU order for CMU skeletons), values with AMC_DIGITS significant
- * digits, so parse -> write -> parse reproduces every value within a
- * relative 5e-7 (and identical bytes when written again). BVH skeletons are
+ * digits, so parse -> write -> parse reproduces every value within half a
+ * unit in the 6th significant digit (|x - x'| <= 5e-6 |x|), and writing the
+ * re-parsed motion again gives identical bytes. BVH skeletons are
  * refused (MR_ESKEL).
  */
 #ifndef MR_AMC_H

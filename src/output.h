@@ -47,4 +47,18 @@ const char *out_scan_double(const char *p, const char *end, double *out);
  * snprintf. Negative zero is written as "0". */
 int out_format_double(char *dst, size_t cap, double value, int digits);
 
+/* Line iterator for LF, CRLF, CR and mixed endings over [*p, end): sets
+ * [*ls, *le) to the next line without its terminator, advances *p past the
+ * terminator and returns 1; returns 0 when *p == end. */
+int out_next_line(const char **p, const char *end, const char **ls, const char **le);
+
+/* 1 if the bytes look like text: no NUL and no control characters other
+ * than tab, LF, VT, FF, CR (bytes >= 0x80 are allowed). On 0, *bad_off (if
+ * non-NULL) gets the offset of the first offending byte. */
+int out_is_text(const char *buf, size_t len, size_t *bad_off);
+
+/* The file stem of a path: "data/x/07_01.amc" -> "07_01", as a new string
+ * (caller frees; NULL on allocation failure; NULL path -> ""). */
+char *out_stem(const char *path);
+
 #endif
