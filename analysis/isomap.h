@@ -1,0 +1,69 @@
+/* isomap: Isomap embedding (Tenenbaum et al. 2000) with out-of-sample
+ * extension (Bengio et al. 2004) and pre-images.
+ *
+ * Fit: symmetrised k-NN graph of the training poses (edge weight = Euclidean
+ * distance), geodesic distances D by Dijkstra (binary heap) from every node
+ * (sources split over threads), classical MDS: B = -1/2 J D^2 J with
+ * J = I - 11^T/n, top r eigenpairs (lambda_k, v_k), embedding
+ * y_ik = sqrt(lambda_k) v_ik.
+ *
+ * Out-of-sample for a pose x: geodesics through its k nearest training poses,
+ * g_j = min_i (|x - x_i| + D(i, j)); centred like the training double
+ * centring with the TRAINING column means c_j = mean_i D^2(i, j) and
+ * c = mean_j c_j: b_j = 1/2 (c_j - g_j^2 + mean_j' g_j'^2 - c); then
+ * y_k = (1 / sqrt(lambda_k)) sum_j v_jk b_j. A training pose maps to its own
+ * embedding (b = its row of B, and B v_k = lambda_k v_k).
+ *
+ * A disconnected graph is an MR_EGRAPH error naming the component count and
+ * the smallest k that connects it.
+ *
+ * Memory: the model keeps D (n x n doubles, needed by the out-of-sample
+ * geodesics); the fit also holds B (n x n) while solving. Matrices
+ * column-major (analysis/reducer.h); functions return 0 or a negative code.
+ */
+#ifndef MR_ISOMAP_H
+#define MR_ISOMAP_H
+
+#include "analysis/reducer.h"
+#include "src/err.h"
+
+typedef struct iso_model iso_model; /* opaque */
+
+typedef struct iso_desc {  /* zero means default */
+    int r;                 /* components; 0 -> min(20, n - 1) */
+    int neighbors;         /* k of the graph and of out-of-sample; 0 -> 10 */
+    double eig_tol;        /* 0 -> 1e-10 */
+    int threads;           /* Dijkstra threads; 0 -> 2 */
+} iso_desc;
+
+/* Fits on X: n x dim (ldx >= n), n >= 3. Components with non-positive
+ * eigenvalues (or below 1e-10 of the largest) are dropped. */
+int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_model **out,
+            mr_err *err);
+
+int iso_rank(const iso_model *m);
+int iso_dim(const iso_model *m);
+int iso_neighbors(const iso_model *m);
+void iso_timings(const iso_model *m, double *build_s, double *eig_s);
+
+/* Out-of-sample projection of the rows of X into Y (n x rank). */
+int iso_project(const iso_model *m, const double *X, int ldx, int n, double *Y, int ldy,
+                mr_err *err);
+
+/* Pre-image from the first rr columns of Y: PREIMAGE_BARYCENTRIC (default,
+ * k neighbours, ridge relative to the local Gram trace) or PREIMAGE_LEARNED
+ * (kernel ridge, lambda = ridge). k <= 0 -> 10, ridge <= 0 -> 1e-3. */
+int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge, int rr,
+                    const double *Y, int ldy, int n, double *Xhat, int ldxh, mr_err *err);
+
+/* lambda_k / trace(B); returns the count written. */
+int iso_explained_variance(const iso_model *m, double *ratio, int k);
+
+/* Training embedding (n x rank, ld n) and geodesic matrix (n x n, ld n),
+ * owned by m. */
+const double *iso_train_embedding(const iso_model *m);
+const double *iso_geodesics(const iso_model *m);
+
+void iso_destroy(iso_model *m); /* NULL ok */
+
+#endif

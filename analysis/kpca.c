@@ -1,0 +1,468 @@
+#include "analysis/kpca.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "analysis/la.h"
+#include "analysis/preimage.h"
+
+struct kpca_model {
+    int n, dim, rank;
+    kernel_type kernel;
+    double sigma;
+    double *X;       /* n x dim training poses, ld n */
+    double *xx;      /* n row norms squared */
+    double *A;       /* n x rank: alpha_k = u_k / sqrt(lambda_k) */
+    double *Ytr;     /* n x rank: sqrt(lambda_k) u_k */
+    double *lam;     /* rank */
+    double *colmean; /* n: column means of the uncentred training kernel */
+    double allmean;  /* mean of all entries of K */
+    double *kcdiag;  /* n: diagonal of the centred kernel */
+    double trace;    /* trace of the centred kernel */
+    double *mu;      /* dim: mean pose (linear-kernel pre-image) */
+    double *Vin;     /* dim x rank: input-space components (linear kernel) */
+    double build_s, eig_s;
+};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* One thread's share of the upper triangle: columns [j0, j1). mode 0:
+ * squared distances from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
+typedef struct kjob {
+    double *K;
+    const double *xx;
+    int n, j0, j1, mode;
+    double inv;
+} kjob;
+
+static void *kjob_run(void *p)
+{
+    kjob *jb = p;
+    int n = jb->n;
+    for (int j = jb->j0; j < jb->j1; j++) {
+        double *c = jb->K + (size_t)j * n;
+        if (jb->mode == 0) {
+            double xj = jb->xx[j];
+            for (int i = 0; i < j; i++) {
+                double v = jb->xx[i] + xj - 2.0 * c[i];
+                c[i] = v > 0.0 ? v : 0.0;
+            }
+            c[j] = 0.0;
+        } else {
+            double inv = -jb->inv;
+            for (int i = 0; i <= j; i++)
+                c[i] = exp(c[i] * inv);
+        }
+    }
+    return NULL;
+}
+
+/* Runs mode over the upper triangle with `threads` threads, columns split so
+ * each share holds about the same number of entries. */
+static void upper_pass(double *K, const double *xx, int n, int mode, double inv, int threads)
+{
+    if (threads < 1)
+        threads = 1;
+    if (threads > 8)
+        threads = 8;
+    kjob jobs[8];
+    pthread_t tid[8];
+    int started[8] = {0};
+    int prev = 0;
+    for (int t = 0; t < threads; t++) {
+        int end = t == threads - 1 ? n : (int)(n * sqrt((double)(t + 1) / threads));
+        jobs[t] = (kjob){K, xx, n, prev, end, mode, inv};
+        prev = end;
+    }
+    for (int t = 1; t < threads; t++)
+        started[t] = pthread_create(&tid[t], NULL, kjob_run, &jobs[t]) == 0;
+    kjob_run(&jobs[0]);
+    for (int t = 1; t < threads; t++) {
+        if (started[t])
+            pthread_join(tid[t], NULL);
+        else
+            kjob_run(&jobs[t]); /* could not start a thread: do it here */
+    }
+}
+
+int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
+             mr_err *err)
+{
+    int ret = 0;
+    kpca_model *m = NULL;
+    double *K = NULL, *U = NULL, *w = NULL, *buf = NULL;
+    kpca_desc dd = d ? *d : (kpca_desc){0};
+    double t0 = now_s();
+    if (out)
+        *out = NULL;
+    if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
+        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
+                          n, dim, dd.r);
+    int r = dd.r ? dd.r : 20;
+    if (r > n - 1)
+        r = n - 1;
+    m = calloc(1, sizeof *m);
+    if (!m)
+        goto nomem;
+    m->n = n;
+    m->dim = dim;
+    m->kernel = dd.kernel;
+    m->X = malloc((size_t)n * dim * sizeof *m->X);
+    m->xx = malloc((size_t)n * sizeof *m->xx);
+    m->colmean = calloc((size_t)n, sizeof *m->colmean);
+    m->kcdiag = malloc((size_t)n * sizeof *m->kcdiag);
+    m->mu = calloc((size_t)dim, sizeof *m->mu);
+    K = malloc((size_t)n * n * sizeof *K);
+    if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu || !K)
+        goto nomem;
+    for (int j = 0; j < dim; j++) {
+        memcpy(m->X + (size_t)j * n, X + (size_t)j * ldx, (size_t)n * sizeof *m->X);
+        double s = 0.0;
+        for (int i = 0; i < n; i++)
+            s += X[i + (size_t)j * ldx];
+        m->mu[j] = s / n;
+    }
+    la_row_sqnorms(m->X, n, n, dim, m->xx);
+    int threads = dd.threads > 0 ? dd.threads : 2;
+
+    /* Kernel, upper triangle only. */
+    la_syrk_upper('N', n, dim, 1.0, m->X, n, 0.0, K, n);
+    if (m->kernel == KERNEL_GAUSSIAN) {
+        upper_pass(K, m->xx, n, 0, 0.0, threads);
+        double sigma = dd.sigma;
+        if (sigma == 0.0) {
+            size_t np = (size_t)n * (n - 1) / 2, c = 0;
+            buf = malloc(np * sizeof *buf);
+            if (!buf)
+                goto nomem;
+            for (int j = 1; j < n; j++) {
+                memcpy(buf + c, K + (size_t)j * n, (size_t)j * sizeof *buf);
+                c += (size_t)j;
+            }
+            double med2 = la_select(buf, np, np / 2);
+            free(buf);
+            buf = NULL;
+            sigma = (dd.sigma_scale > 0 ? dd.sigma_scale : 1.0) * sqrt(med2);
+            if (!(sigma > 0.0)) {
+                ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                                 "kpca_fit: median pairwise distance is 0 (more than half the "
+                                 "%d poses are identical); give sigma explicitly", n);
+                goto fail;
+            }
+        }
+        m->sigma = sigma;
+        upper_pass(K, m->xx, n, 1, 1.0 / (2.0 * sigma * sigma), threads);
+    }
+    /* Column means from the upper triangle, then centre in place. */
+    double all = 0.0;
+    for (int j = 0; j < n; j++) {
+        const double *c = K + (size_t)j * n;
+        double s = 0.0;
+        for (int i = 0; i < j; i++) {
+            s += c[i];
+            m->colmean[i] += c[i];
+        }
+        m->colmean[j] += s + c[j];
+    }
+    for (int i = 0; i < n; i++) {
+        m->colmean[i] /= n;
+        all += m->colmean[i];
+    }
+    all /= n;
+    m->allmean = all;
+    m->trace = 0.0;
+    for (int j = 0; j < n; j++) {
+        double *c = K + (size_t)j * n;
+        double mj = m->colmean[j] - all;
+        for (int i = 0; i <= j; i++)
+            c[i] -= m->colmean[i] + mj;
+        m->kcdiag[j] = c[j];
+        m->trace += c[j];
+    }
+    double t1 = now_s();
+    m->build_s = t1 - t0;
+
+    U = malloc((size_t)n * r * sizeof *U);
+    w = malloc((size_t)r * sizeof *w);
+    if (!U || !w)
+        goto nomem;
+    la_eig_opts eo = {.tol = dd.eig_tol};
+    if ((ret = la_eig_top(n, K, n, r, &eo, w, U, n, NULL, err)) < 0)
+        goto fail;
+    free(K);
+    K = NULL;
+    int rank = 0;
+    while (rank < r && w[rank] > 1e-10 * w[0] && w[rank] > 0.0)
+        rank++;
+    if (rank == 0) {
+        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                         "kpca_fit: the centred kernel has no positive eigenvalue (all %d poses "
+                         "identical?)", n);
+        goto fail;
+    }
+    m->rank = rank;
+    m->A = malloc((size_t)n * rank * sizeof *m->A);
+    m->Ytr = malloc((size_t)n * rank * sizeof *m->Ytr);
+    m->lam = malloc((size_t)rank * sizeof *m->lam);
+    if (!m->A || !m->Ytr || !m->lam)
+        goto nomem;
+    for (int k = 0; k < rank; k++) {
+        double sq = sqrt(w[k]);
+        m->lam[k] = w[k];
+        for (int i = 0; i < n; i++) {
+            m->A[i + (size_t)k * n] = U[i + (size_t)k * n] / sq;
+            m->Ytr[i + (size_t)k * n] = U[i + (size_t)k * n] * sq;
+        }
+    }
+    if (m->kernel == KERNEL_LINEAR) {
+        /* V_k = sum_j alpha_jk (x_j - mu): dim x rank. */
+        double *Xc = malloc((size_t)n * dim * sizeof *Xc);
+        m->Vin = malloc((size_t)dim * rank * sizeof *m->Vin);
+        if (!Xc || !m->Vin) {
+            free(Xc);
+            goto nomem;
+        }
+        for (int j = 0; j < dim; j++)
+            for (int i = 0; i < n; i++)
+                Xc[i + (size_t)j * n] = m->X[i + (size_t)j * n] - m->mu[j];
+        la_gemm('T', 'N', dim, rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
+        free(Xc);
+    }
+    m->eig_s = now_s() - t1;
+    *out = m;
+    m = NULL;
+    goto fail;
+nomem:
+    ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_fit: out of memory (n %d: the kernel needs "
+                     "%.0f MB)", n, (double)n * n * 8 / 1e6);
+fail:
+    kpca_destroy(m);
+    free(K);
+    free(U);
+    free(w);
+    free(buf);
+    return ret;
+}
+
+int kpca_rank(const kpca_model *m) { return m ? m->rank : 0; }
+int kpca_dim(const kpca_model *m) { return m ? m->dim : 0; }
+double kpca_sigma(const kpca_model *m) { return m && m->kernel == KERNEL_GAUSSIAN ? m->sigma : 0.0; }
+const double *kpca_train_embedding(const kpca_model *m) { return m ? m->Ytr : NULL; }
+
+void kpca_timings(const kpca_model *m, double *build_s, double *eig_s)
+{
+    if (build_s)
+        *build_s = m ? m->build_s : 0.0;
+    if (eig_s)
+        *eig_s = m ? m->eig_s : 0.0;
+}
+
+/* Centred kernel rows between the m rows of X and the training poses:
+ * Kq (m x n, ld m). */
+static int centred_kernel_rows(const kpca_model *md, const double *X, int ldx, int m,
+                               double *Kq, mr_err *err)
+{
+    int n = md->n, ret;
+    if (md->kernel == KERNEL_GAUSSIAN) {
+        if ((ret = la_sqdist(X, ldx, m, md->X, n, n, md->dim, NULL, md->xx, Kq, m, err)) < 0)
+            return ret;
+        double inv = 1.0 / (2.0 * md->sigma * md->sigma);
+        for (size_t i = 0; i < (size_t)m * n; i++)
+            Kq[i] = exp(-Kq[i] * inv);
+    } else {
+        la_gemm('N', 'T', m, n, md->dim, 1.0, X, ldx, md->X, n, 0.0, Kq, m);
+    }
+    for (int q = 0; q < m; q++) {
+        double s = 0.0;
+        for (int i = 0; i < n; i++)
+            s += Kq[q + (size_t)i * m];
+        double rm = s / n - md->allmean;
+        for (int i = 0; i < n; i++)
+            Kq[q + (size_t)i * m] -= md->colmean[i] + rm;
+    }
+    return 0;
+}
+
+int kpca_project(const kpca_model *md, const double *X, int ldx, int m, double *Y, int ldy,
+                 mr_err *err)
+{
+    if (!md || !X || !Y || m <= 0 || ldx < m || ldy < m)
+        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_project: bad arguments (n %d)", m);
+    int ret = 0;
+    /* Blocks of rows bound the scratch to 512 x n. */
+    int bs = m < 512 ? m : 512;
+    double *Kq = malloc((size_t)bs * md->n * sizeof *Kq);
+    if (!Kq)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_project: out of memory");
+    for (int b0 = 0; b0 < m; b0 += bs) {
+        int nb = m - b0 < bs ? m - b0 : bs;
+        if ((ret = centred_kernel_rows(md, X + b0, ldx, nb, Kq, err)) < 0)
+            break;
+        la_gemm('N', 'N', nb, md->rank, md->n, 1.0, Kq, nb, md->A, md->n, 0.0, Y + b0, ldy);
+    }
+    free(Kq);
+    return ret;
+}
+
+static int kwok_tsang(const kpca_model *md, int k, int rr, const double *Y, int ldy, int m,
+                      double *Xhat, int ldxh, mr_err *err)
+{
+    int n = md->n, ret = 0;
+    int bs = m < 256 ? m : 256;
+    double *S = malloc((size_t)bs * n * sizeof *S);
+    double *yq = malloc((size_t)bs * sizeof *yq);
+    int *nb = malloc((size_t)k * sizeof *nb);
+    double *d2 = malloc((size_t)k * sizeof *d2);
+    double *x = malloc((size_t)md->dim * sizeof *x);
+    if (!S || !yq || !nb || !d2 || !x) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kwok_tsang: out of memory");
+        goto fail;
+    }
+    double s2 = 2.0 * md->sigma * md->sigma;
+    for (int b0 = 0; b0 < m; b0 += bs) {
+        int cnt = m - b0 < bs ? m - b0 : bs;
+        /* S = Yq Ytr^T over the first rr coordinates. */
+        la_gemm('N', 'T', cnt, n, rr, 1.0, Y + b0, ldy, md->Ytr, n, 0.0, S, cnt);
+        la_row_sqnorms(Y + b0, ldy, cnt, rr, yq);
+        for (int q = 0; q < cnt; q++) {
+            /* Feature-space squared distance from the point z = P phi + mean
+             * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i. Keep the k smallest. */
+            int c = 0;
+            for (int i = 0; i < n; i++) {
+                double v = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
+                if (c == k && v >= d2[k - 1])
+                    continue;
+                int p = c < k ? c++ : k - 1;
+                while (p > 0 && d2[p - 1] > v) {
+                    d2[p] = d2[p - 1];
+                    nb[p] = nb[p - 1];
+                    p--;
+                }
+                d2[p] = v;
+                nb[p] = i;
+            }
+            /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
+             * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
+            for (int j = 0; j < k; j++) {
+                double kv = 1.0 - 0.5 * d2[j];
+                if (kv > 1.0)
+                    kv = 1.0;
+                if (kv < 1e-300)
+                    kv = 1e-300;
+                d2[j] = -s2 * log(kv);
+            }
+            if ((ret = preimage_local_linear(md->X, n, md->dim, nb, d2, k, x, err)) < 0)
+                goto fail;
+            for (int c2 = 0; c2 < md->dim; c2++)
+                Xhat[b0 + q + (size_t)c2 * ldxh] = x[c2];
+        }
+    }
+fail:
+    free(S);
+    free(yq);
+    free(nb);
+    free(d2);
+    free(x);
+    return ret;
+}
+
+int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, const double *Y,
+                     int ldy, int m, double *Xhat, int ldxh, mr_err *err)
+{
+    if (!md || !Y || !Xhat || m <= 0 || ldy < m || ldxh < m || rr < 1 || rr > md->rank)
+        return mr_err_set(err, MR_EARG, NULL, 0,
+                          "kpca_reconstruct: bad arguments (n %d, rr %d, rank %d)", m, rr,
+                          md ? md->rank : 0);
+    kpca_preimage_opts po = o ? *o : (kpca_preimage_opts){0};
+    int n = md->n, dim = md->dim, ret = 0;
+    if (md->kernel == KERNEL_LINEAR) {
+        for (int c = 0; c < dim; c++)
+            for (int q = 0; q < m; q++)
+                Xhat[q + (size_t)c * ldxh] = md->mu[c];
+        la_gemm('N', 'T', m, dim, rr, 1.0, Y, ldy, md->Vin, dim, 1.0, Xhat, ldxh);
+        return 0;
+    }
+    preimage_method pm = po.method ? po.method : PREIMAGE_KWOK_TSANG;
+    int k = po.k > 0 ? po.k : 10;
+    if (k > n)
+        k = n;
+    if (pm == PREIMAGE_LEARNED)
+        return preimage_learned(md->Ytr, n, n, rr, md->X, n, dim, Y, ldy, m,
+                                po.ridge > 0 ? po.ridge : 1e-3, Xhat, ldxh, err);
+    if (pm != PREIMAGE_KWOK_TSANG && pm != PREIMAGE_FIXED_POINT)
+        return mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
+                          "kwok_tsang, fixed_point or learned)", preimage_method_name(pm));
+    if ((ret = kwok_tsang(md, k, rr, Y, ldy, m, Xhat, ldxh, err)) < 0)
+        return ret;
+    if (pm == PREIMAGE_KWOK_TSANG)
+        return 0;
+    /* Fixed point from the Kwok-Tsang result. The projected point is
+     * sum_i g_i phi(x_i) with g = A y + (1 - sum A y) / n (centring undone). */
+    double *g = malloc((size_t)n * sizeof *g);
+    double *z = malloc((size_t)dim * sizeof *z);
+    if (!g || !z) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_reconstruct: out of memory");
+        goto fail;
+    }
+    for (int q = 0; q < m; q++) {
+        double sg = 0.0;
+        for (int i = 0; i < n; i++) {
+            double t = 0.0;
+            for (int c = 0; c < rr; c++)
+                t += md->A[i + (size_t)c * n] * Y[q + (size_t)c * ldy];
+            g[i] = t;
+            sg += t;
+        }
+        for (int i = 0; i < n; i++)
+            g[i] += (1.0 - sg) / n;
+        for (int c = 0; c < dim; c++)
+            z[c] = Xhat[q + (size_t)c * ldxh];
+        int it = preimage_fixed_point(md->X, n, n, dim, g, md->sigma,
+                                      po.fp_max_iter > 0 ? po.fp_max_iter : 100,
+                                      po.fp_tol > 0 ? po.fp_tol : 1e-6, z, err);
+        if (it < 0) {
+            ret = it;
+            goto fail;
+        }
+        for (int c = 0; c < dim; c++)
+            Xhat[q + (size_t)c * ldxh] = z[c];
+    }
+fail:
+    free(g);
+    free(z);
+    return ret;
+}
+
+int kpca_explained_variance(const kpca_model *m, double *ratio, int k)
+{
+    if (!m || !ratio || k < 0)
+        return MR_EARG;
+    int w = k < m->rank ? k : m->rank;
+    for (int i = 0; i < k; i++)
+        ratio[i] = (i < w && m->trace > 0) ? m->lam[i] / m->trace : 0.0;
+    return w;
+}
+
+void kpca_destroy(kpca_model *m)
+{
+    if (!m)
+        return;
+    free(m->X);
+    free(m->xx);
+    free(m->A);
+    free(m->Ytr);
+    free(m->lam);
+    free(m->colmean);
+    free(m->kcdiag);
+    free(m->mu);
+    free(m->Vin);
+    free(m);
+}

@@ -1,0 +1,202 @@
+#include "analysis/reducer.h"
+
+#include <stdlib.h>
+#include <time.h>
+
+#include "analysis/isomap.h"
+#include "analysis/kpca.h"
+#include "analysis/pca.h"
+
+struct reducer {
+    reducer_desc d; /* defaults filled in */
+    int dim;
+    pca_model *pca;
+    kpca_model *kpca;
+    iso_model *iso;
+    reducer_stats st;
+};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+const char *reducer_method_name(reducer_method m)
+{
+    switch (m) {
+    case REDUCER_PCA: return "pca";
+    case REDUCER_KPCA: return "kpca";
+    case REDUCER_ISOMAP: return "isomap";
+    }
+    return "?";
+}
+
+const char *preimage_method_name(preimage_method p)
+{
+    switch (p) {
+    case PREIMAGE_DEFAULT: return "default";
+    case PREIMAGE_KWOK_TSANG: return "kwok_tsang";
+    case PREIMAGE_FIXED_POINT: return "fixed_point";
+    case PREIMAGE_LEARNED: return "learned";
+    case PREIMAGE_BARYCENTRIC: return "barycentric";
+    }
+    return "?";
+}
+
+int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
+                reducer **out, mr_err *err)
+{
+    int ret = 0;
+    double t0 = now_s();
+    if (out)
+        *out = NULL;
+    if (!d || !X || !out || n <= 0 || dim <= 0 || ldx < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "reducer_fit: bad arguments (n %d, dim %d, ldx %d)",
+                          n, dim, ldx);
+    reducer *r = calloc(1, sizeof *r);
+    if (!r)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "reducer_fit: out of memory");
+    r->d = *d;
+    r->dim = dim;
+    reducer_desc *dd = &r->d;
+    if (dd->preimage == PREIMAGE_DEFAULT)
+        dd->preimage = dd->method == REDUCER_ISOMAP ? PREIMAGE_BARYCENTRIC : PREIMAGE_KWOK_TSANG;
+    if (dd->preimage_k <= 0)
+        dd->preimage_k = 10;
+    if (dd->fp_max_iter <= 0)
+        dd->fp_max_iter = 100;
+    if (dd->fp_tol <= 0)
+        dd->fp_tol = 1e-6;
+    if (dd->ridge <= 0)
+        dd->ridge = 1e-3;
+    if (dd->neighbors <= 0)
+        dd->neighbors = 10;
+    if (dd->sigma_scale <= 0)
+        dd->sigma_scale = 1.0;
+    switch (dd->method) {
+    case REDUCER_PCA:
+        ret = pca_fit(X, ldx, n, dim, dd->r, dd->var_fraction, dd->uncentered, &r->pca, err);
+        break;
+    case REDUCER_KPCA:
+        if (dd->preimage != PREIMAGE_KWOK_TSANG && dd->preimage != PREIMAGE_FIXED_POINT &&
+            dd->preimage != PREIMAGE_LEARNED) {
+            ret = mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
+                             "kwok_tsang, fixed_point or learned)",
+                             preimage_method_name(dd->preimage));
+            break;
+        }
+        ret = kpca_fit(&(kpca_desc){.kernel = dd->kernel, .r = dd->r, .sigma = dd->sigma,
+                                    .sigma_scale = dd->sigma_scale, .eig_tol = dd->eig_tol,
+                                    .threads = dd->threads},
+                       X, ldx, n, dim, &r->kpca, err);
+        if (ret == 0) {
+            kpca_timings(r->kpca, &r->st.build_s, &r->st.eig_s);
+            r->st.sigma = kpca_sigma(r->kpca);
+        }
+        break;
+    case REDUCER_ISOMAP:
+        if (dd->preimage != PREIMAGE_BARYCENTRIC && dd->preimage != PREIMAGE_LEARNED) {
+            ret = mr_err_set(err, MR_EARG, NULL, 0, "Isomap has no '%s' pre-image (use "
+                             "barycentric or learned)", preimage_method_name(dd->preimage));
+            break;
+        }
+        ret = iso_fit(&(iso_desc){.r = dd->r, .neighbors = dd->neighbors, .eig_tol = dd->eig_tol,
+                                  .threads = dd->threads},
+                      X, ldx, n, dim, &r->iso, err);
+        if (ret == 0) {
+            iso_timings(r->iso, &r->st.build_s, &r->st.eig_s);
+            r->st.neighbors = iso_neighbors(r->iso);
+        }
+        break;
+    default:
+        ret = mr_err_set(err, MR_EARG, NULL, 0, "reducer_fit: unknown method %d", (int)dd->method);
+    }
+    if (ret < 0) {
+        reducer_destroy(r);
+        return ret;
+    }
+    r->st.total_fit_s = now_s() - t0;
+    if (dd->method == REDUCER_PCA)
+        r->st.eig_s = r->st.total_fit_s;
+    *out = r;
+    return 0;
+}
+
+int reducer_rank(const reducer *r)
+{
+    if (!r)
+        return 0;
+    if (r->pca)
+        return pca_rank(r->pca);
+    if (r->kpca)
+        return kpca_rank(r->kpca);
+    return iso_rank(r->iso);
+}
+
+int reducer_dim(const reducer *r)
+{
+    return r ? r->dim : 0;
+}
+
+int reducer_project(const reducer *r, const double *X, int ldx, int n, double *Y, int ldy,
+                    mr_err *err)
+{
+    if (!r)
+        return mr_err_set(err, MR_EARG, NULL, 0, "reducer_project: NULL reducer");
+    if (r->pca)
+        return pca_project(r->pca, X, ldx, n, Y, ldy, err);
+    if (r->kpca)
+        return kpca_project(r->kpca, X, ldx, n, Y, ldy, err);
+    return iso_project(r->iso, X, ldx, n, Y, ldy, err);
+}
+
+int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
+                        double *Xhat, int ldxh, mr_err *err)
+{
+    if (!r)
+        return mr_err_set(err, MR_EARG, NULL, 0, "reducer_reconstruct: NULL reducer");
+    if (r->pca)
+        return pca_reconstruct(r->pca, rr, Y, ldy, n, Xhat, ldxh, err);
+    if (r->kpca)
+        return kpca_reconstruct(r->kpca,
+                                &(kpca_preimage_opts){.method = r->d.preimage, .k = r->d.preimage_k,
+                                                      .fp_max_iter = r->d.fp_max_iter,
+                                                      .fp_tol = r->d.fp_tol, .ridge = r->d.ridge},
+                                rr, Y, ldy, n, Xhat, ldxh, err);
+    return iso_reconstruct(r->iso, r->d.preimage, r->d.preimage_k, r->d.ridge, rr, Y, ldy, n, Xhat,
+                           ldxh, err);
+}
+
+int reducer_explained_variance(const reducer *r, double *ratio, int k)
+{
+    if (!r || !ratio || k < 0)
+        return MR_EARG;
+    if (r->pca)
+        return pca_explained_variance(r->pca, ratio, k);
+    if (r->kpca)
+        return kpca_explained_variance(r->kpca, ratio, k);
+    return iso_explained_variance(r->iso, ratio, k);
+}
+
+void reducer_get_stats(const reducer *r, reducer_stats *st)
+{
+    if (!st)
+        return;
+    if (!r) {
+        *st = (reducer_stats){0};
+        return;
+    }
+    *st = r->st;
+}
+
+void reducer_destroy(reducer *r)
+{
+    if (!r)
+        return;
+    pca_destroy(r->pca);
+    kpca_destroy(r->kpca);
+    iso_destroy(r->iso);
+    free(r);
+}
