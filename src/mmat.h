@@ -78,6 +78,8 @@ typedef struct mmat {
     char **names;        /* nmotions motion names (copies) */
     double fps;          /* frame rate shared by all motions */
     const struct mr_skel *skel; /* skeleton of the first motion (borrowed) */
+    const struct mr_skel **mskel; /* nmotions: each motion's own skeleton (borrowed;
+                                     all equal to skel unless allow_mixed mixed them) */
     int ndof;            /* frame-vector length of that skeleton */
     int encoding;        /* MMAT_EULER or MMAT_SINCOS */
     int root_xz;         /* as built */
@@ -103,7 +105,8 @@ int mmat_build(const struct mr_motion *const *motions, int nmotions,
  * the motion at Xhat[i + j*ldx] for column j, ldx >= count[k]) into a new
  * motion: features -> DOF values (sincos -> atan2 in degrees), every angle
  * wrapped to (-180, 180], carried DOFs copied from the original rows (so the
- * root path is the original). out gets skel = m->skel, fps = m->fps and a
+ * root path is the original). out gets motion k's own skeleton
+ * (m->mskel[k], which is m->skel unless skeletons were mixed), fps = m->fps and a
  * copy of name (NULL: motion k's name); free it with motion_free. Returns 0
  * or MR_EARG (bad k / ldx / NULL) or MR_ENOMEM, *out zeroed on failure. */
 int mmat_decode(const mmat *m, int k, const double *Xhat, int ldx,
