@@ -1,0 +1,53 @@
+/* mocaprender: the program. Parses the command line, loads the config and
+ * hands both to the pipeline; decides the exit status (0 success, 1 runtime
+ * failure, 2 bad usage, config or input). */
+#include <malloc.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include "src/cfg.h"
+#include "src/cli.h"
+#include "src/err.h"
+#include "src/pipeline.h"
+
+int main(int argc, char **argv)
+{
+    /* llvmpipe allocates and frees megabytes per frame; glibc's heap
+     * trimming makes that 2-3.6x slower (see TOOLCHAIN.md) */
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+
+    cli_opts o;
+    mr_err err = {0};
+    if (cli_parse(argc, argv, &o, &err) < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return mr_err_exit_status(err.code);
+    }
+    if (o.action == CLI_HELP) {
+        cli_usage(stdout);
+        return 0;
+    }
+    if (o.action == CLI_VERSION) {
+        cli_version(stdout);
+        return 0;
+    }
+
+    cfg c;
+    if (cfg_load(o.config, &c, &err) < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return mr_err_exit_status(err.code);
+    }
+    pipeline_opts po = {
+        .out_dir = o.out_dir,
+        .dry_run = o.dry_run,
+        .verbosity = o.verbosity,
+        .progress = isatty(2) && o.verbosity >= 0,
+        .log = stderr,
+    };
+    int rc = pipeline_run(&c, &po, &err);
+    cfg_free(&c);
+    if (rc < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return mr_err_exit_status(rc);
+    }
+    return 0;
+}
