@@ -82,4 +82,35 @@ int video_render(const video_desc *d, mr_err *err);
  * floor((nframes-1)/src_fps * fps) + 1. Returns 0 for invalid arguments. */
 int video_output_frames(int nframes, double src_fps, double fps);
 
+/* ---- lower level: the frame renderer alone (tests, benchmarks) -----------
+ * video_render is video_renderer_* on one thread plus the encoder on another.
+ * A renderer validates d like video_render (path and stills may be unset),
+ * makes the OSMesa context current on the calling thread and draws output
+ * frame k (0-based, < video_renderer_frames) into a caller buffer of
+ * width*height*4 bytes: B,G,R,A, rows BOTTOM-UP (OpenGL order). The desc's
+ * arrays must outlive the renderer. Not thread-safe; use it on one thread. */
+typedef struct video_renderer video_renderer;
+
+int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err);
+int video_renderer_frames(const video_renderer *r);
+void video_renderer_size(const video_renderer *r, int *width, int *height);
+int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err);
+
+/* Where world point p (cm) lands in output frame k when drawn in panel i,
+ * with exactly the renderer's camera and layout: *x, *y in pixels from the
+ * frame's top-left corner. Returns 0, or -1 when p is behind the camera or
+ * k / i are out of range. */
+int video_project(const video_renderer *r, int k, int panel, const double p[3],
+                  double *x, double *y);
+
+/* The joint positions panel i shows at output frame k (njoints × 3, cm,
+ * resampled by time); NULL when out of range. Valid until the next call. */
+const double *video_renderer_pose(video_renderer *r, int k, int panel);
+
+/* The floor height (cm) used for the whole video. */
+double video_renderer_floor(const video_renderer *r);
+
+/* NULL is a no-op. */
+void video_renderer_destroy(video_renderer *r);
+
 #endif

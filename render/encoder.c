@@ -1,0 +1,219 @@
+/* encoder: see encoder.h. */
+#include "render/encoder.h"
+
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/opt.h>
+#include <libavutil/imgutils.h>
+#include <libswscale/swscale.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+struct enc {
+    AVFormatContext *oc;
+    AVCodecContext *c;
+    AVStream *st;
+    AVFrame *frame;
+    AVPacket *pkt;
+    struct SwsContext *sws;
+    int width, height, nframes, finished, opened_io, header;
+    char *path, *tmp;
+};
+
+int enc_temp_name(const char *path, char *buf, size_t n)
+{
+    const char *slash = strrchr(path, '/');
+    int dirlen = slash ? (int)(slash - path + 1) : 0;
+    const char *base = slash ? slash + 1 : path;
+    int w = snprintf(buf, n, "%.*s.%s.part-%ld", dirlen, path, base, (long)getpid());
+    return (w < 0 || (size_t)w >= n) ? -1 : 0;
+}
+
+static int av_fail(mr_err *err, int code, int averr, const char *what, const char *path)
+{
+    return mr_err_set(err, code, path, 0, "%s: %s", what, av_err2str(averr));
+}
+
+int enc_open(const enc_desc *d, enc **out, mr_err *err)
+{
+    int ret = 0, r;
+    AVDictionary *opts = NULL;
+    enc *e = NULL;
+    if (!d || !d->path || !d->path[0] || !out)
+        return mr_err_set(err, MR_EARG, NULL, 0, "enc_open: no output path");
+    if (d->width < 16 || d->height < 16 || (d->width & 1) || (d->height & 1))
+        return mr_err_set(err, MR_ERANGE, d->path, 0,
+                          "video size %dx%d: width and height must be even and at least 16 (yuv420p halves them)",
+                          d->width, d->height);
+    double fps = d->fps > 0 ? d->fps : 30;
+    e = calloc(1, sizeof *e);
+    if (!e) return mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory");
+    e->width = d->width;
+    e->height = d->height;
+    size_t plen = strlen(d->path);
+    e->path = malloc(plen + 1);
+    e->tmp = malloc(plen + 64);
+    if (!e->path || !e->tmp) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory"); goto fail; }
+    memcpy(e->path, d->path, plen + 1);
+    if (enc_temp_name(d->path, e->tmp, plen + 64) < 0) {
+        ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name");
+        goto fail;
+    }
+
+    /* Library code never prints: silence libav's and x264's informational
+     * logging unless the program chose a level of its own. */
+    if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_QUIET);
+
+    const AVCodec *codec = avcodec_find_encoder_by_name("libx264");
+    if (!codec) { ret = mr_err_set(err, MR_EAV, NULL, 0, "libx264 encoder not available in libavcodec"); goto fail; }
+    if ((r = avformat_alloc_output_context2(&e->oc, NULL, "mp4", e->tmp)) < 0 || !e->oc) {
+        ret = av_fail(err, MR_EAV, r, "cannot create an MP4 muxer", d->path);
+        goto fail;
+    }
+    e->st = avformat_new_stream(e->oc, NULL);
+    e->c = avcodec_alloc_context3(codec);
+    e->frame = av_frame_alloc();
+    e->pkt = av_packet_alloc();
+    if (!e->st || !e->c || !e->frame || !e->pkt) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory"); goto fail; }
+
+    AVRational rate = av_d2q(fps, 100000);
+    AVCodecContext *c = e->c;
+    c->width = d->width;
+    c->height = d->height;
+    c->pix_fmt = AV_PIX_FMT_YUV420P;
+    c->time_base = av_inv_q(rate);
+    c->framerate = rate;
+    c->sample_aspect_ratio = (AVRational){ 1, 1 };
+    c->thread_count = d->threads > 0 ? d->threads : 2;
+    c->color_range = AVCOL_RANGE_MPEG;
+    c->colorspace = AVCOL_SPC_SMPTE170M;
+    c->color_primaries = AVCOL_PRI_SMPTE170M;
+    c->color_trc = AVCOL_TRC_SMPTE170M;
+    if (e->oc->oformat->flags & AVFMT_GLOBALHEADER)
+        c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    char crf[16];
+    snprintf(crf, sizeof crf, "%d", d->crf > 0 ? d->crf : 23);
+    if ((r = av_opt_set(c->priv_data, "preset", d->preset ? d->preset : "veryfast", 0)) < 0) {
+        ret = mr_err_set(err, MR_ECONFIG, NULL, 0, "x264 preset '%s': %s",
+                         d->preset ? d->preset : "veryfast", av_err2str(r));
+        goto fail;
+    }
+    if ((r = av_opt_set(c->priv_data, "crf", crf, 0)) < 0) {
+        ret = av_fail(err, MR_ECONFIG, r, "x264 crf", NULL);
+        goto fail;
+    }
+    if ((r = avcodec_open2(c, codec, NULL)) < 0) {
+        ret = av_fail(err, MR_EAV, r, "cannot open libx264", NULL);
+        goto fail;
+    }
+    if ((r = avcodec_parameters_from_context(e->st->codecpar, c)) < 0) {
+        ret = av_fail(err, MR_EAV, r, "codec parameters", NULL);
+        goto fail;
+    }
+    e->st->time_base = c->time_base;
+    e->st->avg_frame_rate = rate;
+
+    e->frame->format = AV_PIX_FMT_YUV420P;
+    e->frame->width = d->width;
+    e->frame->height = d->height;
+    if ((r = av_frame_get_buffer(e->frame, 0)) < 0) {
+        ret = av_fail(err, MR_ENOMEM, r, "frame buffer", NULL);
+        goto fail;
+    }
+    e->sws = sws_getContext(d->width, d->height, AV_PIX_FMT_BGRA, d->width, d->height,
+                            AV_PIX_FMT_YUV420P, SWS_BILINEAR, NULL, NULL, NULL);
+    if (!e->sws) { ret = mr_err_set(err, MR_EAV, NULL, 0, "cannot create the swscale context"); goto fail; }
+    /* Source full-range RGB, destination BT.601 limited range, as tagged. */
+    sws_setColorspaceDetails(e->sws, sws_getCoefficients(SWS_CS_ITU601), 1,
+                             sws_getCoefficients(SWS_CS_ITU601), 0, 0, 1 << 16, 1 << 16);
+
+    if ((r = avio_open(&e->oc->pb, e->tmp, AVIO_FLAG_WRITE)) < 0) {
+        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot write the video: %s", av_err2str(r));
+        goto fail;
+    }
+    e->opened_io = 1;
+    av_dict_set(&opts, "movflags", "+faststart", 0);
+    if ((r = avformat_write_header(e->oc, &opts)) < 0) {
+        ret = av_fail(err, MR_EAV, r, "cannot write the MP4 header", d->path);
+        goto fail;
+    }
+    e->header = 1;
+    av_dict_free(&opts);
+    *out = e;
+    return 0;
+fail:
+    av_dict_free(&opts);
+    enc_close(&e);
+    return ret;
+}
+
+/* Sends frame (NULL flushes) and writes every packet the encoder hands back. */
+static int drain(enc *e, AVFrame *frame, mr_err *err)
+{
+    int r = avcodec_send_frame(e->c, frame);
+    if (r < 0) return av_fail(err, MR_EAV, r, "x264 rejected a frame", e->path);
+    for (;;) {
+        r = avcodec_receive_packet(e->c, e->pkt);
+        if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return 0;
+        if (r < 0) return av_fail(err, MR_EAV, r, "x264 encoding failed", e->path);
+        av_packet_rescale_ts(e->pkt, e->c->time_base, e->st->time_base);
+        e->pkt->stream_index = e->st->index;
+        r = av_interleaved_write_frame(e->oc, e->pkt);   /* takes the packet's data; pkt is blank after */
+        if (r < 0) return mr_err_set(err, MR_EIO, e->path, 0, "cannot write the video: %s", av_err2str(r));
+    }
+}
+
+int enc_write_bgra(enc *e, const uint8_t *bgra, mr_err *err)
+{
+    int r = av_frame_make_writable(e->frame);
+    if (r < 0) return av_fail(err, MR_EAV, r, "frame not writable", e->path);
+    int stride = e->width * 4;
+    /* Bottom-up rows: start at the last row, walk backwards. */
+    const uint8_t *src[4] = { bgra + (size_t)(e->height - 1) * (size_t)stride, NULL, NULL, NULL };
+    const int srcs[4] = { -stride, 0, 0, 0 };
+    sws_scale(e->sws, src, srcs, 0, e->height, e->frame->data, e->frame->linesize);
+    e->frame->pts = e->nframes++;
+    return drain(e, e->frame, err);
+}
+
+int enc_finish(enc *e, mr_err *err)
+{
+    int ret, r;
+    if ((ret = drain(e, NULL, err)) < 0) return ret;
+    if ((r = av_write_trailer(e->oc)) < 0)
+        return mr_err_set(err, MR_EIO, e->path, 0, "cannot finish the MP4: %s", av_err2str(r));
+    e->header = 0;
+    if ((r = avio_closep(&e->oc->pb)) < 0)
+        return mr_err_set(err, MR_EIO, e->path, 0, "cannot close the video: %s", av_err2str(r));
+    e->opened_io = 0;
+    if (rename(e->tmp, e->path) != 0)
+        return mr_err_set(err, MR_EIO, e->path, 0, "cannot rename the finished video into place");
+    e->finished = 1;
+    return 0;
+}
+
+int enc_frames(const enc *e)
+{
+    return e ? e->nframes : 0;
+}
+
+void enc_close(enc **pe)
+{
+    if (!pe || !*pe) return;
+    enc *e = *pe;
+    if (e->oc) {
+        if (e->opened_io) avio_closep(&e->oc->pb);
+        avformat_free_context(e->oc);
+    }
+    if (!e->finished && e->tmp) remove(e->tmp);   /* never created: harmless */
+    avcodec_free_context(&e->c);
+    av_frame_free(&e->frame);
+    av_packet_free(&e->pkt);
+    sws_freeContext(e->sws);
+    free(e->path);
+    free(e->tmp);
+    free(e);
+    *pe = NULL;
+}

@@ -1,0 +1,63 @@
+/* encoder: BGRA frames in, H.264 (libx264) in an MP4 out, written atomically.
+ *
+ *     enc *e = NULL;
+ *     if (enc_open(&(enc_desc){ .path = "out/a.mp4", .width = 1280, .height = 720,
+ *                               .fps = 30 }, &e, &err) < 0) goto fail;
+ *     for each frame: enc_write_bgra(e, pixels, &err);  // rows bottom-up
+ *     enc_finish(e, &err);      // flush, trailer, rename into place
+ *     enc_close(&e);            // frees; removes the temporary if not finished
+ *
+ * Frames are B,G,R,A bytes, width*4 bytes per row, bottom row first (as
+ * OpenGL reads them); swscale converts them to yuv420p (BT.601, limited
+ * range, bilinear), flipping for free through a negative stride. The stream
+ * is tagged BT.601 limited range; time base 1/fps; the MP4 is written with
+ * movflags=+faststart. x264 runs a fixed number of threads so the same input
+ * gives the same bytes.
+ *
+ * Atomic output: the file is written as ".<name>.part-<pid>" in the target's
+ * folder and renamed to the final path by enc_finish. Ownership: enc_open
+ * copies the path; the caller keeps the frame buffers.
+ */
+#ifndef MR_RENDER_ENCODER_H
+#define MR_RENDER_ENCODER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "src/err.h"
+
+typedef struct enc_desc {
+    const char *path;     /* final MP4 path */
+    int width, height;    /* even, ≥ 16 */
+    double fps;           /* > 0; 0 → 30 */
+    int crf;              /* 0 → 23 */
+    const char *preset;   /* NULL → "veryfast" */
+    int threads;          /* 0 → 2 */
+} enc_desc;
+
+typedef struct enc enc;
+
+/* Opens the encoder and the temporary output. Returns 0, MR_ERANGE for odd or
+ * too small sizes, MR_EARG for a NULL path, MR_EIO when the temporary file
+ * cannot be created, MR_EAV for libav failures (message via av_err2str). */
+int enc_open(const enc_desc *d, enc **out, mr_err *err);
+
+/* Converts and encodes one frame. Returns 0 or MR_EAV / MR_EIO. */
+int enc_write_bgra(enc *e, const uint8_t *bgra_bottom_up, mr_err *err);
+
+/* Flushes the encoder, writes the trailer (faststart rewrite), closes and
+ * renames the file into place. Returns 0 or MR_EAV / MR_EIO; on failure the
+ * temporary stays for enc_close to remove. */
+int enc_finish(enc *e, mr_err *err);
+
+/* Frames written so far. */
+int enc_frames(const enc *e);
+
+/* Frees everything and nulls *e; if enc_finish did not succeed, the
+ * temporary file is removed. NULL or *e NULL is a no-op. */
+void enc_close(enc **e);
+
+/* Builds the temporary name for path into buf (size n): same folder,
+ * ".<base>.part-<pid>". Returns 0, or -1 when it does not fit. */
+int enc_temp_name(const char *path, char *buf, size_t n);
+
+#endif

@@ -1,0 +1,156 @@
+/* gl: see gl.h. */
+#define GL_GLEXT_PROTOTYPES 1
+#include "render/gl.h"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <malloc.h>
+#include <stdlib.h>
+
+/* The module-level context (see gl.h). OSMesa needs a colour buffer to make
+ * the context current; all drawing goes to FBOs, so it stays tiny. */
+static struct {
+    OSMesaContext ctx;
+    uint8_t osbuf[16 * 16 * 4];
+    int width, height, samples, max_samples, generation;
+    GLuint fbo_ms, rb_ms_color, rb_ms_depth;   /* multisample draw target, 0 when samples = 1 */
+    GLuint fbo, rb_color, rb_depth;            /* single-sample target (resolve / direct) */
+} g;
+
+static void free_targets(void)
+{
+    if (g.fbo_ms) glDeleteFramebuffers(1, &g.fbo_ms);
+    if (g.rb_ms_color) glDeleteRenderbuffers(1, &g.rb_ms_color);
+    if (g.rb_ms_depth) glDeleteRenderbuffers(1, &g.rb_ms_depth);
+    if (g.fbo) glDeleteFramebuffers(1, &g.fbo);
+    if (g.rb_color) glDeleteRenderbuffers(1, &g.rb_color);
+    if (g.rb_depth) glDeleteRenderbuffers(1, &g.rb_depth);
+    g.fbo_ms = g.rb_ms_color = g.rb_ms_depth = 0;
+    g.fbo = g.rb_color = g.rb_depth = 0;
+    g.width = g.height = g.samples = 0;
+}
+
+static GLuint make_rb(int samples, GLenum fmt, int w, int h)
+{
+    GLuint rb = 0;
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    if (samples > 1)
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, fmt, w, h);
+    else
+        glRenderbufferStorage(GL_RENDERBUFFER, fmt, w, h);
+    return rb;
+}
+
+static int make_fbo(GLuint *fbo, GLuint *color, GLuint *depth, int samples,
+                    int w, int h, mr_err *err)
+{
+    glGenFramebuffers(1, fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, *fbo);
+    *color = make_rb(samples, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *color);
+    *depth = make_rb(samples, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, *depth);
+    GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (st != GL_FRAMEBUFFER_COMPLETE)
+        return mr_err_set(err, MR_EGL, NULL, 0,
+                          "framebuffer %dx%d with %d samples is incomplete (status 0x%x)",
+                          w, h, samples, (unsigned)st);
+    return 0;
+}
+
+int gl_begin(const gl_target *t, mr_err *err)
+{
+    int ret = 0;
+    if (!t || t->width < 1 || t->height < 1)
+        return mr_err_set(err, MR_EARG, NULL, 0, "gl_begin: invalid target size");
+    if (!g.ctx) {
+        static int trimmed;
+        if (!trimmed) {
+            /* llvmpipe allocates and frees megabytes per frame; without this,
+             * glibc returns them to the kernel each time (2-3.6x slower). */
+            mallopt(M_TRIM_THRESHOLD, 256 << 20);
+            trimmed = 1;
+        }
+        const int attrs[] = { OSMESA_FORMAT, OSMESA_BGRA, OSMESA_DEPTH_BITS, 0,
+                              OSMESA_STENCIL_BITS, 0, OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0 };
+        g.ctx = OSMesaCreateContextAttribs(attrs, NULL);
+        if (!g.ctx)
+            return mr_err_set(err, MR_EGL, NULL, 0, "OSMesaCreateContextAttribs failed");
+        g.generation++;
+    }
+    if (!OSMesaMakeCurrent(g.ctx, g.osbuf, GL_UNSIGNED_BYTE, 16, 16))
+        return mr_err_set(err, MR_EGL, NULL, 0, "OSMesaMakeCurrent failed");
+    if (!g.max_samples) {
+        GLint ms = 1;
+        glGetIntegerv(GL_MAX_SAMPLES, &ms);
+        g.max_samples = ms < 1 ? 1 : ms;
+    }
+    int samples = t->samples <= 1 ? 1 : t->samples;
+    if (samples > g.max_samples) samples = g.max_samples;
+    if (g.width != t->width || g.height != t->height || g.samples != samples) {
+        free_targets();
+        if ((ret = make_fbo(&g.fbo, &g.rb_color, &g.rb_depth, 1, t->width, t->height, err)) < 0)
+            goto fail;
+        if (samples > 1 &&
+            (ret = make_fbo(&g.fbo_ms, &g.rb_ms_color, &g.rb_ms_depth, samples,
+                            t->width, t->height, err)) < 0)
+            goto fail;
+        g.width = t->width;
+        g.height = t->height;
+        g.samples = samples;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, g.samples > 1 ? g.fbo_ms : g.fbo);
+    glViewport(0, 0, g.width, g.height);
+    if (glGetError() != GL_NO_ERROR) {
+        ret = mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error while setting up a %dx%d target",
+                         t->width, t->height);
+        goto fail;
+    }
+    return 0;
+fail:
+    free_targets();
+    return ret;
+}
+
+int gl_samples(void)
+{
+    return g.samples ? g.samples : 1;
+}
+
+int gl_read_bgra(uint8_t *out, mr_err *err)
+{
+    if (!g.ctx || !g.fbo)
+        return mr_err_set(err, MR_EGL, NULL, 0, "gl_read_bgra without gl_begin");
+    if (g.samples > 1) {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo_ms);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo);
+        glBlitFramebuffer(0, 0, g.width, g.height, 0, 0, g.width, g.height,
+                          GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+    glFinish();
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, g.width, g.height, GL_BGRA, GL_UNSIGNED_BYTE, out);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.samples > 1 ? g.fbo_ms : g.fbo);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR)
+        return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);
+    return 0;
+}
+
+int gl_generation(void)
+{
+    return g.ctx ? g.generation : 0;
+}
+
+void gl_shutdown(void)
+{
+    if (!g.ctx) return;
+    OSMesaMakeCurrent(g.ctx, g.osbuf, GL_UNSIGNED_BYTE, 16, 16);
+    free_targets();
+    OSMesaDestroyContext(g.ctx);
+    g.ctx = NULL;
+    g.max_samples = 0;
+}

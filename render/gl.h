@@ -1,0 +1,56 @@
+/* gl: the one OSMesa context of the process and its offscreen framebuffers.
+ *
+ * OSMesa (llvmpipe) renders without any display. The context is the one
+ * documented module-level object of the render wing: it is created on the
+ * first gl_begin() and kept for the rest of the run (creating a context costs
+ * tens of milliseconds and llvmpipe compiles its shaders per context);
+ * gl_shutdown() releases it (tests call it so leak checkers stay quiet).
+ *
+ *     gl_begin(&(gl_target){ .width = 1280, .height = 720, .samples = 4 }, &err);
+ *     ... draw with plain OpenGL (compatibility profile) ...
+ *     gl_read_bgra(pixels, &err);   // width*height*4 bytes, rows bottom-up
+ *
+ * Drawing goes to a framebuffer object: with samples > 1 a multisample colour
+ * + depth renderbuffer that gl_read_bgra resolves by blit into a single-sample
+ * one before reading; with samples ≤ 1 straight into the single-sample one.
+ * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
+ *
+ * Threads: the context is current on the thread that called gl_begin; all
+ * gl_* calls and drawing must come from that thread. Not reentrant.
+ */
+#ifndef MR_RENDER_GL_H
+#define MR_RENDER_GL_H
+
+#include <stdint.h>
+#include "src/err.h"
+
+typedef struct gl_target {
+    int width, height;   /* pixels, ≥ 1 */
+    int samples;         /* MSAA samples; ≤ 1 → none; clamped to GL_MAX_SAMPLES */
+} gl_target;
+
+/* Makes the context current (creating it on first use, and once per process
+ * sets glibc's heap trim threshold, see TOOLCHAIN.md) and binds a draw
+ * framebuffer of the requested size and sample count (re-created only when
+ * they change). Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
+int gl_begin(const gl_target *t, mr_err *err);
+
+/* The sample count actually in use after gl_begin (1 for none). */
+int gl_samples(void);
+
+/* Resolves the multisample buffer if any, waits for rendering (glFinish) and
+ * reads the whole target as B,G,R,A bytes, bottom row first, into out
+ * (width*height*4 bytes, owned by the caller). Returns 0 or MR_EGL.
+ * Leaves the draw framebuffer bound for the next frame. */
+int gl_read_bgra(uint8_t *out, mr_err *err);
+
+/* A counter that changes whenever a new context is created (0 before the
+ * first), so modules holding GL objects (textures) know when to re-create
+ * them. */
+int gl_generation(void);
+
+/* Destroys the framebuffers and the context; the next gl_begin creates a new
+ * one. A no-op when there is none. */
+void gl_shutdown(void);
+
+#endif

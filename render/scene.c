@@ -1,0 +1,425 @@
+/* scene: see scene.h. */
+#define GL_GLEXT_PROTOTYPES 1
+#include "render/scene.h"
+#include "render/gl.h"
+
+#include <GL/gl.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SC_PI 3.14159265358979323846
+#define CYL_SIDES 10
+
+const float scene_default_bg[3] = { 0.86f, 0.88f, 0.91f };
+
+typedef struct vtx { float p[3]; uint8_t c[4]; } vtx;
+
+struct scene {
+    vtx *v;                 /* vertices being built */
+    size_t n, cap;
+    GLuint *ix;             /* triangle indices into v */
+    size_t ni, icap;
+    float sphere[42][3];    /* unit icosphere (subdivision 1); normal = position */
+    int nsphere;
+    GLuint sphere_ix[80 * 3];
+    GLuint floor_tex;       /* checker texture, of context generation tex_gen */
+    int tex_gen;
+};
+
+/* ---- geometry buffer ---------------------------------------------------- */
+
+/* Room for more vertices and more_ix indices. */
+static int reserve(scene *s, size_t more, size_t more_ix)
+{
+    if (s->n + more > s->cap) {
+        size_t cap = s->cap ? s->cap : 4096;
+        while (cap < s->n + more) cap *= 2;
+        vtx *nv = realloc(s->v, cap * sizeof *nv);
+        if (!nv) return -1;
+        s->v = nv;
+        s->cap = cap;
+    }
+    if (s->ni + more_ix > s->icap) {
+        size_t cap = s->icap ? s->icap : 8192;
+        while (cap < s->ni + more_ix) cap *= 2;
+        GLuint *ni = realloc(s->ix, cap * sizeof *ni);
+        if (!ni) return -1;
+        s->ix = ni;
+        s->icap = cap;
+    }
+    return 0;
+}
+
+static inline void tri(scene *s, size_t a, size_t b, size_t c)
+{
+    s->ix[s->ni++] = (GLuint)a;
+    s->ix[s->ni++] = (GLuint)b;
+    s->ix[s->ni++] = (GLuint)c;
+}
+
+static inline void put(scene *s, double x, double y, double z, const uint8_t c[4])
+{
+    vtx *v = &s->v[s->n++];
+    v->p[0] = (float)x; v->p[1] = (float)y; v->p[2] = (float)z;
+    memcpy(v->c, c, 4);
+}
+
+/* Draws the indexed triangles built so far; keep → leave them for a second pass. */
+static void flush_keep(scene *s, int keep)
+{
+    if (s->ni) {
+        glVertexPointer(3, GL_FLOAT, sizeof(vtx), s->v[0].p);
+        glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(vtx), s->v[0].c);
+        glDrawElements(GL_TRIANGLES, (GLsizei)s->ni, GL_UNSIGNED_INT, s->ix);
+    }
+    if (!keep) s->n = s->ni = 0;
+}
+
+static void flush(scene *s) { flush_keep(s, 0); }
+
+/* ---- unit icosphere ----------------------------------------------------- */
+
+static void norm3(float v[3])
+{
+    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    v[0] /= l; v[1] /= l; v[2] /= l;
+}
+
+static void build_sphere(scene *s)
+{
+    const float t = 1.6180339887f;
+    float vt[12][3] = { {-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                        {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                        {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1} };
+    static const int f[20][3] = { {0,11,5},{0,5,1},{0,1,7},{0,7,10},{0,10,11},
+        {1,5,9},{5,11,4},{11,10,2},{10,7,6},{7,1,8},{3,9,4},{3,4,2},{3,2,6},
+        {3,6,8},{3,8,9},{4,9,5},{2,4,11},{6,2,10},{8,6,7},{9,8,1} };
+    for (int i = 0; i < 12; i++) norm3(vt[i]);
+    int n = 0, ni = 0;
+    for (int i = 0; i < 20; i++) {
+        float a[3], b[3], c[3], ab[3], bc[3], ca[3];
+        memcpy(a, vt[f[i][0]], sizeof a);
+        memcpy(b, vt[f[i][1]], sizeof b);
+        memcpy(c, vt[f[i][2]], sizeof c);
+        for (int k = 0; k < 3; k++) {
+            ab[k] = a[k] + b[k]; bc[k] = b[k] + c[k]; ca[k] = c[k] + a[k];
+        }
+        norm3(ab); norm3(bc); norm3(ca);
+        const float *tri[4][3] = { {a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca} };
+        for (int q = 0; q < 4; q++)
+            for (int k = 0; k < 3; k++) {
+                /* Shared edges give bit-identical midpoints (a+b == b+a). */
+                int found = -1;
+                for (int m = 0; m < n && found < 0; m++)
+                    if (!memcmp(s->sphere[m], tri[q][k], sizeof(float[3]))) found = m;
+                if (found < 0) {
+                    memcpy(s->sphere[n], tri[q][k], sizeof(float[3]));
+                    found = n++;
+                }
+                s->sphere_ix[ni++] = (GLuint)found;
+            }
+    }
+    s->nsphere = n;
+}
+
+int scene_create(scene **out, mr_err *err)
+{
+    scene *s = calloc(1, sizeof *s);
+    if (!s) return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene_create: out of memory");
+    build_sphere(s);
+    *out = s;
+    return 0;
+}
+
+void scene_destroy(scene *s)
+{
+    if (!s) return;
+    /* The texture dies with its context; delete it only while that lives. */
+    if (s->floor_tex && s->tex_gen == gl_generation()) glDeleteTextures(1, &s->floor_tex);
+    free(s->v);
+    free(s->ix);
+    free(s);
+}
+
+void scene_clear(int width, int height, const float rgb[3])
+{
+    glDisable(GL_SCISSOR_TEST);
+    glViewport(0, 0, width, height);
+    glClearColor(rgb[0], rgb[1], rgb[2], 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+/* ---- shading ------------------------------------------------------------ */
+
+typedef struct light { double l[3], h[3]; } light;
+
+static void shade(const light *L, const float base[4], double nx, double ny, double nz, uint8_t c[4])
+{
+    double d = nx * L->l[0] + ny * L->l[1] + nz * L->l[2];
+    if (d < 0) d = 0;
+    double sp = nx * L->h[0] + ny * L->h[1] + nz * L->h[2];
+    sp = sp > 0 ? pow(sp, 20) * 0.22 : 0;
+    for (int k = 0; k < 3; k++) {
+        double v = base[k] * (0.38 + 0.68 * d) + sp;
+        c[k] = (uint8_t)(v >= 1 ? 255 : v <= 0 ? 0 : v * 255 + 0.5);
+    }
+    c[3] = (uint8_t)(base[3] * 255 + 0.5);
+}
+
+static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4])
+{
+    size_t b = s->n;
+    for (int i = 0; i < s->nsphere; i++) {
+        const float *u = s->sphere[i];
+        uint8_t c[4];
+        shade(L, base, u[0], u[1], u[2], c);
+        put(s, ctr[0] + r * u[0], ctr[1] + r * u[1], ctr[2] + r * u[2], c);
+    }
+    for (int i = 0; i < 80 * 3; i++) s->ix[s->ni++] = (GLuint)(b + s->sphere_ix[i]);
+}
+
+static void add_cylinder(scene *s, const light *L, const double a[3], const double b[3],
+                         double r, const float base[4])
+{
+    double ax[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+    double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    if (len < 1e-6) return;
+    for (int k = 0; k < 3; k++) ax[k] /= len;
+    /* Two unit vectors perpendicular to the axis. */
+    double t[3] = { 1, 0, 0 };
+    if (fabs(ax[0]) > 0.9) { t[0] = 0; t[1] = 1; }
+    double u[3] = { ax[1] * t[2] - ax[2] * t[1], ax[2] * t[0] - ax[0] * t[2], ax[0] * t[1] - ax[1] * t[0] };
+    double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (int k = 0; k < 3; k++) u[k] /= ul;
+    double w[3] = { ax[1] * u[2] - ax[2] * u[1], ax[2] * u[0] - ax[0] * u[2], ax[0] * u[1] - ax[1] * u[0] };
+    size_t base0 = s->n;
+    for (int i = 0; i < CYL_SIDES; i++) {
+        double th = 2 * SC_PI * i / CYL_SIDES, cs = cos(th), sn = sin(th);
+        double nr[3];
+        uint8_t col[4];
+        for (int k = 0; k < 3; k++) nr[k] = cs * u[k] + sn * w[k];
+        shade(L, base, nr[0], nr[1], nr[2], col);
+        put(s, a[0] + r * nr[0], a[1] + r * nr[1], a[2] + r * nr[2], col);
+        put(s, b[0] + r * nr[0], b[1] + r * nr[1], b[2] + r * nr[2], col);
+    }
+    for (int i = 0; i < CYL_SIDES; i++) {
+        size_t p0 = base0 + 2 * (size_t)i, p1 = base0 + 2 * (size_t)((i + 1) % CYL_SIDES);
+        tri(s, p0, p1, p1 + 1);
+        tri(s, p0, p1 + 1, p0 + 1);
+    }
+}
+
+static int add_figure(scene *s, const light *L, const scene_figure *f)
+{
+    double H = f->scale_cm > 0 ? f->scale_cm : 170;
+    double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
+    if (reserve(s, (size_t)f->njoints * ((size_t)s->nsphere + CYL_SIDES * 2),
+                (size_t)f->njoints * (80 * 3 + CYL_SIDES * 6)) < 0)
+        return -1;
+    for (int j = 0; j < f->njoints; j++) {
+        const double *pj = f->joints + 3 * (size_t)j;
+        int p = f->parent ? f->parent[j] : -1;
+        if (p >= 0 && p < f->njoints)
+            add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba);
+        add_sphere(s, L, pj, j == f->head_joint ? rh : rj, f->rgba);
+    }
+    return 0;
+}
+
+/* ---- floor and shadows -------------------------------------------------- */
+
+/* The checker texture: 2 × 2 tiles, 32 texels each, mipmapped so distant
+ * tiles blend to their mean instead of shimmering. */
+static void make_floor_tex(scene *s, const float bg[3])
+{
+    enum { T = 64 };
+    uint8_t img[T * T * 4];   /* 16 KiB */
+    uint8_t c0[3], c1[3];
+    for (int k = 0; k < 3; k++) {
+        c0[k] = (uint8_t)(255 * (bg[k] - 0.12f) + 0.5f);
+        c1[k] = (uint8_t)(255 * (bg[k] - 0.21f) + 0.5f);
+    }
+    for (int y = 0; y < T; y++)
+        for (int x = 0; x < T; x++) {
+            const uint8_t *c = (((x / (T / 2)) + (y / (T / 2))) & 1) ? c0 : c1;
+            uint8_t *p = img + 4 * (y * T + x);
+            p[0] = c[0]; p[1] = c[1]; p[2] = c[2]; p[3] = 255;
+        }
+    glGenTextures(1, &s->floor_tex);
+    glBindTexture(GL_TEXTURE_2D, s->floor_tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, T, T, 0, GL_RGBA, GL_UNSIGNED_BYTE, img);
+    s->tex_gen = gl_generation();
+}
+
+/* One textured quad, world-aligned tiles of 50 cm, reaching into the fog. */
+static void draw_floor(scene *s, const cam_view *v, double fy, const float bg[3])
+{
+    if (!s->floor_tex || s->tex_gen != gl_generation()) make_floor_tex(s, bg);
+    double dist = 0;
+    for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
+    double ext = sqrt(dist) * 4;
+    double tile = 50;   /* cm; one texture repeat = 2 tiles */
+    double cx = v->target[0], cz = v->target[2];
+    GLfloat pos[4][3], tc[4][2];
+    const double sx[4] = { -1, 1, 1, -1 }, sz[4] = { -1, -1, 1, 1 };
+    for (int i = 0; i < 4; i++) {
+        double x = cx + sx[i] * ext, z = cz + sz[i] * ext;
+        pos[i][0] = (GLfloat)x; pos[i][1] = (GLfloat)fy; pos[i][2] = (GLfloat)z;
+        tc[i][0] = (GLfloat)(x / (2 * tile)); tc[i][1] = (GLfloat)(z / (2 * tile));
+    }
+    glBindTexture(GL_TEXTURE_2D, s->floor_tex);
+    glEnable(GL_TEXTURE_2D);
+    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
+    glDisableClientState(GL_COLOR_ARRAY);
+    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+    glVertexPointer(3, GL_FLOAT, 0, pos);
+    glTexCoordPointer(2, GL_FLOAT, 0, tc);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
+    glDisableClientState(GL_TEXTURE_COORD_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    glDisable(GL_TEXTURE_2D);
+}
+
+static void add_blob(scene *s, double x, double y, double z, double r, double alpha)
+{
+    enum { SEG = 20 };
+    uint8_t cc[4] = { 10, 12, 20, (uint8_t)(alpha * 255 + 0.5) }, ce[4] = { 10, 12, 20, 0 };
+    size_t c = s->n;
+    put(s, x, y, z, cc);
+    for (int i = 0; i < SEG; i++) {
+        double a0 = 2 * SC_PI * i / SEG;
+        put(s, x + r * cos(a0), y, z + r * sin(a0), ce);
+    }
+    for (int i = 0; i < SEG; i++) tri(s, c, c + 1 + (size_t)((i + 1) % SEG), c + 1 + (size_t)i);
+}
+
+static int add_shadow(scene *s, const scene_figure *f, double fy)
+{
+    double H = f->scale_cm > 0 ? f->scale_cm : 170;
+    if (reserve(s, (size_t)(f->njoints + 1) * 21, (size_t)(f->njoints + 1) * 60) < 0) return -1;
+    double cx = 0, cz = 0, miny = 1e30;
+    for (int j = 0; j < f->njoints; j++) {
+        cx += f->joints[3 * j];
+        cz += f->joints[3 * j + 2];
+        if (f->joints[3 * j + 1] < miny) miny = f->joints[3 * j + 1];
+    }
+    cx /= f->njoints;
+    cz /= f->njoints;
+    /* A broad soft blob under the body, fainter when the whole figure is in the air. */
+    double lift = miny - fy;
+    double a = 0.30 * (1 - fmin(1, fmax(0, lift) / (0.5 * H)));
+    double y = fy + 0.002 * H;
+    add_blob(s, cx, y, cz, 0.28 * H, a);
+    /* Contact darkening under joints near the floor. */
+    double reach = 0.22 * H;
+    for (int j = 0; j < f->njoints; j++) {
+        double h = f->joints[3 * j + 1] - fy;
+        if (h > reach) continue;
+        double k = 1 - fmax(0, h) / reach;
+        add_blob(s, f->joints[3 * j], y, f->joints[3 * j + 2], 0.07 * H * (1.6 - 0.6 * k), 0.22 * k);
+    }
+    return 0;
+}
+
+/* ---- panel -------------------------------------------------------------- */
+
+int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
+{
+    if (!s || !p || !p->view || p->vp[2] < 1 || p->vp[3] < 1)
+        return mr_err_set(err, MR_EARG, NULL, 0, "scene_draw_panel: invalid arguments");
+    const float *bg = (p->bg[0] || p->bg[1] || p->bg[2]) ? p->bg : scene_default_bg;
+    const cam_view *v = p->view;
+
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
+    glViewport(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
+    glClearColor(bg[0], bg[1], bg[2], 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixd(v->proj);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadMatrixd(v->view);
+    glDisable(GL_LIGHTING);
+    glDisable(GL_TEXTURE_2D);
+    glShadeModel(GL_SMOOTH);
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+
+    double dist = 0;
+    for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
+    dist = sqrt(dist);
+    GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
+    glFogi(GL_FOG_MODE, GL_LINEAR);
+    glFogfv(GL_FOG_COLOR, fogc);
+    glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
+    glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));
+    glEnable(GL_FOG);
+
+    draw_floor(s, v, p->floor_y, bg);
+    glDisable(GL_FOG);
+
+    /* Light fixed relative to the camera: from upper left, in front. */
+    const double *m = v->view;
+    double right[3] = { m[0], m[4], m[8] }, up[3] = { m[1], m[5], m[9] }, back[3] = { m[2], m[6], m[10] };
+    light L;
+    double ln = 0, hn = 0;
+    for (int k = 0; k < 3; k++) {
+        L.l[k] = -0.45 * right[k] + 0.65 * up[k] + 0.62 * back[k];
+        ln += L.l[k] * L.l[k];
+    }
+    for (int k = 0; k < 3; k++) L.l[k] /= sqrt(ln);
+    for (int k = 0; k < 3; k++) { L.h[k] = L.l[k] + back[k]; hn += L.h[k] * L.h[k]; }
+    for (int k = 0; k < 3; k++) L.h[k] /= sqrt(hn);
+
+    if (!p->no_shadow && p->fig.joints) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthMask(GL_FALSE);
+        glEnable(GL_POLYGON_OFFSET_FILL);
+        glPolygonOffset(-1, -2);
+        if (add_shadow(s, &p->fig, p->floor_y) < 0) goto nomem;
+        flush(s);
+        glDisable(GL_POLYGON_OFFSET_FILL);
+        glDepthMask(GL_TRUE);
+        glDisable(GL_BLEND);
+    }
+    if (p->fig.joints) {
+        /* No face culling: the cylinders are open tubes, seen from both sides. */
+        if (add_figure(s, &L, &p->fig) < 0) goto nomem;
+        flush(s);
+    }
+    if (p->ghost.joints) {
+        /* Depth pre-pass, then blend only the front-most surface. */
+        if (add_figure(s, &L, &p->ghost) < 0) goto nomem;
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        flush_keep(s, 1);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthFunc(GL_EQUAL);
+        glDepthMask(GL_FALSE);
+        flush(s);
+        glDepthFunc(GL_LEQUAL);
+        glDepthMask(GL_TRUE);
+        glDisable(GL_BLEND);
+    }
+    glDisable(GL_SCISSOR_TEST);
+    return 0;
+nomem:
+    s->n = s->ni = 0;
+    glDisable(GL_SCISSOR_TEST);
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene: out of memory for geometry");
+}

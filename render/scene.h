@@ -1,0 +1,67 @@
+/* scene: draws one panel: checkered floor, contact shadows, shaded figures.
+ *
+ * A figure is a skeleton given by joint positions (world cm, Y up) and a
+ * parent-index array: each bone (joint j with parent[j] ≥ 0) becomes a
+ * 10-sided cylinder, each joint a low-poly sphere (the head joint larger).
+ * Shading is computed per vertex on the CPU (ambient + diffuse + a little
+ * specular from a light fixed relative to the camera), so the GL state stays
+ * fixed-function and simple; all geometry of a panel goes out in a few
+ * glDrawArrays calls from client-side arrays. The floor is a world-aligned
+ * checkerboard (so a following camera shows the figure travel) fading into
+ * the background by fog; under the figure lie soft dark blobs whose darkness
+ * grows as joints near the floor. A ghost figure is drawn translucent (depth
+ * pre-pass, so only its front surface blends, once).
+ *
+ *     scene *s; scene_create(&s, &err);
+ *     gl_begin(...);                       // context current, target bound
+ *     scene_draw_panel(s, &(scene_panel){ .view = &v, .vp = {x, y, w, h},
+ *         .floor_y = fy, .fig = { .joints = j, .njoints = 31, .parent = par,
+ *         .head_joint = 16, .rgba = {0.3f, 0.42f, 0.7f, 1}, .scale_cm = 170 } }, &err);
+ *     scene_destroy(s);
+ *
+ * Ownership: scene_draw_panel only reads its arguments. A scene holds the
+ * growable vertex arrays reused from panel to panel; it is not thread-safe
+ * and must be used on the thread where the GL context is current.
+ */
+#ifndef MR_RENDER_SCENE_H
+#define MR_RENDER_SCENE_H
+
+#include "render/camera.h"
+#include "src/err.h"
+
+typedef struct scene scene;
+
+typedef struct scene_figure {
+    const double *joints;   /* njoints × 3, world cm; NULL → no figure */
+    int njoints;
+    const int *parent;      /* njoints entries, -1 for roots */
+    int head_joint;         /* drawn with a larger sphere; -1 none */
+    float rgba[4];          /* base colour; alpha < 1 → translucent (ghost) */
+    double scale_cm;        /* figure height used for bone/joint radii; 0 → 170 */
+} scene_figure;
+
+typedef struct scene_panel {
+    const cam_view *view;
+    int vp[4];              /* GL viewport x, y (bottom-up), w, h in pixels */
+    double floor_y;         /* floor height (cm) */
+    float bg[3];            /* background colour; all 0 → default light grey */
+    scene_figure fig;       /* the opaque figure */
+    scene_figure ghost;     /* optional translucent figure (joints NULL → none) */
+    int no_shadow;          /* 1 → no contact shadow */
+} scene_panel;
+
+/* Default background colour, exposed for tests (RGB in 0..1). */
+extern const float scene_default_bg[3];
+
+int scene_create(scene **out, mr_err *err);
+/* NULL is a no-op. */
+void scene_destroy(scene *s);
+
+/* Clears the panel's viewport (scissored) and draws it into the currently
+ * bound framebuffer. Returns 0, MR_EARG, or MR_ENOMEM. */
+int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
+
+/* Clears the whole current target to the given colour (gutters, title). */
+void scene_clear(int width, int height, const float rgb[3]);
+
+#endif

@@ -1,0 +1,486 @@
+/* video: see video.h. */
+#include "render/video.h"
+
+#include "render/camera.h"
+#include "render/encoder.h"
+#include "render/gl.h"
+#include "render/layout.h"
+#include "render/png.h"
+#include "render/scene.h"
+#include "render/text.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define DEFAULT_W 1280
+#define DEFAULT_H 720
+#define DEFAULT_FPS 30.0
+#define DEFAULT_FOV 40.0
+#define DEFAULT_ELEV 12.0
+#define RING 3          /* frames in flight between the render and encode threads */
+
+static const float ROLE_RGB[2][3] = {
+    { 0.30f, 0.42f, 0.72f },   /* original: slate blue */
+    { 0.95f, 0.53f, 0.13f },   /* reconstruction: orange */
+};
+static const float GUTTER_RGB[3] = { 0.20f, 0.21f, 0.24f };
+#define GHOST_ALPHA 0.42f
+
+struct video_renderer {
+    video_desc d;
+    int W, H, nout;
+    double fps;
+    layout L;
+    cam_track track;
+    double az, el, dist, fov;
+    double floor_y, scale;
+    int ref;                 /* panel the camera and floor come from */
+    scene *sc;
+    text_overlay *ov;
+    double *pose;            /* njoints × 3 scratch for one interpolated pose */
+    double *gpose;           /* same, ghost */
+};
+
+int video_output_frames(int nframes, double src_fps, double fps)
+{
+    if (nframes < 1 || !(src_fps > 0) || fps < 0) return 0;
+    if (fps == 0) fps = DEFAULT_FPS;
+    double dur = (nframes - 1) / src_fps;
+    return (int)floor(dur * fps + 1e-9) + 1;
+}
+
+/* One %d (flags and width allowed), any number of %%, nothing else. */
+static int pattern_ok(const char *p)
+{
+    int n = 0;
+    for (; *p; p++) {
+        if (*p != '%') continue;
+        p++;
+        if (*p == '%') continue;
+        while (*p == '0' || *p == '-' || *p == '+' || *p == ' ') p++;
+        while (*p >= '0' && *p <= '9') p++;
+        if (*p != 'd') return 0;
+        n++;
+    }
+    return n == 1;
+}
+
+static int validate(const video_desc *d, int need_path, mr_err *err)
+{
+    if (!d) return mr_err_set(err, MR_EARG, NULL, 0, "video: no description");
+    if (need_path && (!d->path || !d->path[0]))
+        return mr_err_set(err, MR_EARG, NULL, 0, "video: no output path");
+    const char *where = d->path;
+    int W = d->width ? d->width : DEFAULT_W, H = d->height ? d->height : DEFAULT_H;
+    if (W < 16 || H < 16 || W > 8192 || H > 8192)
+        return mr_err_set(err, MR_ERANGE, where, 0, "video size %dx%d is out of range (16 to 8192)", W, H);
+    if ((W & 1) || (H & 1))
+        return mr_err_set(err, MR_ERANGE, where, 0,
+                          "video size %dx%d: width and height must be even (H.264 yuv420p halves them)", W, H);
+    if (!(d->src_fps > 0) || !isfinite(d->src_fps))
+        return mr_err_set(err, MR_ERANGE, where, 0, "source frame rate %g must be positive", d->src_fps);
+    if (d->fps < 0 || !isfinite(d->fps) || d->fps > 240)
+        return mr_err_set(err, MR_ERANGE, where, 0, "output frame rate %g is out of range (0 to 240)", d->fps);
+    if (d->nframes < 1 || d->njoints < 1)
+        return mr_err_set(err, MR_ERANGE, where, 0, "%d frames of %d joints: need at least one of each",
+                          d->nframes, d->njoints);
+    if (!d->parent) return mr_err_set(err, MR_EARG, where, 0, "video: no parent array");
+    for (int j = 0; j < d->njoints; j++)
+        if (d->parent[j] < -1 || d->parent[j] >= d->njoints || d->parent[j] == j)
+            return mr_err_set(err, MR_EARG, where, 0, "joint %d has parent %d (of %d joints)",
+                              j, d->parent[j], d->njoints);
+    if (d->root_joint < 0 || d->root_joint >= d->njoints)
+        return mr_err_set(err, MR_ERANGE, where, 0, "root joint %d is not one of the %d joints",
+                          d->root_joint, d->njoints);
+    if (d->head_joint < -1 || d->head_joint >= d->njoints)
+        return mr_err_set(err, MR_ERANGE, where, 0, "head joint %d is not one of the %d joints",
+                          d->head_joint, d->njoints);
+    if (!d->panels || d->npanels < 1 || d->npanels > LAYOUT_MAX_PANELS)
+        return mr_err_set(err, MR_ERANGE, where, 0, "%d panels: a video holds 1 to %d",
+                          d->panels ? d->npanels : 0, LAYOUT_MAX_PANELS);
+    size_t nv = (size_t)d->nframes * (size_t)d->njoints * 3;
+    for (int i = 0; i < d->npanels; i++) {
+        const video_panel *p = &d->panels[i];
+        if (!p->joints) return mr_err_set(err, MR_EARG, where, 0, "panel %d has no joint positions", i + 1);
+        if (p->role != VIDEO_ROLE_ORIGINAL && p->role != VIDEO_ROLE_RECON)
+            return mr_err_set(err, MR_EARG, where, 0, "panel %d has an unknown role %d", i + 1, (int)p->role);
+        for (int g = 0; g < 2; g++) {
+            const double *a = g ? p->ghost : p->joints;
+            if (!a) continue;
+            for (size_t k = 0; k < nv; k++)
+                if (!isfinite(a[k]))
+                    return mr_err_set(err, MR_ENONFINITE, where, 0,
+                                      "panel %d%s: frame %zu joint %zu is not finite", i + 1,
+                                      g ? " (ghost)" : "", k / 3 / (size_t)d->njoints + 1,
+                                      k / 3 % (size_t)d->njoints);
+        }
+    }
+    if (d->crf < 0 || d->crf > 51)
+        return mr_err_set(err, MR_ERANGE, where, 0, "crf %d is out of range (0 to 51)", d->crf);
+    if (d->threads < 0 || d->threads > 64)
+        return mr_err_set(err, MR_ERANGE, where, 0, "encoder threads %d out of range (0 to 64)", d->threads);
+    if (d->camera_set && (!isfinite(d->azimuth_deg) || !(d->elevation_deg > -89.9 && d->elevation_deg < 89.9)))
+        return mr_err_set(err, MR_ERANGE, where, 0, "camera elevation %g must be within (-90, 90) degrees",
+                          d->elevation_deg);
+    if (d->distance_cm < 0 || !isfinite(d->distance_cm) ||
+        d->fov_deg < 0 || d->fov_deg >= 170 || !isfinite(d->fov_deg))
+        return mr_err_set(err, MR_ERANGE, where, 0, "camera distance %g cm / fov %g degrees out of range",
+                          d->distance_cm, d->fov_deg);
+    if (d->nstills < 0 || (d->nstills > 0 && !d->stills))
+        return mr_err_set(err, MR_EARG, where, 0, "stills: %d requested without indices", d->nstills);
+    if (d->nstills > 0) {
+        if (!d->stills_pattern || !pattern_ok(d->stills_pattern))
+            return mr_err_set(err, MR_EARG, where, 0,
+                              "stills pattern '%s' must hold exactly one %%d",
+                              d->stills_pattern ? d->stills_pattern : "(none)");
+        int nout = video_output_frames(d->nframes, d->src_fps, d->fps);
+        for (int i = 0; i < d->nstills; i++)
+            if (d->stills[i] < 0 || d->stills[i] >= nout)
+                return mr_err_set(err, MR_ERANGE, where, 0, "still frame %d is outside the video's %d frames",
+                                  d->stills[i], nout);
+    }
+    return 0;
+}
+
+/* The resampled pose of array a at fractional source frame s. */
+static void lerp_pose(const video_desc *d, const double *a, double s, double *out)
+{
+    int n = d->nframes, J = d->njoints;
+    if (s < 0) s = 0;
+    if (s > n - 1) s = n - 1;
+    int i = (int)floor(s);
+    if (i >= n - 1) i = n > 1 ? n - 2 : 0;
+    double t = n > 1 ? s - i : 0;
+    int i1 = n > 1 ? i + 1 : 0;
+    const double *p0 = a + (size_t)i * (size_t)J * 3, *p1 = a + (size_t)i1 * (size_t)J * 3;
+    for (int k = 0; k < J * 3; k++) out[k] = p0[k] + t * (p1[k] - p0[k]);
+}
+
+static double src_frame(const video_renderer *r, int k)
+{
+    return k * r->d.src_fps / r->fps;
+}
+
+static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
+{
+    double tgt[3];
+    cam_track_at(&r->track, src_frame(r, k), tgt);
+    const layout_rect *p = &r->L.panel[panel];
+    cam_look(tgt, r->az, r->el, r->dist, r->fov, (double)p->w / p->h, v);
+}
+
+int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err)
+{
+    int ret;
+    if ((ret = validate(d, 0, err)) < 0) return ret;
+    video_renderer *r = calloc(1, sizeof *r);
+    if (!r) return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+    r->d = *d;
+    r->W = d->width ? d->width : DEFAULT_W;
+    r->H = d->height ? d->height : DEFAULT_H;
+    r->fps = d->fps > 0 ? d->fps : DEFAULT_FPS;
+    r->nout = video_output_frames(d->nframes, d->src_fps, d->fps);
+    r->pose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
+    r->gpose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
+    if (!r->pose || !r->gpose) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
+    if ((ret = layout_compute(&(layout_desc){ .width = r->W, .height = r->H, .npanels = d->npanels,
+                                              .rows = d->rows, .cols = d->cols }, &r->L, err)) < 0)
+        goto fail;
+
+    /* Reference panel: the first original, else the first. */
+    r->ref = 0;
+    for (int i = 0; i < d->npanels; i++)
+        if (d->panels[i].role == VIDEO_ROLE_ORIGINAL) { r->ref = i; break; }
+    const double *J = d->panels[r->ref].joints;
+    int N = d->nframes, NJ = d->njoints;
+
+    /* Floor and figure size, once per video so neither jumps. */
+    double miny = INFINITY, ext = 0;
+    for (int f = 0; f < N; f++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (int j = 0; j < NJ; j++) {
+            double y = J[((size_t)f * NJ + j) * 3 + 1];
+            if (y < lo) lo = y;
+            if (y > hi) hi = y;
+        }
+        if (lo < miny) miny = lo;
+        if (hi - lo > ext) ext = hi - lo;
+    }
+    r->scale = ext < 30 ? 30 : ext > 400 ? 400 : ext;
+    /* The floor touches the bottom of the lowest joint sphere (radius
+     * 0.026 × figure height, see scene.c), i.e. the lowest joint centre
+     * minus that radius. */
+    r->floor_y = miny - 0.026 * r->scale;
+
+    if ((ret = cam_track_compute(&(cam_track_desc){ .joints = J, .nframes = N, .njoints = NJ,
+                                     .root = d->root_joint, .src_fps = d->src_fps,
+                                     .fixed = d->camera_fixed, .height = 0.5 * r->scale,
+                                     .floor_y = r->floor_y }, &r->track, err)) < 0)
+        goto fail;
+
+    r->fov = d->fov_deg > 0 ? d->fov_deg : DEFAULT_FOV;
+    if (d->camera_set) {
+        r->az = d->azimuth_deg;
+        r->el = d->elevation_deg;
+    } else {
+        /* A three-quarter front view of the direction of travel, if any. */
+        double dx = r->track.x[N - 1] - r->track.x[0], dz = r->track.z[N - 1] - r->track.z[0];
+        double head = hypot(dx, dz) > 30 ? atan2(dx, dz) * 180 / 3.14159265358979323846 : 0;
+        r->az = head + 60;
+        r->el = DEFAULT_ELEV;
+    }
+    if (d->distance_cm > 0) {
+        r->dist = d->distance_cm;
+    } else {
+        double R = 0;
+        for (int f = 0; f < N; f++) {
+            double t[3];
+            cam_track_at(&r->track, f, t);
+            for (int j = 0; j < NJ; j++) {
+                const double *p = J + ((size_t)f * NJ + j) * 3;
+                double q = sqrt((p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) +
+                                (p[2] - t[2]) * (p[2] - t[2]));
+                if (q > R) R = q;
+            }
+        }
+        R += 0.07 * r->scale;   /* head sphere and bone radius */
+        double asp = (double)r->L.panel[0].w / r->L.panel[0].h;
+        r->dist = cam_fit_distance(R, r->fov, asp, 1.06);
+    }
+
+    if ((ret = scene_create(&r->sc, err)) < 0) goto fail;
+    const char **labels = malloc(sizeof(char *) * (size_t)d->npanels);
+    if (!labels) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
+    for (int i = 0; i < d->npanels; i++) labels[i] = d->panels[i].label;
+    ret = text_overlay_create(&r->L, d->title, labels, &r->ov, err);
+    free(labels);
+    if (ret < 0) goto fail;
+    if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
+                                      .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
+        goto fail;
+    *out = r;
+    return 0;
+fail:
+    video_renderer_destroy(r);
+    return ret;
+}
+
+int video_renderer_frames(const video_renderer *r) { return r ? r->nout : 0; }
+
+void video_renderer_size(const video_renderer *r, int *width, int *height)
+{
+    *width = r->W;
+    *height = r->H;
+}
+
+double video_renderer_floor(const video_renderer *r) { return r->floor_y; }
+
+const double *video_renderer_pose(video_renderer *r, int k, int panel)
+{
+    if (!r || k < 0 || k >= r->nout || panel < 0 || panel >= r->d.npanels) return NULL;
+    lerp_pose(&r->d, r->d.panels[panel].joints, src_frame(r, k), r->pose);
+    return r->pose;
+}
+
+int video_project(const video_renderer *r, int k, int panel, const double p[3], double *x, double *y)
+{
+    if (!r || k < 0 || k >= r->nout || panel < 0 || panel >= r->d.npanels) return -1;
+    cam_view v;
+    view_for(r, k, panel, &v);
+    const layout_rect *pr = &r->L.panel[panel];
+    double px, py;
+    if (cam_project(&v, p, pr->w, pr->h, &px, &py) < 0) return -1;
+    *x = pr->x + px;
+    *y = pr->y + py;
+    return 0;
+}
+
+int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err)
+{
+    int ret;
+    if (!r || !bgra || k < 0 || k >= r->nout)
+        return mr_err_set(err, MR_EARG, NULL, 0, "video_renderer_draw: frame %d of %d", k, r ? r->nout : 0);
+    const video_desc *d = &r->d;
+    if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
+                                      .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
+        return ret;
+    scene_clear(r->W, r->H, GUTTER_RGB);
+    double s = src_frame(r, k);
+    for (int i = 0; i < d->npanels; i++) {
+        const video_panel *p = &d->panels[i];
+        const layout_rect *pr = &r->L.panel[i];
+        cam_view v;
+        view_for(r, k, i, &v);
+        lerp_pose(d, p->joints, s, r->pose);
+        const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
+        scene_panel sp = {
+            .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
+            .floor_y = r->floor_y,
+            .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
+                     .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
+        };
+        if (p->ghost) {
+            /* The ghost takes the other role's colour. */
+            const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
+            lerp_pose(d, p->ghost, s, r->gpose);
+            sp.ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
+                                       .head_joint = d->head_joint,
+                                       .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
+        }
+        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
+    }
+    if ((ret = gl_read_bgra(bgra, err)) < 0) return ret;
+    char tt[96];
+    int sf = (int)lround(s);
+    if (sf > d->nframes - 1) sf = d->nframes - 1;
+    snprintf(tt, sizeof tt, "t = %.2f s   frame %d/%d", k / r->fps, sf + 1, d->nframes);
+    return text_overlay_apply(r->ov, tt, bgra, err);
+}
+
+void video_renderer_destroy(video_renderer *r)
+{
+    if (!r) return;
+    cam_track_free(&r->track);
+    scene_destroy(r->sc);
+    text_overlay_destroy(r->ov);
+    free(r->pose);
+    free(r->gpose);
+    free(r);
+}
+
+/* ---- render thread (caller) + encode thread ----------------------------- */
+
+typedef struct ring {
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    unsigned char *buf[RING];
+    int head, tail;       /* frames produced / consumed (monotonic) */
+    int total, done;      /* done: frames encoded */
+    int stop;             /* producer failed: consumer quits */
+    int failed;           /* consumer failed */
+    enc *e;
+    mr_err err;
+    int ret;
+} ring;
+
+static void *encode_main(void *arg)
+{
+    ring *q = arg;
+    for (;;) {
+        pthread_mutex_lock(&q->mu);
+        while (q->tail == q->head && !q->stop && q->tail < q->total)
+            pthread_cond_wait(&q->cv, &q->mu);
+        if (q->stop || q->tail >= q->total) { pthread_mutex_unlock(&q->mu); break; }
+        unsigned char *b = q->buf[q->tail % RING];
+        pthread_mutex_unlock(&q->mu);
+
+        int r = enc_write_bgra(q->e, b, &q->err);
+
+        pthread_mutex_lock(&q->mu);
+        if (r < 0) { q->failed = 1; q->ret = r; }
+        else { q->tail++; q->done++; }
+        pthread_cond_broadcast(&q->cv);
+        pthread_mutex_unlock(&q->mu);
+        if (r < 0) break;
+    }
+    return NULL;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+int video_render(const video_desc *d, mr_err *err)
+{
+    int ret;
+    video_renderer *r = NULL;
+    ring q;
+    pthread_t th;
+    int thread_up = 0, sync_up = 0;
+    memset(&q, 0, sizeof q);
+    if ((ret = validate(d, 1, err)) < 0) return ret;
+    if ((ret = video_renderer_create(d, &r, err)) < 0) return ret;
+    if ((ret = enc_open(&(enc_desc){ .path = d->path, .width = r->W, .height = r->H, .fps = r->fps,
+                                     .crf = d->crf, .preset = d->preset, .threads = d->threads },
+                        &q.e, err)) < 0)
+        goto fail;
+    size_t fsz = (size_t)r->W * (size_t)r->H * 4;
+    for (int i = 0; i < RING; i++)
+        if (!(q.buf[i] = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
+    q.total = r->nout;
+    if (pthread_mutex_init(&q.mu, NULL) != 0) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: mutex"); goto fail; }
+    if (pthread_cond_init(&q.cv, NULL) != 0) {
+        pthread_mutex_destroy(&q.mu);
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: condition variable");
+        goto fail;
+    }
+    sync_up = 1;
+    if (pthread_create(&th, NULL, encode_main, &q) != 0) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: cannot start the encoder thread");
+        goto fail;
+    }
+    thread_up = 1;
+
+    double t0 = now_s();
+    for (int k = 0; k < r->nout; k++) {
+        pthread_mutex_lock(&q.mu);
+        while (q.head - q.tail >= RING && !q.failed) pthread_cond_wait(&q.cv, &q.mu);
+        int failed = q.failed, done = q.done;
+        pthread_mutex_unlock(&q.mu);
+        if (failed) break;
+        unsigned char *b = q.buf[k % RING];
+        if ((ret = video_renderer_draw(r, k, b, err)) < 0) goto fail;
+        for (int i = 0; i < d->nstills; i++) {
+            if (d->stills[i] != k) continue;
+            char name[4096];
+            snprintf(name, sizeof name, d->stills_pattern, k);
+            if ((ret = png_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
+        }
+        pthread_mutex_lock(&q.mu);
+        q.head++;
+        pthread_cond_broadcast(&q.cv);
+        pthread_mutex_unlock(&q.mu);
+        if (d->progress && (k % 8 == 0)) {
+            double el = now_s() - t0, fps = el > 0 ? done / el : 0;
+            d->progress(&(video_progress){ .done = done, .total = r->nout, .fps = fps,
+                                           .eta_s = fps > 0 ? (r->nout - done) / fps : 0 }, d->progress_ud);
+        }
+    }
+    pthread_join(th, NULL);
+    thread_up = 0;
+    if (q.failed) {
+        ret = q.ret;
+        if (err) *err = q.err;
+        goto fail;
+    }
+    if ((ret = enc_finish(q.e, err)) < 0) goto fail;
+    if (d->progress) {
+        double el = now_s() - t0;
+        d->progress(&(video_progress){ .done = r->nout, .total = r->nout,
+                                       .fps = el > 0 ? r->nout / el : 0, .eta_s = 0 }, d->progress_ud);
+    }
+    ret = 0;
+fail:
+    if (thread_up) {
+        pthread_mutex_lock(&q.mu);
+        q.stop = 1;
+        pthread_cond_broadcast(&q.cv);
+        pthread_mutex_unlock(&q.mu);
+        pthread_join(th, NULL);
+    }
+    if (sync_up) {
+        pthread_mutex_destroy(&q.mu);
+        pthread_cond_destroy(&q.cv);
+    }
+    enc_close(&q.e);   /* removes the temporary unless finished */
+    for (int i = 0; i < RING; i++) free(q.buf[i]);
+    video_renderer_destroy(r);
+    return ret;
+}
