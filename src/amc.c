@@ -390,11 +390,47 @@ static int sb_put(sbuf *sb, const char *s, size_t n)
     return 0;
 }
 
+/* The bone order of CMU's AMC files (the same in all 16 vendored trials). */
+static const char *const cmu_amc_order[] = {
+    "root", "lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head", "rclavicle",
+    "rhumerus", "rradius", "rwrist", "rhand", "rfingers", "rthumb", "lclavicle", "lhumerus",
+    "lradius", "lwrist", "lhand", "lfingers", "lthumb", "rfemur", "rtibia", "rfoot", "rtoes",
+    "lfemur", "ltibia", "lfoot", "ltoes",
+};
+
+/* Order in which the writer lists bones: CMU's order for the bones with
+ * those names, then every other bone with DOFs in skeleton order. */
+static int *write_order(const mr_skel *s, int *n)
+{
+    int *ord = malloc(sizeof(int) * (size_t)(s->nbones ? s->nbones : 1));
+    char *used = calloc((size_t)(s->nbones ? s->nbones : 1), 1);
+    int k = 0;
+    if (!ord || !used) {
+        free(ord);
+        free(used);
+        return NULL;
+    }
+    for (size_t i = 0; i < sizeof cmu_amc_order / sizeof cmu_amc_order[0]; i++) {
+        int b = skel_find_bone(s, cmu_amc_order[i]);
+        if (b >= 0 && s->bones[b].ndof > 0 && !used[b]) {
+            used[b] = 1;
+            ord[k++] = b;
+        }
+    }
+    for (int b = 0; b < s->nbones; b++)
+        if (s->bones[b].ndof > 0 && !used[b])
+            ord[k++] = b;
+    free(used);
+    *n = k;
+    return ord;
+}
+
 int amc_format(const mr_motion *m, char **buf, size_t *len, mr_err *err)
 {
     int ret = 0;
     sbuf sb = {0};
     char num[64];
+    int *ord = NULL, nord = 0;
 
     if (buf)
         *buf = NULL;
@@ -407,6 +443,9 @@ int amc_format(const mr_motion *m, char **buf, size_t *len, mr_err *err)
         return mr_err_set(err, MR_ESKEL, m->name, 0,
                           "motion '%s' uses a BVH skeleton; AMC output needs an ASF skeleton",
                           m->name ? m->name : "?");
+    ord = write_order(s, &nord);
+    if (!ord)
+        goto nomem;
     int n = snprintf(num, sizeof num, "# mocaprender AMC, skeleton %.40s\n", s->name ? s->name : "?");
     if (sb_put(&sb, num, (size_t)n) < 0 || sb_put(&sb, ":FULLY-SPECIFIED\n:DEGREES\n", 26) < 0)
         goto nomem;
@@ -415,10 +454,8 @@ int amc_format(const mr_motion *m, char **buf, size_t *len, mr_err *err)
         n = snprintf(num, sizeof num, "%d\n", f + 1);
         if (sb_put(&sb, num, (size_t)n) < 0)
             goto nomem;
-        for (int b = 0; b < s->nbones; b++) {
-            const mr_bone *bn = &s->bones[b];
-            if (bn->ndof == 0)
-                continue;
+        for (int o = 0; o < nord; o++) {
+            const mr_bone *bn = &s->bones[ord[o]];
             if (sb_put(&sb, bn->name, strlen(bn->name)) < 0)
                 goto nomem;
             for (int k = 0; k < bn->ndof; k++) {
@@ -437,12 +474,14 @@ int amc_format(const mr_motion *m, char **buf, size_t *len, mr_err *err)
                 goto nomem;
         }
     }
+    free(ord);
     *buf = sb.b;
     *len = sb.n;
     return 0;
 nomem:
     ret = mr_err_set(err, MR_ENOMEM, m->name, 0, "out of memory formatting AMC");
 fail:
+    free(ord);
     free(sb.b);
     return ret;
 }

@@ -17,8 +17,10 @@
  * reported instead of EUNKBONE/ECOUNT when the first frame does not fit),
  * MR_ESYNTAX, MR_ENOMEM. The buffer need not be NUL-terminated.
  *
- * Writing: :FULLY-SPECIFIED, :DEGREES, frames 1..N, bones in skeleton order
- * (the CMU order for CMU skeletons), values with AMC_DIGITS significant
+ * Writing: a '#' comment line, :FULLY-SPECIFIED, :DEGREES, frames 1..N,
+ * bones in CMU's AMC line order (root, lowerback, upperback, ..., ltoes) for
+ * the bones with CMU names, then any other bone with DOFs in skeleton order;
+ * values with AMC_DIGITS significant
  * digits, so parse -> write -> parse reproduces every value within half a
  * unit in the 6th significant digit (|x - x'| <= 5e-6 |x|), and writing the
  * re-parsed motion again gives identical bytes. BVH skeletons are

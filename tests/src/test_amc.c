@@ -552,6 +552,27 @@ static void test_writer_round_trip(void **state)
                 worst = e / fabs(a.data[k]);
         }
         assert_true(worst > 1e-8); /* the tolerance was really exercised */
+        /* bones are listed in the file's own (CMU) order: frame 1 of the
+         * output names the same bones in the same order as the input */
+        {
+            char *orig = NULL;
+            size_t olen;
+            assert_int_equal(out_read_file(pairs[i][1], &orig, &olen, &err), 0);
+            lines A = split_lines(orig, olen, 40), W = split_lines(t1, n1, 40);
+            int ia = 0, iw = 0;
+            while (strcmp(A.l[ia], "1"))
+                ia++;
+            while (strcmp(W.l[iw], "1"))
+                iw++;
+            for (int k = 1; k <= 29; k++) {
+                size_t la = strcspn(A.l[ia + k], " "), lw = strcspn(W.l[iw + k], " ");
+                assert_int_equal(la, lw);
+                assert_memory_equal(A.l[ia + k], W.l[iw + k], la);
+            }
+            free_lines(&A);
+            free_lines(&W);
+            free(orig);
+        }
         /* the re-parsed motion writes the same bytes again */
         assert_int_equal(amc_format(&b, &t3, &n3, &err), 0);
         assert_int_equal(n3, n1);
