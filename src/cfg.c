@@ -1112,34 +1112,39 @@ static int check_video(pstate *p)
         return perr(p, MR_ERANGE, p->rows_line, "[video] rows x cols = %d x %d holds fewer "
                     "than the %d panels", c->video.rows, c->video.cols, c->video.npanels);
 
-    /* which motion is shown */
+    /* which motion is shown: one the pipeline reconstructs. With
+     * leave_one_out those are the training motions (each held out in turn);
+     * otherwise the test motions, or without any, the training motions
+     * (reconstructed in-sample). */
+    int from_train = c->leave_one_out || c->ntest == 0;
     if (c->video.motion) {
-        for (int i = 0; i < c->ntest && c->video.motion_test < 0; i++)
-            if (!strcmp(c->test[i].stem, c->video.motion))
-                c->video.motion_test = i;
-        if (c->video.motion_test < 0 && c->leave_one_out)
+        if (from_train) {
             for (int i = 0; i < c->ntrain && c->video.motion_train < 0; i++)
                 if (!strcmp(c->train[i].stem, c->video.motion))
                     c->video.motion_train = i;
+        } else {
+            for (int i = 0; i < c->ntest && c->video.motion_test < 0; i++)
+                if (!strcmp(c->test[i].stem, c->video.motion))
+                    c->video.motion_test = i;
+        }
         if (c->video.motion_test < 0 && c->video.motion_train < 0)
             return perr(p, MR_ECONFIG, p->motion_line,
-                        "[video] motion: '%s' is not a test motion%s (give a file stem "
-                        "such as '%s')", c->video.motion,
-                        c->leave_one_out ? " or a training motion" : "",
-                        c->ntest ? c->test[0].stem : c->train[0].stem);
-    } else if (c->ntest > 0) {
-        c->video.motion_test = 0;
-        c->video.motion = strdup(c->test[0].stem);
+                        "[video] motion: '%s' is not %s (give a file stem such as '%s')",
+                        c->video.motion,
+                        c->leave_one_out ? "a training motion (with leave_one_out the held-out "
+                                           "training motions are the ones reconstructed)"
+                        : from_train ? "a training motion"
+                                     : "a test motion",
+                        from_train ? c->train[0].stem : c->test[0].stem);
+    } else {
+        const cfg_file *f = from_train ? &c->train[0] : &c->test[0];
+        if (from_train)
+            c->video.motion_train = 0;
+        else
+            c->video.motion_test = 0;
+        c->video.motion = strdup(f->stem);
         if (!c->video.motion)
             return oom(p);
-    } else if (c->leave_one_out) {
-        c->video.motion_train = 0;
-        c->video.motion = strdup(c->train[0].stem);
-        if (!c->video.motion)
-            return oom(p);
-    } else if (c->video.enabled) {
-        return perr(p, MR_ECONFIG, 0, "the video needs a motion to show: give [data] test = "
-                    "<files>, or set [video] enabled = false");
     }
     return 0;
 }

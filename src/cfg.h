@@ -123,9 +123,11 @@ typedef struct cfg {
     struct {
         int enabled;
         char *file;               /* relative to out_dir, ends in ".mp4" */
-        char *motion;             /* stem of the motion shown (never NULL when enabled) */
+        char *motion;             /* stem of the motion shown (never NULL after parsing) */
         int motion_test;          /* its index in test[], or -1 */
-        int motion_train;         /* its index in train[] (leave_one_out), or -1 */
+        int motion_train;         /* its index in train[], or -1: with leave_one_out
+                                     (held out in turn), or without test motions
+                                     (reconstructed in-sample) */
         cfg_panel *panels; int npanels;  /* 1..12 */
         int rows, cols;           /* 0 = automatic */
         int width, height;        /* even pixels */

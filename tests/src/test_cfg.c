@@ -361,6 +361,21 @@ static void test_value_forms(void **state)
     assert_string_equal(c.train[0].path, "subjects/07/07_02.amc");
     cfg_free(&c);
 
+    /* no test motions: the video shows a training motion (in-sample) */
+    const char *notest = "[data]\nskeleton = s.asf\ntrain = a/07_02.amc b/07_03.amc\n"
+                         "[pca]\ndims = 2\n[video]\nmotion = 07_03\n";
+    if (parse(notest, &c, &err))
+        fail_msg("%s", err.msg);
+    assert_int_equal(c.video.motion_train, 1);
+    assert_int_equal(c.video.motion_test, -1);
+    cfg_free(&c);
+    const char *notest2 = "[data]\nskeleton = s.asf\ntrain = a/07_02.amc\n[pca]\ndims = 2\n";
+    if (parse(notest2, &c, &err))
+        fail_msg("%s", err.msg);
+    assert_string_equal(c.video.motion, "07_02");
+    assert_int_equal(c.video.motion_train, 0);
+    cfg_free(&c);
+
     /* bvh only: no skeleton needed; a UTF-8 BOM is fine */
     const char *bvh = "\xEF\xBB\xBF[data]\ntrain = x.bvh\n[pca]\ndims = 1\n[video]\nenabled = false\n";
     if (cfg_parse(bvh, strlen(bvh), "b.ini", "", &c, &err))
@@ -450,9 +465,13 @@ static void test_bad_configs(void **state)
         { "grid too small", MINIMAL "[pca.b]\ndims = 3\n[video]\nrows = 1\ncols = 2\n",
           MR_ERANGE, 10, "rows x cols = 1 x 2 holds fewer than the 3 panels" },
         { "video motion unknown", MINIMAL "[video]\nmotion = 07_09\n", MR_ECONFIG, 8,
-          "[video] motion: '07_09' is not a test motion" },
-        { "video without a motion", "[data]\nskeleton = s.asf\ntrain = a.amc\n[pca]\ndims = 2\n",
-          MR_ECONFIG, 0, "t.ini: error: the video needs a motion to show" },
+          "t.ini:8: error: [video] motion: '07_09' is not a test motion (give a file stem "
+          "such as '07_01')" },
+        { "video motion is a training motion", MINIMAL "[video]\nmotion = 07_02\n", MR_ECONFIG,
+          8, "'07_02' is not a test motion" },
+        { "leave_one_out: video motion is a test motion", MINIMAL "[data]\ntrain = x/07_03.amc\n"
+          "leave_one_out = true\n[video]\nmotion = 07_01\n", MR_ECONFIG, 11,
+          "[video] motion: '07_01' is not a training motion (with leave_one_out" },
         { "video file not mp4", MINIMAL "[video]\nfile = out.avi\n", MR_ECONFIG, 8,
           "must end in .mp4" },
         { "no training motions", "[pca]\ndims = 2\n", MR_ECONFIG, 0,
