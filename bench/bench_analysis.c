@@ -1,0 +1,226 @@
+/* bench_analysis: the analysis wing on the eleven subject-07 walks at 120 fps.
+ *
+ * Loads data/cmu/subjects/07/07.asf and 07_01..07_11.amc through the src API,
+ * builds the motion matrix (every DOF except root TX and TZ; frames in rows),
+ * and times each stage, printing the figure, its target and PASS/MISS:
+ *   PCA fit + reconstruction (r = 20)          < 20 ms
+ *   kernel PCA fit (r = 20, sigma = median)    < 0.5 s   (kernel build, eigen-solve shown)
+ *   Kwok-Tsang pre-image of a 300-frame motion < 50 ms   (projection shown apart)
+ *   Isomap fit (k = 10, r = 10)                < 1.5 s   (graph + Dijkstra, eigen-solve shown)
+ *   peak memory (ru_maxrss)                    < 3 x N^2 x 8 bytes
+ * Medians over a few repetitions where cheap. Run from the repository root
+ * (make bench). Exit status 1 only when something fails to load or fit.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#include "analysis/la.h"
+#include "analysis/metrics.h"
+#include "analysis/reducer.h"
+#include "src/amc.h"
+#include "src/asf.h"
+#include "src/motion.h"
+#include "src/skel.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static void report(const char *what, double value, const char *unit, double target)
+{
+    printf("  %-44s %10.4f %-3s  target < %-8g %s\n", what, value, unit, target,
+           value < target ? "PASS" : "MISS");
+}
+
+static void info(const char *what, double value, const char *unit)
+{
+    printf("  %-44s %10.4f %s\n", what, value, unit);
+}
+
+int main(void)
+{
+    int ret = 1;
+    mr_err err = {0};
+    mr_skel *skel = NULL;
+    mr_motion mo[11];
+    memset(mo, 0, sizeof mo);
+    double *X = NULL, *Y = NULL, *Xh = NULL;
+    reducer *rd = NULL;
+
+    if (asf_load("data/cmu/subjects/07/07.asf", &skel, &err) < 0)
+        goto fail;
+    int total = 0;
+    for (int t = 0; t < 11; t++) {
+        char path[64];
+        snprintf(path, sizeof path, "data/cmu/subjects/07/07_%02d.amc", t + 1);
+        if (amc_load(path, skel, 120, &mo[t], &err) < 0)
+            goto fail;
+        total += mo[t].nframes;
+    }
+    int root = skel_find_bone(skel, "root");
+    int tx = skel_dof_index(skel, root, MR_TX), tz = skel_dof_index(skel, root, MR_TZ);
+    int ndof = skel->ndof, dim = 0;
+    int *cols = malloc((size_t)ndof * sizeof *cols);
+    for (int c = 0; c < ndof; c++)
+        if (c != tx && c != tz)
+            cols[dim++] = c;
+    int n = total;
+    X = malloc((size_t)n * dim * sizeof *X);
+    int first300 = 0; /* rows of 07_01 start at 0 */
+    for (int t = 0, row = 0; t < 11; t++)
+        for (int f = 0; f < mo[t].nframes; f++, row++)
+            for (int c = 0; c < dim; c++)
+                X[row + (size_t)c * n] = mo[t].data[(size_t)f * ndof + cols[c]];
+    free(cols);
+    printf("bench_analysis: subject 07, 11 walks at 120 fps: N = %d frames x %d features\n", n, dim);
+    int m = mo[0].nframes < 300 ? mo[0].nframes : 300;
+    const double *Q = X + first300; /* 300 frames of 07_01, ld n */
+    Y = malloc((size_t)n * 20 * sizeof *Y);
+    Xh = malloc((size_t)n * dim * sizeof *Xh);
+    if (!X || !Y || !Xh)
+        goto fail;
+
+    /* PCA: fit + project + reconstruct all N frames. */
+    {
+        double tt[7];
+        double rms = 0;
+        for (int rep = 0; rep < 7; rep++) {
+            double t0 = now_s();
+            if (reducer_fit(&(reducer_desc){.method = REDUCER_PCA, .r = 20}, X, n, n, dim, &rd, &err) < 0 ||
+                reducer_project(rd, X, n, n, Y, n, &err) < 0 ||
+                reducer_reconstruct(rd, 20, Y, n, n, Xh, n, &err) < 0)
+                goto fail;
+            tt[rep] = now_s() - t0;
+            reducer_destroy(rd);
+            rd = NULL;
+        }
+        rms = metrics_angle_rms_deg(X, Xh, (size_t)n * dim);
+        printf("PCA (r = 20), median of 7:\n");
+        report("fit + project + reconstruct (N frames)", 1e3 * median(tt, 7), "ms", 20);
+        info("reconstruction RMS (r = 20)", rms, "deg");
+    }
+
+    /* Kernel PCA. */
+    {
+        double fit[3], bld[3], eig[3];
+        reducer_stats st = {0};
+        for (int rep = 0; rep < 3; rep++) {
+            if (reducer_fit(&(reducer_desc){.method = REDUCER_KPCA, .r = 20}, X, n, n, dim, &rd, &err) < 0)
+                goto fail;
+            reducer_get_stats(rd, &st);
+            fit[rep] = st.total_fit_s;
+            bld[rep] = st.build_s;
+            eig[rep] = st.eig_s;
+            if (rep < 2) {
+                reducer_destroy(rd);
+                rd = NULL;
+            }
+        }
+        printf("kernel PCA (r = 20, sigma = median distance = %.3f), median of 3:\n", st.sigma);
+        info("kernel build (Gram, median, exp, centring)", median(bld, 3), "s");
+        info("eigen-solve (randomized subspace)", median(eig, 3), "s");
+        report("fit total", median(fit, 3), "s", 0.5);
+        double pj[5], kt[5];
+        for (int rep = 0; rep < 5; rep++) {
+            double t0 = now_s();
+            if (reducer_project(rd, Q, n, m, Y, m, &err) < 0)
+                goto fail;
+            double t1 = now_s();
+            if (reducer_reconstruct(rd, 20, Y, m, m, Xh, m, &err) < 0)
+                goto fail;
+            pj[rep] = t1 - t0;
+            kt[rep] = now_s() - t1;
+        }
+        double rms = 0;
+        for (int c = 0; c < dim; c++)
+            for (int i = 0; i < m; i++) {
+                double d = metrics_wrap_deg(Q[i + (size_t)c * n] - Xh[i + (size_t)c * m]);
+                rms += d * d;
+            }
+        rms = sqrt(rms / ((double)m * dim));
+        char what[64];
+        snprintf(what, sizeof what, "projection of %d frames", m);
+        info(what, 1e3 * median(pj, 5), "ms");
+        snprintf(what, sizeof what, "Kwok-Tsang pre-image of %d frames", m);
+        report(what, 1e3 * median(kt, 5), "ms", 50);
+        info("Kwok-Tsang reconstruction RMS (r = 20)", rms, "deg");
+        reducer_destroy(rd);
+        rd = NULL;
+    }
+
+    /* Isomap. */
+    {
+        double fit[3], bld[3], eig[3];
+        reducer_stats st = {0};
+        for (int rep = 0; rep < 3; rep++) {
+            if (reducer_fit(&(reducer_desc){.method = REDUCER_ISOMAP, .r = 10, .neighbors = 10}, X, n, n,
+                            dim, &rd, &err) < 0)
+                goto fail;
+            reducer_get_stats(rd, &st);
+            fit[rep] = st.total_fit_s;
+            bld[rep] = st.build_s;
+            eig[rep] = st.eig_s;
+            if (rep < 2) {
+                reducer_destroy(rd);
+                rd = NULL;
+            }
+        }
+        printf("Isomap (k = 10, r = 10), median of 3:\n");
+        info("graph build (k-NN, Dijkstra x N, centring)", median(bld, 3), "s");
+        info("eigen-solve (randomized subspace)", median(eig, 3), "s");
+        report("fit total", median(fit, 3), "s", 1.5);
+        double t0 = now_s();
+        if (reducer_project(rd, Q, n, m, Y, m, &err) < 0)
+            goto fail;
+        double t1 = now_s();
+        if (reducer_reconstruct(rd, 10, Y, m, m, Xh, m, &err) < 0)
+            goto fail;
+        double t2 = now_s();
+        char what[64];
+        snprintf(what, sizeof what, "out-of-sample projection of %d frames", m);
+        info(what, 1e3 * (t1 - t0), "ms");
+        snprintf(what, sizeof what, "barycentric pre-image of %d frames", m);
+        info(what, 1e3 * (t2 - t1), "ms");
+        reducer_destroy(rd);
+        rd = NULL;
+    }
+
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    double peak = (double)ru.ru_maxrss * 1024.0; /* Linux: kilobytes */
+    double limit = 3.0 * (double)n * n * 8.0;
+    printf("memory:\n");
+    printf("  %-44s %10.1f MB   target < %.1f MB (3 x N^2 x 8) %s\n", "peak resident (ru_maxrss)",
+           peak / 1e6, limit / 1e6, peak < limit ? "PASS" : "MISS");
+    ret = 0;
+fail:
+    if (ret)
+        fprintf(stderr, "bench_analysis: %s\n", err.msg[0] ? err.msg : "out of memory");
+    reducer_destroy(rd);
+    for (int t = 0; t < 11; t++)
+        motion_free(&mo[t]);
+    skel_destroy(skel);
+    free(X);
+    free(Y);
+    free(Xh);
+    return ret;
+}
