@@ -194,7 +194,8 @@ static void test_other_examples(void **state)
     cfg_free(&c);
 }
 
-/* Every key of the schema appears in at least one example config. */
+/* Every key of the schema appears in at least one example config and in
+ * the reference. */
 static void test_examples_cover_every_key(void **state)
 {
     (void)state;
@@ -231,6 +232,20 @@ static void test_examples_cover_every_key(void **state)
             fail_msg("key '%s' appears in no example config", keys[k]);
     }
     free(all);
+
+    /* ... and has a row in the reference, docs/config.md */
+    FILE *f = fopen("docs/config.md", "rb");
+    assert_non_null(f);
+    static char doc[65536];
+    size_t len = fread(doc, 1, sizeof doc - 1, f);
+    fclose(f);
+    doc[len] = 0;
+    for (int k = 0; keys[k]; k++) {
+        char pat[64];
+        snprintf(pat, sizeof pat, "\n| `%s` |", keys[k]);
+        if (!strstr(doc, pat))
+            fail_msg("key '%s' has no row in docs/config.md", keys[k]);
+    }
 }
 
 /* ---- defaults and value forms ------------------------------------------- */
