@@ -57,6 +57,7 @@ typedef struct pstate {
     const char *text;
     size_t len, pos;
     int line;              /* physical line last handed to inih */
+    int indented;          /* that line starts with whitespace (inih: a continuation) */
 
     seen_key *seen; int nseen, capseen;
     raw_panel *panels; int npanels, cappanels;
@@ -441,6 +442,7 @@ static char *reader(char *str, int num, void *stream)
     memcpy(str, s, n);
     str[n] = '\n';
     str[n + 1] = 0;
+    p->indented = n > 0 && (s[0] == ' ' || s[0] == '\t');
 
     /* a [section] header, as inih finds it: up to ']' unless an inline
      * comment (';' after whitespace) comes first */
@@ -477,8 +479,10 @@ static int once(pstate *p, const char *section, const char *key)
     for (int i = 0; i < p->nseen; i++)
         if (!strcmp(p->seen[i].section, section) && !strcmp(p->seen[i].key, key))
             return perr(p, MR_ECONFIG, p->line,
-                        "[%s] %s given twice (first on line %d); only list keys "
-                        "(train, test, panels) may repeat", section, key, p->seen[i].line);
+                        "[%s] %s given twice (first on line %d); %s", section, key,
+                        p->seen[i].line, p->indented
+                        ? "an indented line continues the key above it: remove the indentation"
+                        : "only list keys (train, test, panels) may repeat");
     if (grow((void **)&p->seen, &p->capseen, p->nseen + 1, sizeof *p->seen))
         return oom(p);
     seen_key *k = &p->seen[p->nseen];

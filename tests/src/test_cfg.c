@@ -456,6 +456,9 @@ static void test_bad_configs(void **state)
         { "duplicate scalar key", MINIMAL "[data]\nfps = 30\n\nfps = 60\n", MR_ECONFIG, 10,
           "t.ini:10: error: [data] fps given twice (first on line 8)" },
         { "duplicate dims", MINIMAL "dims = 3\n", MR_ECONFIG, 7, "[pca] dims given twice" },
+        { "indented line continues a scalar key", "[kpca]\ndims = 10 20\n  kernel = linear\n"
+          MINIMAL, MR_ECONFIG, 3, "[kpca] dims given twice (first on line 2); an indented line "
+          "continues the key above it: remove the indentation" },
         { "dims repeated value", "[pca]\ndims = 2 5 2\n" MINIMAL, MR_ECONFIG, 2,
           "[pca] dims: 2 is given twice" },
         { "duplicate method section", MINIMAL "[pca]\n", MR_ECONFIG, 7,
