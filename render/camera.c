@@ -135,6 +135,15 @@ void cam_look(const double target[3], double azimuth_deg, double elevation_deg,
     p[14] = 2 * zf * zn / (zn - zf);
 }
 
+void cam_shift(cam_view *v, double dx, double dy)
+{
+    /* P' = T * P: rows 0 and 1 gain dx, dy times row 3 (the w row). */
+    for (int col = 0; col < 4; col++) {
+        v->proj[col * 4 + 0] += dx * v->proj[col * 4 + 3];
+        v->proj[col * 4 + 1] += dy * v->proj[col * 4 + 3];
+    }
+}
+
 int cam_project(const cam_view *v, const double p[3], double vp_w, double vp_h,
                 double *x, double *y)
 {

@@ -64,6 +64,11 @@ typedef struct cam_view {
 void cam_look(const double target[3], double azimuth_deg, double elevation_deg,
               double distance_cm, double fov_deg, double aspect, cam_view *v);
 
+/* Shifts the image by (dx, dy) in normalised device units (2 = the whole
+ * viewport; +dy moves the picture up), e.g. to centre the figure in the part
+ * of a panel not covered by its label band. cam_project follows. */
+void cam_shift(cam_view *v, double dx_ndc, double dy_ndc);
+
 /* Projects world point p into a viewport of vp_w × vp_h pixels: *x from the
  * left edge, *y from the TOP edge, in pixels (pixel centres at +0.5).
  * Returns 0, or -1 when p is behind the camera (x, y then untouched). */

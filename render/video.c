@@ -171,6 +171,8 @@ static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
     cam_track_at(&r->track, src_frame(r, k), tgt);
     const layout_rect *p = &r->L.panel[panel];
     cam_look(tgt, r->az, r->el, r->dist, r->fov, (double)p->w / p->h, v);
+    /* Centre the view in the part of the panel below the label band. */
+    cam_shift(v, 0, -(double)r->L.label[panel].h / p->h);
 }
 
 int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err)
@@ -248,8 +250,12 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
             }
         }
         R += 0.07 * r->scale;   /* head sphere and bone radius */
-        double asp = (double)r->L.panel[0].w / r->L.panel[0].h;
-        r->dist = cam_fit_distance(R, r->fov, asp, 1.06);
+        /* Fit the sphere into the part of the panel below its label band:
+         * the half-angle tangents of that part, vertical and horizontal. */
+        const layout_rect *p0 = &r->L.panel[0];
+        double t = tan(r->fov * 3.14159265358979323846 / 360);
+        double tv = t * (p0->h - r->L.label[0].h) / p0->h, th = t * p0->w / p0->h;
+        r->dist = R * 1.02 / sin(atan(tv < th ? tv : th));
     }
 
     if ((ret = scene_create(&r->sc, err)) < 0) goto fail;
