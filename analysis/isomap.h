@@ -32,7 +32,7 @@ typedef struct iso_model iso_model; /* opaque */
 typedef struct iso_desc {  /* zero means default */
     int r;                 /* components; 0 -> min(20, n - 1) */
     int neighbors;         /* k of the graph and of out-of-sample; 0 -> 10 */
-    double eig_tol;        /* 0 -> 1e-10 */
+    double eig_tol;        /* 0 -> 1e-8 (see la_eig_opts) */
     int threads;           /* Dijkstra threads; 0 -> 2 */
 } iso_desc;
 

@@ -30,7 +30,7 @@ typedef struct kpca_desc {  /* zero means default */
     int r;                  /* components; 0 -> min(20, n - 1) */
     double sigma;           /* 0 -> sigma_scale x median pairwise distance */
     double sigma_scale;     /* 0 -> 1 */
-    double eig_tol;         /* 0 -> 1e-10 (see la_eig_opts) */
+    double eig_tol;         /* 0 -> 1e-8 (see la_eig_opts) */
     int threads;            /* kernel build threads; 0 -> 2 */
 } kpca_desc;
 

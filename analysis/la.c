@@ -241,72 +241,85 @@ void la_randn(unsigned long long *state, double *out, size_t n)
     }
 }
 
+/* Rayleigh-Ritz on the basis Q (n x m, orthonormal) with W = A Q: T = Q^T W
+ * (m x m, symmetrised), its eigenpairs descending in T/theta. */
+static int rayleigh_ritz(int n, int m, const double *Q, const double *W, double *T,
+                         double *theta, mr_err *err)
+{
+    la_gemm('T', 'N', m, m, n, 1.0, Q, n, W, n, 0.0, T, m);
+    for (int j = 0; j < m; j++)
+        for (int i = 0; i < j; i++)
+            T[i + (size_t)j * m] = T[j + (size_t)i * m] =
+                0.5 * (T[i + (size_t)j * m] + T[j + (size_t)i * m]);
+    return la_eig_all_desc(m, T, m, theta, err);
+}
+
 int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
                double *w, double *V, int ldv, la_eig_info *info, mr_err *err)
 {
+    /* Block Krylov (block Lanczos with full reorthogonalisation) with thick
+     * restarts: the basis [Q0, A Q0, A^2 Q0, ...] grows a block of b columns
+     * per product with A, up to mmax columns; after each block a Rayleigh-Ritz
+     * step gives Ritz pairs and their true residuals |A u - theta u| (A u is
+     * known from the stored products, no extra multiply). When the basis is
+     * full it restarts from the best b Ritz vectors (and their images). */
     int ret = 0;
-    double *Q = NULL, *W = NULL, *T = NULL, *U = NULL, *AU = NULL, *theta = NULL, *tau = NULL;
+    double *Q = NULL, *W = NULL, *T = NULL, *U = NULL, *AU = NULL, *theta = NULL, *tau = NULL,
+           *C = NULL;
     la_eig_info inf = {0};
     if (n <= 0 || k <= 0 || k > n || lda < n || ldv < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_top: bad size n %d k %d", n, k);
-    double tol = opts && opts->tol > 0 ? opts->tol : 1e-10;
+    double tol = opts && opts->tol > 0 ? opts->tol : 1e-8;
     int max_iter = opts && opts->max_iter > 0 ? opts->max_iter : 60;
-    int p = opts && opts->oversample > 0 ? opts->oversample : (k > 10 ? k : 10);
+    int p = opts && opts->oversample > 0 ? opts->oversample : 10;
     unsigned long long seed = opts && opts->seed ? opts->seed : LA_DEFAULT_SEED;
     int b = k + p;
-    if (b > n)
-        b = n;
-    if (n <= 4 * b)
+    int mmax = 6 * b;
+    if (mmax < 3 * b + 60)
+        mmax = 3 * b + 60;
+    mmax = (mmax / b) * b;
+    if (n <= 2 * mmax)
         goto fallback;
 
-    size_t nb = (size_t)n * b;
-    Q = malloc(nb * sizeof *Q);
-    W = malloc(nb * sizeof *W);
-    U = malloc(nb * sizeof *U);
-    AU = malloc(nb * sizeof *AU);
-    T = malloc((size_t)b * b * sizeof *T);
-    theta = malloc((size_t)b * sizeof *theta);
+    Q = malloc((size_t)n * mmax * sizeof *Q);
+    W = malloc((size_t)n * mmax * sizeof *W);
+    U = malloc((size_t)n * b * sizeof *U);
+    AU = malloc((size_t)n * b * sizeof *AU);
+    T = malloc((size_t)mmax * mmax * sizeof *T);
+    C = malloc((size_t)mmax * b * sizeof *C);
+    theta = malloc((size_t)mmax * sizeof *theta);
     tau = malloc((size_t)b * sizeof *tau);
-    if (!Q || !W || !U || !AU || !T || !theta || !tau) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory (n %d, block %d)",
-                         n, b);
+    if (!Q || !W || !U || !AU || !T || !C || !theta || !tau) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory (n %d, basis %d)",
+                         n, mmax);
         goto fail;
     }
-    la_randn(&seed, W, nb);
-    la_symm_upper(n, b, 1.0, A, lda, W, n, 0.0, Q, n);
-    inf.iterations = 1;
+    la_randn(&seed, Q, (size_t)n * b);
     if ((ret = orth(n, b, Q, n, tau, err)) < 0)
         goto fail;
-    for (int it = 0; it < max_iter; it++) {
-        la_symm_upper(n, b, 1.0, A, lda, Q, n, 0.0, W, n);      /* W = A Q */
-        inf.iterations++;
-        la_gemm('T', 'N', b, b, n, 1.0, Q, n, W, n, 0.0, T, b); /* T = Q^T A Q */
-        for (int j = 0; j < b; j++)
-            for (int i = 0; i < j; i++)
-                T[i + (size_t)j * b] = T[j + (size_t)i * b] =
-                    0.5 * (T[i + (size_t)j * b] + T[j + (size_t)i * b]);
-        if ((ret = la_eig_all_desc(b, T, b, theta, err)) < 0)
+    la_symm_upper(n, b, 1.0, A, lda, Q, n, 0.0, W, n);
+    inf.iterations = 1;
+    int m = b; /* columns in the basis */
+    for (;;) {
+        if ((ret = rayleigh_ritz(n, m, Q, W, T, theta, err)) < 0)
             goto fail;
-        /* Ritz vectors of the top k and their images: U = Q S, AU = W S. */
-        la_gemm('N', 'N', n, k, b, 1.0, Q, n, T, b, 0.0, U, n);
-        la_gemm('N', 'N', n, k, b, 1.0, W, n, T, b, 0.0, AU, n);
-        double scale = 0.0;
-        for (int j = 0; j < b; j++)
-            if (fabs(theta[j]) > scale)
-                scale = fabs(theta[j]);
+        /* Top k Ritz vectors and their images. */
+        la_gemm('N', 'N', n, k, m, 1.0, Q, n, T, m, 0.0, U, n);
+        la_gemm('N', 'N', n, k, m, 1.0, W, n, T, m, 0.0, AU, n);
+        double scale = fabs(theta[0]) > fabs(theta[m - 1]) ? fabs(theta[0]) : fabs(theta[m - 1]);
         if (scale == 0.0)
             scale = 1.0;
         double worst = 0.0;
         for (int j = 0; j < k; j++) {
-            double s = 0.0;
+            double ss = 0.0;
             const double *u = U + (size_t)j * n, *au = AU + (size_t)j * n;
             for (int i = 0; i < n; i++) {
                 double r = au[i] - theta[j] * u[i];
-                s += r * r;
+                ss += r * r;
             }
-            s = sqrt(s) / scale;
-            if (s > worst)
-                worst = s;
+            ss = sqrt(ss) / scale;
+            if (ss > worst)
+                worst = ss;
         }
         inf.max_resid = worst;
         if (worst <= tol) {
@@ -316,21 +329,55 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
             }
             goto done;
         }
-        /* Next basis: orth(A Q). */
-        double *t = Q;
-        Q = W;
-        W = t;
-        if ((ret = orth(n, b, Q, n, tau, err)) < 0)
+        if (inf.iterations >= max_iter)
+            break;
+        if (m + b > mmax) {
+            /* Thick restart: keep the best b Ritz vectors and A times them. */
+            double *Qn = malloc((size_t)n * b * sizeof *Qn);
+            double *Wn = malloc((size_t)n * b * sizeof *Wn);
+            if (!Qn || !Wn) {
+                free(Qn);
+                free(Wn);
+                ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory");
+                goto fail;
+            }
+            la_gemm('N', 'N', n, b, m, 1.0, Q, n, T, m, 0.0, Qn, n);
+            la_gemm('N', 'N', n, b, m, 1.0, W, n, T, m, 0.0, Wn, n);
+            memcpy(Q, Qn, (size_t)n * b * sizeof *Q);
+            memcpy(W, Wn, (size_t)n * b * sizeof *W);
+            free(Qn);
+            free(Wn);
+            m = b;
+        }
+        /* Next block: A times the last block, orthogonalised against the
+         * basis twice (classical Gram-Schmidt, twice is enough), then QR. */
+        double *Z = Q + (size_t)m * n;
+        memcpy(Z, W + (size_t)(m - b) * n, (size_t)n * b * sizeof *Z);
+        for (int pass = 0; pass < 2; pass++) {
+            la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
+            la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
+        }
+        if ((ret = orth(n, b, Z, n, tau, err)) < 0)
             goto fail;
+        /* QR of a (nearly) rank-deficient block leaves columns that are not
+         * orthogonal to the basis: one more projection keeps it clean. */
+        la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
+        la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
+        if ((ret = orth(n, b, Z, n, tau, err)) < 0)
+            goto fail;
+        la_symm_upper(n, b, 1.0, A, lda, Z, n, 0.0, W + (size_t)m * n, n);
+        inf.iterations++;
+        m += b;
     }
     free(Q);
     free(W);
     free(U);
     free(AU);
     free(T);
+    free(C);
     free(theta);
     free(tau);
-    Q = W = U = AU = T = theta = tau = NULL;
+    Q = W = U = AU = T = C = theta = tau = NULL;
 fallback:
     inf.fell_back = 1;
     if ((ret = la_eig_top_dsyevr(n, A, lda, k, w, V, ldv, err)) < 0)
@@ -345,6 +392,7 @@ fail:
     free(U);
     free(AU);
     free(T);
+    free(C);
     free(theta);
     free(tau);
     return ret;

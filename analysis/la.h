@@ -69,9 +69,9 @@ int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double 
 
 /* Options of la_eig_top; zero means default. */
 typedef struct la_eig_opts {
-    double tol;         /* residual |A v - l v| <= tol * max|l| for every pair; 0 -> 1e-10 */
-    int max_iter;       /* subspace iterations before falling back to dsyevr; 0 -> 60 */
-    int oversample;     /* extra block columns; 0 -> max(10, k) */
+    double tol;         /* residual |A v - l v| <= tol * max|l| for every pair; 0 -> 1e-8 */
+    int max_iter;       /* block products with A before falling back to dsyevr; 0 -> 60 */
+    int oversample;     /* extra block columns; 0 -> 10 */
     unsigned long long seed; /* start block; 0 -> a fixed constant (deterministic) */
 } la_eig_opts;
 
@@ -84,12 +84,14 @@ typedef struct la_eig_info {
 
 /* The k largest (algebraic) eigenpairs of the symmetric n x n matrix A (upper
  * triangle read, A unchanged): w[0..k-1] descending, V: n x k (ldv >= n),
- * orthonormal columns. Randomized subspace iteration with a Rayleigh-Ritz step
- * on every block product, so the cost follows k: O(n^2 (k + p)) per
- * iteration. Convergence is checked on the true residuals; if the
- * iteration does not converge in max_iter steps (or n <= 4 (k + p)) it falls
- * back to dsyevr, so the result always meets the tolerance dsyevr meets.
- * Fixed seed: the same input gives the same output. info may be NULL. */
+ * orthonormal columns. Randomized block Krylov (block Lanczos with full
+ * reorthogonalisation and thick restarts) from a random start block of
+ * k + oversample columns, a Rayleigh-Ritz step after every block product, so
+ * the cost follows k: O(n^2 (k + p)) per product, typically 5-15 products.
+ * Convergence is checked on the true residuals; if it does not converge in
+ * max_iter products (or n is too small for it to pay, n <= 2 x basis size) it
+ * falls back to dsyevr. Fixed seed: the same input gives the same output.
+ * info may be NULL. */
 int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
                double *w, double *V, int ldv, la_eig_info *info, mr_err *err);
 

@@ -65,7 +65,7 @@ typedef struct reducer_desc {
                              Gram matrix (unit diagonal), 0 -> 1e-3; barycentric: regulariser of the
                              local Gram matrix, relative to its trace, 0 -> 1e-3 (LLE's usual value) */
     int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
-    double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-10 */
+    double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-8 */
     int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
 } reducer_desc;
 

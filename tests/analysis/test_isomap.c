@@ -153,7 +153,9 @@ static void test_out_of_sample_training_points(void **state)
     la_randn(&s, X, (size_t)n * d);
     iso_model *m = NULL;
     mr_err err = {0};
-    assert_int_equal(iso_fit(&(iso_desc){.r = r, .neighbors = 10}, X, n, n, d, &m, &err), 0);
+    /* A tight eigen tolerance: this checks the out-of-sample formula, not the
+     * solver's default accuracy. */
+    assert_int_equal(iso_fit(&(iso_desc){.r = r, .neighbors = 10, .eig_tol = 1e-12}, X, n, n, d, &m, &err), 0);
     assert_int_equal(iso_rank(m), r);
     double *Y = malloc((size_t)n * r * sizeof *Y);
     assert_int_equal(iso_project(m, X, n, n, Y, n, &err), 0);
@@ -166,7 +168,7 @@ static void test_out_of_sample_training_points(void **state)
             worst = fabs(Y[i] - Yt[i]);
     }
     print_message("out-of-sample: worst |y - y_train| = %.3g (scale %.3g)\n", worst, scale);
-    assert_true(worst < 1e-8 * scale);
+    assert_true(worst < 1e-8);
     /* A new pose lands near its nearest training pose's embedding. */
     double q[5], yq[4];
     for (int j = 0; j < d; j++)

@@ -40,9 +40,9 @@ static void compare_with_dsyevr(int n, const double *A, int k, double tol_val)
     double *V = malloc((size_t)n * k * sizeof *V), *Vr = malloc((size_t)n * k * sizeof *Vr);
     la_eig_info info;
     mr_err err = {0};
-    assert_int_equal(la_eig_top(n, A, n, k, NULL, w, V, n, &info, &err), 0);
+    assert_int_equal(la_eig_top(n, A, n, k, &(la_eig_opts){.tol = 1e-11}, w, V, n, &info, &err), 0);
     assert_int_equal(info.fell_back, 0); /* compare the iteration, not dsyevr with itself */
-    assert_true(info.max_resid <= 1e-10);
+    assert_true(info.max_resid <= 1e-11);
     assert_int_equal(la_eig_top_dsyevr(n, A, n, k, wr, Vr, n, &err), 0);
     for (int j = 0; j < k; j++) {
         assert_true(fabs(w[j] - wr[j]) <= tol_val * fabs(wr[0]));
