@@ -95,7 +95,20 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
         c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     char crf[16];
     snprintf(crf, sizeof crf, "%d", d->crf > 0 ? d->crf : 23);
-    if ((r = av_opt_set(c->priv_data, "preset", d->preset ? d->preset : "veryfast", 0)) < 0) {
+    /* x264 reports an unknown preset on stderr by itself before libavcodec
+     * hooks its logger, so check the name here. */
+    static const char *const presets[] = { "ultrafast", "superfast", "veryfast", "faster", "fast",
+                                           "medium", "slow", "slower", "veryslow", "placebo" };
+    const char *preset = d->preset ? d->preset : "veryfast";
+    int known = 0;
+    for (size_t i = 0; i < sizeof presets / sizeof presets[0]; i++) known |= !strcmp(preset, presets[i]);
+    if (!known) {
+        ret = mr_err_set(err, MR_ECONFIG, NULL, 0,
+                         "x264 preset '%s' is unknown (ultrafast, superfast, veryfast, faster, fast, "
+                         "medium, slow, slower, veryslow, placebo)", preset);
+        goto fail;
+    }
+    if ((r = av_opt_set(c->priv_data, "preset", preset, 0)) < 0) {
         ret = mr_err_set(err, MR_ECONFIG, NULL, 0, "x264 preset '%s': %s",
                          d->preset ? d->preset : "veryfast", av_err2str(r));
         goto fail;

@@ -23,7 +23,7 @@ static const int walk_parent[WALK_NJ] = {
     13, 17, 18, 19, 20, 21, 20, 13, 24, 25, 26, 27, 28, 27 };
 #define WALK_HEAD 16
 
-static void walk_add(double *P, int j, int from, double dx, double dy, double dz)
+static inline void walk_add(double *P, int j, int from, double dx, double dy, double dz)
 {
     P[3 * j] = P[3 * from] + dx;
     P[3 * j + 1] = P[3 * from + 1] + dy;
@@ -32,7 +32,7 @@ static void walk_add(double *P, int j, int from, double dx, double dy, double dz
 
 /* Pose at time t (s): walks along +X at speed cm/s, 1 stride per second,
  * pelvis at ~95 cm, starting at x0. Joint positions are bone ends (CMU). */
-static void walk_pose(double t, double speed, double x0, double *P)
+static inline void walk_pose(double t, double speed, double x0, double *P)
 {
     double w = 2 * WALK_PI * 1.0;
     P[0] = x0 + speed * t;
@@ -70,7 +70,7 @@ static void walk_pose(double t, double speed, double x0, double *P)
 }
 
 /* nframes × 31 × 3, caller frees. */
-static double *walk_motion(int nframes, double fps, double speed, double x0)
+static inline double *walk_motion(int nframes, double fps, double speed, double x0)
 {
     double *m = malloc(sizeof(double) * WALK_NJ * 3 * (size_t)nframes);
     if (!m) return NULL;
@@ -89,7 +89,7 @@ typedef struct dec_info {
 /* Decodes every frame of path; fills info; if want >= 0 and rgb is non-NULL,
  * returns frame number want converted to RGB24 (top-down, width*3 per row,
  * malloc'd) in *rgb. Returns 0 or -1. */
-static int dec_video(const char *path, dec_info *info, int want, uint8_t **rgb)
+static inline int dec_video(const char *path, dec_info *info, int want, uint8_t **rgb)
 {
     AVFormatContext *fc = NULL;
     AVCodecContext *c = NULL;
@@ -146,20 +146,20 @@ out:
     return ret;
 }
 
-static int file_exists(const char *p)
+static inline int file_exists(const char *p)
 {
     struct stat sb;
     return stat(p, &sb) == 0;
 }
 
-static const char *tmpdir(void)
+static inline const char *tmpdir(void)
 {
     const char *t = getenv("MR_TEST_TMP");
     return t && t[0] ? t : "out/test-tmp";
 }
 
 /* Reads a whole file; caller frees. */
-static unsigned char *slurp(const char *p, size_t *n)
+static inline unsigned char *slurp(const char *p, size_t *n)
 {
     FILE *f = fopen(p, "rb");
     if (!f) return NULL;

@@ -1,0 +1,133 @@
+/* encoder: orientation and colour survive the trip through swscale and
+ * x264 (decoded back), atomic output, errors. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include "render/encoder.h"
+#include "tests/render/helpers.h"
+
+#include <unistd.h>
+
+/* Bottom-up BGRA: rows at the END of the buffer are the TOP of the picture. */
+static void fill(uint8_t *b, int w, int h, int k)
+{
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            uint8_t *p = b + ((size_t)y * w + x) * 4;
+            int top = y >= h / 2;   /* memory rows h/2.. = picture's top half */
+            if (top) { p[0] = 30; p[1] = 40; p[2] = 200; }    /* red */
+            else     { p[0] = 190; p[1] = 60; p[2] = 20; }    /* blue */
+            if (x < 8 && y < 8) p[1] = (uint8_t)(10 * k);     /* a changing corner */
+            p[3] = 255;
+        }
+}
+
+static void test_roundtrip(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/enc_rt.mp4", tmpdir());
+    remove(path);
+    int W = 96, H = 64;
+    uint8_t *b = malloc((size_t)W * H * 4);
+    enc *e = NULL;
+    mr_err err = {0};
+    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 25 }, &e, &err), 0);
+    char tmp[600];
+    assert_int_equal(enc_temp_name(path, tmp, sizeof tmp), 0);
+    assert_true(file_exists(tmp));
+    assert_false(file_exists(path));
+    for (int k = 0; k < 10; k++) {
+        fill(b, W, H, k);
+        assert_int_equal(enc_write_bgra(e, b, &err), 0);
+    }
+    assert_int_equal(enc_frames(e), 10);
+    assert_int_equal(enc_finish(e, &err), 0);
+    enc_close(&e);
+    assert_null(e);
+    assert_true(file_exists(path));
+    assert_false(file_exists(tmp));
+
+    dec_info info;
+    uint8_t *rgb = NULL;
+    assert_int_equal(dec_video(path, &info, 4, &rgb), 0);
+    assert_string_equal(info.codec, "h264");
+    assert_int_equal(info.nframes, 10);
+    assert_int_equal(info.width, W);
+    assert_int_equal(info.height, H);
+    assert_true(fabs(info.fps - 25) < 1e-9);
+    assert_true(fabs(info.duration - 0.4) < 0.02);
+    const uint8_t *top = rgb + ((size_t)(H / 4) * W + W / 2) * 3;
+    const uint8_t *bot = rgb + ((size_t)(3 * H / 4) * W + W / 2) * 3;
+    /* Limited-range BT.601 both ways: colours within a few levels. */
+    assert_true(abs(top[0] - 200) < 12 && abs(top[1] - 40) < 12 && abs(top[2] - 30) < 12);
+    assert_true(abs(bot[0] - 20) < 12 && abs(bot[1] - 60) < 12 && abs(bot[2] - 190) < 12);
+    free(rgb);
+    free(b);
+}
+
+static void test_close_without_finish_removes_temp(void **state)
+{
+    (void)state;
+    char path[512], tmp[600];
+    snprintf(path, sizeof path, "%s/enc_abort.mp4", tmpdir());
+    remove(path);
+    enc *e = NULL;
+    mr_err err = {0};
+    uint8_t b[32 * 32 * 4] = {0};
+    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32 }, &e, &err), 0);
+    assert_int_equal(enc_write_bgra(e, b, &err), 0);
+    enc_temp_name(path, tmp, sizeof tmp);
+    assert_true(file_exists(tmp));
+    enc_close(&e);
+    assert_false(file_exists(tmp));
+    assert_false(file_exists(path));
+    enc_close(&e);   /* NULL: no-op */
+    enc_close(NULL);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    enc *e = NULL;
+    mr_err err = {0};
+    char path[512];
+    snprintf(path, sizeof path, "%s/enc_err.mp4", tmpdir());
+    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 33, .height = 32 }, &e, &err), MR_ERANGE);
+    assert_non_null(strstr(err.msg, "33x32"));
+    assert_null(e);
+    assert_int_equal(enc_open(&(enc_desc){ .width = 32, .height = 32 }, &e, &err), MR_EARG);
+    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32, .preset = "warp9" }, &e, &err), MR_ECONFIG);
+    assert_non_null(strstr(err.msg, "warp9"));
+    snprintf(path, sizeof path, "%s/missing-dir/enc.mp4", tmpdir());
+    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32 }, &e, &err), MR_EIO);
+    assert_non_null(strstr(err.msg, "missing-dir/enc.mp4"));
+    assert_false(file_exists(path));
+}
+
+static void test_temp_name(void **state)
+{
+    (void)state;
+    char buf[128], want[128];
+    assert_int_equal(enc_temp_name("out/a/b.mp4", buf, sizeof buf), 0);
+    snprintf(want, sizeof want, "out/a/.b.mp4.part-%ld", (long)getpid());
+    assert_string_equal(buf, want);
+    assert_int_equal(enc_temp_name("b.mp4", buf, sizeof buf), 0);
+    snprintf(want, sizeof want, ".b.mp4.part-%ld", (long)getpid());
+    assert_string_equal(buf, want);
+    assert_int_equal(enc_temp_name("out/a/b.mp4", buf, 8), -1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_close_without_finish_removes_temp),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_temp_name),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

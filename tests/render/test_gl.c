@@ -1,0 +1,73 @@
+/* gl: the offscreen context, MSAA resolve and bottom-up readback. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#define GL_GLEXT_PROTOTYPES 1
+#include "render/gl.h"
+#include <GL/gl.h>
+#include <stdlib.h>
+
+static void draw_and_read(int samples)
+{
+    int W = 64, H = 32;
+    mr_err err = {0};
+    assert_int_equal(gl_begin(&(gl_target){ .width = W, .height = H, .samples = samples }, &err), 0);
+    assert_int_equal(gl_samples(), samples > 1 ? 4 : 1);
+    glDisable(GL_SCISSOR_TEST);
+    glClearColor(1, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 0, W, H / 2);      /* GL's lower half */
+    glClearColor(0, 0, 1, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+    uint8_t *px = malloc((size_t)W * H * 4);
+    assert_int_equal(gl_read_bgra(px, &err), 0);
+    /* Row 0 of the buffer is the bottom row: blue; B,G,R,A order. */
+    const uint8_t *bottom = px, *top = px + (size_t)(H - 1) * W * 4;
+    assert_int_equal(bottom[0], 255);
+    assert_int_equal(bottom[2], 0);
+    assert_int_equal(top[0], 0);
+    assert_int_equal(top[2], 255);
+    assert_int_equal(top[3], 255);
+    free(px);
+}
+
+static void test_plain_and_msaa(void **state)
+{
+    (void)state;
+    draw_and_read(1);
+    int g = gl_generation();
+    assert_true(g > 0);
+    draw_and_read(4);
+    draw_and_read(16);   /* clamped to the maximum (4 on llvmpipe) */
+    assert_int_equal(gl_generation(), g);   /* same context throughout */
+    gl_shutdown();
+    assert_int_equal(gl_generation(), 0);
+    draw_and_read(1);
+    assert_true(gl_generation() > g);
+    gl_shutdown();
+    gl_shutdown();   /* twice: no-op */
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    mr_err err = {0};
+    assert_int_equal(gl_begin(NULL, &err), MR_EARG);
+    assert_int_equal(gl_begin(&(gl_target){ .width = 0, .height = 10 }, &err), MR_EARG);
+    uint8_t b[4];
+    assert_int_equal(gl_read_bgra(b, &err), MR_EGL);   /* no context */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_plain_and_msaa),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
