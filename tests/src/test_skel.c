@@ -250,6 +250,45 @@ static void test_bone_lengths_constant(void **state)
     }
 }
 
+/* Physical check of the Acclaim FK on real walks: the lowest foot point of
+ * each frame stays within a few centimetres of one floor height over the
+ * whole trial (measured: -6.3 .. 9.7 cm for 07_05). A wrong unit, a missing
+ * C conjugation or a misplaced root would spread it by tens of cm. */
+static void test_walk_feet_on_floor(void **state)
+{
+    (void)state;
+    static const char *const walks[][2] = {
+        {"07/07.asf", "07/07_01.amc"}, {"07/07.asf", "07/07_05.amc"}, {"07/07.asf", "07/07_09.amc"},
+        {"02/02.asf", "02/02_01.amc"}, {"02/02.asf", "02/02_02.amc"},
+    };
+    for (size_t i = 0; i < sizeof walks / sizeof walks[0]; i++) {
+        char a[256], m[256];
+        mr_err err = {0};
+        mr_skel *s = NULL;
+        mr_motion mo;
+        snprintf(a, sizeof a, "data/cmu/subjects/%s", walks[i][0]);
+        snprintf(m, sizeof m, "data/cmu/subjects/%s", walks[i][1]);
+        assert_int_equal(asf_load(a, &s, &err), 0);
+        assert_int_equal(amc_load(m, s, 120, &mo, &err), 0);
+        int feet[4] = {skel_find_bone(s, "lfoot"), skel_find_bone(s, "rfoot"),
+                       skel_find_bone(s, "ltoes"), skel_find_bone(s, "rtoes")};
+        double *pos = malloc(sizeof(double) * 3 * (size_t)s->nbones), lo = 1e9, hi = -1e9;
+        for (int f = 0; f < mo.nframes; f++) {
+            skel_fk(s, mo.data + (size_t)f * s->ndof, pos);
+            double y = 1e9;
+            for (int k = 0; k < 4; k++)
+                y = fmin(y, pos[3 * feet[k] + 1]);
+            lo = fmin(lo, y);
+            hi = fmax(hi, y);
+        }
+        if (hi - lo > 20 || fabs(lo) > 15)
+            fail_msg("%s: lowest foot point ranges %.1f .. %.1f cm", m, lo, hi);
+        free(pos);
+        motion_free(&mo);
+        skel_destroy(s);
+    }
+}
+
 static void test_lookup_helpers(void **state)
 {
     (void)state;
@@ -277,6 +316,7 @@ int main(void)
         cmocka_unit_test(test_bvh_convention),
         cmocka_unit_test(test_zero_pose_is_direction_chain),
         cmocka_unit_test(test_bone_lengths_constant),
+        cmocka_unit_test(test_walk_feet_on_floor),
         cmocka_unit_test(test_lookup_helpers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
