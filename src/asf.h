@@ -13,6 +13,12 @@
  * buffer need not be NUL-terminated. Bones are reordered so parents come
  * before children (root first, then :bonedata order wherever that already
  * satisfies it — always for CMU files). Angles are stored in degrees.
+ *
+ * Frame-vector layout: bone array order (root, then :bonedata order), each
+ * bone's values in its dof order, at bones[i].dof_offset. For CMU files this
+ * is NOT the AMC line order (AMC lists root, lowerback, upperback, ...;
+ * :bonedata starts lhipjoint, lfemur, ...): always go through dof_offset /
+ * skel_dof_index, never assume the AMC order.
  * Errors carry the file name and line.
  */
 #ifndef MR_ASF_H

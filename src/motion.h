@@ -41,8 +41,9 @@ int motion_alloc(mr_motion *m, const mr_skel *s, const char *name, int nframes,
  * interpolate along the shorter way round +-180 degrees), duration preserved:
  * out frame k is at time k/fps, k = 0..floor((nframes-1)/in_fps*fps). Works
  * for any ratio. *out is a new motion (caller frees with motion_free); it must
- * not be `in`. Interpolated angles are returned in the range of the nearer
- * key, not renormalised. Returns 0, MR_EARG (fps <= 0, empty input) or
+ * not be `in`. An interpolated angle is the earlier key plus a fraction of
+ * the shorter difference, not renormalised: between 170 and -170 it may be
+ * 175, 180 or 185. Returns 0, MR_EARG (fps <= 0, empty input) or
  * MR_ENOMEM; on failure *out is zeroed. */
 int motion_resample(const mr_motion *in, double fps, mr_motion *out, mr_err *err);
 
