@@ -654,7 +654,7 @@ static void print_plan(const run *R)
             fprintf(L, " (by variance %.3g)", cm->var_fraction);
         fprintf(L, "\n");
     }
-    fprintf(L, "would write into %s/:\n", R->out_dir);
+    fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->out_dir);
     if (c->write_amc)
         fprintf(L, "  amc/<motion>_<method>_r<dim>.amc (reconstructed motions)\n");
     if (c->write_table)
