@@ -101,7 +101,7 @@ int gl_begin(const gl_target *t, mr_err *err)
         g.height = t->height;
         g.samples = samples;
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, g.samples > 1 ? g.fbo_ms : g.fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glViewport(0, 0, g.width, g.height);
     if (glGetError() != GL_NO_ERROR) {
         ret = mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error while setting up a %dx%d target",
@@ -119,21 +119,31 @@ int gl_samples(void)
     return g.samples ? g.samples : 1;
 }
 
+void gl_bind(int ms)
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, ms && g.samples > 1 ? g.fbo_ms : g.fbo);
+}
+
+void gl_resolve(const int rect[4])
+{
+    if (g.samples <= 1 || !g.fbo_ms) return;
+    int x = 0, y = 0, w = g.width, h = g.height;
+    if (rect) { x = rect[0]; y = rect[1]; w = rect[2]; h = rect[3]; }
+    glDisable(GL_SCISSOR_TEST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo_ms);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo);
+    glBlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
+}
+
 int gl_read_bgra(uint8_t *out, mr_err *err)
 {
     if (!g.ctx || !g.fbo)
         return mr_err_set(err, MR_EGL, NULL, 0, "gl_read_bgra without gl_begin");
-    if (g.samples > 1) {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo_ms);
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo);
-        glBlitFramebuffer(0, 0, g.width, g.height, 0, 0, g.width, g.height,
-                          GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    }
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glFinish();
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, g.width, g.height, GL_BGRA, GL_UNSIGNED_BYTE, out);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.samples > 1 ? g.fbo_ms : g.fbo);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR)
         return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);

@@ -10,9 +10,16 @@
  *     ... draw with plain OpenGL (compatibility profile) ...
  *     gl_read_bgra(pixels, &err);   // width*height*4 bytes, rows bottom-up
  *
- * Drawing goes to a framebuffer object: with samples > 1 a multisample colour
- * + depth renderbuffer that gl_read_bgra resolves by blit into a single-sample
- * one before reading; with samples ≤ 1 straight into the single-sample one.
+ * Drawing goes to framebuffer objects of the target's size: a single-sample
+ * one (colour + depth), always, which gl_read_bgra reads; and with
+ * samples > 1 a multisample one (colour + depth renderbuffers) that
+ * gl_resolve blits into the single-sample one, for the whole frame or for
+ * rectangles only. The renderer uses the latter: the floor is drawn once
+ * without MSAA (its checker is a mipmapped texture, so it needs none) and
+ * only the rectangles around the figures are drawn multisampled and
+ * resolved, which costs a fraction of multisampling the whole frame on
+ * llvmpipe (measured: 4x MSAA clear + resolve of a whole 1280x720 frame is
+ * about 10 ms by itself).
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all
@@ -30,18 +37,27 @@ typedef struct gl_target {
 } gl_target;
 
 /* Makes the context current (creating it on first use, and once per process
- * sets glibc's heap trim threshold, see TOOLCHAIN.md) and binds a draw
- * framebuffer of the requested size and sample count (re-created only when
- * they change). Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
+ * sets glibc's heap trim threshold, see TOOLCHAIN.md), makes sure the
+ * framebuffers have the requested size and sample count (re-created only
+ * when they change) and binds the single-sample one for drawing.
+ * Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
 int gl_begin(const gl_target *t, mr_err *err);
 
-/* The sample count actually in use after gl_begin (1 for none). */
+/* The sample count of the multisample target (1 when there is none). */
 int gl_samples(void);
 
-/* Resolves the multisample buffer if any, waits for rendering (glFinish) and
- * reads the whole target as B,G,R,A bytes, bottom row first, into out
- * (width*height*4 bytes, owned by the caller). Returns 0 or MR_EGL.
- * Leaves the draw framebuffer bound for the next frame. */
+/* Binds the multisample framebuffer (ms = 1, if there is one) or the
+ * single-sample one (ms = 0) for drawing. */
+void gl_bind(int ms);
+
+/* Resolves the multisample framebuffer into the single-sample one inside
+ * rect {x, y, w, h} (GL pixels, bottom-up), or everywhere when rect is NULL.
+ * A no-op without multisampling. Leaves the multisample target bound. */
+void gl_resolve(const int rect[4]);
+
+/* Waits for rendering (glFinish) and reads the single-sample target as
+ * B,G,R,A bytes, bottom row first, into out (width*height*4 bytes, owned by
+ * the caller). Returns 0 or MR_EGL. Leaves the single-sample target bound. */
 int gl_read_bgra(uint8_t *out, mr_err *err);
 
 /* A counter that changes whenever a new context is created (0 before the

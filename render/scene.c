@@ -330,18 +330,74 @@ static int add_shadow(scene *s, const scene_figure *f, double fy)
 
 /* ---- panel -------------------------------------------------------------- */
 
+/* Extends the pixel box b (x0, y0, x1, y1; top-down, viewport pixels) by the
+ * projected spheres of figure f; returns -1 if a joint is behind the camera. */
+static int grow_rect(const scene_panel *p, const scene_figure *f, double b[4])
+{
+    const cam_view *v = p->view;
+    double H = f->scale_cm > 0 ? f->scale_cm : 170;
+    double rmax = 0.062 * H;   /* the head sphere, the largest part */
+    double t = tan(v->fov_deg * SC_PI / 360);
+    double focal = p->vp[3] / (2 * t);
+    const double *m = v->view;
+    for (int j = 0; j < f->njoints; j++) {
+        const double *q = f->joints + 3 * (size_t)j;
+        double depth = -(m[2] * q[0] + m[6] * q[1] + m[10] * q[2] + m[14]);
+        if (depth < 2 * rmax) return -1;
+        double x, y;
+        if (cam_project(v, q, p->vp[2], p->vp[3], &x, &y) < 0) return -1;
+        double r = rmax * focal / (depth - rmax) + 3;
+        if (x - r < b[0]) b[0] = x - r;
+        if (y - r < b[1]) b[1] = y - r;
+        if (x + r > b[2]) b[2] = x + r;
+        if (y + r > b[3]) b[3] = y + r;
+    }
+    return 0;
+}
+
+int scene_figure_rect(const scene_panel *p, int rect[4])
+{
+    double b[4] = { 1e30, 1e30, -1e30, -1e30 };
+    rect[0] = rect[1] = rect[2] = rect[3] = 0;
+    if (!p || !p->view || p->vp[2] < 1 || p->vp[3] < 1) return 0;
+    int all = 0;
+    if (p->fig.joints && grow_rect(p, &p->fig, b) < 0) all = 1;
+    if (p->ghost.joints && grow_rect(p, &p->ghost, b) < 0) all = 1;
+    if (all) {
+        memcpy(rect, p->vp, sizeof(int[4]));
+        return 1;
+    }
+    int x0 = (int)floor(b[0]), x1 = (int)ceil(b[2]), y0 = (int)floor(b[1]), y1 = (int)ceil(b[3]);
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 > p->vp[2]) x1 = p->vp[2];
+    if (y1 > p->vp[3]) y1 = p->vp[3];
+    if (x1 <= x0 || y1 <= y0) return 0;
+    rect[0] = p->vp[0] + x0;
+    rect[1] = p->vp[1] + (p->vp[3] - y1);   /* top-down → GL bottom-up */
+    rect[2] = x1 - x0;
+    rect[3] = y1 - y0;
+    return 1;
+}
+
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
 {
     if (!s || !p || !p->view || p->vp[2] < 1 || p->vp[3] < 1)
         return mr_err_set(err, MR_EARG, NULL, 0, "scene_draw_panel: invalid arguments");
     const float *bg = (p->bg[0] || p->bg[1] || p->bg[2]) ? p->bg : scene_default_bg;
     const cam_view *v = p->view;
+    int layers = p->layers ? p->layers : SCENE_GROUND | SCENE_FIGURES;
 
     glEnable(GL_SCISSOR_TEST);
-    glScissor(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
+    if (p->scissor[2] > 0 && p->scissor[3] > 0)
+        glScissor(p->scissor[0], p->scissor[1], p->scissor[2], p->scissor[3]);
+    else
+        glScissor(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
     glViewport(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
-    glClearColor(bg[0], bg[1], bg[2], 1);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (layers & SCENE_GROUND) {
+        glClearColor(bg[0], bg[1], bg[2], 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    }
 
     glMatrixMode(GL_PROJECTION);
     glLoadMatrixd(v->proj);
@@ -361,15 +417,16 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
-    GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
-    glFogi(GL_FOG_MODE, GL_LINEAR);
-    glFogfv(GL_FOG_COLOR, fogc);
-    glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
-    glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));
-    glEnable(GL_FOG);
-
-    draw_floor(s, v, p->floor_y, bg);
-    glDisable(GL_FOG);
+    if (layers & SCENE_GROUND) {
+        GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
+        glFogi(GL_FOG_MODE, GL_LINEAR);
+        glFogfv(GL_FOG_COLOR, fogc);
+        glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
+        glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));
+        glEnable(GL_FOG);
+        draw_floor(s, v, p->floor_y, bg);
+        glDisable(GL_FOG);
+    }
 
     /* Light fixed relative to the camera: from upper left, in front. */
     const double *m = v->view;
@@ -384,7 +441,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     for (int k = 0; k < 3; k++) { L.h[k] = L.l[k] + back[k]; hn += L.h[k] * L.h[k]; }
     for (int k = 0; k < 3; k++) L.h[k] /= sqrt(hn);
 
-    if (!p->no_shadow && p->fig.joints) {
+    if ((layers & SCENE_GROUND) && !p->no_shadow && p->fig.joints) {
         glEnable(GL_BLEND);
         glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);
@@ -396,12 +453,12 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glDepthMask(GL_TRUE);
         glDisable(GL_BLEND);
     }
-    if (p->fig.joints) {
+    if ((layers & SCENE_FIGURES) && p->fig.joints) {
         /* No face culling: the cylinders are open tubes, seen from both sides. */
         if (add_figure(s, &L, &p->fig) < 0) goto nomem;
         flush(s);
     }
-    if (p->ghost.joints) {
+    if ((layers & SCENE_FIGURES) && p->ghost.joints) {
         /* Depth pre-pass, then blend only the front-most surface. */
         if (add_figure(s, &L, &p->ghost) < 0) goto nomem;
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);

@@ -40,9 +40,15 @@ typedef struct scene_figure {
     double scale_cm;        /* figure height used for bone/joint radii; 0 → 170 */
 } scene_figure;
 
+/* Layers of a panel (scene_panel.layers; 0 → all). */
+enum { SCENE_GROUND = 1,    /* clear, floor, contact shadow */
+       SCENE_FIGURES = 2 }; /* the figure and its ghost */
+
 typedef struct scene_panel {
     const cam_view *view;
     int vp[4];              /* GL viewport x, y (bottom-up), w, h in pixels */
+    int scissor[4];         /* draw (and clear) only inside this GL rectangle; w = 0 → the viewport */
+    int layers;             /* SCENE_GROUND | SCENE_FIGURES; 0 → both */
     double floor_y;         /* floor height (cm) */
     float bg[3];            /* background colour; all 0 → default light grey */
     scene_figure fig;       /* the opaque figure */
@@ -57,9 +63,16 @@ int scene_create(scene **out, mr_err *err);
 /* NULL is a no-op. */
 void scene_destroy(scene *s);
 
-/* Clears the panel's viewport (scissored) and draws it into the currently
- * bound framebuffer. Returns 0, MR_EARG, or MR_ENOMEM. */
+/* Draws the panel's layers into the currently bound framebuffer, inside its
+ * scissor rectangle; the ground layer first clears that rectangle.
+ * Returns 0, MR_EARG, or MR_ENOMEM. */
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
+
+/* The GL rectangle (x, y, w, h; bottom-up) that holds the panel's figure and
+ * ghost as drawn, with a margin of a few pixels, clipped to the viewport.
+ * Returns 1, or 0 when no figure is in view (rect then empty). A joint
+ * behind or very near the camera gives the whole viewport. */
+int scene_figure_rect(const scene_panel *p, int rect[4]);
 
 /* Clears the whole current target to the given colour (gutters, title). */
 void scene_clear(int width, int height, const float rgb[3]);

@@ -316,28 +316,38 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
         return ret;
     scene_clear(r->W, r->H, GUTTER_RGB);
     double s = src_frame(r, k);
-    for (int i = 0; i < d->npanels; i++) {
-        const video_panel *p = &d->panels[i];
-        const layout_rect *pr = &r->L.panel[i];
-        cam_view v;
-        view_for(r, k, i, &v);
-        lerp_pose(d, p->joints, s, r->pose);
-        const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
-        scene_panel sp = {
-            .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
-            .floor_y = r->floor_y,
-            .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
-                     .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
-        };
-        if (p->ghost) {
-            /* The ghost takes the other role's colour. */
-            const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
-            lerp_pose(d, p->ghost, s, r->gpose);
-            sp.ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
-                                       .head_joint = d->head_joint,
-                                       .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
+    int ms = gl_samples() > 1;
+    /* Pass 1, single-sample: every panel's ground (floor, shadow); without
+     * antialiasing the figures too. Pass 2, multisampled: the rectangle
+     * around each figure, ground and figure, resolved into pass 1's image. */
+    for (int pass = 0; pass < 1 + ms; pass++) {
+        if (pass == 1) gl_bind(1);
+        for (int i = 0; i < d->npanels; i++) {
+            const video_panel *p = &d->panels[i];
+            const layout_rect *pr = &r->L.panel[i];
+            cam_view v;
+            view_for(r, k, i, &v);
+            lerp_pose(d, p->joints, s, r->pose);
+            const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
+            scene_panel sp = {
+                .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
+                .floor_y = r->floor_y,
+                .layers = pass == 0 && ms ? SCENE_GROUND : 0,
+                .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
+                         .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
+            };
+            if (p->ghost) {
+                /* The ghost takes the other role's colour. */
+                const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
+                lerp_pose(d, p->ghost, s, r->gpose);
+                sp.ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
+                                           .head_joint = d->head_joint,
+                                           .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
+            }
+            if (pass == 1 && !scene_figure_rect(&sp, sp.scissor)) continue;
+            if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
+            if (pass == 1) gl_resolve(sp.scissor);
         }
-        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
     if ((ret = gl_read_bgra(bgra, err)) < 0) return ret;
     char tt[96];

@@ -16,6 +16,7 @@ static void draw_and_read(int samples)
     mr_err err = {0};
     assert_int_equal(gl_begin(&(gl_target){ .width = W, .height = H, .samples = samples }, &err), 0);
     assert_int_equal(gl_samples(), samples > 1 ? 4 : 1);
+    gl_bind(1);   /* the multisample target when there is one */
     glDisable(GL_SCISSOR_TEST);
     glClearColor(1, 0, 0, 1);
     glClear(GL_COLOR_BUFFER_BIT);
@@ -24,15 +25,31 @@ static void draw_and_read(int samples)
     glClearColor(0, 0, 1, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     glDisable(GL_SCISSOR_TEST);
+    gl_resolve(NULL);
+    if (samples > 1) {
+        /* A partial resolve touches only its rectangle: draw green in the
+         * multisample target and resolve the left 8 columns only. */
+        glClearColor(0, 1, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+        gl_resolve((const int[4]){ 0, 0, 8, H });
+    }
     uint8_t *px = malloc((size_t)W * H * 4);
     assert_int_equal(gl_read_bgra(px, &err), 0);
-    /* Row 0 of the buffer is the bottom row: blue; B,G,R,A order. */
-    const uint8_t *bottom = px, *top = px + (size_t)(H - 1) * W * 4;
+    /* Row 0 of the buffer is the bottom row: blue; B,G,R,A order. Checked
+     * in the middle column, outside the partial resolve. */
+    const uint8_t *bottom = px + (size_t)(W / 2) * 4, *top = px + ((size_t)(H - 1) * W + W / 2) * 4;
     assert_int_equal(bottom[0], 255);
     assert_int_equal(bottom[2], 0);
     assert_int_equal(top[0], 0);
     assert_int_equal(top[2], 255);
     assert_int_equal(top[3], 255);
+    const uint8_t *corner = px + (size_t)(H - 1) * W * 4;   /* top-left, inside the rectangle */
+    if (samples > 1) {
+        assert_int_equal(corner[1], 255);   /* green: resolved */
+        assert_int_equal(corner[2], 0);
+    } else {
+        assert_int_equal(corner[2], 255);   /* red: nothing to resolve */
+    }
     free(px);
 }
 
