@@ -151,6 +151,7 @@ $(BENCHES): $(O)/bench/%: $(O)/obj/bench/%.o $(ALL_LIBS)
 bench: $(BENCHES) $(BIN)
 	@mkdir -p $(O)/bench-tmp
 	@for b in $(BENCHES); do echo "== $$b"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) ./$$b || exit 1; done
+	@if [ -f bench/e2e.sh ]; then echo "== bench/e2e.sh"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) sh bench/e2e.sh; fi
 
 # ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
 FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
