@@ -30,19 +30,28 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Sparse symmetric graph, CSR. */
+/* Sparse symmetric graph, CSR; each edge stored once per direction. */
+typedef struct edge {
+    int v;
+    double w;
+} edge;
+
 typedef struct graph {
     int n;
     int *start; /* n + 1 */
-    int *adj;
-    double *w;
+    edge *e;
 } graph;
 
 static void graph_free(graph *g)
 {
     free(g->start);
-    free(g->adj);
-    free(g->w);
+    free(g->e);
+}
+
+static int edge_cmp(const void *a, const void *b)
+{
+    const edge *x = a, *y = b;
+    return (x->v > y->v) - (x->v < y->v);
 }
 
 static int graph_build(int n, int k, const int *idx, const double *dist, graph *g, mr_err *err)
@@ -50,9 +59,8 @@ static int graph_build(int n, int k, const int *idx, const double *dist, graph *
     int *deg = calloc((size_t)n + 1, sizeof *deg);
     g->n = n;
     g->start = malloc(((size_t)n + 1) * sizeof *g->start);
-    g->adj = malloc(2 * (size_t)n * k * sizeof *g->adj);
-    g->w = malloc(2 * (size_t)n * k * sizeof *g->w);
-    if (!deg || !g->start || !g->adj || !g->w) {
+    g->e = malloc(2 * (size_t)n * k * sizeof *g->e);
+    if (!deg || !g->start || !g->e) {
         free(deg);
         graph_free(g);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory for the graph");
@@ -67,107 +75,145 @@ static int graph_build(int n, int k, const int *idx, const double *dist, graph *
         g->start[i + 1] = g->start[i] + deg[i];
     for (int i = 0; i < n; i++)
         deg[i] = g->start[i];
-    /* Both directions of every k-NN edge (a mutual pair appears twice; the
-     * duplicate costs one extra relaxation and changes nothing). */
     for (int i = 0; i < n; i++)
         for (int j = 0; j < k; j++) {
             int t = idx[(size_t)i * k + j];
             double wt = dist[(size_t)i * k + j];
-            g->adj[deg[i]] = t;
-            g->w[deg[i]++] = wt;
-            g->adj[deg[t]] = i;
-            g->w[deg[t]++] = wt;
+            g->e[deg[i]++] = (edge){t, wt};
+            g->e[deg[t]++] = (edge){i, wt};
         }
+    /* A mutual pair (i in j's list and j in i's) appears twice: sort each
+     * list and keep one copy (both copies carry the same exact distance),
+     * compacting in place. */
+    int out = 0;
+    for (int i = 0; i < n; i++) {
+        int s0 = g->start[i], s1 = g->start[i + 1];
+        qsort(g->e + s0, (size_t)(s1 - s0), sizeof *g->e, edge_cmp);
+        g->start[i] = out;
+        for (int e = s0; e < s1; e++)
+            if (e == s0 || g->e[e].v != g->e[e - 1].v)
+                g->e[out++] = g->e[e];
+    }
+    g->start[n] = out;
     free(deg);
     return 0;
 }
 
-/* Dijkstra with an indexed binary min-heap (decrease-key). */
+/* Dijkstra with a lazy 4-ary heap of (distance, node) pairs stored inline:
+ * a node is pushed on every improvement and stale entries are skipped when
+ * popped. Keys sit next to each other, so sifting does not chase pointers. */
+typedef struct hitem {
+    double d;
+    int v;
+} hitem;
+
 typedef struct dj_ws {
-    int *heap, *pos;
+    hitem *heap;
+    size_t cap;
     double *dist;
 } dj_ws;
 
-static void heap_up(dj_ws *ws, int p)
+static int dijkstra(const graph *g, int src, dj_ws *ws, double *out)
 {
-    int *h = ws->heap;
-    int v = h[p];
-    double dv = ws->dist[v];
-    while (p > 0) {
-        int q = (p - 1) / 2;
-        if (ws->dist[h[q]] <= dv)
-            break;
-        h[p] = h[q];
-        ws->pos[h[p]] = p;
-        p = q;
-    }
-    h[p] = v;
-    ws->pos[v] = p;
-}
-
-static void heap_down(dj_ws *ws, int p, int size)
-{
-    int *h = ws->heap;
-    int v = h[p];
-    double dv = ws->dist[v];
-    for (;;) {
-        int c = 2 * p + 1;
-        if (c >= size)
-            break;
-        if (c + 1 < size && ws->dist[h[c + 1]] < ws->dist[h[c]])
-            c++;
-        if (ws->dist[h[c]] >= dv)
-            break;
-        h[p] = h[c];
-        ws->pos[h[p]] = p;
-        p = c;
-    }
-    h[p] = v;
-    ws->pos[v] = p;
-}
-
-static void dijkstra(const graph *g, int src, dj_ws *ws, double *out)
-{
-    int n = g->n, size = 0;
-    for (int i = 0; i < n; i++) {
-        ws->dist[i] = INFINITY;
-        ws->pos[i] = -1; /* -1: not seen, -2: done */
-    }
-    ws->dist[src] = 0.0;
-    ws->heap[size] = src;
-    ws->pos[src] = size++;
+    int n = g->n;
+    double *dist = out; /* distances are written straight into D's column */
+    for (int i = 0; i < n; i++)
+        dist[i] = INFINITY;
+    size_t size = 0;
+    hitem *h = ws->heap;
+    dist[src] = 0.0;
+    h[size++] = (hitem){0.0, src};
     while (size > 0) {
-        int u = ws->heap[0];
-        ws->pos[u] = -2;
-        size--;
-        if (size > 0) {
-            ws->heap[0] = ws->heap[size];
-            ws->pos[ws->heap[0]] = 0;
-            heap_down(ws, 0, size);
-        }
-        double du = ws->dist[u];
-        for (int e = g->start[u]; e < g->start[u + 1]; e++) {
-            int v = g->adj[e];
-            if (ws->pos[v] == -2)
-                continue;
-            double nd = du + g->w[e];
-            if (nd < ws->dist[v]) {
-                ws->dist[v] = nd;
-                if (ws->pos[v] == -1) {
-                    ws->heap[size] = v;
-                    ws->pos[v] = size++;
+        hitem top = h[0];
+        /* pop: move the last item down from the root (4-ary heap: half the
+         * depth of a binary one, the four children share a cache line or two) */
+        hitem last = h[--size];
+        size_t p = 0;
+        for (;;) {
+            size_t c = 4 * p + 1;
+            if (c >= size)
+                break;
+            size_t best = c;
+            double bd = h[c].d;
+            size_t ce = c + 4 < size ? c + 4 : size;
+            for (size_t q = c + 1; q < ce; q++)
+                if (h[q].d < bd) {
+                    bd = h[q].d;
+                    best = q;
                 }
-                heap_up(ws, ws->pos[v]);
+            if (bd >= last.d)
+                break;
+            h[p] = h[best];
+            p = best;
+        }
+        if (size > 0)
+            h[p] = last;
+        int u = top.v;
+        double du = top.d;
+        if (du > dist[u])
+            continue; /* stale */
+        for (int e = g->start[u]; e < g->start[u + 1]; e++) {
+            int v = g->e[e].v;
+            double nd = du + g->e[e].w;
+            if (nd < dist[v]) {
+                dist[v] = nd;
+                if (size == ws->cap) {
+                    size_t nc = ws->cap * 2;
+                    hitem *nh = realloc(ws->heap, nc * sizeof *nh);
+                    if (!nh)
+                        return -1;
+                    ws->heap = h = nh;
+                    ws->cap = nc;
+                }
+                size_t q = size++;
+                while (q > 0) {
+                    size_t par = (q - 1) / 4;
+                    if (h[par].d <= nd)
+                        break;
+                    h[q] = h[par];
+                    q = par;
+                }
+                h[q] = (hitem){nd, v};
             }
         }
     }
-    memcpy(out, ws->dist, (size_t)n * sizeof *out);
+    return 0;
+}
+
+/* Rows of D whose every neighbour's row is already known follow exactly from
+ * the Bellman equation D(s, t) = min over neighbours u of (w(s, u) + D(u, t))
+ * (a shortest path from s leaves through one of its neighbours), at n
+ * operations per edge instead of a Dijkstra run. The nodes so treated must
+ * form an independent set of the graph; a greedy one (low degree first)
+ * holds roughly a quarter to a third of the nodes. */
+static void bellman_row(const graph *g, int s, double *D)
+{
+    int n = g->n;
+    double *row = D + (size_t)s * n;
+    int e0 = g->start[s], e1 = g->start[s + 1];
+    {
+        const double *col = D + (size_t)g->e[e0].v * n;
+        double w = g->e[e0].w;
+        for (int t = 0; t < n; t++)
+            row[t] = w + col[t];
+    }
+    for (int e = e0 + 1; e < e1; e++) {
+        const double *col = D + (size_t)g->e[e].v * n;
+        double w = g->e[e].w;
+        for (int t = 0; t < n; t++) {
+            double v = w + col[t];
+            row[t] = v < row[t] ? v : row[t];
+        }
+    }
+    row[s] = 0.0;
 }
 
 typedef struct dj_job {
     const graph *g;
     double *D;
-    int s0, s1;
+    const int *list; /* sources */
+    int s0, s1;      /* range in list */
+    int bellman;     /* 1: rows by the Bellman equation, 0: Dijkstra */
     int ok;
 } dj_job;
 
@@ -175,32 +221,34 @@ static void *dj_run(void *p)
 {
     dj_job *jb = p;
     int n = jb->g->n;
+    if (jb->bellman) {
+        for (int i = jb->s0; i < jb->s1; i++)
+            bellman_row(jb->g, jb->list[i], jb->D);
+        jb->ok = 1;
+        return NULL;
+    }
     dj_ws ws;
-    ws.heap = malloc((size_t)n * sizeof *ws.heap);
-    ws.pos = malloc((size_t)n * sizeof *ws.pos);
-    ws.dist = malloc((size_t)n * sizeof *ws.dist);
-    jb->ok = ws.heap && ws.pos && ws.dist;
-    if (jb->ok)
-        for (int s = jb->s0; s < jb->s1; s++)
-            dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n);
+    ws.cap = (size_t)jb->g->start[n] + 16;
+    ws.heap = malloc(ws.cap * sizeof *ws.heap);
+    ws.dist = NULL;
+    jb->ok = ws.heap != NULL;
+    for (int i = jb->s0; i < jb->s1 && jb->ok; i++) {
+        int s = jb->list[i];
+        if (dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n) < 0)
+            jb->ok = 0;
+    }
     free(ws.heap);
-    free(ws.pos);
-    free(ws.dist);
     return NULL;
 }
 
-static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
+static int run_jobs(const graph *g, double *D, const int *list, int cnt, int bellman, int threads)
 {
-    int n = g->n;
-    if (threads < 1)
-        threads = 1;
-    if (threads > 8)
-        threads = 8;
     dj_job jobs[8];
     pthread_t tid[8];
     int started[8] = {0};
     for (int t = 0; t < threads; t++)
-        jobs[t] = (dj_job){g, D, (int)((long)n * t / threads), (int)((long)n * (t + 1) / threads), 0};
+        jobs[t] = (dj_job){g, D, list, (int)((long)cnt * t / threads),
+                           (int)((long)cnt * (t + 1) / threads), bellman, 0};
     for (int t = 1; t < threads; t++)
         started[t] = pthread_create(&tid[t], NULL, dj_run, &jobs[t]) == 0;
     dj_run(&jobs[0]);
@@ -212,8 +260,56 @@ static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
     }
     for (int t = 0; t < threads; t++)
         if (!jobs[t].ok)
-            return mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in Dijkstra");
+            return -1;
     return 0;
+}
+
+static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
+{
+    int n = g->n, ret = 0;
+    if (threads < 1)
+        threads = 1;
+    if (threads > 8)
+        threads = 8;
+    int *order = malloc((size_t)n * sizeof *order);
+    int *cnt = calloc((size_t)n + 2, sizeof *cnt);
+    char *indep = calloc((size_t)n, 1);
+    int *list = malloc((size_t)n * sizeof *list);
+    if (!order || !cnt || !indep || !list) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in shortest paths");
+        goto fail;
+    }
+    /* Greedy independent set, lowest degree first (counting sort). */
+    for (int i = 0; i < n; i++)
+        cnt[g->start[i + 1] - g->start[i] + 1]++;
+    for (int dgr = 1; dgr <= n + 1 && dgr < n + 2; dgr++)
+        cnt[dgr] += cnt[dgr - 1];
+    for (int i = 0; i < n; i++)
+        order[cnt[g->start[i + 1] - g->start[i]]++] = i;
+    for (int a = 0; a < n; a++) {
+        int v = order[a], free_ = 1;
+        for (int e = g->start[v]; e < g->start[v + 1] && free_; e++)
+            if (indep[g->e[e].v])
+                free_ = 0;
+        if (free_ && g->start[v + 1] > g->start[v])
+            indep[v] = 1;
+    }
+    int nd = 0, nb = 0;
+    for (int i = 0; i < n; i++)
+        if (!indep[i])
+            list[nd++] = i;
+    for (int i = 0; i < n; i++)
+        if (indep[i])
+            list[nd + nb++] = i;
+    if (run_jobs(g, D, list, nd, 0, threads) < 0 ||
+        run_jobs(g, D, list + nd, nb, 1, threads) < 0)
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in Dijkstra");
+fail:
+    free(order);
+    free(cnt);
+    free(indep);
+    free(list);
+    return ret;
 }
 
 int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_model **out,
