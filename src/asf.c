@@ -469,6 +469,10 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
                 double v;
                 if ((ret = read_nums(&st, &q, le, &v, 1, "id")) < 0)
                     goto fail;
+                if (v != floor(v) || v < -2147483647.0 || v > 2147483647.0) {
+                    ret = mr_err_set(err, MR_ERANGE, name, st.line, "bone id %g is not an integer id", v);
+                    goto fail;
+                }
                 b->id = (int)v;
             } else if (tok_eq(ts, te, "name")) {
                 if (!next_tok(&q, le, &ts, &te)) {

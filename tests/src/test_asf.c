@@ -282,6 +282,10 @@ static void test_errors(void **state)
                "not a permutation");
     expect_err(":units\n length 0\n:root\n", MR_ERANGE, 2, "must be positive");
     expect_err(":units\n angle grad\n", MR_ESYNTAX, 2, "neither deg nor rad");
+    /* found by fuzz_asf: an id beyond int used to be converted anyway (UB) */
+    expect_err(":bonedata\n begin\n id 3.88889e+27\n name a\n end\n", MR_ERANGE, 3,
+               "not an integer id");
+    expect_err(":bonedata\n begin\n id 1.5\n name a\n end\n", MR_ERANGE, 3, "not an integer id");
     expect_err(":bonedata\n begin\n name a\n dof rx\n limits (1 2\n end\n", MR_ESYNTAX, 5,
                "expected ')'");
     expect_err(":hierarchy\n begin\n root\n end\n", MR_ESYNTAX, 3, "without children");
