@@ -527,11 +527,14 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
                           md ? md->rank : 0);
     if (k <= 0)
         k = 10;
-    if (ridge <= 0)
-        ridge = 1e-3;
-    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC)
+    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC) {
+        if (ridge <= 0)
+            ridge = 1e-2;
         return preimage_barycentric(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m,
                                     k, ridge, Xhat, ldxh, err);
+    }
+    if (ridge <= 0)
+        ridge = 1e-3;
     if (pm == PREIMAGE_LEARNED)
         return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m,
                                 ridge, Xhat, ldxh, err);

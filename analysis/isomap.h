@@ -51,8 +51,11 @@ int iso_project(const iso_model *m, const double *X, int ldx, int n, double *Y, 
                 mr_err *err);
 
 /* Pre-image from the first rr columns of Y: PREIMAGE_BARYCENTRIC (default,
- * k neighbours, ridge relative to the local Gram trace) or PREIMAGE_LEARNED
- * (kernel ridge, lambda = ridge). k <= 0 -> 10, ridge <= 0 -> 1e-3. */
+ * k neighbours, ridge relative to the local Gram trace; ridge <= 0 -> 1e-2)
+ * or PREIMAGE_LEARNED (kernel ridge, lambda = ridge; ridge <= 0 -> 1e-3).
+ * k <= 0 -> 10. The barycentric default is 1e-2 rather than LLE's usual 1e-3:
+ * with k = 10 neighbours in up to 20 dimensions, 1e-3 gave noisy weights and
+ * a held-out walk error that rose from r = 5 to r = 10 on subject 07. */
 int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int n, double *Xhat, int ldxh, mr_err *err);
 

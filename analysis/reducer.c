@@ -69,8 +69,8 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         dd->fp_max_iter = 100;
     if (dd->fp_tol <= 0)
         dd->fp_tol = 1e-6;
-    if (dd->ridge <= 0)
-        dd->ridge = 1e-3;
+    if (dd->ridge < 0)
+        dd->ridge = 0; /* 0: each pre-image applies its own default */
     if (dd->neighbors <= 0)
         dd->neighbors = 10;
     if (dd->sigma_scale <= 0)

@@ -63,7 +63,7 @@ typedef struct reducer_desc {
     double fp_tol;        /* fixed point: relative step tolerance, 0 -> 1e-6 */
     double ridge;         /* learned pre-image: kernel ridge lambda added to the reduced-space Gaussian
                              Gram matrix (unit diagonal), 0 -> 1e-3; barycentric: regulariser of the
-                             local Gram matrix, relative to its trace, 0 -> 1e-3 (LLE's usual value) */
+                             local Gram matrix, relative to its trace, 0 -> 1e-2 (see analysis/isomap.h) */
     int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
     double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-8 */
     int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
