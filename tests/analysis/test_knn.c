@@ -61,7 +61,7 @@ static void test_components_and_min_k(void **state)
     assert_true(labels[0] != labels[2]);
     int kmin = 0;
     assert_int_equal(knn_min_connecting_k(X, 5, 5, 1, &kmin, NULL), 0);
-    /* k = 2: 1's second neighbour is 0's... 1 -> {0, 100}: connects. */
+    /* k = 2: the second neighbour of pose 1 is pose 2 (99 away), which joins the two groups */
     assert_int_equal(kmin, 2);
 }
 
