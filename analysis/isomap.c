@@ -366,7 +366,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     }
     if ((ret = graph_build(n, k, idx, dist, &g, err)) < 0)
         goto fail;
-    m->D = malloc((size_t)n * n * sizeof *m->D);
+    m->D = la_big_alloc((size_t)n * n * sizeof *m->D);
     if (!m->D)
         goto nomem;
     if ((ret = all_pairs(&g, m->D, dd.threads > 0 ? dd.threads : 2, err)) < 0)
@@ -382,7 +382,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
         call += m->c[j];
     }
     m->call = call / n;
-    B = malloc((size_t)n * n * sizeof *B);
+    B = la_big_alloc((size_t)n * n * sizeof *B);
     if (!B)
         goto nomem;
     m->trace = 0.0;
@@ -403,7 +403,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     la_eig_opts eo = {.tol = dd.eig_tol};
     if ((ret = la_eig_top(n, B, n, r, &eo, w, U, n, NULL, err)) < 0)
         goto fail;
-    free(B);
+    la_big_free(B);
     B = NULL;
     int rank = 0;
     while (rank < r && w[rank] > 0.0 && w[rank] > 1e-10 * w[0])
@@ -437,7 +437,7 @@ fail:
     iso_destroy(m);
     free(idx);
     free(dist);
-    free(B);
+    la_big_free(B);
     free(U);
     free(w);
     graph_free(&g);
@@ -558,7 +558,7 @@ void iso_destroy(iso_model *m)
     if (!m)
         return;
     free(m->X);
-    free(m->D);
+    la_big_free(m->D);
     free(m->c);
     free(m->V);
     free(m->lam);

@@ -120,7 +120,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
     m->colmean = calloc((size_t)n, sizeof *m->colmean);
     m->kcdiag = malloc((size_t)n * sizeof *m->kcdiag);
     m->mu = calloc((size_t)dim, sizeof *m->mu);
-    K = malloc((size_t)n * n * sizeof *K);
+    K = la_big_alloc((size_t)n * n * sizeof *K);
     if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu || !K)
         goto nomem;
     for (int j = 0; j < dim; j++) {
@@ -140,7 +140,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         double sigma = dd.sigma;
         if (sigma == 0.0) {
             size_t np = (size_t)n * (n - 1) / 2, c = 0;
-            buf = malloc(np * sizeof *buf);
+            buf = la_big_alloc(np * sizeof *buf);
             if (!buf)
                 goto nomem;
             for (int j = 1; j < n; j++) {
@@ -148,7 +148,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
                 c += (size_t)j;
             }
             double med2 = la_select(buf, np, np / 2);
-            free(buf);
+            la_big_free(buf);
             buf = NULL;
             sigma = (dd.sigma_scale > 0 ? dd.sigma_scale : 1.0) * sqrt(med2);
             if (!(sigma > 0.0)) {
@@ -197,7 +197,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
     la_eig_opts eo = {.tol = dd.eig_tol};
     if ((ret = la_eig_top(n, K, n, r, &eo, w, U, n, NULL, err)) < 0)
         goto fail;
-    free(K);
+    la_big_free(K);
     K = NULL;
     int rank = 0;
     while (rank < r && w[rank] > 1e-10 * w[0] && w[rank] > 0.0)
@@ -245,10 +245,10 @@ nomem:
                      "%.0f MB)", n, (double)n * n * 8 / 1e6);
 fail:
     kpca_destroy(m);
-    free(K);
+    la_big_free(K);
     free(U);
     free(w);
-    free(buf);
+    la_big_free(buf);
     return ret;
 }
 

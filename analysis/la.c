@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #define LA_DEFAULT_SEED 0x9E3779B97F4A7C15ULL
 
@@ -442,4 +443,25 @@ double la_select(double *v, size_t n, size_t k)
             return v[kk];
     }
     return v[kk];
+}
+
+void *la_big_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    if (bytes == 0)
+        return NULL;
+    if (bytes < huge)
+        return malloc(bytes);
+    size_t rounded = (bytes + huge - 1) / huge * huge;
+    void *p = aligned_alloc(huge, rounded);
+#ifdef MADV_HUGEPAGE
+    if (p)
+        (void)madvise(p, rounded, MADV_HUGEPAGE); /* a hint: failure changes nothing */
+#endif
+    return p;
+}
+
+void la_big_free(void *p)
+{
+    free(p);
 }

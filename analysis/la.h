@@ -100,6 +100,14 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
  * overwritten by X). MR_ENUMERIC if A is not positive definite. dposv. */
 int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err);
 
+/* Allocates `bytes` for a large matrix (n x n kernels, geodesics), 2 MB
+ * aligned and, on Linux, advised to use transparent huge pages: on the
+ * virtual machines this project runs on, first touch of 4 KB pages costs
+ * ~20 us each (0.7 s for a 4,106^2 matrix), of 2 MB pages almost nothing.
+ * Free with la_big_free. Returns NULL on failure or bytes == 0. */
+void *la_big_alloc(size_t bytes);
+void la_big_free(void *p);
+
 /* The k-th smallest (0-based) of v[0..n-1] (quickselect; v is reordered).
  * n must be > 0 and k < n. */
 double la_select(double *v, size_t n, size_t k);

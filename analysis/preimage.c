@@ -186,7 +186,7 @@ int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *X
                      int ldxh, mr_err *err)
 {
     int ret = 0;
-    double *K = malloc((size_t)n * n * sizeof *K);
+    double *K = la_big_alloc((size_t)n * n * sizeof *K);
     double *B = malloc((size_t)n * dim * sizeof *B);
     double *yy = malloc((size_t)n * sizeof *yy);
     double *Kq = NULL;
@@ -201,7 +201,7 @@ int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *X
     double w2 = 0.0;
     size_t np = (size_t)n * (n - 1) / 2;
     if (np > 0) {
-        med = malloc(np * sizeof *med);
+        med = la_big_alloc(np * sizeof *med);
         if (!med) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_learned: out of memory");
             goto fail;
@@ -211,7 +211,7 @@ int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *X
             for (int i = 0; i < j; i++)
                 med[c++] = K[i + (size_t)j * n];
         w2 = la_select(med, np, np / 2);
-        free(med);
+        la_big_free(med);
         med = NULL;
     }
     if (!(w2 > 0.0))
@@ -224,7 +224,7 @@ int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *X
         memcpy(B + (size_t)c * n, Xtr + (size_t)c * ldxt, (size_t)n * sizeof *B);
     if ((ret = la_solve_spd(n, dim, K, n, B, n, err)) < 0)
         goto fail;
-    free(K);
+    la_big_free(K);
     K = NULL;
     Kq = malloc((size_t)m * n * sizeof *Kq);
     if (!Kq) {
@@ -237,10 +237,10 @@ int preimage_learned(const double *Ytr, int ldyt, int n, int rr, const double *X
         Kq[i] = exp(-Kq[i] * inv);
     la_gemm('N', 'N', m, dim, n, 1.0, Kq, m, B, n, 0.0, Xhat, ldxh);
 fail:
-    free(K);
+    la_big_free(K);
     free(B);
     free(yy);
     free(Kq);
-    free(med);
+    la_big_free(med);
     return ret;
 }
