@@ -467,7 +467,7 @@ int iso_project(const iso_model *md, const double *X, int ldx, int m, double *Y,
     int bs = m < 256 ? m : 256;
     int *idx = malloc((size_t)m * k * sizeof *idx);
     double *dist = malloc((size_t)m * k * sizeof *dist);
-    double *Bq = malloc((size_t)bs * n * sizeof *Bq);
+    double *Bq = la_big_alloc((size_t)bs * n * sizeof *Bq);
     double *Vs = malloc((size_t)n * md->rank * sizeof *Vs);
     double *g = malloc((size_t)n * sizeof *g);
     if (!idx || !dist || !Bq || !Vs || !g) {
@@ -512,7 +512,7 @@ int iso_project(const iso_model *md, const double *X, int ldx, int m, double *Y,
 fail:
     free(idx);
     free(dist);
-    free(Bq);
+    la_big_free(Bq);
     free(Vs);
     free(g);
     return ret;

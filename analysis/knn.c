@@ -71,7 +71,7 @@ static int knn_common(const double *X, int ldx, int n, int dim, const double *Q,
     double *xx = malloc((size_t)n * sizeof *xx);
     double *qq = malloc((size_t)m * sizeof *qq);
     int bs = m < KNN_BLOCK ? m : KNN_BLOCK;
-    double *D = malloc((size_t)bs * n * sizeof *D);
+    double *D = la_big_alloc((size_t)bs * n * sizeof *D);
     double *tmp = malloc((size_t)k * sizeof *tmp);
     if (!xx || !qq || !D || !tmp) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "knn: out of memory (%d x %d)", m, n);
@@ -94,7 +94,7 @@ static int knn_common(const double *X, int ldx, int n, int dim, const double *Q,
 fail:
     free(xx);
     free(qq);
-    free(D);
+    la_big_free(D);
     free(tmp);
     return ret;
 }

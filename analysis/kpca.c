@@ -299,7 +299,7 @@ int kpca_project(const kpca_model *md, const double *X, int ldx, int m, double *
     int ret = 0;
     /* Blocks of rows bound the scratch to 512 x n. */
     int bs = m < 512 ? m : 512;
-    double *Kq = malloc((size_t)bs * md->n * sizeof *Kq);
+    double *Kq = la_big_alloc((size_t)bs * md->n * sizeof *Kq);
     if (!Kq)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_project: out of memory");
     for (int b0 = 0; b0 < m; b0 += bs) {
@@ -308,7 +308,7 @@ int kpca_project(const kpca_model *md, const double *X, int ldx, int m, double *
             break;
         la_gemm('N', 'N', nb, md->rank, md->n, 1.0, Kq, nb, md->A, md->n, 0.0, Y + b0, ldy);
     }
-    free(Kq);
+    la_big_free(Kq);
     return ret;
 }
 

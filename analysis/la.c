@@ -282,8 +282,8 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
     if (n <= 2 * mmax)
         goto fallback;
 
-    Q = malloc((size_t)n * mmax * sizeof *Q);
-    W = malloc((size_t)n * mmax * sizeof *W);
+    Q = la_big_alloc((size_t)n * mmax * sizeof *Q);
+    W = la_big_alloc((size_t)n * mmax * sizeof *W);
     U = malloc((size_t)n * b * sizeof *U);
     AU = malloc((size_t)n * b * sizeof *AU);
     T = malloc((size_t)mmax * mmax * sizeof *T);
@@ -370,8 +370,8 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
         inf.iterations++;
         m += b;
     }
-    free(Q);
-    free(W);
+    la_big_free(Q);
+    la_big_free(W);
     free(U);
     free(AU);
     free(T);
@@ -388,8 +388,8 @@ done:
     if (info)
         *info = inf;
 fail:
-    free(Q);
-    free(W);
+    la_big_free(Q);
+    la_big_free(W);
     free(U);
     free(AU);
     free(T);
