@@ -24,6 +24,8 @@ struct scene {
     float sphere[42][3];    /* unit icosphere (subdivision 1); normal = position */
     int nsphere;
     GLuint sphere_ix[80 * 3];
+    float ico[12][3];       /* unit icosahedron, for joints only a few pixels wide */
+    GLuint ico_ix[20 * 3];
     GLuint floor_tex;       /* checker texture, of context generation tex_gen */
     int tex_gen;
 };
@@ -97,6 +99,9 @@ static void build_sphere(scene *s)
         {1,5,9},{5,11,4},{11,10,2},{10,7,6},{7,1,8},{3,9,4},{3,4,2},{3,2,6},
         {3,6,8},{3,8,9},{4,9,5},{2,4,11},{6,2,10},{8,6,7},{9,8,1} };
     for (int i = 0; i < 12; i++) norm3(vt[i]);
+    memcpy(s->ico, vt, sizeof vt);
+    for (int i = 0; i < 20; i++)
+        for (int k = 0; k < 3; k++) s->ico_ix[3 * i + k] = (GLuint)f[i][k];
     int n = 0, ni = 0;
     for (int i = 0; i < 20; i++) {
         float a[3], b[3], c[3], ab[3], bc[3], ca[3];
@@ -168,20 +173,24 @@ static void shade(const light *L, const float base[4], double nx, double ny, dou
     c[3] = (uint8_t)(base[3] * 255 + 0.5);
 }
 
-static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4])
+/* fine: the 80-face icosphere, else the 20-face icosahedron. */
+static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4], int fine)
 {
     size_t b = s->n;
-    for (int i = 0; i < s->nsphere; i++) {
-        const float *u = s->sphere[i];
+    int nv = fine ? s->nsphere : 12, ni = fine ? 80 * 3 : 20 * 3;
+    const float (*vt)[3] = fine ? (const float (*)[3])s->sphere : (const float (*)[3])s->ico;
+    const GLuint *ix = fine ? s->sphere_ix : s->ico_ix;
+    for (int i = 0; i < nv; i++) {
+        const float *u = vt[i];
         uint8_t c[4];
         shade(L, base, u[0], u[1], u[2], c);
         put(s, ctr[0] + r * u[0], ctr[1] + r * u[1], ctr[2] + r * u[2], c);
     }
-    for (int i = 0; i < 80 * 3; i++) s->ix[s->ni++] = (GLuint)(b + s->sphere_ix[i]);
+    for (int i = 0; i < ni; i++) s->ix[s->ni++] = (GLuint)(b + ix[i]);
 }
 
 static void add_cylinder(scene *s, const light *L, const double a[3], const double b[3],
-                         double r, const float base[4])
+                         double r, const float base[4], int sides)
 {
     double ax[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
     double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
@@ -195,8 +204,8 @@ static void add_cylinder(scene *s, const light *L, const double a[3], const doub
     for (int k = 0; k < 3; k++) u[k] /= ul;
     double w[3] = { ax[1] * u[2] - ax[2] * u[1], ax[2] * u[0] - ax[0] * u[2], ax[0] * u[1] - ax[1] * u[0] };
     size_t base0 = s->n;
-    for (int i = 0; i < CYL_SIDES; i++) {
-        double th = 2 * SC_PI * i / CYL_SIDES, cs = cos(th), sn = sin(th);
+    for (int i = 0; i < sides; i++) {
+        double th = 2 * SC_PI * i / sides, cs = cos(th), sn = sin(th);
         double nr[3];
         uint8_t col[4];
         for (int k = 0; k < 3; k++) nr[k] = cs * u[k] + sn * w[k];
@@ -204,17 +213,20 @@ static void add_cylinder(scene *s, const light *L, const double a[3], const doub
         put(s, a[0] + r * nr[0], a[1] + r * nr[1], a[2] + r * nr[2], col);
         put(s, b[0] + r * nr[0], b[1] + r * nr[1], b[2] + r * nr[2], col);
     }
-    for (int i = 0; i < CYL_SIDES; i++) {
-        size_t p0 = base0 + 2 * (size_t)i, p1 = base0 + 2 * (size_t)((i + 1) % CYL_SIDES);
+    for (int i = 0; i < sides; i++) {
+        size_t p0 = base0 + 2 * (size_t)i, p1 = base0 + 2 * (size_t)((i + 1) % sides);
         tri(s, p0, p1, p1 + 1);
         tri(s, p0, p1 + 1, p0 + 1);
     }
 }
 
-static int add_figure(scene *s, const light *L, const scene_figure *f)
+/* px_per_cm: the image scale at the camera's target, which picks the level
+ * of detail (coarser spheres and tubes when they are only a few pixels wide). */
+static int add_figure(scene *s, const light *L, const scene_figure *f, double px_per_cm)
 {
     double H = f->scale_cm > 0 ? f->scale_cm : 170;
     double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
+    int fine = rj * px_per_cm >= 7, sides = rb * px_per_cm >= 5 ? CYL_SIDES : 8;
     if (reserve(s, (size_t)f->njoints * ((size_t)s->nsphere + CYL_SIDES * 2),
                 (size_t)f->njoints * (80 * 3 + CYL_SIDES * 6)) < 0)
         return -1;
@@ -222,8 +234,9 @@ static int add_figure(scene *s, const light *L, const scene_figure *f)
         const double *pj = f->joints + 3 * (size_t)j;
         int p = f->parent ? f->parent[j] : -1;
         if (p >= 0 && p < f->njoints)
-            add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba);
-        add_sphere(s, L, pj, j == f->head_joint ? rh : rj, f->rgba);
+            add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba, sides);
+        if (j == f->head_joint) add_sphere(s, L, pj, rh, f->rgba, 1);
+        else add_sphere(s, L, pj, rj, f->rgba, fine);
     }
     return 0;
 }
@@ -250,7 +263,7 @@ static void make_floor_tex(scene *s, const float bg[3])
     glGenTextures(1, &s->floor_tex);
     glBindTexture(GL_TEXTURE_2D, s->floor_tex);
     glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
@@ -417,6 +430,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
+    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
     if (layers & SCENE_GROUND) {
         GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
         glFogi(GL_FOG_MODE, GL_LINEAR);
@@ -455,12 +469,12 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     }
     if ((layers & SCENE_FIGURES) && p->fig.joints) {
         /* No face culling: the cylinders are open tubes, seen from both sides. */
-        if (add_figure(s, &L, &p->fig) < 0) goto nomem;
+        if (add_figure(s, &L, &p->fig, ppc) < 0) goto nomem;
         flush(s);
     }
     if ((layers & SCENE_FIGURES) && p->ghost.joints) {
         /* Depth pre-pass, then blend only the front-most surface. */
-        if (add_figure(s, &L, &p->ghost) < 0) goto nomem;
+        if (add_figure(s, &L, &p->ghost, ppc) < 0) goto nomem;
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         flush_keep(s, 1);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);

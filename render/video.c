@@ -317,6 +317,8 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     scene_clear(r->W, r->H, GUTTER_RGB);
     double s = src_frame(r, k);
     int ms = gl_samples() > 1;
+    int rects[LAYOUT_MAX_PANELS][4];
+    memset(rects, 0, sizeof rects);
     /* Pass 1, single-sample: every panel's ground (floor, shadow); without
      * antialiasing the figures too. Pass 2, multisampled: the rectangle
      * around each figure, ground and figure, resolved into pass 1's image. */
@@ -344,11 +346,15 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
                                            .head_joint = d->head_joint,
                                            .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
             }
-            if (pass == 1 && !scene_figure_rect(&sp, sp.scissor)) continue;
+            if (pass == 1 && !scene_figure_rect(&sp, rects[i])) continue;
+            if (pass == 1) memcpy(sp.scissor, rects[i], sizeof sp.scissor);
             if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
-            if (pass == 1) gl_resolve(sp.scissor);
         }
     }
+    /* Resolve after all panels: each blit makes llvmpipe finish the
+     * multisample target first, so one wait instead of one per panel. */
+    for (int i = 0; ms && i < d->npanels; i++)
+        if (rects[i][2] > 0) gl_resolve(rects[i]);
     if ((ret = gl_read_bgra(bgra, err)) < 0) return ret;
     char tt[96];
     int sf = (int)lround(s);
