@@ -136,6 +136,18 @@ void gl_resolve(const int rect[4])
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
 }
 
+void gl_upload(const int rect[4])
+{
+    if (g.samples <= 1 || !g.fbo_ms) return;
+    int x = rect[0], y = rect[1], w = rect[2], h = rect[3];
+    glDisable(GL_SCISSOR_TEST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo_ms);
+    glBlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h,
+                      GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
+}
+
 int gl_read_bgra(uint8_t *out, mr_err *err)
 {
     if (!g.ctx || !g.fbo)

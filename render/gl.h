@@ -55,6 +55,12 @@ void gl_bind(int ms);
  * A no-op without multisampling. Leaves the multisample target bound. */
 void gl_resolve(const int rect[4]);
 
+/* Copies colour and depth inside rect {x, y, w, h} from the single-sample
+ * framebuffer into every sample of the multisample one (so figures drawn
+ * there next blend their edges over the ground already drawn). A no-op
+ * without multisampling. Leaves the multisample target bound. */
+void gl_upload(const int rect[4]);
+
 /* Waits for rendering (glFinish) and reads the single-sample target as
  * B,G,R,A bytes, bottom row first, into out (width*height*4 bytes, owned by
  * the caller). Returns 0 or MR_EGL. Leaves the single-sample target bound. */

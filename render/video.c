@@ -346,8 +346,12 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
                                            .head_joint = d->head_joint,
                                            .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
             }
-            if (pass == 1 && !scene_figure_rect(&sp, rects[i])) continue;
-            if (pass == 1) memcpy(sp.scissor, rects[i], sizeof sp.scissor);
+            if (pass == 1) {
+                if (!scene_figure_rect(&sp, rects[i])) continue;
+                memcpy(sp.scissor, rects[i], sizeof sp.scissor);
+                gl_upload(rects[i]);   /* the ground from pass 1, colour and depth */
+                sp.layers = SCENE_FIGURES;
+            }
             if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
         }
     }
