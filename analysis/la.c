@@ -156,11 +156,11 @@ int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
 {
     if (n <= 0 || lda < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_all_desc: bad size %d", n);
-    lapack_int info = LAPACKE_dsyev(LAPACK_COL_MAJOR, 'V', 'U', n, A, lda, w);
+    lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'U', n, A, lda, w);
     if (info == -1010)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_all_desc: out of memory");
     if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyev failed (info %d), n = %d",
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevd failed (info %d), n = %d",
                           (int)info, n);
     reverse_pairs(n, n, w, A, lda);
     return 0;
@@ -242,17 +242,19 @@ void la_randn(unsigned long long *state, double *out, size_t n)
     }
 }
 
-/* Rayleigh-Ritz on the basis Q (n x m, orthonormal) with W = A Q: T = Q^T W
- * (m x m, symmetrised), its eigenpairs descending in T/theta. */
-static int rayleigh_ritz(int n, int m, const double *Q, const double *W, double *T,
-                         double *theta, mr_err *err)
+/* Extends Tf = Q^T A Q (ld mmax) with the columns m0..m-1: Tf[:, m0:m] =
+ * Q^T W[:, m0:m], mirrored into the rows (symmetric by construction). */
+static void extend_t(int n, int m0, int m, int mmax, const double *Q, const double *W, double *Tf)
 {
-    la_gemm('T', 'N', m, m, n, 1.0, Q, n, W, n, 0.0, T, m);
-    for (int j = 0; j < m; j++)
-        for (int i = 0; i < j; i++)
-            T[i + (size_t)j * m] = T[j + (size_t)i * m] =
-                0.5 * (T[i + (size_t)j * m] + T[j + (size_t)i * m]);
-    return la_eig_all_desc(m, T, m, theta, err);
+    la_gemm('T', 'N', m, m - m0, n, 1.0, Q, n, W + (size_t)m0 * n, n, 0.0,
+            Tf + (size_t)m0 * mmax, mmax);
+    for (int j = m0; j < m; j++)
+        for (int i = 0; i < m0; i++)
+            Tf[j + (size_t)i * mmax] = Tf[i + (size_t)j * mmax];
+    for (int j = m0; j < m; j++)
+        for (int i = m0; i < j; i++)
+            Tf[i + (size_t)j * mmax] = Tf[j + (size_t)i * mmax] =
+                0.5 * (Tf[i + (size_t)j * mmax] + Tf[j + (size_t)i * mmax]);
 }
 
 int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
@@ -265,8 +267,8 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
      * known from the stored products, no extra multiply). When the basis is
      * full it restarts from the best b Ritz vectors (and their images). */
     int ret = 0;
-    double *Q = NULL, *W = NULL, *T = NULL, *U = NULL, *AU = NULL, *theta = NULL, *tau = NULL,
-           *C = NULL;
+    double *Q = NULL, *W = NULL, *T = NULL, *Tf = NULL, *U = NULL, *AU = NULL, *theta = NULL,
+           *tau = NULL, *C = NULL;
     la_eig_info inf = {0};
     if (n <= 0 || k <= 0 || k > n || lda < n || ldv < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_top: bad size n %d k %d", n, k);
@@ -287,10 +289,11 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
     U = malloc((size_t)n * b * sizeof *U);
     AU = malloc((size_t)n * b * sizeof *AU);
     T = malloc((size_t)mmax * mmax * sizeof *T);
+    Tf = malloc((size_t)mmax * mmax * sizeof *Tf);
     C = malloc((size_t)mmax * b * sizeof *C);
     theta = malloc((size_t)mmax * sizeof *theta);
     tau = malloc((size_t)b * sizeof *tau);
-    if (!Q || !W || !U || !AU || !T || !C || !theta || !tau) {
+    if (!Q || !W || !U || !AU || !T || !Tf || !C || !theta || !tau) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory (n %d, basis %d)",
                          n, mmax);
         goto fail;
@@ -300,10 +303,15 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
         goto fail;
     la_symm_upper(n, b, 1.0, A, lda, Q, n, 0.0, W, n);
     inf.iterations = 1;
-    int m = b; /* columns in the basis */
+    int m = b;  /* columns in the basis */
+    int m0 = 0; /* columns of Tf already filled */
     for (;;) {
-        if ((ret = rayleigh_ritz(n, m, Q, W, T, theta, err)) < 0)
+        extend_t(n, m0, m, mmax, Q, W, Tf);
+        for (int j = 0; j < m; j++)
+            memcpy(T + (size_t)j * m, Tf + (size_t)j * mmax, (size_t)m * sizeof *T);
+        if ((ret = la_eig_all_desc(m, T, m, theta, err)) < 0)
             goto fail;
+        m0 = m;
         /* Top k Ritz vectors and their images. */
         la_gemm('N', 'N', n, k, m, 1.0, Q, n, T, m, 0.0, U, n);
         la_gemm('N', 'N', n, k, m, 1.0, W, n, T, m, 0.0, AU, n);
@@ -348,7 +356,12 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
             memcpy(W, Wn, (size_t)n * b * sizeof *W);
             free(Qn);
             free(Wn);
+            /* In the Ritz basis Q^T A Q is diagonal. */
+            for (int j = 0; j < b; j++)
+                for (int i = 0; i < b; i++)
+                    Tf[i + (size_t)j * mmax] = i == j ? theta[j] : 0.0;
             m = b;
+            m0 = b;
         }
         /* Next block: A times the last block, orthogonalised against the
          * basis twice (classical Gram-Schmidt, twice is enough), then QR. */
@@ -375,10 +388,11 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
     free(U);
     free(AU);
     free(T);
+    free(Tf);
     free(C);
     free(theta);
     free(tau);
-    Q = W = U = AU = T = C = theta = tau = NULL;
+    Q = W = U = AU = T = Tf = C = theta = tau = NULL;
 fallback:
     inf.fell_back = 1;
     if ((ret = la_eig_top_dsyevr(n, A, lda, k, w, V, ldv, err)) < 0)
@@ -393,6 +407,7 @@ fail:
     free(U);
     free(AU);
     free(T);
+    free(Tf);
     free(C);
     free(theta);
     free(tau);
