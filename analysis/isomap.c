@@ -2,6 +2,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -211,31 +212,38 @@ static void bellman_row(const graph *g, int s, double *D)
 typedef struct dj_job {
     const graph *g;
     double *D;
-    const int *list; /* sources */
-    int s0, s1;      /* range in list */
-    int bellman;     /* 1: rows by the Bellman equation, 0: Dijkstra */
+    const int *list;   /* sources */
+    int cnt;           /* entries in list */
+    atomic_int *next;  /* shared cursor into list: threads take chunks as they go,
+                          so a descheduled thread does not hold up the others */
+    int bellman;       /* 1: rows by the Bellman equation, 0: Dijkstra */
     int ok;
 } dj_job;
+
+#define DJ_CHUNK 8
 
 static void *dj_run(void *p)
 {
     dj_job *jb = p;
     int n = jb->g->n;
-    if (jb->bellman) {
-        for (int i = jb->s0; i < jb->s1; i++)
-            bellman_row(jb->g, jb->list[i], jb->D);
-        jb->ok = 1;
-        return NULL;
+    dj_ws ws = {0};
+    if (!jb->bellman) {
+        ws.cap = (size_t)jb->g->start[n] + 16;
+        ws.heap = malloc(ws.cap * sizeof *ws.heap);
     }
-    dj_ws ws;
-    ws.cap = (size_t)jb->g->start[n] + 16;
-    ws.heap = malloc(ws.cap * sizeof *ws.heap);
-    ws.dist = NULL;
-    jb->ok = ws.heap != NULL;
-    for (int i = jb->s0; i < jb->s1 && jb->ok; i++) {
-        int s = jb->list[i];
-        if (dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n) < 0)
-            jb->ok = 0;
+    jb->ok = jb->bellman || ws.heap != NULL;
+    while (jb->ok) {
+        int i0 = atomic_fetch_add(jb->next, DJ_CHUNK);
+        if (i0 >= jb->cnt)
+            break;
+        int i1 = i0 + DJ_CHUNK < jb->cnt ? i0 + DJ_CHUNK : jb->cnt;
+        for (int i = i0; i < i1; i++) {
+            int s = jb->list[i];
+            if (jb->bellman)
+                bellman_row(jb->g, s, jb->D);
+            else if (dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n) < 0)
+                jb->ok = 0;
+        }
     }
     free(ws.heap);
     return NULL;
@@ -246,18 +254,18 @@ static int run_jobs(const graph *g, double *D, const int *list, int cnt, int bel
     dj_job jobs[8];
     pthread_t tid[8];
     int started[8] = {0};
+    atomic_int next;
+    atomic_init(&next, 0);
     for (int t = 0; t < threads; t++)
-        jobs[t] = (dj_job){g, D, list, (int)((long)cnt * t / threads),
-                           (int)((long)cnt * (t + 1) / threads), bellman, 0};
+        jobs[t] = (dj_job){g, D, list, cnt, &next, bellman, 0};
     for (int t = 1; t < threads; t++)
         started[t] = pthread_create(&tid[t], NULL, dj_run, &jobs[t]) == 0;
-    dj_run(&jobs[0]);
-    for (int t = 1; t < threads; t++) {
+    dj_run(&jobs[0]); /* returns when the list is exhausted */
+    for (int t = 1; t < threads; t++)
         if (started[t])
             pthread_join(tid[t], NULL);
         else
-            dj_run(&jobs[t]);
-    }
+            jobs[t].ok = 1; /* never ran: thread 0 did its share */
     for (int t = 0; t < threads; t++)
         if (!jobs[t].ok)
             return -1;
