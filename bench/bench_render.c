@@ -1,0 +1,205 @@
+/* bench_render: the render wing's throughput at 1280x720 with 6 panels, the
+ * default x264 preset (veryfast, 2 threads) and antialiasing on, measured in
+ * ONE run on the same frames:
+ *
+ *   render alone   video_renderer_draw: GL drawing + MSAA resolve + readback
+ *                  + labels, into memory, no encoding
+ *   encode alone   the pre-rendered frames through swscale + x264 + MP4 mux
+ *   whole          video_render: render thread + encode thread, to an MP4
+ *
+ * and prints the ratios against their targets (whole >= 90 % of encode
+ * alone; render alone faster than encode alone) with PASS/MISS. The motion
+ * is real CMU data: subject 07's walks 07_01..07_04 (120 fps) through FK,
+ * joined and resampled to 30 fps output (~377 frames); panel 1 is the
+ * original, panels 2-6 the same motion with a small deterministic
+ * perturbation standing in for reconstructions. AA-off figures are printed
+ * for reference. Each figure is the best of two runs in this process (the
+ * machine is shared; the best is the least disturbed). Run from the
+ * repository root (make bench); scratch files go to $MR_BENCH_TMP (default
+ * out/bench-tmp). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "render/encoder.h"
+#include "render/gl.h"
+#include "render/video.h"
+#include "src/amc.h"
+#include "src/asf.h"
+#include "src/skel.h"
+
+#define W 1280
+#define H 720
+#define NPANELS 6
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Renders every frame of d into frames (nout x W*H*4). Returns fps or -1. */
+static double render_alone(const video_desc *d, unsigned char *frames, int nout, double *cpu_ms)
+{
+    mr_err err = {0};
+    video_renderer *r = NULL;
+    if (video_renderer_create(d, &r, &err) < 0) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    /* Warm-up: llvmpipe compiles shader variants on first use. */
+    for (int k = 0; k < 24; k++)
+        if (video_renderer_draw(r, k, frames, &err) < 0) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    double t0 = now(), c0 = cpu_now();
+    for (int k = 0; k < nout; k++)
+        if (video_renderer_draw(r, k, frames + (size_t)k * W * H * 4, &err) < 0) {
+            fprintf(stderr, "%s\n", err.msg);
+            video_renderer_destroy(r);
+            return -1;
+        }
+    double t = now() - t0;
+    *cpu_ms = (cpu_now() - c0) / nout * 1000;
+    video_renderer_destroy(r);
+    return nout / t;
+}
+
+static double encode_alone(const char *path, const unsigned char *frames, int nout, double *cpu_ms)
+{
+    mr_err err = {0};
+    enc *e = NULL;
+    size_t fsz = (size_t)W * H * 4;
+    double t0 = now(), c0 = cpu_now();
+    if (enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 30 }, &e, &err) < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return -1;
+    }
+    for (int k = 0; k < nout; k++)
+        if (enc_write_bgra(e, frames + (size_t)k * fsz, &err) < 0) {
+            fprintf(stderr, "%s\n", err.msg);
+            enc_close(&e);
+            return -1;
+        }
+    if (enc_finish(e, &err) < 0) { fprintf(stderr, "%s\n", err.msg); enc_close(&e); return -1; }
+    enc_close(&e);
+    *cpu_ms = (cpu_now() - c0) / nout * 1000;
+    return nout / (now() - t0);
+}
+
+static double whole(const video_desc *d, int nout, double *cpu_ms)
+{
+    mr_err err = {0};
+    double t0 = now(), c0 = cpu_now();
+    if (video_render(d, &err) < 0) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    *cpu_ms = (cpu_now() - c0) / nout * 1000;
+    return nout / (now() - t0);
+}
+
+int main(void)
+{
+    const char *tmp = getenv("MR_BENCH_TMP");
+    if (!tmp || !tmp[0]) tmp = "out/bench-tmp";
+    mr_err err = {0};
+    mr_skel *s = NULL;
+    if (asf_load("data/cmu/subjects/07/07.asf", &s, &err) < 0) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    const char *trials[] = { "07_01", "07_02", "07_03", "07_04" };
+    int nj = s->nbones, nsrc = 0;
+    double *joints = NULL;
+    for (int t = 0; t < 4; t++) {
+        char path[256];
+        snprintf(path, sizeof path, "data/cmu/subjects/07/%s.amc", trials[t]);
+        mr_motion m = {0};
+        if (amc_load(path, s, 120, &m, &err) < 0) { fprintf(stderr, "%s\n", err.msg); return 1; }
+        double *nj2 = realloc(joints, sizeof(double) * 3 * (size_t)nj * (size_t)(nsrc + m.nframes));
+        if (!nj2) return 1;
+        joints = nj2;
+        for (int f = 0; f < m.nframes; f++)
+            skel_fk(s, m.data + (size_t)f * s->ndof, joints + (size_t)(nsrc + f) * nj * 3);
+        nsrc += m.nframes;
+        motion_free(&m);
+    }
+    int *parent = malloc(sizeof(int) * (size_t)nj);
+    for (int j = 0; j < nj; j++) parent[j] = s->bones[j].parent;
+
+    /* Panels 2-6: the walk with a smooth per-panel wobble of a few cm. */
+    video_panel panels[NPANELS];
+    double *rec[NPANELS] = {0};
+    char labels[NPANELS][64];
+    panels[0] = (video_panel){ .label = "original 07_01-04", .role = VIDEO_ROLE_ORIGINAL, .joints = joints };
+    size_t nv = (size_t)nsrc * nj * 3;
+    for (int p = 1; p < NPANELS; p++) {
+        rec[p] = malloc(sizeof(double) * nv);
+        double ss = 0;
+        for (size_t i = 0; i < nv; i++) {
+            double dv = (6.0 - p) * 0.8 * sin(0.013 * (double)i + p);
+            rec[p][i] = joints[i] + dv;
+            ss += dv * dv;
+        }
+        snprintf(labels[p], sizeof labels[p], "perturbed %d   pos RMS %.2f cm", p, sqrt(ss / (nv / 3)));
+        panels[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON, .joints = rec[p] };
+    }
+    char mp4[512];
+    snprintf(mp4, sizeof mp4, "%s/bench_render.mp4", tmp);
+    video_desc d = { .path = mp4, .width = W, .height = H, .fps = 30, .src_fps = 120,
+                     .nframes = nsrc, .njoints = nj, .parent = parent, .root_joint = 0,
+                     .head_joint = skel_find_bone(s, "head"), .panels = panels, .npanels = NPANELS,
+                     .title = "bench: 07 walks, 6 panels" };
+    int nout = video_output_frames(nsrc, 120, 30);
+    size_t fsz = (size_t)W * H * 4;
+    unsigned char *frames = malloc(fsz * (size_t)nout);
+    if (!frames) { fprintf(stderr, "bench_render: cannot hold %d frames\n", nout); return 1; }
+    memset(frames, 0, fsz * (size_t)nout);   /* fault the pages in before timing */
+
+    printf("bench_render: %dx%d, %d panels, %d output frames (30 fps) from %d CMU frames, "
+           "x264 veryfast crf 23, 2 threads, %ld CPUs online\n",
+           W, H, NPANELS, nout, nsrc, sysconf(_SC_NPROCESSORS_ONLN));
+
+    video_desc dn = d;
+    dn.no_antialias = 1;
+    char ep[512], np[512];
+    snprintf(ep, sizeof ep, "%s/bench_encode.mp4", tmp);
+    snprintf(np, sizeof np, "%s/bench_render_noaa.mp4", tmp);
+    dn.path = np;
+
+    double r_noaa = 0, rcpu_noaa = 0, r_fps = 0, rcpu = 0, e_fps = 0, ecpu = 0;
+    double w_fps = 0, wcpu = 0, wn_fps = 0, wncpu = 0;
+    for (int run = 0; run < 2; run++) {
+        double f, c;
+        if ((f = render_alone(&dn, frames, nout, &c)) < 0) return 1;
+        if (f > r_noaa) { r_noaa = f; rcpu_noaa = c; }
+        /* Last: leaves the antialiased frames in memory for the encoder. */
+        if ((f = render_alone(&d, frames, nout, &c)) < 0) return 1;
+        if (f > r_fps) { r_fps = f; rcpu = c; }
+        if ((f = encode_alone(ep, frames, nout, &c)) < 0) return 1;
+        if (f > e_fps) { e_fps = f; ecpu = c; }
+        if ((f = whole(&d, nout, &c)) < 0) return 1;
+        if (f > w_fps) { w_fps = f; wcpu = c; }
+        if ((f = whole(&dn, nout, &c)) < 0) return 1;
+        if (f > wn_fps) { wn_fps = f; wncpu = c; }
+    }
+
+    printf("  render alone, AA on (4x MSAA around figures) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
+    printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
+    printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
+    printf("  whole, video_render, AA on                   : %7.1f fps  (%.1f ms CPU/frame)\n", w_fps, wcpu);
+    printf("  whole, video_render, AA off                  : %7.1f fps  (%.1f ms CPU/frame)\n", wn_fps, wncpu);
+    double q1 = w_fps / e_fps, q2 = r_fps / e_fps;
+    printf("  whole / encode alone  = %5.1f %%   target >= 90 %%   %s\n", 100 * q1, q1 >= 0.90 ? "PASS" : "MISS");
+    printf("  render / encode alone = %5.2f x   target >  1 x    %s\n", q2, q2 > 1 ? "PASS" : "MISS");
+    printf("  (AA off: whole / encode = %.1f %%, render / encode = %.2f x)\n", 100 * wn_fps / e_fps, r_noaa / e_fps);
+
+    free(frames);
+    for (int p = 1; p < NPANELS; p++) free(rec[p]);
+    free(parent);
+    free(joints);
+    skel_destroy(s);
+    gl_shutdown();
+    return 0;
+}
