@@ -1,6 +1,7 @@
 /* la: the linear algebra the analysis wing needs, on top of BLAS/LAPACK.
  *
- * The only file of the project that includes cblas.h / lapacke.h. Everything
+ * la.c is the only file of the project that includes cblas.h / lapacke.h;
+ * the rest of analysis/ reaches BLAS and LAPACK through here. Everything
  * is column-major with an explicit leading dimension: element (i, j) of A is
  * A[i + j * lda]. Functions return 0 or a negative MR_E* code (MR_EARG for
  * bad sizes, MR_ENOMEM, MR_ENUMERIC when LAPACK reports a failure) and fill

@@ -92,6 +92,9 @@ int main(void)
                 X[row + (size_t)c * n] = mo[t].data[(size_t)f * ndof + cols[c]];
     free(cols);
     printf("bench_analysis: subject 07, 11 walks at 120 fps: N = %d frames x %d features\n", n, dim);
+    double la[3];
+    if (getloadavg(la, 3) == 3) /* the figures below are wall-clock: say how busy the machine was */
+        printf("(1-minute load average at start: %.2f)\n", la[0]);
     int m = mo[0].nframes < 300 ? mo[0].nframes : 300;
     const double *Q = X + first300; /* 300 frames of 07_01, ld n */
     Y = malloc((size_t)n * 20 * sizeof *Y);
@@ -137,7 +140,7 @@ int main(void)
         }
         printf("kernel PCA (r = 20, sigma = median distance = %.3f), median of 3:\n", st.sigma);
         info("kernel build (Gram, median, exp, centring)", median(bld, 3), "s");
-        info("eigen-solve (randomized subspace)", median(eig, 3), "s");
+        info("eigen-solve (block Krylov)", median(eig, 3), "s");
         report("fit total", median(fit, 3), "s", 0.5);
         double pj[5], kt[5];
         for (int rep = 0; rep < 5; rep++) {
@@ -167,6 +170,69 @@ int main(void)
         rd = NULL;
     }
 
+    /* The eigen-solver against LAPACK dsyevr with an index range, on the
+     * centred Gaussian kernel of the same data (built here: N^2 doubles). */
+    {
+        double sigma = 0.0;
+        reducer_stats st = {0};
+        if (reducer_fit(&(reducer_desc){.method = REDUCER_KPCA, .r = 1}, X, n, n, dim, &rd, &err) < 0)
+            goto fail;
+        reducer_get_stats(rd, &st);
+        sigma = st.sigma;
+        reducer_destroy(rd);
+        rd = NULL;
+        double *K = la_big_alloc((size_t)n * n * sizeof *K), *xx = malloc((size_t)n * sizeof *xx);
+        double *cm = calloc((size_t)n, sizeof *cm), *V = malloc((size_t)n * 20 * sizeof *V);
+        double w1[20], w2[20];
+        if (!K || !xx || !cm || !V) {
+            la_big_free(K);
+            free(xx);
+            free(cm);
+            free(V);
+            goto fail;
+        }
+        la_row_sqnorms(X, n, n, dim, xx);
+        la_syrk_upper('N', n, dim, 1.0, X, n, 0.0, K, n);
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i <= j; i++) {
+                double d2 = xx[i] + xx[j] - 2.0 * K[i + (size_t)j * n];
+                K[i + (size_t)j * n] = exp(-(d2 > 0 ? d2 : 0) / (2.0 * sigma * sigma));
+            }
+        la_mirror_upper(n, K, n);
+        double all = 0;
+        for (int j = 0; j < n; j++) {
+            for (int i = 0; i < n; i++)
+                cm[j] += K[i + (size_t)j * n];
+            cm[j] /= n;
+            all += cm[j] / n;
+        }
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++)
+                K[i + (size_t)j * n] -= cm[i] + cm[j] - all;
+        la_eig_info inf;
+        double t0 = now_s();
+        int rc1 = la_eig_top(n, K, n, 20, NULL, w1, V, n, &inf, &err);
+        double t1 = now_s();
+        int rc2 = la_eig_top_dsyevr(n, K, n, 20, w2, V, n, &err);
+        double t2 = now_s();
+        la_big_free(K);
+        free(xx);
+        free(cm);
+        free(V);
+        if (rc1 < 0 || rc2 < 0)
+            goto fail;
+        double dw = 0;
+        for (int j = 0; j < 20; j++)
+            if (fabs(w1[j] - w2[j]) > dw)
+                dw = fabs(w1[j] - w2[j]);
+        printf("eigen-solver on the centred kernel (top 20 of %d):\n", n);
+        info("block Krylov (la_eig_top)", t1 - t0, "s");
+        printf("  %-44s %10d     relative residual %.1e%s\n", "  block products", inf.iterations,
+               inf.max_resid, inf.fell_back ? " (fell back to dsyevr)" : "");
+        info("LAPACK dsyevr, index range (reference)", t2 - t1, "s");
+        printf("  %-44s %10.1e     (largest eigenvalue %.4g)\n", "max |eigenvalue difference|", dw, w2[0]);
+    }
+
     /* Isomap. */
     {
         double fit[3], bld[3], eig[3];
@@ -186,7 +252,7 @@ int main(void)
         }
         printf("Isomap (k = 10, r = 10), median of 3:\n");
         info("graph build (k-NN, Dijkstra x N, centring)", median(bld, 3), "s");
-        info("eigen-solve (randomized subspace)", median(eig, 3), "s");
+        info("eigen-solve (block Krylov)", median(eig, 3), "s");
         report("fit total", median(fit, 3), "s", 1.5);
         double t0 = now_s();
         if (reducer_project(rd, Q, n, m, Y, m, &err) < 0)
@@ -208,6 +274,8 @@ int main(void)
     getrusage(RUSAGE_SELF, &ru);
     double peak = (double)ru.ru_maxrss * 1024.0; /* Linux: kilobytes */
     double limit = 3.0 * (double)n * n * 8.0;
+    if (getloadavg(la, 3) == 3)
+        printf("(1-minute load average at end: %.2f)\n", la[0]);
     printf("memory:\n");
     printf("  %-44s %10.1f MB   target < %.1f MB (3 x N^2 x 8) %s\n", "peak resident (ru_maxrss)",
            peak / 1e6, limit / 1e6, peak < limit ? "PASS" : "MISS");
