@@ -1,6 +1,7 @@
 /* study: on the real subject-07 walks, reconstruction error of the held-out
  * walk falls as the number of components grows, for PCA, Gaussian kernel PCA
- * (sigma = median distance, Kwok-Tsang) and Isomap (k = 10, barycentric).
+ * (sigma = median distance; Kwok-Tsang, and also fixed-point and learned
+ * pre-images) and Isomap (k = 10; barycentric, and also learned).
  *
  * Data: data/cmu/subjects/07/07.asf with 07_01..07_11.amc, resampled from 120
  * to 30 fps; the motion matrix holds every DOF except root TX and TZ (the
@@ -133,9 +134,9 @@ static void check_method(study *st, const reducer_desc *d)
     }
     reducer_stats rs_ = {0};
     reducer_get_stats(rd, &rs_);
-    print_message("%-6s train %d x %d, test 07_01 (%d frames): RMS angle error r=2 %.3f, r=5 %.3f, "
+    print_message("%-6s %-11s train %d x %d, test 07_01 (%d frames): RMS angle error r=2 %.3f, r=5 %.3f, "
                   "r=10 %.3f, r=20 %.3f deg (fit %.3f s)\n",
-                  reducer_method_name(d->method), st->ntrain, dim, n, e[0], e[1], e[2], e[3],
+                  reducer_method_name(d->method), preimage_method_name(d->preimage), st->ntrain, dim, n, e[0], e[1], e[2], e[3],
                   rs_.total_fit_s);
     /* Falls as r grows: every step non-increasing within 1 %, and r = 20
      * clearly better than r = 2. */
@@ -162,12 +163,32 @@ static void test_isomap_error_falls(void **state)
     check_method(*state, &(reducer_desc){.method = REDUCER_ISOMAP, .r = 20, .neighbors = 10});
 }
 
+/* The other pre-images on the same data: the error falls with r too. */
+static void test_kpca_fixed_point_error_falls(void **state)
+{
+    check_method(*state, &(reducer_desc){.method = REDUCER_KPCA, .r = 20, .preimage = PREIMAGE_FIXED_POINT});
+}
+
+static void test_kpca_learned_error_falls(void **state)
+{
+    check_method(*state, &(reducer_desc){.method = REDUCER_KPCA, .r = 20, .preimage = PREIMAGE_LEARNED});
+}
+
+static void test_isomap_learned_error_falls(void **state)
+{
+    check_method(*state, &(reducer_desc){.method = REDUCER_ISOMAP, .r = 20, .neighbors = 10,
+                                         .preimage = PREIMAGE_LEARNED});
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pca_error_falls),
         cmocka_unit_test(test_kpca_error_falls),
         cmocka_unit_test(test_isomap_error_falls),
+        cmocka_unit_test(test_kpca_fixed_point_error_falls),
+        cmocka_unit_test(test_kpca_learned_error_falls),
+        cmocka_unit_test(test_isomap_learned_error_falls),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
