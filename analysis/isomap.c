@@ -100,85 +100,83 @@ static int graph_build(int n, int k, const int *idx, const double *dist, graph *
     return 0;
 }
 
-/* Dijkstra with a lazy 4-ary heap of (distance, node) pairs stored inline:
- * a node is pushed on every improvement and stale entries are skipped when
- * popped. Keys sit next to each other, so sifting does not chase pointers. */
+/* Dijkstra with an indexed 4-ary min-heap of (distance, node) pairs: keys
+ * sit inline (sifting does not chase pointers), pos[] gives each queued
+ * node's slot for decrease-key, so every node is popped exactly once and the
+ * heap never holds more than the frontier. 4-ary: half the depth of a binary
+ * heap. */
 typedef struct hitem {
     double d;
     int v;
 } hitem;
 
 typedef struct dj_ws {
-    hitem *heap;
-    size_t cap;
-    double *dist;
+    hitem *heap; /* n slots */
+    int *pos;    /* n: slot in heap, -1 not yet queued, -2 settled */
 } dj_ws;
 
-static int dijkstra(const graph *g, int src, dj_ws *ws, double *out)
+static void dijkstra(const graph *g, int src, dj_ws *ws, double *out)
 {
     int n = g->n;
     double *dist = out; /* distances are written straight into D's column */
-    for (int i = 0; i < n; i++)
-        dist[i] = INFINITY;
-    size_t size = 0;
+    int *pos = ws->pos;
     hitem *h = ws->heap;
+    for (int i = 0; i < n; i++) {
+        dist[i] = INFINITY;
+        pos[i] = -1;
+    }
+    size_t size = 0;
     dist[src] = 0.0;
-    h[size++] = (hitem){0.0, src};
+    h[size] = (hitem){0.0, src};
+    pos[src] = (int)size++;
     while (size > 0) {
         hitem top = h[0];
-        /* pop: move the last item down from the root (4-ary heap: half the
-         * depth of a binary one, the four children share a cache line or two) */
+        pos[top.v] = -2;
         hitem last = h[--size];
-        size_t p = 0;
-        for (;;) {
-            size_t c = 4 * p + 1;
-            if (c >= size)
-                break;
-            size_t best = c;
-            double bd = h[c].d;
-            size_t ce = c + 4 < size ? c + 4 : size;
-            for (size_t q = c + 1; q < ce; q++)
-                if (h[q].d < bd) {
-                    bd = h[q].d;
-                    best = q;
-                }
-            if (bd >= last.d)
-                break;
-            h[p] = h[best];
-            p = best;
-        }
-        if (size > 0)
+        if (size > 0) { /* move the last item down from the root */
+            size_t p = 0;
+            for (;;) {
+                size_t c = 4 * p + 1;
+                if (c >= size)
+                    break;
+                size_t best = c;
+                double bd = h[c].d;
+                size_t ce = c + 4 < size ? c + 4 : size;
+                for (size_t q = c + 1; q < ce; q++)
+                    if (h[q].d < bd) {
+                        bd = h[q].d;
+                        best = q;
+                    }
+                if (bd >= last.d)
+                    break;
+                h[p] = h[best];
+                pos[h[p].v] = (int)p;
+                p = best;
+            }
             h[p] = last;
+            pos[last.v] = (int)p;
+        }
         int u = top.v;
         double du = top.d;
-        if (du > dist[u])
-            continue; /* stale */
         for (int e = g->start[u]; e < g->start[u + 1]; e++) {
             int v = g->e[e].v;
             double nd = du + g->e[e].w;
-            if (nd < dist[v]) {
+            if (nd < dist[v]) { /* settled nodes never pass: nd >= du >= dist[v] */
                 dist[v] = nd;
-                if (size == ws->cap) {
-                    size_t nc = ws->cap * 2;
-                    hitem *nh = realloc(ws->heap, nc * sizeof *nh);
-                    if (!nh)
-                        return -1;
-                    ws->heap = h = nh;
-                    ws->cap = nc;
-                }
-                size_t q = size++;
-                while (q > 0) {
+                size_t q = pos[v] >= 0 ? (size_t)pos[v] : size++;
+                while (q > 0) { /* sift up (insert or decrease-key) */
                     size_t par = (q - 1) / 4;
                     if (h[par].d <= nd)
                         break;
                     h[q] = h[par];
+                    pos[h[q].v] = (int)q;
                     q = par;
                 }
                 h[q] = (hitem){nd, v};
+                pos[v] = (int)q;
             }
         }
     }
-    return 0;
 }
 
 /* Rows of D whose every neighbour's row is already known follow exactly from
@@ -228,10 +226,10 @@ static void *dj_run(void *p)
     int n = jb->g->n;
     dj_ws ws = {0};
     if (!jb->bellman) {
-        ws.cap = (size_t)jb->g->start[n] + 16;
-        ws.heap = malloc(ws.cap * sizeof *ws.heap);
+        ws.heap = malloc((size_t)n * sizeof *ws.heap);
+        ws.pos = malloc((size_t)n * sizeof *ws.pos);
     }
-    jb->ok = jb->bellman || ws.heap != NULL;
+    jb->ok = jb->bellman || (ws.heap && ws.pos);
     while (jb->ok) {
         int i0 = atomic_fetch_add(jb->next, DJ_CHUNK);
         if (i0 >= jb->cnt)
@@ -241,11 +239,12 @@ static void *dj_run(void *p)
             int s = jb->list[i];
             if (jb->bellman)
                 bellman_row(jb->g, s, jb->D);
-            else if (dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n) < 0)
-                jb->ok = 0;
+            else
+                dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n);
         }
     }
     free(ws.heap);
+    free(ws.pos);
     return NULL;
 }
 
