@@ -8,7 +8,10 @@
  *   Kwok-Tsang pre-image of a 300-frame motion < 50 ms   (projection shown apart)
  *   Isomap fit (k = 10, r = 10)                < 1.5 s   (graph + Dijkstra, eigen-solve shown)
  *   peak memory (ru_maxrss)                    < 3 x N^2 x 8 bytes
- * Medians over a few repetitions where cheap. Run from the repository root
+ * and, for reference, the block Krylov eigen-solver against LAPACK dsyevr
+ * (index range) on the same centred kernel. Medians over a few repetitions
+ * where cheap. The figures are wall-clock on a shared machine, so the
+ * 1-minute load average is printed with them. Run from the repository root
  * (make bench). Exit status 1 only when something fails to load or fit.
  */
 #include <math.h>
