@@ -141,6 +141,28 @@ static void test_eig_indefinite_and_small(void **state)
     free(lam);
 }
 
+static void test_eig_fallback(void **state)
+{
+    (void)state;
+    /* A flat spectrum and a budget of two block products: the iteration
+     * cannot converge, dsyevr answers, and the answer is still right. */
+    int n = 400;
+    double *lam = malloc((size_t)n * sizeof *lam);
+    for (int i = 0; i < n; i++)
+        lam[i] = 10.0 - 0.001 * i;
+    double *A = planted(n, lam, 31);
+    double w[5];
+    double *V = malloc((size_t)n * 5 * sizeof *V);
+    la_eig_info info;
+    assert_int_equal(la_eig_top(n, A, n, 5, &(la_eig_opts){.max_iter = 2}, w, V, n, &info, NULL), 0);
+    assert_int_equal(info.fell_back, 1);
+    for (int j = 0; j < 5; j++)
+        assert_true(fabs(w[j] - lam[j]) < 1e-10);
+    free(V);
+    free(A);
+    free(lam);
+}
+
 static void test_eig_bad_args(void **state)
 {
     (void)state;
@@ -234,6 +256,7 @@ int main(void)
         cmocka_unit_test(test_eig_planted_decay),
         cmocka_unit_test(test_eig_random_spd),
         cmocka_unit_test(test_eig_indefinite_and_small),
+        cmocka_unit_test(test_eig_fallback),
         cmocka_unit_test(test_eig_bad_args),
         cmocka_unit_test(test_svd_known),
         cmocka_unit_test(test_solve_spd_and_dist),
