@@ -20,7 +20,6 @@ struct iso_model {
     double *V;    /* n x rank eigenvectors */
     double *lam;  /* rank */
     double *Ytr;  /* n x rank */
-    double trace; /* trace of B */
     double build_s, eig_s;
 };
 
@@ -392,14 +391,12 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     B = la_big_alloc((size_t)n * n * sizeof *B);
     if (!B)
         goto nomem;
-    m->trace = 0.0;
     for (int j = 0; j < n; j++) {
         const double *col = m->D + (size_t)j * n;
         double *bc = B + (size_t)j * n;
         double cj = m->c[j] - m->call;
         for (int i = 0; i <= j; i++)
             bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
-        m->trace += bc[j];
     }
     double t1 = now_s();
     m->build_s = t1 - t0;
@@ -554,9 +551,35 @@ int iso_explained_variance(const iso_model *m, double *ratio, int k)
 {
     if (!m || !ratio || k < 0)
         return MR_EARG;
+    int n = m->n, ret;
+    /* The sum of the positive eigenvalues of B needs the whole spectrum:
+     * rebuild B from D (the fit freed it) and take its eigenvalues. */
+    double *B = la_big_alloc((size_t)n * n * sizeof *B);
+    double *ev = malloc((size_t)n * sizeof *ev);
+    if (!B || !ev) {
+        la_big_free(B);
+        free(ev);
+        return MR_ENOMEM;
+    }
+    for (int j = 0; j < n; j++) {
+        const double *col = m->D + (size_t)j * n;
+        double cj = m->c[j] - m->call;
+        for (int i = 0; i <= j; i++)
+            B[i + (size_t)j * n] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
+    }
+    ret = la_eigvals_sym(n, B, n, ev, NULL);
+    double pos = 0.0;
+    if (ret == 0)
+        for (int i = 0; i < n; i++)
+            if (ev[i] > 0)
+                pos += ev[i];
+    la_big_free(B);
+    free(ev);
+    if (ret < 0)
+        return ret;
     int w = k < m->rank ? k : m->rank;
     for (int i = 0; i < k; i++)
-        ratio[i] = (i < w && m->trace > 0) ? m->lam[i] / m->trace : 0.0;
+        ratio[i] = (i < w && pos > 0) ? m->lam[i] / pos : 0.0;
     return w;
 }
 

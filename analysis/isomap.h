@@ -59,7 +59,11 @@ int iso_project(const iso_model *m, const double *X, int ldx, int n, double *Y, 
 int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int n, double *Xhat, int ldxh, mr_err *err);
 
-/* lambda_k / trace(B); returns the count written. */
+/* lambda_k / (sum of the positive eigenvalues of B); returns the count
+ * written, or MR_ENOMEM / MR_ENUMERIC. Needs the whole spectrum of B: it
+ * rebuilds B from the geodesics (n^2 doubles, freed before returning) and
+ * computes all its eigenvalues (values only), ~1-2 s at n = 4000, ~0.05 s at
+ * n = 1000. */
 int iso_explained_variance(const iso_model *m, double *ratio, int k);
 
 /* Training embedding (n x rank, ld n) and geodesic matrix (n x n, ld n),

@@ -166,6 +166,18 @@ int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
     return 0;
 }
 
+int la_eigvals_sym(int n, double *A, int lda, double *w, mr_err *err)
+{
+    if (n <= 0 || lda < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_eigvals_sym: bad size %d", n);
+    lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'N', 'U', n, A, lda, w);
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eigvals_sym: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevd failed (info %d), n = %d", (int)info, n);
+    return 0;
+}
+
 int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double *V,
                       int ldv, mr_err *err)
 {

@@ -61,6 +61,11 @@ int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
  * the columns of A reordered to match. dsyev. */
 int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err);
 
+/* All eigenvalues (no vectors) of the symmetric n x n matrix A (upper
+ * triangle read, A destroyed), ascending in w. dsyevd with jobz 'N':
+ * tridiagonalisation plus dsterf, ~1-2 s at n = 4000. */
+int la_eigvals_sym(int n, double *A, int lda, double *w, mr_err *err);
+
 /* The k largest (algebraic) eigenpairs of the symmetric n x n matrix A (upper
  * triangle read, A unchanged) by LAPACK dsyevr with an index range: w[0..k-1]
  * descending, V: n x k (ldv >= n). The reference solver; cost is a full

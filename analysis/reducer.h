@@ -95,12 +95,10 @@ int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int 
 
 /* PCA: explained-variance ratio of the first k components into ratio[0..k-1];
  * KPCA: share of the centred kernel's eigenvalue sum (its trace); Isomap:
- * share of the MDS eigenvalue sum, taken as trace(B) of the double-centred
- * squared geodesics (this equals the sum of the positive eigenvalues only when
- * B has no negative ones; the full spectrum is never computed, so with
- * negative eigenvalues the shares are somewhat overstated). Entries past rank
- * are 0. Returns the number of ratios written
- * (min(k, rank)) or a negative code for NULL arguments. */
+ * share of the sum of the positive MDS eigenvalues (this one computes the
+ * whole spectrum of the n x n MDS matrix: ~1-2 s at n = 4000). Entries past
+ * rank are 0. Returns the number of ratios written (min(k, rank)), or a
+ * negative code (NULL arguments: MR_EARG; Isomap: MR_ENOMEM/MR_ENUMERIC). */
 int reducer_explained_variance(const reducer *r, double *ratio, int k);
 
 /* Fit-time breakdown in seconds (kernel/graph build, eigen-solve or SVD, whole

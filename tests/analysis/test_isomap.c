@@ -108,6 +108,14 @@ static void test_circle(void **state)
     }
     print_message("circle: Spearman %.5f\n", best);
     assert_true(best > 0.99);
+    /* cos and sin carry equal shares of the positive MDS spectrum, and the
+     * shares of a subset of it sum to less than one. */
+    double ratio[3];
+    assert_int_equal(reducer_explained_variance(rd, ratio, 3), 2);
+    print_message("circle: explained %.4f %.4f\n", ratio[0], ratio[1]);
+    assert_true(fabs(ratio[0] - ratio[1]) < 0.01);
+    assert_true(ratio[0] + ratio[1] < 1.0 && ratio[1] > 0.3);
+    assert_true(ratio[2] == 0.0);
     reducer_destroy(rd);
     free(X);
 }
