@@ -288,7 +288,7 @@ static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
     /* Greedy independent set, lowest degree first (counting sort). */
     for (int i = 0; i < n; i++)
         cnt[g->start[i + 1] - g->start[i] + 1]++;
-    for (int dgr = 1; dgr <= n + 1 && dgr < n + 2; dgr++)
+    for (int dgr = 1; dgr <= n + 1; dgr++)
         cnt[dgr] += cnt[dgr - 1];
     for (int i = 0; i < n; i++)
         order[cnt[g->start[i + 1] - g->start[i]]++] = i;
