@@ -271,22 +271,35 @@ static void make_floor_tex(scene *s, const float bg[3])
     s->tex_gen = gl_generation();
 }
 
-/* One textured quad, world-aligned tiles of 50 cm, reaching into the fog. */
+/* A textured grid of world-aligned 50 cm tiles reaching into the fog. The
+ * grid (not one big quad) matters: fixed-function fog is evaluated per
+ * vertex, and a quad whose corners all lie in the fog would be fogged all
+ * over. */
 static void draw_floor(scene *s, const cam_view *v, double fy, const float bg[3])
 {
+    enum { N = 16 };   /* cells per side */
     if (!s->floor_tex || s->tex_gen != gl_generation()) make_floor_tex(s, bg);
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     double ext = sqrt(dist) * 4;
     double tile = 50;   /* cm; one texture repeat = 2 tiles */
     double cx = v->target[0], cz = v->target[2];
-    GLfloat pos[4][3], tc[4][2];
-    const double sx[4] = { -1, 1, 1, -1 }, sz[4] = { -1, -1, 1, 1 };
-    for (int i = 0; i < 4; i++) {
-        double x = cx + sx[i] * ext, z = cz + sz[i] * ext;
-        pos[i][0] = (GLfloat)x; pos[i][1] = (GLfloat)fy; pos[i][2] = (GLfloat)z;
-        tc[i][0] = (GLfloat)(x / (2 * tile)); tc[i][1] = (GLfloat)(z / (2 * tile));
-    }
+    GLfloat pos[(N + 1) * (N + 1)][3], tc[(N + 1) * (N + 1)][2];
+    GLuint ix[N * N * 6];
+    for (int i = 0; i <= N; i++)
+        for (int j = 0; j <= N; j++) {
+            double x = cx - ext + 2 * ext * i / N, z = cz - ext + 2 * ext * j / N;
+            int q = i * (N + 1) + j;
+            pos[q][0] = (GLfloat)x; pos[q][1] = (GLfloat)fy; pos[q][2] = (GLfloat)z;
+            tc[q][0] = (GLfloat)(x / (2 * tile)); tc[q][1] = (GLfloat)(z / (2 * tile));
+        }
+    int n = 0;
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            GLuint a = (GLuint)(i * (N + 1) + j), b = a + 1, c = a + N + 1, d = c + 1;
+            ix[n++] = a; ix[n++] = c; ix[n++] = d;
+            ix[n++] = a; ix[n++] = d; ix[n++] = b;
+        }
     glBindTexture(GL_TEXTURE_2D, s->floor_tex);
     glEnable(GL_TEXTURE_2D);
     glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
@@ -294,7 +307,7 @@ static void draw_floor(scene *s, const cam_view *v, double fy, const float bg[3]
     glEnableClientState(GL_TEXTURE_COORD_ARRAY);
     glVertexPointer(3, GL_FLOAT, 0, pos);
     glTexCoordPointer(2, GL_FLOAT, 0, tc);
-    glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
+    glDrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT, ix);
     glDisableClientState(GL_TEXTURE_COORD_ARRAY);
     glEnableClientState(GL_COLOR_ARRAY);
     glDisable(GL_TEXTURE_2D);
@@ -434,6 +447,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     if (layers & SCENE_GROUND) {
         GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
         glFogi(GL_FOG_MODE, GL_LINEAR);
+        glHint(GL_FOG_HINT, GL_NICEST);
         glFogfv(GL_FOG_COLOR, fogc);
         glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
         glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));

@@ -111,6 +111,10 @@ static void check_frame(video_renderer *r, const layout *L, const uint8_t *rgb, 
         const uint8_t *bg = px(rgb, W, pr->x + 3, L->label[i].y + L->label[i].h + 3);
         if (!is_neutral(fl)) fail_msg("panel %d: floor pixel %d %d %d", i, fl[0], fl[1], fl[2]);
         if (!is_neutral(bg)) fail_msg("panel %d: background pixel %d %d %d", i, bg[0], bg[1], bg[2]);
+        /* The floor is really there: its checker tiles are darker than the
+         * background above the horizon. */
+        int lf = fl[0] + fl[1] + fl[2], lbg = bg[0] + bg[1] + bg[2];
+        if (lf > lbg - 45) fail_msg("panel %d: no floor (floor %d vs background %d)", i, lf, lbg);
         /* Label band: dark band with bright text. */
         const layout_rect *lb = &L->label[i];
         int bright = 0, dark = 0;
@@ -182,6 +186,10 @@ static void test_1280x720_six_panels(void **state)
     path_in_tmp(path, sizeof path, "video_720.mp4");
     video_desc d = base_desc(f, path, 0, 0, 6);   /* 0 → 1280 × 720 */
     d.nframes = 40;   /* keep it short: 0.33 s */
+    d.camera_set = 1;   /* the pipeline's default view: the walk seen from 30° off its axis */
+    d.azimuth_deg = 60;
+    d.elevation_deg = 12;
+    d.fov_deg = 35;
     mr_err err = {0};
     if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
