@@ -487,9 +487,15 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         flush(s);
     }
     if ((layers & SCENE_FIGURES) && p->ghost.joints) {
-        /* Depth pre-pass, then blend only the front-most surface. */
+        /* Depth pre-pass, then blend only the front-most surface. Both
+         * passes are pushed slightly back (polygon offset), so where the
+         * ghost coincides with the opaque figure (a perfect reconstruction)
+         * the figure stays on top instead of being tinted all over. */
         if (add_figure(s, &L, &p->ghost, ppc) < 0) goto nomem;
+        glEnable(GL_POLYGON_OFFSET_FILL);
+        glPolygonOffset(2, 8);
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glDepthFunc(GL_LESS);
         flush_keep(s, 1);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glEnable(GL_BLEND);
@@ -497,6 +503,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glDepthFunc(GL_EQUAL);
         glDepthMask(GL_FALSE);
         flush(s);
+        glDisable(GL_POLYGON_OFFSET_FILL);
         glDepthFunc(GL_LEQUAL);
         glDepthMask(GL_TRUE);
         glDisable(GL_BLEND);
