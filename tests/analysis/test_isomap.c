@@ -217,7 +217,6 @@ static void test_disconnected(void **state)
                                  X, n, n, d, &rd, &err), MR_EGRAPH);
     assert_null(rd);
     assert_int_equal(err.code, MR_EGRAPH);
-    print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "3 connected components"));
     assert_non_null(strstr(err.msg, "neighbors = 20"));
     /* And k = 20 does connect it. */
