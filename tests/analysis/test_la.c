@@ -163,6 +163,23 @@ static void test_eig_fallback(void **state)
     free(lam);
 }
 
+static void test_eigvals_all(void **state)
+{
+    (void)state;
+    int n = 60;
+    double lam[60], w[60];
+    for (int i = 0; i < n; i++)
+        lam[i] = (i % 2 ? -1.0 : 1.0) * (i + 1); /* indefinite, known */
+    double *A = planted(n, lam, 8);
+    assert_int_equal(la_eigvals_sym(n, A, n, w, NULL), 0);
+    /* ascending: -60, -58, ..., -2, 1, 3, ..., 59 */
+    for (int i = 0; i < n; i++) {
+        double want = i < 30 ? -(60.0 - 2.0 * i) : 2.0 * (i - 30) + 1.0;
+        assert_true(fabs(w[i] - want) < 1e-11 * 60);
+    }
+    free(A);
+}
+
 static void test_eig_bad_args(void **state)
 {
     (void)state;
@@ -257,6 +274,7 @@ int main(void)
         cmocka_unit_test(test_eig_random_spd),
         cmocka_unit_test(test_eig_indefinite_and_small),
         cmocka_unit_test(test_eig_fallback),
+        cmocka_unit_test(test_eigvals_all),
         cmocka_unit_test(test_eig_bad_args),
         cmocka_unit_test(test_svd_known),
         cmocka_unit_test(test_solve_spd_and_dist),
