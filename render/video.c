@@ -466,7 +466,12 @@ int video_render(const video_desc *d, mr_err *err)
         for (int i = 0; i < d->nstills; i++) {
             if (d->stills[i] != k) continue;
             char name[4096];
-            snprintf(name, sizeof name, d->stills_pattern, k);
+            int nl = snprintf(name, sizeof name, d->stills_pattern, k);
+            if (nl < 0 || (size_t)nl >= sizeof name) {
+                ret = mr_err_set(err, MR_EARG, NULL, 0, "stills pattern gives a path longer than %zu bytes",
+                                 sizeof name - 1);
+                goto fail;
+            }
             if ((ret = png_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
         }
         pthread_mutex_lock(&q.mu);
