@@ -44,8 +44,13 @@ int cam_track_compute(const cam_track_desc *d, cam_track *out, mr_err *err)
         double win = d->window_s > 0 ? d->window_s : 1.0;
         int w = (int)lround(win * d->src_fps);
         for (int f = 0; f < n; f++) {
-            int a = f - w < 0 ? 0 : f - w;
-            int b = f + w > n - 1 ? n - 1 : f + w;
+            /* Symmetric window, narrowed near the ends: a centred average
+             * keeps a steady walk exactly, so the target never lags or
+             * leads the figure (a one-sided window would, by half a window). */
+            int h = w;
+            if (h > f) h = f;
+            if (h > n - 1 - f) h = n - 1 - f;
+            int a = f - h, b = f + h;
             out->x[f] = (px[b + 1] - px[a]) / (b - a + 1);
             out->z[f] = (pz[b + 1] - pz[a]) / (b - a + 1);
         }

@@ -3,7 +3,8 @@
  * A camera orbits a target point at an azimuth, elevation and distance, with
  * a vertical field of view. The target follows the motion's root on the floor
  * plane: cam_track_compute smooths the root's (x, z) path once over the whole
- * motion with a centred moving average (±window seconds, default 1 s), so the
+ * motion with a centred moving average (±window seconds, default 1 s,
+ * narrowed symmetrically near the ends so the target never lags), so the
  * gait's side-to-side sway does not shake the view, and keeps the target
  * height constant (no vertical bob). A fixed camera looks at the mean root.
  *

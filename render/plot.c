@@ -186,6 +186,12 @@ int plot_png(const plot_desc *d, mr_err *err)
             pen = 1;
         }
         cairo_stroke(cr);
+    }
+    cairo_restore(cr);   /* markers unclipped: a point on the frame stays whole */
+    for (int s = 0; s < d->nseries; s++) {
+        const plot_series *ps = &d->series[s];
+        const double *c = PALETTE[s % NPAL];
+        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
         for (int i = 0; i < ps->n; i++) {
             double x = ps->x[i], y = ps->y[i];
             if (!isfinite(x) || !isfinite(y) || (d->log_y && !(y > 0))) continue;
@@ -194,7 +200,6 @@ int plot_png(const plot_desc *d, mr_err *err)
         }
         cairo_fill(cr);
     }
-    cairo_restore(cr);
 
     /* Legend, top right inside the plot area. */
     cairo_set_font_size(cr, fs * 0.9);

@@ -26,6 +26,9 @@ struct scene {
     GLuint sphere_ix[80 * 3];
     float ico[12][3];       /* unit icosahedron, for joints only a few pixels wide */
     GLuint ico_ix[20 * 3];
+    float sphere2[162][3];  /* subdivision 2, for a head many pixels wide */
+    int nsphere2;
+    GLuint sphere2_ix[320 * 3];
     GLuint floor_tex;       /* checker texture, of context generation tex_gen */
     int tex_gen;
 };
@@ -89,6 +92,38 @@ static void norm3(float v[3])
     v[0] /= l; v[1] /= l; v[2] /= l;
 }
 
+/* Splits each of the nf faces of an indexed unit-sphere mesh into four,
+ * pushing the edge midpoints onto the sphere; shared edges give bit-identical
+ * midpoints (a+b == b+a), which memcmp merges. ov must hold the result's
+ * vertices, oix 12 * nf indices. Returns the vertex count. */
+static int subdivide(const float (*v)[3], const GLuint *ix, int nf, float (*ov)[3], GLuint *oix)
+{
+    int n = 0, ni = 0;
+    for (int i = 0; i < nf; i++) {
+        float a[3], b[3], c[3], ab[3], bc[3], ca[3];
+        memcpy(a, v[ix[3 * i]], sizeof a);
+        memcpy(b, v[ix[3 * i + 1]], sizeof b);
+        memcpy(c, v[ix[3 * i + 2]], sizeof c);
+        for (int k = 0; k < 3; k++) {
+            ab[k] = a[k] + b[k]; bc[k] = b[k] + c[k]; ca[k] = c[k] + a[k];
+        }
+        norm3(ab); norm3(bc); norm3(ca);
+        const float *tri[4][3] = { {a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca} };
+        for (int q = 0; q < 4; q++)
+            for (int k = 0; k < 3; k++) {
+                int found = -1;
+                for (int m = 0; m < n && found < 0; m++)
+                    if (!memcmp(ov[m], tri[q][k], sizeof(float[3]))) found = m;
+                if (found < 0) {
+                    memcpy(ov[n], tri[q][k], sizeof(float[3]));
+                    found = n++;
+                }
+                oix[ni++] = (GLuint)found;
+            }
+    }
+    return n;
+}
+
 static void build_sphere(scene *s)
 {
     const float t = 1.6180339887f;
@@ -102,31 +137,8 @@ static void build_sphere(scene *s)
     memcpy(s->ico, vt, sizeof vt);
     for (int i = 0; i < 20; i++)
         for (int k = 0; k < 3; k++) s->ico_ix[3 * i + k] = (GLuint)f[i][k];
-    int n = 0, ni = 0;
-    for (int i = 0; i < 20; i++) {
-        float a[3], b[3], c[3], ab[3], bc[3], ca[3];
-        memcpy(a, vt[f[i][0]], sizeof a);
-        memcpy(b, vt[f[i][1]], sizeof b);
-        memcpy(c, vt[f[i][2]], sizeof c);
-        for (int k = 0; k < 3; k++) {
-            ab[k] = a[k] + b[k]; bc[k] = b[k] + c[k]; ca[k] = c[k] + a[k];
-        }
-        norm3(ab); norm3(bc); norm3(ca);
-        const float *tri[4][3] = { {a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca} };
-        for (int q = 0; q < 4; q++)
-            for (int k = 0; k < 3; k++) {
-                /* Shared edges give bit-identical midpoints (a+b == b+a). */
-                int found = -1;
-                for (int m = 0; m < n && found < 0; m++)
-                    if (!memcmp(s->sphere[m], tri[q][k], sizeof(float[3]))) found = m;
-                if (found < 0) {
-                    memcpy(s->sphere[n], tri[q][k], sizeof(float[3]));
-                    found = n++;
-                }
-                s->sphere_ix[ni++] = (GLuint)found;
-            }
-    }
-    s->nsphere = n;
+    s->nsphere = subdivide((const float (*)[3])s->ico, s->ico_ix, 20, s->sphere, s->sphere_ix);
+    s->nsphere2 = subdivide((const float (*)[3])s->sphere, s->sphere_ix, 80, s->sphere2, s->sphere2_ix);
 }
 
 int scene_create(scene **out, mr_err *err)
@@ -173,13 +185,15 @@ static void shade(const light *L, const float base[4], double nx, double ny, dou
     c[3] = (uint8_t)(base[3] * 255 + 0.5);
 }
 
-/* fine: the 80-face icosphere, else the 20-face icosahedron. */
-static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4], int fine)
+/* lod 0: the 20-face icosahedron, 1: the 80-face icosphere, 2: 320 faces. */
+static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4], int lod)
 {
     size_t b = s->n;
-    int nv = fine ? s->nsphere : 12, ni = fine ? 80 * 3 : 20 * 3;
-    const float (*vt)[3] = fine ? (const float (*)[3])s->sphere : (const float (*)[3])s->ico;
-    const GLuint *ix = fine ? s->sphere_ix : s->ico_ix;
+    int nv = lod == 2 ? s->nsphere2 : lod ? s->nsphere : 12;
+    int ni = lod == 2 ? 320 * 3 : lod ? 80 * 3 : 20 * 3;
+    const float (*vt)[3] = lod == 2 ? (const float (*)[3])s->sphere2
+                         : lod ? (const float (*)[3])s->sphere : (const float (*)[3])s->ico;
+    const GLuint *ix = lod == 2 ? s->sphere2_ix : lod ? s->sphere_ix : s->ico_ix;
     for (int i = 0; i < nv; i++) {
         const float *u = vt[i];
         uint8_t c[4];
@@ -227,15 +241,16 @@ static int add_figure(scene *s, const light *L, const scene_figure *f, double px
     double H = f->scale_cm > 0 ? f->scale_cm : 170;
     double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
     int fine = rj * px_per_cm >= 7, sides = rb * px_per_cm >= 5 ? CYL_SIDES : 8;
-    if (reserve(s, (size_t)f->njoints * ((size_t)s->nsphere + CYL_SIDES * 2),
-                (size_t)f->njoints * (80 * 3 + CYL_SIDES * 6)) < 0)
+    if (reserve(s, (size_t)f->njoints * ((size_t)s->nsphere + CYL_SIDES * 2) + (size_t)s->nsphere2,
+                (size_t)f->njoints * (80 * 3 + CYL_SIDES * 6) + 320 * 3) < 0)
         return -1;
+    int head_lod = rh * px_per_cm >= 14 ? 2 : 1;
     for (int j = 0; j < f->njoints; j++) {
         const double *pj = f->joints + 3 * (size_t)j;
         int p = f->parent ? f->parent[j] : -1;
         if (p >= 0 && p < f->njoints)
             add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba, sides);
-        if (j == f->head_joint) add_sphere(s, L, pj, rh, f->rgba, 1);
+        if (j == f->head_joint) add_sphere(s, L, pj, rh, f->rgba, head_lod);
         else add_sphere(s, L, pj, rj, f->rgba, fine);
     }
     return 0;

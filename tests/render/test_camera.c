@@ -115,6 +115,10 @@ static void test_track_removes_sway(void **state)
         assert_true(fabs(tr.z[f]) < 0.1);
         assert_true(fabs(tr.x[f] - 100 * f / 120.0) < 0.01);
     }
+    /* No lag at the ends: the window narrows symmetrically there. */
+    assert_true(fabs(tr.x[0]) < 1e-9);
+    assert_true(fabs(tr.x[n - 1] - 100 * (n - 1) / 120.0) < 1e-9);
+    assert_true(fabs(tr.x[30] - 100 * 30 / 120.0) < 1e-9);
     double tg[3];
     cam_track_at(&tr, 200.5, tg);
     assert_true(fabs(tg[0] - (tr.x[200] + tr.x[201]) / 2) < 1e-9);
