@@ -229,6 +229,28 @@ static int orth(int n, int b, double *Q, int ldq, double *tau, mr_err *err)
     return 0;
 }
 
+/* orth, also reporting min |R_ii| / max |R_ii| of the QR factor (0 when the
+ * block is exactly rank deficient). */
+static int orth_rdiag(int n, int b, double *Q, int ldq, double *tau, double *rmin, mr_err *err)
+{
+    lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, n, b, Q, ldq, tau);
+    if (info == 0) {
+        double lo = INFINITY, hi = 0.0;
+        for (int i = 0; i < b; i++) {
+            double r = fabs(Q[i + (size_t)i * ldq]);
+            lo = r < lo ? r : lo;
+            hi = r > hi ? r : hi;
+        }
+        *rmin = hi > 0.0 ? lo / hi : 0.0;
+        info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, n, b, b, Q, ldq, tau);
+    }
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "QR: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "QR failed (info %d)", (int)info);
+    return 0;
+}
+
 static unsigned long long xorshift(unsigned long long *s)
 {
     unsigned long long x = *s;
@@ -383,14 +405,18 @@ int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
             la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
             la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
         }
-        if ((ret = orth(n, b, Z, n, tau, err)) < 0)
+        double rmin = 0.0;
+        if ((ret = orth_rdiag(n, b, Z, n, tau, &rmin, err)) < 0)
             goto fail;
-        /* QR of a (nearly) rank-deficient block leaves columns that are not
-         * orthogonal to the basis: one more projection keeps it clean. */
-        la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
-        la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
-        if ((ret = orth(n, b, Z, n, tau, err)) < 0)
-            goto fail;
+        if (rmin < 1e-6) {
+            /* A (nearly) rank-deficient block: QR completes it with columns
+             * that need not be orthogonal to the basis, so project once more
+             * (the Krylov space is close to invariant here). */
+            la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
+            la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
+            if ((ret = orth(n, b, Z, n, tau, err)) < 0)
+                goto fail;
+        }
         la_symm_upper(n, b, 1.0, A, lda, Z, n, 0.0, W + (size_t)m * n, n);
         inf.iterations++;
         m += b;
