@@ -270,7 +270,7 @@ static void method_defaults(cfg_method *m, cfg_method_type t)
     m->preimage_k = 10;
     m->max_iter = 100;
     m->tol = 1e-6;
-    m->ridge = 1e-3;
+    m->ridge = 0; /* 0: each pre-image applies its own default (analysis/reducer.h) */
     m->neighbors = 10;
 }
 

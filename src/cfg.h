@@ -82,7 +82,7 @@ typedef struct cfg_method {
     int preimage_k;        /* kpca/isomap: neighbours used by the pre-image (default 10) */
     int max_iter;          /* kpca fixed_point: iteration cap (default 100) */
     double tol;            /* kpca fixed_point: relative step tolerance (default 1e-6) */
-    double ridge;          /* learned pre-image / isomap learned: ridge (default 1e-3) */
+    double ridge;          /* pre-image regulariser; 0 (default) = the method default (analysis/reducer.h) */
     int neighbors;         /* isomap: k of the k-nearest-neighbour graph (default 10) */
 } cfg_method;
 

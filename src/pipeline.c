@@ -309,9 +309,13 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;
         }
-        reducer_explained_variance(rd, evr, rank);
-        for (int k = 1; k < rank; k++)
-            evr[k] += evr[k - 1];
+        /* Explained variance is reported for PCA only (for Isomap it needs
+         * the whole spectrum, which the fit never computes). */
+        if (cm->type == CFG_PCA) {
+            reducer_explained_variance(rd, evr, rank);
+            for (int k = 1; k < rank; k++)
+                evr[k] += evr[k - 1];
+        }
 
         /* dims: the configured ones, or the variance-chosen rank */
         int ndims = cm->ndims ? cm->ndims : 1;

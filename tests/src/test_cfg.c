@@ -292,7 +292,7 @@ static void test_defaults(void **state)
     assert_int_equal(c.methods[1].preimage, CFG_PRE_KWOK_TSANG);
     assert_int_equal(c.methods[1].preimage_k, 10);
     assert_int_equal(c.methods[1].max_iter, 100);
-    assert_true(c.methods[1].tol == 1e-6 && c.methods[1].ridge == 1e-3);
+    assert_true(c.methods[1].tol == 1e-6 && c.methods[1].ridge == 0 && c.methods[2].ridge == 0);
     assert_true(c.methods[1].sigma == 0 && c.methods[1].sigma_scale == 1);
     assert_int_equal(c.methods[2].preimage, CFG_PRE_BARYCENTRIC);
     assert_int_equal(c.methods[2].neighbors, 10);
