@@ -18,6 +18,17 @@
  *                      &err) < 0)
  *         fprintf(stderr, "%s\n", err.msg);
  *
+ * The camera, the floor height and the figure size come from one reference
+ * panel, the first with VIDEO_ROLE_ORIGINAL (else panel 1), and are shared
+ * by all panels; the floor is computed once per video (the lowest joint of
+ * the reference motion over all frames, minus the joint-sphere radius, so
+ * the lowest sphere just touches it). Azimuth is in the world frame: 0° puts
+ * the camera on the +Z side of the target looking towards -Z, 90° on +X.
+ * Without camera_set the renderer picks a three-quarter front view of the
+ * direction of travel (60° off it) at 12° elevation. Antialiasing is 4×
+ * MSAA over the rectangles around the figures (see gl.h); llvmpipe offers
+ * no 2× mode (a request for 2 samples gets 4).
+ *
  * Ownership: video_render only reads the desc and the arrays it points to;
  * they must stay valid for the duration of the call. Nothing is retained.
  * Outputs are atomic: the MP4 (and every still PNG) is written under a
