@@ -452,6 +452,42 @@ static void test_ghost_overlay(void **state)
     free(shifted);
 }
 
+/* The default camera follows the root: the pelvis stays near the panel's
+ * centre while the figure walks 1.1 m; a fixed camera lets it cross. */
+static void test_camera_follows_or_stays(void **state)
+{
+    fixture *f = *state;
+    mr_err err = {0};
+    video_desc d = base_desc(f, NULL, 640, 360, 1);
+    d.camera_set = 1;     /* side view: the walk along +X crosses the screen */
+    d.azimuth_deg = 0;
+    d.elevation_deg = 10;
+    for (int fixed = 0; fixed < 2; fixed++) {
+        d.camera_fixed = fixed;
+        video_renderer *r = NULL;
+        assert_int_equal(video_renderer_create(&d, &r, &err), 0);
+        layout L;
+        assert_int_equal(layout_compute(&(layout_desc){ .width = 640, .height = 360, .npanels = 1 }, &L, &err), 0);
+        int n = video_renderer_frames(r);
+        double xmin = 1e9, xmax = -1e9;
+        for (int k = 0; k < n; k++) {
+            double root[3], x, y;
+            memcpy(root, video_renderer_pose(r, k, 0), sizeof root);
+            assert_int_equal(video_project(r, k, 0, root, &x, &y), 0);
+            if (x < xmin) xmin = x;
+            if (x > xmax) xmax = x;
+        }
+        double cx = L.panel[0].x + L.panel[0].w / 2.0;
+        if (!fixed) {
+            assert_true(xmin > cx - 0.12 * L.panel[0].w);
+            assert_true(xmax < cx + 0.12 * L.panel[0].w);
+        } else {
+            assert_true(xmax - xmin > 0.2 * L.panel[0].w);
+        }
+        video_renderer_destroy(r);
+    }
+}
+
 static int global_teardown(void **state)
 {
     teardown(state);
@@ -472,6 +508,7 @@ int main(void)
         cmocka_unit_test(test_failure_midway_leaves_nothing),
         cmocka_unit_test(test_stills_and_progress),
         cmocka_unit_test(test_ghost_overlay),
+        cmocka_unit_test(test_camera_follows_or_stays),
     };
     return cmocka_run_group_tests(tests, setup, global_teardown);
 }
