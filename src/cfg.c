@@ -1,4 +1,4 @@
-/* cfg: INI configuration through inih. See cfg.h and docs/config.md.
+/* cfg: INI configuration through inih. See cfg.h and the README's configuration reference.
  *
  * inih calls a handler for every key = value pair without telling which line
  * it is on (Debian builds it without INI_HANDLER_LINENO), so the text is fed

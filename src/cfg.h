@@ -12,7 +12,7 @@
  *
  * The schema (sections [data], [features], one section per method named
  * pca / kpca / isomap with an optional ".suffix", [output], [video]) is
- * documented key by key in docs/config.md.
+ * documented key by key in README.md ("Configuration reference").
  *
  * Paths: every file path in the INI is relative to the config file's folder
  * (absolute paths are kept); cfg stores them joined with that folder and

@@ -115,7 +115,7 @@ void cli_usage(FILE *f)
           "Learns a pose space from motion capture (CMU ASF/AMC or BVH), reconstructs\n"
           "motions through PCA, kernel PCA and Isomap, and writes the error tables, a\n"
           "plot, reconstructed AMC files and a side-by-side comparison video, as the\n"
-          "config file says (see docs/config.md).\n"
+          "config file says (see the README's configuration reference).\n"
           "\n"
           "options:\n"
           "  -h, --help          show this help and exit\n"

@@ -233,10 +233,10 @@ static void test_examples_cover_every_key(void **state)
     }
     free(all);
 
-    /* ... and has a row in the reference, docs/config.md */
-    FILE *f = fopen("docs/config.md", "rb");
+    /* ... and has a row in the reference, README.md */
+    FILE *f = fopen("README.md", "rb");
     assert_non_null(f);
-    static char doc[65536];
+    static char doc[262144];
     size_t len = fread(doc, 1, sizeof doc - 1, f);
     fclose(f);
     doc[len] = 0;
@@ -244,7 +244,7 @@ static void test_examples_cover_every_key(void **state)
         char pat[64];
         snprintf(pat, sizeof pat, "\n| `%s` |", keys[k]);
         if (!strstr(doc, pat))
-            fail_msg("key '%s' has no row in docs/config.md", keys[k]);
+            fail_msg("key '%s' has no row in README.md", keys[k]);
     }
 }
 
