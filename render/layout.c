@@ -52,8 +52,8 @@ int layout_compute(const layout_desc *d, layout *L, mr_err *err)
         layout_auto_grid(d->npanels, (double)d->width / d->height, &L->rows, &L->cols);
     }
     double h = d->height;
-    L->title_font_px = fmax(10.0, TITLE_FONT_FRAC * h);
-    L->label_font_px = fmax(9.0, LABEL_FONT_FRAC * h);
+    L->title_font_px = fmax(12.0, TITLE_FONT_FRAC * h);
+    L->label_font_px = fmax(11.0, LABEL_FONT_FRAC * h);   /* 11 px: legible at 640x360 */
     int th = (int)lround(fmax(L->title_font_px * 1.7, TITLE_FRAC * h));
     L->title = (layout_rect){ 0, 0, d->width, th };
     int gutter = d->height >= 540 ? 2 : 1;

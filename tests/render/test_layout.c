@@ -65,8 +65,8 @@ static void test_fonts_scale(void **state)
     assert_true(b.title_font_px > 1.4 * a.title_font_px);
     assert_true(b.label_font_px > 1.4 * a.label_font_px);
     assert_int_equal(layout_compute(&(layout_desc){ .width = 640, .height = 360, .npanels = 2 }, &a, &err), 0);
-    assert_true(a.label_font_px >= 9);   /* legible floor */
-    assert_true(a.title_font_px >= 10);
+    assert_true(a.label_font_px >= 11);   /* legible floor */
+    assert_true(a.title_font_px >= 12);
 }
 
 static void test_given_grid_and_errors(void **state)
