@@ -157,6 +157,9 @@ int main(void)
     if (!frames) { fprintf(stderr, "bench_render: cannot hold %d frames\n", nout); return 1; }
     memset(frames, 0, fsz * (size_t)nout);   /* fault the pages in before timing */
 
+    double la0[3] = {0};
+    if (getloadavg(la0, 3) < 0) la0[0] = -1;
+    printf("bench_render: load average at the start %.2f\n", la0[0]);
     printf("bench_render: %dx%d, %d panels, %d output frames (30 fps) from %d CMU frames, "
            "x264 veryfast crf 23, 2 threads, %ld CPUs online\n",
            W, H, NPANELS, nout, nsrc, sysconf(_SC_NPROCESSORS_ONLN));
@@ -185,6 +188,10 @@ int main(void)
         if (f > wn_fps) { wn_fps = f; wncpu = c; }
     }
 
+    double la[3] = {0};
+    if (getloadavg(la, 3) < 0) la[0] = la[1] = la[2] = -1;
+    printf("  load average at the end: %.2f %.2f %.2f (the machine is shared; figures above ~2 mean\n"
+           "  other processes took CPU from these runs)\n", la[0], la[1], la[2]);
     printf("  render alone, AA on (4x MSAA around figures) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
     printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
     printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
