@@ -18,6 +18,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -30,6 +31,7 @@
 
 static char tmp[400];
 static char bin[512];
+static char repo_root[512]; /* the repository root (cwd), for the generated configs */
 
 /* Runs the binary with args, stdout+stderr captured into *out (caller
  * frees); returns the exit status. */
@@ -45,11 +47,18 @@ static int run_bin(const char *args, char **out)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/* Writes text to path, with every "@/" replaced by the repository root, so
+ * generated configs find data/ wherever MR_TEST_TMP is. */
 static void write_text(const char *path, const char *text)
 {
     FILE *f = fopen(path, "wb");
     assert_non_null(f);
-    fputs(text, f);
+    for (const char *p = text; *p; p++) {
+        if (p[0] == '@' && p[1] == '/')
+            fprintf(f, "%s", repo_root);
+        else
+            fputc(*p, f);
+    }
     fclose(f);
 }
 
@@ -66,10 +75,10 @@ static void write_small_config(const char *path, const char *out_dir, const char
     char text[4096];
     snprintf(text, sizeof text,
              "[data]\n"
-             "skeleton = ../../../data/cmu/subjects/07/07.asf\n"
-             "train = ../../../data/cmu/subjects/07/07_02.amc ../../../data/cmu/subjects/07/07_03.amc\n"
-             "train = ../../../data/cmu/subjects/07/07_06.amc\n"
-             "test = ../../../data/cmu/subjects/07/07_01.amc\n"
+             "skeleton = @/data/cmu/subjects/07/07.asf\n"
+             "train = @/data/cmu/subjects/07/07_02.amc @/data/cmu/subjects/07/07_03.amc\n"
+             "train = @/data/cmu/subjects/07/07_06.amc\n"
+             "test = @/data/cmu/subjects/07/07_01.amc\n"
              "fps = 30\n"
              "[pca]\n"
              "dims = 2 10\n"
@@ -109,8 +118,8 @@ static void test_bad_config_reports_line(void **state)
     (void)state;
     char cfgp[600], *out = NULL;
     snprintf(cfgp, sizeof cfgp, "%s/bad.ini", tmp);
-    write_text(cfgp, "[data]\nskeleton = ../../../data/cmu/subjects/07/07.asf\n"
-                     "train = ../../../data/cmu/subjects/07/07_02.amc\nfps = fast\n[pca]\ndims = 2\n");
+    write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
+                     "train = @/data/cmu/subjects/07/07_02.amc\nfps = fast\n[pca]\ndims = 2\n");
     assert_int_equal(run_bin(cfgp, &out), 2);
     char want[700];
     snprintf(want, sizeof want, "%s:4: error:", cfgp);
@@ -118,7 +127,7 @@ static void test_bad_config_reports_line(void **state)
     free(out);
 
     /* a missing motion file names the config line of its key */
-    write_text(cfgp, "[data]\nskeleton = ../../../data/cmu/subjects/07/07.asf\n"
+    write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = nothere.amc\n[pca]\ndims = 2\n");
     assert_int_equal(run_bin(cfgp, &out), 2);
     snprintf(want, sizeof want, "%s:3: error:", cfgp);
@@ -152,7 +161,7 @@ static void test_bad_motion_reports_amc_line(void **state)
     free(buf);
     snprintf(cfgp, sizeof cfgp, "%s/broken.ini", tmp);
     snprintf(outd, sizeof outd, "%s/broken_out", tmp);
-    write_text(cfgp, "[data]\nskeleton = ../../../data/cmu/subjects/07/07.asf\n"
+    write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = broken.amc\n[pca]\ndims = 2\n[output]\ndir = broken_out\n"
                      "[video]\nenabled = false\n");
     char *out = NULL;
@@ -179,8 +188,8 @@ static void test_dry_run_writes_nothing(void **state)
     assert_false(exists(outd));
 
     /* dims larger than the feature count are found by a dry run too */
-    write_text(cfgp, "[data]\nskeleton = ../../../data/cmu/subjects/07/07.asf\n"
-                     "train = ../../../data/cmu/subjects/07/07_02.amc\nfps = 30\n[pca]\ndims = 61\n"
+    write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
+                     "train = @/data/cmu/subjects/07/07_02.amc\nfps = 30\n[pca]\ndims = 61\n"
                      "[video]\nenabled = false\n");
     assert_int_equal(run_bin(args, &out), 2);
     assert_non_null(strstr(out, ":5: error: [pca] dims: 61 exceeds the 60 features"));
@@ -349,6 +358,8 @@ int main(void)
     const char *b = getenv("MR_TEST_BIN");
     snprintf(tmp, sizeof tmp, "%s/pipeline", t ? t : "out/test-tmp");
     snprintf(bin, sizeof bin, "%s", b ? b : "out/bin/mocaprender");
+    if (!getcwd(repo_root, sizeof repo_root))
+        return 1;
     char cmd[2 * sizeof tmp + 32];
     snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", tmp, tmp);
     if (system(cmd) != 0)
