@@ -190,8 +190,9 @@ int main(void)
 
     double la[3] = {0};
     if (getloadavg(la, 3) < 0) la[0] = la[1] = la[2] = -1;
-    printf("  load average at the end: %.2f %.2f %.2f (the machine is shared; figures above ~2 mean\n"
-           "  other processes took CPU from these runs)\n", la[0], la[1], la[2]);
+    printf("  load average at the end: %.2f %.2f %.2f (this benchmark itself keeps 2-3 threads busy on\n"
+           "  a shared machine; clearly more means other processes took CPU from these runs)\n",
+           la[0], la[1], la[2]);
     printf("  render alone, AA on (4x MSAA around figures) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
     printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
     printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
@@ -201,6 +202,9 @@ int main(void)
     printf("  whole / encode alone  = %5.1f %%   target >= 90 %%   %s\n", 100 * q1, q1 >= 0.90 ? "PASS" : "MISS");
     printf("  render / encode alone = %5.2f x   target >  1 x    %s\n", q2, q2 > 1 ? "PASS" : "MISS");
     printf("  (AA off: whole / encode = %.1f %%, render / encode = %.2f x)\n", 100 * wn_fps / e_fps, r_noaa / e_fps);
+    /* With 2 cores the whole cannot beat 2 / (render CPU + encode CPU). */
+    printf("  CPU bound for the whole on %ld CPUs: %.1f fps (render + encode CPU per frame)\n",
+           sysconf(_SC_NPROCESSORS_ONLN), sysconf(_SC_NPROCESSORS_ONLN) * 1000.0 / (rcpu + ecpu));
 
     free(frames);
     for (int p = 1; p < NPANELS; p++) free(rec[p]);
