@@ -488,6 +488,22 @@ static void test_camera_follows_or_stays(void **state)
     }
 }
 
+/* One source frame: one output frame, still a valid MP4. */
+static void test_single_frame(void **state)
+{
+    fixture *f = *state;
+    char path[512];
+    path_in_tmp(path, sizeof path, "single.mp4");
+    video_desc d = base_desc(f, path, 320, 180, 2);
+    d.nframes = 1;
+    mr_err err = {0};
+    if (video_render(&d, &err)) fail_msg("%s", err.msg);
+    dec_info info;
+    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    assert_int_equal(info.nframes, 1);
+    assert_int_equal(info.width, 320);
+}
+
 static int global_teardown(void **state)
 {
     teardown(state);
@@ -509,6 +525,7 @@ int main(void)
         cmocka_unit_test(test_stills_and_progress),
         cmocka_unit_test(test_ghost_overlay),
         cmocka_unit_test(test_camera_follows_or_stays),
+        cmocka_unit_test(test_single_frame),
     };
     return cmocka_run_group_tests(tests, setup, global_teardown);
 }
