@@ -466,7 +466,7 @@ int video_render(const video_desc *d, mr_err *err)
         for (int i = 0; i < d->nstills; i++) {
             if (d->stills[i] != k) continue;
             char name[4096];
-            int nl = snprintf(name, sizeof name, d->stills_pattern, k);
+            int nl = snprintf(name, sizeof name, d->stills_pattern, k + d->stills_number_base);
             if (nl < 0 || (size_t)nl >= sizeof name) {
                 ret = mr_err_set(err, MR_EARG, NULL, 0, "stills pattern gives a path longer than %zu bytes",
                                  sizeof name - 1);

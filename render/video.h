@@ -77,6 +77,7 @@ typedef struct video_desc {
     int no_antialias;       /* 1 → MSAA off (faster) */
     const int *stills; int nstills;   /* output frame indices to also save as PNG (out-of-range: MR_ERANGE) */
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
+    int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */
     void (*progress)(const video_progress *p, void *ud); void *progress_ud;  /* called every few frames; NULL none. Library code never prints. */
 } video_desc;
 

@@ -587,8 +587,16 @@ static int write_video(const run *R, mr_err *err)
     char title[256];
     snprintf(title, sizeof title, "%s (%s)", c->video.motion,
              c->leave_one_out ? "held out in turn" : c->video.motion_test >= 0 ? "held out" : "training");
-    for (int i = 0; i < c->video.nstills; i++)
+    int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
+    for (int i = 0; i < c->video.nstills; i++) {
+        if (c->video.stills[i] > nout) {
+            ret = mr_err_set(err, MR_ERANGE, c->path, 0,
+                             "[video] stills: frame %d is past the video's last frame (%d)",
+                             c->video.stills[i], nout);
+            goto fail;
+        }
         stills[i] = c->video.stills[i] - 1;
+    }
     if (c->video.nstills) {
         char *stem = out_stem(c->video.file);
         char rel[512];
@@ -620,6 +628,7 @@ static int write_video(const run *R, mr_err *err)
         .crf = c->video.crf, .preset = c->video.preset, .threads = c->video.threads,
         .no_antialias = !c->video.antialias,
         .stills = stills, .nstills = c->video.nstills, .stills_pattern = stills_pattern,
+        .stills_number_base = 1,
         .progress = R->o->progress && R->o->log ? on_progress : NULL, .progress_ud = R->o->log,
     };
     ret = video_render(&vd, err);

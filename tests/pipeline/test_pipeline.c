@@ -229,7 +229,7 @@ static void test_full_run_outputs(void **state)
     free(out);
 
     const char *files[] = { "errors.csv", "errors.json", "errors.png", "comparison.mp4",
-                            "stills/comparison_1.png", "amc/07_01_pca_r2.amc",
+                            "stills/comparison_2.png", "amc/07_01_pca_r2.amc",
                             "amc/07_01_pca_r10.amc", "amc/07_01_isomap_r4.amc" };
     for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
         snprintf(path, sizeof path, "%s/%s", outd, files[i]);
@@ -336,6 +336,22 @@ static void test_reproducible(void **state)
     }
 }
 
+/* A still past the end of the video is a config error found before any
+ * rendering (the small study's video has 79 frames). */
+static void test_still_out_of_range(void **state)
+{
+    (void)state;
+    char cfgp[600], args[700], outd[600], *out = NULL;
+    snprintf(cfgp, sizeof cfgp, "%s/still.ini", tmp);
+    snprintf(outd, sizeof outd, "%s/still_out/comparison.mp4", tmp);
+    write_small_config(cfgp, "still_out", "stills = 80\n");
+    snprintf(args, sizeof args, "-q %s", cfgp);
+    assert_int_equal(run_bin(args, &out), 2);
+    assert_non_null(strstr(out, "stills: frame 80 is past the video's last frame (79)"));
+    free(out);
+    assert_false(exists(outd));
+}
+
 /* An output folder that cannot be created: runtime failure (exit 1), and
  * -o overrides the config's folder. */
 static void test_unwritable_output(void **state)
@@ -371,6 +387,7 @@ int main(void)
         cmocka_unit_test(test_dry_run_writes_nothing),
         cmocka_unit_test(test_full_run_outputs),
         cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_still_out_of_range),
         cmocka_unit_test(test_unwritable_output),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
