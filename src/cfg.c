@@ -1067,6 +1067,21 @@ static int check_video(pstate *p)
                 pn->dim = 0;
                 continue;
             }
+            if (!strncmp(tok, "amc:", 4)) {
+                /* a motion read back from an AMC file (e.g. an earlier
+                 * run's reconstruction), relative to the config */
+                if (!ends_with_ci(tok + 4, ".amc"))
+                    return perr(p, MR_ECONFIG, line, "[video] panels: '%s': expected "
+                                "'amc:<file>.amc'", tok);
+                if (!c->skeleton)
+                    return perr(p, MR_ECONFIG, line, "[video] panels: '%s' needs [data] "
+                                "skeleton = <file.asf> to be read", tok);
+                pn->method = CFG_PANEL_AMC;
+                pn->dim = 0;
+                if (!(pn->amc_path = path_join_norm(p->base, tok + 4)))
+                    return oom(p);
+                continue;
+            }
             char *colon = strrchr(tok, ':');
             if (colon)
                 *colon = 0;
@@ -1233,14 +1248,14 @@ static int check_readable(cfg *c, const char *key, const char *path, int line, m
 {
     struct stat st;
     if (stat(path, &st) != 0)
-        return mr_err_set(err, MR_ENOENT, c->path, line, "[data] %s: cannot read '%s': %s",
+        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: cannot read '%s': %s",
                           key, path, strerror(errno));
     if (!S_ISREG(st.st_mode))
-        return mr_err_set(err, MR_ENOENT, c->path, line, "[data] %s: '%s' is not a file",
+        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: '%s' is not a file",
                           key, path);
     FILE *f = fopen(path, "rb");
     if (!f)
-        return mr_err_set(err, MR_ENOENT, c->path, line, "[data] %s: cannot read '%s': %s",
+        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: cannot read '%s': %s",
                           key, path, strerror(errno));
     fclose(f);
     return 0;
@@ -1293,13 +1308,18 @@ int cfg_load(const char *path, cfg *out, mr_err *err)
     if (ret < 0)
         goto fail;
     if (out->skeleton &&
-        (ret = check_readable(out, "skeleton", out->skeleton, out->skeleton_line, err)) < 0)
+        (ret = check_readable(out, "[data] skeleton", out->skeleton, out->skeleton_line, err)) < 0)
         goto fail;
     for (int i = 0; i < out->ntrain; i++)
-        if ((ret = check_readable(out, "train", out->train[i].path, out->train[i].line, err)) < 0)
+        if ((ret = check_readable(out, "[data] train", out->train[i].path, out->train[i].line, err)) < 0)
+            goto fail;
+    for (int i = 0; out->video.enabled && i < out->video.npanels; i++)
+        if (out->video.panels[i].amc_path &&
+            (ret = check_readable(out, "[video] panels", out->video.panels[i].amc_path,
+                                  out->video.panels[i].line, err)) < 0)
             goto fail;
     for (int i = 0; i < out->ntest; i++)
-        if ((ret = check_readable(out, "test", out->test[i].path, out->test[i].line, err)) < 0)
+        if ((ret = check_readable(out, "[data] test", out->test[i].path, out->test[i].line, err)) < 0)
             goto fail;
     free(buf);
     free(dir);
@@ -1336,6 +1356,8 @@ void cfg_free(cfg *c)
     free(c->out_dir);
     free(c->video.file);
     free(c->video.motion);
+    for (int i = 0; i < c->video.npanels; i++)
+        free(c->video.panels[i].amc_path);
     free(c->video.panels);
     free(c->video.preset);
     free(c->video.stills);

@@ -87,8 +87,11 @@ typedef struct cfg_method {
 } cfg_method;
 
 /* One video panel: the original motion or a reconstruction. */
+#define CFG_PANEL_AMC (-2) /* cfg_panel.method of a panel read from an AMC file */
 typedef struct cfg_panel {
-    int method; /* index into cfg.methods, -1 = the original motion */
+    int method; /* index into cfg.methods, -1 = the original motion,
+                   CFG_PANEL_AMC = the motion in amc_path */
+    char *amc_path; /* `amc:<file>` panels: resolved path (needs [data] skeleton), else NULL */
     int dim;    /* one of that method's dims; 0 for the original, and 0 for a
                    var_fraction pca method given without a dim (the pipeline
                    uses the dimension it chose) */

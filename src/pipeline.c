@@ -53,6 +53,7 @@ typedef struct shown {
     int nframes, njoints;
     double fps;
     const mr_skel *skel;
+    const mr_motion *motion; /* the original shown motion */
 } shown;
 
 typedef struct run {
@@ -545,6 +546,41 @@ static const char *method_label(cfg_method_type t)
     return t == CFG_PCA ? "PCA" : t == CFG_KPCA ? "Kernel PCA" : "Isomap";
 }
 
+/* An `amc:<file>` panel: a motion read back from an AMC file (an earlier
+ * run's reconstruction, say) at the analysis frame rate, measured against
+ * the shown motion with its root path put back. */
+static int load_amc_panel(const run *R, const cfg_panel *cp, int p, char *label, size_t cap,
+                          mr_err *err)
+{
+    const shown *S = &R->show;
+    mr_motion m = {0};
+    int ret;
+    if (!R->skel || S->skel != R->skel)
+        return mr_err_set(err, MR_ECONFIG, R->c->path, cp->line,
+                          "panel %d: '%s' is an AMC motion, but the shown motion '%s' is not on "
+                          "[data] skeleton", p + 1, cp->amc_path, R->c->video.motion);
+    if ((ret = amc_load(cp->amc_path, R->skel, S->fps, &m, err)) < 0)
+        return ret;
+    if (m.nframes != S->nframes) {
+        ret = mr_err_set(err, MR_ECONFIG, R->c->path, cp->line,
+                         "panel %d: '%s' has %d frames, the shown motion '%s' has %d at %g fps",
+                         p + 1, cp->amc_path, m.nframes, R->c->video.motion, S->nframes, S->fps);
+        motion_free(&m);
+        return ret;
+    }
+    double *pos = fk_motion(&m, S->motion);
+    if (!pos) {
+        motion_free(&m);
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    }
+    double rms, mean;
+    metrics_positions(S->orig, pos, S->nframes, S->njoints, &rms, &mean);
+    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, angle_rms(S->motion, &m));
+    S->panel[p] = pos;
+    motion_free(&m);
+    return 0;
+}
+
 static int write_video(const run *R, mr_err *err)
 {
     const cfg *c = R->c;
@@ -564,7 +600,13 @@ static int write_video(const run *R, mr_err *err)
         parent[j] = S->skel->bones[j].parent;
     for (int p = 0; p < n; p++) {
         const cfg_panel *cp = &c->video.panels[p];
-        if (cp->method < 0) {
+        if (cp->method == CFG_PANEL_AMC) {
+            if ((ret = load_amc_panel(R, cp, p, labels[p], sizeof labels[p], err)) < 0)
+                goto fail;
+            vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON,
+                                   .joints = S->panel[p],
+                                   .ghost = c->video.overlay ? S->orig : NULL };
+        } else if (cp->method < 0) {
             snprintf(labels[p], sizeof labels[p], "original");
             vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_ORIGINAL, .joints = S->orig };
         } else {
@@ -719,6 +761,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         shown_m = c->video.motion_test >= 0 ? &R.test[c->video.motion_test].m
                                             : &R.train[c->video.motion_train].m;
         R.show.skel = shown_m->skel;
+        R.show.motion = shown_m;
         R.show.nframes = shown_m->nframes;
         R.show.njoints = shown_m->skel->nbones;
         R.show.panel = calloc((size_t)c->video.npanels, sizeof *R.show.panel);

@@ -336,6 +336,32 @@ static void test_reproducible(void **state)
     }
 }
 
+/* `amc:<file>` panels show a motion read back from an AMC file: an earlier
+ * run's reconstruction plays beside the original without refitting, and a
+ * file with another frame count is refused with the panel's config line. */
+static void test_amc_panel(void **state)
+{
+    (void)state;
+    char cfgp[600], args[700], path[800], *out = NULL;
+    snprintf(cfgp, sizeof cfgp, "%s/amcpanel.ini", tmp);
+    /* needs small_out/ from test_full_run_outputs */
+    write_small_config(cfgp, "amcpanel_out",
+                       "panels = amc:small_out/amc/07_01_pca_r10.amc\nstills = 5\n");
+    snprintf(args, sizeof args, "-q %s", cfgp);
+    assert_int_equal(run_bin(args, &out), 0);
+    free(out);
+    snprintf(path, sizeof path, "%s/amcpanel_out/stills/comparison_5.png", tmp);
+    assert_true(exists(path));
+
+    /* the 120 fps capture itself has 316 frames, the shown motion 79 */
+    write_small_config(cfgp, "amcpanel_out",
+                       "panels = amc:@/data/cmu/subjects/07/07_01.amc\n");
+    assert_int_equal(run_bin(args, &out), 2);
+    assert_non_null(strstr(out, "amcpanel.ini:18: error: panel 3: "));
+    assert_non_null(strstr(out, "has 316 frames, the shown motion '07_01' has 79 at 30 fps"));
+    free(out);
+}
+
 /* A still past the end of the video is a config error found before any
  * rendering (the small study's video has 79 frames). */
 static void test_still_out_of_range(void **state)
@@ -387,6 +413,7 @@ int main(void)
         cmocka_unit_test(test_dry_run_writes_nothing),
         cmocka_unit_test(test_full_run_outputs),
         cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_amc_panel),
         cmocka_unit_test(test_still_out_of_range),
         cmocka_unit_test(test_unwritable_output),
     };
