@@ -435,7 +435,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     else
         glScissor(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
     glViewport(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
-    if (layers & SCENE_GROUND) {
+    if (layers & SCENE_FLOOR) {
         glClearColor(bg[0], bg[1], bg[2], 1);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     }
@@ -459,7 +459,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
     double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
-    if (layers & SCENE_GROUND) {
+    if (layers & SCENE_FLOOR) {
         GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
         glFogi(GL_FOG_MODE, GL_LINEAR);
         glHint(GL_FOG_HINT, GL_NICEST);
@@ -467,7 +467,9 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
         glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));
         glEnable(GL_FOG);
+        glDepthMask(GL_FALSE);
         draw_floor(s, v, p->floor_y, bg);
+        glDepthMask(GL_TRUE);
         glDisable(GL_FOG);
     }
 
@@ -484,7 +486,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     for (int k = 0; k < 3; k++) { L.h[k] = L.l[k] + back[k]; hn += L.h[k] * L.h[k]; }
     for (int k = 0; k < 3; k++) L.h[k] /= sqrt(hn);
 
-    if ((layers & SCENE_GROUND) && !p->no_shadow && p->fig.joints) {
+    if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints) {
         glEnable(GL_BLEND);
         glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);

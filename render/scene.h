@@ -41,14 +41,17 @@ typedef struct scene_figure {
 } scene_figure;
 
 /* Layers of a panel (scene_panel.layers; 0 → all). */
-enum { SCENE_GROUND = 1,    /* clear, floor, contact shadow */
-       SCENE_FIGURES = 2 }; /* the figure and its ghost */
+enum { SCENE_FLOOR = 1,     /* clear, floor (colour only: the floor writes no depth, so
+                               a reconstructed foot below it stays visible) */
+       SCENE_FIGURES = 2,   /* the figure and its ghost */
+       SCENE_SHADOW = 4,    /* contact shadow (drawn over the floor) */
+       SCENE_GROUND = SCENE_FLOOR | SCENE_SHADOW };
 
 typedef struct scene_panel {
     const cam_view *view;
     int vp[4];              /* GL viewport x, y (bottom-up), w, h in pixels */
     int scissor[4];         /* draw (and clear) only inside this GL rectangle; w = 0 → the viewport */
-    int layers;             /* SCENE_GROUND | SCENE_FIGURES; 0 → both */
+    int layers;             /* SCENE_FLOOR | SCENE_SHADOW | SCENE_FIGURES; 0 → all */
     double floor_y;         /* floor height (cm) */
     float bg[3];            /* background colour; all 0 → default light grey */
     scene_figure fig;       /* the opaque figure */

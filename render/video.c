@@ -321,7 +321,22 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     memset(rects, 0, sizeof rects);
     /* Pass 1, single-sample: every panel's ground (floor, shadow); without
      * antialiasing the figures too. Pass 2, multisampled: the rectangle
-     * around each figure, ground and figure, resolved into pass 1's image. */
+     * around each figure, ground and figure, resolved into pass 1's image.
+     * The floor is the same in every panel of one size (one camera, one
+     * floor height), and filling it is most of llvmpipe's work: it is drawn
+     * in the first panel and copied into the others. */
+    for (int i = 0; i < d->npanels; i++) {
+        const layout_rect *pr = &r->L.panel[i], *p0 = &r->L.panel[0];
+        if (i > 0 && pr->w == p0->w && pr->h == p0->h && r->L.label[i].h == r->L.label[0].h) {
+            gl_copy(p0->x, r->H - (p0->y + p0->h), pr->x, r->H - (pr->y + pr->h), pr->w, pr->h);
+            continue;
+        }
+        cam_view v;
+        view_for(r, k, i, &v);
+        scene_panel sp = { .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
+                           .floor_y = r->floor_y, .layers = SCENE_FLOOR };
+        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
+    }
     for (int pass = 0; pass < 1 + ms; pass++) {
         if (pass == 1) gl_bind(1);
         for (int i = 0; i < d->npanels; i++) {
@@ -334,7 +349,7 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
             scene_panel sp = {
                 .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
                 .floor_y = r->floor_y,
-                .layers = pass == 0 && ms ? SCENE_GROUND : 0,
+                .layers = SCENE_SHADOW | (ms ? 0 : SCENE_FIGURES),
                 .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
                          .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
             };
