@@ -305,6 +305,33 @@ int video_project(const video_renderer *r, int k, int panel, const double p[3], 
     return 0;
 }
 
+/* The scene description of panel i at output frame k (source frame s):
+ * its view, viewport, floor and figures (posed into r->pose / r->gpose,
+ * so valid until the next call). */
+static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp)
+{
+    const video_desc *d = &r->d;
+    const video_panel *p = &d->panels[i];
+    const layout_rect *pr = &r->L.panel[i];
+    view_for(r, k, i, v);
+    lerp_pose(d, p->joints, s, r->pose);
+    const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
+    *sp = (scene_panel){
+        .view = v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
+        .floor_y = r->floor_y,
+        .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
+                 .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
+    };
+    if (p->ghost) {
+        /* The ghost takes the other role's colour. */
+        const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
+        lerp_pose(d, p->ghost, s, r->gpose);
+        sp->ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
+                                    .head_joint = d->head_joint,
+                                    .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
+    }
+}
+
 int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err)
 {
     int ret;
@@ -337,36 +364,35 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
                            .floor_y = r->floor_y, .layers = SCENE_FLOOR };
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
-    for (int pass = 0; pass < 1 + ms; pass++) {
-        if (pass == 1) gl_bind(1);
+    /* Shadows (and, without antialiasing, the figures) over the floor. */
+    for (int i = 0; i < d->npanels; i++) {
+        cam_view v;
+        scene_panel sp;
+        panel_scene(r, k, i, s, &v, &sp);
+        sp.layers = SCENE_SHADOW | (ms ? 0 : SCENE_FIGURES);
+        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
+    }
+    if (ms) {
+        /* Multisampled: the rectangle around each figure. Every upload
+         * first, then every draw: a blit between draws makes llvmpipe
+         * finish the work queued so far. */
+        gl_bind(1);
         for (int i = 0; i < d->npanels; i++) {
-            const video_panel *p = &d->panels[i];
-            const layout_rect *pr = &r->L.panel[i];
             cam_view v;
-            view_for(r, k, i, &v);
-            lerp_pose(d, p->joints, s, r->pose);
-            const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
-            scene_panel sp = {
-                .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
-                .floor_y = r->floor_y,
-                .layers = SCENE_SHADOW | (ms ? 0 : SCENE_FIGURES),
-                .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
-                         .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
-            };
-            if (p->ghost) {
-                /* The ghost takes the other role's colour. */
-                const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
-                lerp_pose(d, p->ghost, s, r->gpose);
-                sp.ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
-                                           .head_joint = d->head_joint,
-                                           .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
-            }
-            if (pass == 1) {
-                if (!scene_figure_rect(&sp, rects[i])) continue;
-                memcpy(sp.scissor, rects[i], sizeof sp.scissor);
-                gl_upload(rects[i]);   /* the ground from pass 1, colour and depth */
-                sp.layers = SCENE_FIGURES;
-            }
+            scene_panel sp;
+            panel_scene(r, k, i, s, &v, &sp);
+            if (scene_figure_rect(&sp, rects[i]))
+                gl_upload(rects[i]);   /* the ground, colour and depth */
+            else
+                memset(rects[i], 0, sizeof rects[i]);
+        }
+        for (int i = 0; i < d->npanels; i++) {
+            if (rects[i][2] <= 0) continue;
+            cam_view v;
+            scene_panel sp;
+            panel_scene(r, k, i, s, &v, &sp);
+            memcpy(sp.scissor, rects[i], sizeof sp.scissor);
+            sp.layers = SCENE_FIGURES;
             if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
         }
     }
