@@ -82,7 +82,6 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
     int radians = 0, nreq = 0, seen_req = 0;
     int line = 1;
     const char *p = buf, *end = buf + len;
-    size_t bad;
 
     if (!name)
         name = "<amc>";
@@ -92,16 +91,8 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
         return mr_err_set(err, MR_EARG, name, 0, "amc_parse: NULL argument");
     if (fps <= 0 || !isfinite(fps))
         fps = 120;
-    if (len == 0)
-        return mr_err_set(err, MR_EEMPTY, name, 0, "empty file");
-    if (!out_is_text(buf, len, &bad)) {
-        int l = 1;
-        for (size_t i = 0; i < bad; i++)
-            l += buf[i] == '\n';
-        return mr_err_set(err, MR_EBINARY, name, l,
-                          "binary data (byte 0x%02x at offset %zu): not an AMC text file",
-                          (unsigned char)buf[bad], bad);
-    }
+    if ((ret = out_check_text(buf, len, name, "an AMC", err)) < 0)
+        return ret;
     if (s->bvh)
         return mr_err_set(err, MR_ESKEL, name, 0,
                           "skeleton '%s' comes from a BVH file; an AMC motion needs its ASF skeleton",

@@ -269,7 +269,6 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
     int saw_root = 0, saw_bonedata = 0, radians = 0;
     int *order = NULL, *emitted = NULL, *newidx = NULL;
     const char *p, *end, *ls, *le;
-    size_t bad;
 
     if (out)
         *out = NULL;
@@ -279,16 +278,8 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
     st.err = err;
     if (!out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "asf_parse: NULL argument");
-    if (len == 0)
-        return mr_err_set(err, MR_EEMPTY, name, 0, "empty file");
-    if (!out_is_text(buf, len, &bad)) {
-        int line = 1;
-        for (size_t i = 0; i < bad; i++)
-            line += buf[i] == '\n';
-        return mr_err_set(err, MR_EBINARY, name, line,
-                          "binary data (byte 0x%02x at offset %zu): not an ASF text file",
-                          (unsigned char)buf[bad], bad);
-    }
+    if ((ret = out_check_text(buf, len, name, "an ASF", err)) < 0)
+        return ret;
     s = calloc(1, sizeof *s);
     if (!s)
         return mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");

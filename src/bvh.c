@@ -253,7 +253,6 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
     bone_vec v = {0};
     mr_skel *s = NULL;
     double *data = NULL;
-    size_t bad;
     double nfr_d = 0, ft = 0;
 
     if (!name)
@@ -264,16 +263,8 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
         memset(out, 0, sizeof *out);
     if (!skel || !out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "bvh_parse: NULL argument");
-    if (len == 0)
-        return mr_err_set(err, MR_EEMPTY, name, 0, "empty file");
-    if (!out_is_text(buf, len, &bad)) {
-        int l = 1;
-        for (size_t i = 0; i < bad; i++)
-            l += buf[i] == '\n';
-        return mr_err_set(err, MR_EBINARY, name, l,
-                          "binary data (byte 0x%02x at offset %zu): not a BVH text file",
-                          (unsigned char)buf[bad], bad);
-    }
+    if ((ret = out_check_text(buf, len, name, "a BVH", err)) < 0)
+        return ret;
     if (!(cm_per_unit > 0) || !isfinite(cm_per_unit))
         cm_per_unit = BVH_CGSPEED_CM_PER_UNIT;
     lx.p = buf;

@@ -361,3 +361,19 @@ char *out_stem(const char *path)
     s[n] = 0;
     return s;
 }
+
+int out_check_text(const char *buf, size_t len, const char *name, const char *what,
+                   mr_err *err)
+{
+    size_t bad = 0;
+    if (len == 0)
+        return mr_err_set(err, MR_EEMPTY, name, 0, "empty file");
+    if (out_is_text(buf, len, &bad))
+        return 0;
+    int line = 1;
+    for (size_t i = 0; i < bad; i++)
+        line += buf[i] == '\n';
+    return mr_err_set(err, MR_EBINARY, name, line,
+                      "binary data (byte 0x%02x at offset %zu): not %s text file",
+                      (unsigned char)buf[bad], bad, what);
+}

@@ -57,6 +57,12 @@ int out_next_line(const char **p, const char *end, const char **ls, const char *
  * non-NULL) gets the offset of the first offending byte. */
 int out_is_text(const char *buf, size_t len, size_t *bad_off);
 
+/* The check every text parser starts with: MR_EEMPTY for len == 0, MR_EBINARY
+ * (naming `name`, the line and offset of the first offending byte and
+ * `what`, e.g. "an AMC") when out_is_text fails, else 0. */
+int out_check_text(const char *buf, size_t len, const char *name, const char *what,
+                   mr_err *err);
+
 /* The file stem of a path: "data/x/07_01.amc" -> "07_01", as a new string
  * (caller frees; NULL on allocation failure; NULL path -> ""). */
 char *out_stem(const char *path);
