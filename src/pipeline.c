@@ -626,9 +626,14 @@ static int write_video(const run *R, mr_err *err)
                                    .ghost = c->video.overlay ? S->orig : NULL };
         }
     }
+    /* "held out" only when the space was learned without this motion */
+    int in_train = 0;
+    for (int i = 0; i < c->ntrain; i++)
+        in_train |= strcmp(c->train[i].path, S->motion->name) == 0 ||
+                    strcmp(c->train[i].stem, c->video.motion) == 0;
     char title[256];
     snprintf(title, sizeof title, "%s (%s)", c->video.motion,
-             c->leave_one_out ? "held out in turn" : c->video.motion_test >= 0 ? "held out" : "training");
+             c->leave_one_out ? "held out in turn" : in_train ? "in the training set" : "held out");
     int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
     for (int i = 0; i < c->video.nstills; i++) {
         if (c->video.stills[i] > nout) {
