@@ -497,6 +497,10 @@ int video_render(const video_desc *d, mr_err *err)
 
     double t0 = now_s();
     for (int k = 0; k < r->nout; k++) {
+        if (d->cancel && *d->cancel) {
+            ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted: '%s' not written", d->path);
+            goto fail;
+        }
         pthread_mutex_lock(&q.mu);
         while (q.head - q.tail >= RING && !q.failed) pthread_cond_wait(&q.cv, &q.mu);
         int failed = q.failed, done = q.done;

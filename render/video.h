@@ -39,6 +39,8 @@
 #ifndef MR_RENDER_VIDEO_H
 #define MR_RENDER_VIDEO_H
 
+#include <signal.h>
+
 #include "src/err.h"
 
 /* Which figure colour a panel uses: the original in slate blue, a
@@ -79,6 +81,8 @@ typedef struct video_desc {
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
     int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */
     void (*progress)(const video_progress *p, void *ud); void *progress_ud;  /* called every few frames; NULL none. Library code never prints. */
+    const volatile sig_atomic_t *cancel; /* non-NULL: read before every frame; once non-zero the video
+                                            stops with MR_EINTR and leaves no file (e.g. set by a SIGINT handler) */
 } video_desc;
 
 /* Renders and encodes the whole video described by d. Returns 0 on success,

@@ -2,13 +2,26 @@
  * hands both to the pipeline; decides the exit status (0 success, 1 runtime
  * failure, 2 bad usage, config or input). */
 #include <malloc.h>
+#include <signal.h>
 #include <stdio.h>
+#include <string.h>
 #include <unistd.h>
 
 #include "src/cfg.h"
 #include "src/cli.h"
 #include "src/err.h"
 #include "src/pipeline.h"
+
+/* Set by SIGINT/SIGTERM: the pipeline stops at the next frame or step and
+ * removes its temporary files, so an interrupted run leaves nothing
+ * half-written behind. A second signal kills at once (SA_RESETHAND). */
+static volatile sig_atomic_t interrupted;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
 
 int main(int argc, char **argv)
 {
@@ -36,12 +49,21 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err.msg);
         return mr_err_exit_status(err.code);
     }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
     pipeline_opts po = {
         .out_dir = o.out_dir,
         .dry_run = o.dry_run,
         .verbosity = o.verbosity,
         .progress = isatty(2) && o.verbosity >= 0,
         .log = stderr,
+        .cancel = &interrupted,
     };
     int rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);

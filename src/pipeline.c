@@ -292,6 +292,10 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     for (int mi = 0; mi < c->nmethods; mi++) {
         const cfg_method *cm = &c->methods[mi];
         int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0;
+        if (R->o->cancel && *R->o->cancel) {
+            ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
+            goto fail;
+        }
         if (rmax > mtr.d || rmax >= mtr.n) {
             ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
                              "[%s] dims: %d exceeds the %d features / %d training poses",
@@ -677,6 +681,7 @@ static int write_video(const run *R, mr_err *err)
         .stills = stills, .nstills = c->video.nstills, .stills_pattern = stills_pattern,
         .stills_number_base = 1,
         .progress = R->o->progress && R->o->log ? on_progress : NULL, .progress_ud = R->o->log,
+        .cancel = R->o->cancel,
     };
     ret = video_render(&vd, err);
 fail:

@@ -12,6 +12,7 @@
 #ifndef MR_PIPELINE_H
 #define MR_PIPELINE_H
 
+#include <signal.h>
 #include <stdio.h>
 
 #include "src/err.h"
@@ -24,6 +25,9 @@ typedef struct pipeline_opts {
     int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
     int progress;        /* 1: progress line on `log` (the caller checks isatty) */
     FILE *log;           /* where the summary and progress go; NULL: nowhere */
+    const volatile sig_atomic_t *cancel; /* non-NULL: once non-zero (a signal handler), the run
+                                            stops with MR_EINTR between steps and mid-video,
+                                            leaving no partial output */
 } pipeline_opts;
 
 /* Runs the whole job described by c. Returns 0 or a negative MR_E* code with

@@ -13,6 +13,7 @@
 
 #include <dirent.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -378,6 +379,61 @@ static void test_still_out_of_range(void **state)
     assert_false(exists(outd));
 }
 
+/* SIGINT mid-run: exit status 1, the message says so, and neither the MP4
+ * nor any temporary file is left in the output folder. The signal comes
+ * half a second in, after start-up and long before a 1280x720 video of
+ * 79 frames is done. */
+static void test_interrupt_leaves_nothing(void **state)
+{
+    (void)state;
+    char cfgp[600], outd[600], logp[700];
+    snprintf(cfgp, sizeof cfgp, "%s/intr.ini", tmp);
+    snprintf(outd, sizeof outd, "%s/intr_out", tmp);
+    snprintf(logp, sizeof logp, "%s/intr.log", tmp);
+    write_small_config(cfgp, "intr_out", "width = 1280\nheight = 720\n");
+    /* the later width/height lines would be duplicates: rewrite the size */
+    char *text;
+    size_t len;
+    assert_int_equal(out_read_file(cfgp, &text, &len, NULL), 0);
+    char *w = strstr(text, "width = 320\nheight = 180\n");
+    assert_non_null(w);
+    memmove(w, w + 25, strlen(w + 25) + 1);
+    FILE *f = fopen(cfgp, "wb");
+    fputs(text, f);
+    fclose(f);
+    free(text);
+
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (!freopen(logp, "w", stderr))
+            _exit(99);
+        execl(bin, bin, "-q", cfgp, (char *)NULL);
+        _exit(98);
+    }
+    usleep(500 * 1000);
+    kill(pid, SIGINT);
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 1);
+    char *log;
+    assert_int_equal(out_read_file(logp, &log, &len, NULL), 0);
+    assert_non_null(strstr(log, "error: interrupted"));
+    free(log);
+    char mp4[700];
+    snprintf(mp4, sizeof mp4, "%s/comparison.mp4", outd);
+    assert_false(exists(mp4));
+    DIR *d = opendir(outd);
+    if (d) {
+        for (struct dirent *e; (e = readdir(d));) {
+            assert_null(strstr(e->d_name, ".part"));
+            assert_null(strstr(e->d_name, ".tmp"));
+        }
+        closedir(d);
+    }
+}
+
 /* An output folder that cannot be created: runtime failure (exit 1), and
  * -o overrides the config's folder. */
 static void test_unwritable_output(void **state)
@@ -415,6 +471,7 @@ int main(void)
         cmocka_unit_test(test_reproducible),
         cmocka_unit_test(test_amc_panel),
         cmocka_unit_test(test_still_out_of_range),
+        cmocka_unit_test(test_interrupt_leaves_nothing),
         cmocka_unit_test(test_unwritable_output),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
