@@ -304,6 +304,13 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
         }
         reducer_desc d = method_desc(cm, rmax);
         logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr.n, mtr.d);
+        if (R->o->progress && R->o->log && R->o->verbosity == 0) {
+            /* one line, redrawn: the fit in progress (terminals only) */
+            int nfold = R->c->leave_one_out ? R->c->ntrain : 1;
+            fprintf(R->o->log, "\ranalysis: fold %d/%d, method %d/%d (%s, r = %d, %d poses)   ",
+                    fold ? fold : 1, nfold, mi + 1, c->nmethods, cm->id, rmax, mtr.n);
+            fflush(R->o->log);
+        }
         double t0 = now_s();
         if ((ret = reducer_fit(&d, mtr.X, mtr.n, mtr.n, mtr.d, &rd, err)) < 0)
             goto fail;
@@ -842,7 +849,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
                 if (i != h)
                     tr[n++] = &R.train[i].m;
             const mr_motion *held = &R.train[h].m;
-            logf_(&R, 0, "fold %d/%d: holding out %s\n", h + 1, c->ntrain, held->name);
+            logf_(&R, 1, "fold %d/%d: holding out %s\n", h + 1, c->ntrain, held->name);
             if ((ret = run_fold(&R, h + 1, tr, n, &held, 1, err)) < 0)
                 goto fail;
         }
@@ -856,6 +863,8 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
             goto fail;
     }
     double t_analysis = now_s() - t0;
+    if (R.o->progress && R.o->log && R.o->verbosity == 0)
+        fprintf(R.o->log, "\r%-78s\r", "");
     print_plan(&R);
     print_summary(&R);
 
