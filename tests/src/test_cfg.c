@@ -129,7 +129,7 @@ static void test_other_examples(void **state)
 
     if (cfg_load("configs/sweep.ini", &c, &err))
         fail_msg("%s", err.msg);
-    assert_int_equal(c.nmethods, 9);
+    assert_int_equal(c.nmethods, 10);
     assert_string_equal(c.methods[1].id, "pca.var95");
     assert_int_equal(c.methods[1].ndims, 0);
     assert_true(c.methods[1].var_fraction == 0.95);
@@ -150,6 +150,7 @@ static void test_other_examples(void **state)
     assert_int_equal(c.methods[7].neighbors, 12);
     assert_string_equal(c.methods[8].id, "kpca.learned");
     assert_int_equal(c.methods[8].preimage, CFG_PRE_LEARNED);
+    assert_true(c.methods[9].sigma == 10);
     assert_int_equal(c.methods[7].ndims, 8);
     assert_int_equal(c.methods[7].dims[7], 20);
     assert_int_equal(c.video.enabled, 0);
