@@ -8,6 +8,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <glob.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -195,6 +196,24 @@ static void test_other_examples(void **state)
     assert_int_equal(c.allow_mixed_skeletons, 1);
     assert_int_equal(c.video.width, 960);
     cfg_free(&c);
+}
+
+/* Every example config in configs/ (whatever is there) loads. */
+static void test_every_example_loads(void **state)
+{
+    (void)state;
+    glob_t g;
+    assert_int_equal(glob("configs/*.ini", 0, NULL, &g), 0);
+    assert_true(g.gl_pathc >= 6);
+    for (size_t i = 0; i < g.gl_pathc; i++) {
+        cfg c;
+        mr_err err = {0};
+        if (cfg_load(g.gl_pathv[i], &c, &err))
+            fail_msg("%s", err.msg);
+        assert_true(c.ntrain >= 1 && c.nmethods >= 1);
+        cfg_free(&c);
+    }
+    globfree(&g);
 }
 
 /* Every key of the schema appears in at least one example config and in
@@ -665,6 +684,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_walk_study),
         cmocka_unit_test(test_other_examples),
+        cmocka_unit_test(test_every_example_loads),
         cmocka_unit_test(test_examples_cover_every_key),
         cmocka_unit_test(test_defaults),
         cmocka_unit_test(test_value_forms),
