@@ -218,6 +218,13 @@ static int add_result(run *R, const result *r, mr_err *err)
 
 /* ---- one fold: fit every method on `tr`, reconstruct `te` --------------- */
 
+/* The motion matrix options the config asks for. */
+static mmat_desc matrix_desc(const cfg *c)
+{
+    return (mmat_desc){ .root_xz = c->root_xz, .encoding = (int)c->encoding,
+                        .allow_mixed = c->allow_mixed_skeletons };
+}
+
 static reducer_desc method_desc(const cfg_method *cm, int r)
 {
     reducer_desc d = {0};
@@ -270,12 +277,12 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     const cfg *c = R->c;
     int ret = 0;
     mmat mtr = {0}, mte = {0};
-    mmat_desc md = { .root_xz = c->root_xz, .encoding = (int)c->encoding,
-                     .allow_mixed = c->allow_mixed_skeletons };
+    mmat_desc md = matrix_desc(c);
     double *Y = NULL, *Xhat = NULL;
     reducer *rd = NULL;
     mr_motion rec = {0};
     double *pos_o = NULL, *pos_r = NULL;
+    double *evr = NULL;
 
     if ((ret = mmat_build(tr, ntr, &md, NULL, &mtr, err)) < 0)
         goto fail;
@@ -316,7 +323,8 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
             goto fail;
         double fit_s = now_s() - t0;
         int rank = reducer_rank(rd);
-        double *evr = calloc((size_t)rank, sizeof *evr);
+        free(evr);
+        evr = calloc((size_t)rank, sizeof *evr);
         if (!evr) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;
@@ -332,7 +340,6 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
         /* dims: the configured ones, or the variance-chosen rank */
         int ndims = cm->ndims ? cm->ndims : 1;
         if ((ret = reducer_project(rd, mte.X, mte.n, mte.n, Y, mte.n, err)) < 0) {
-            free(evr);
             goto fail;
         }
         for (int di = 0; di < ndims; di++) {
@@ -341,25 +348,21 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                 ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
                                  "[%s] dims: %d, but the fit found only %d components",
                                  cm->id, dim, rank);
-                free(evr);
                 goto fail;
             }
             if ((ret = reducer_reconstruct(rd, dim, Y, mte.n, mte.n, Xhat, mte.n, err)) < 0) {
-                free(evr);
                 goto fail;
             }
             for (int k = 0; k < mte.nmotions; k++) {
                 char name[512];
                 snprintf(name, sizeof name, "%s_%s_r%d", mte.names[k], cm->id, dim);
                 if ((ret = mmat_decode(&mte, k, Xhat + mte.start[k], mte.n, name, &rec, err)) < 0) {
-                    free(evr);
                     goto fail;
                 }
                 pos_o = fk_motion(te[k], NULL);
                 pos_r = fk_motion(&rec, te[k]);
                 if (!pos_o || !pos_r) {
                     ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-                    free(evr);
                     goto fail;
                 }
                 result r = { .method = mi, .dim = dim, .fold = fold, .motion = te[k]->name,
@@ -368,11 +371,9 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                 metrics_positions(pos_o, pos_r, rec.nframes, rec.skel->nbones,
                                   &r.pos_rms, &r.mpjpe);
                 if ((ret = add_result(R, &r, err)) < 0) {
-                    free(evr);
                     goto fail;
                 }
                 if (!R->o->dry_run && (ret = write_amc(R, &rec, te[k]->name, cm, dim, err)) < 0) {
-                    free(evr);
                     goto fail;
                 }
                 if (is_shown(R, te[k]->name)) {
@@ -394,12 +395,12 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                 motion_free(&rec);
             }
         }
-        free(evr);
         logf_(R, 1, "  %s: fit %.3f s\n", cm->id, fit_s);
         reducer_destroy(rd);
         rd = NULL;
     }
 fail:
+    free(evr);
     free(pos_o);
     free(pos_r);
     motion_free(&rec);
@@ -806,8 +807,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         /* Validate the matrices (skeleton layouts, frame rates) and the
          * dims against the feature count without fitting anything. */
         mmat mtr = {0};
-        mmat_desc md = { .root_xz = c->root_xz, .encoding = (int)c->encoding,
-                         .allow_mixed = c->allow_mixed_skeletons };
+        mmat_desc md = matrix_desc(c);
         for (int i = 0; i < c->ntrain; i++)
             tr[i] = &R.train[i].m;
         if ((ret = mmat_build(tr, c->ntrain, &md, NULL, &mtr, err)) < 0)
