@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "src/amc.h"
+#include "tests/cmu_sample.h"
 #include "src/asf.h"
 #include "src/bvh.h"
 #include "src/output.h"
@@ -20,17 +21,7 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static const struct {
-    const char *asf, *amc;
-} files[] = {
-    {"07/07.asf", "07/07_01.amc"}, {"07/07.asf", "07/07_02.amc"}, {"07/07.asf", "07/07_03.amc"},
-    {"07/07.asf", "07/07_04.amc"}, {"07/07.asf", "07/07_05.amc"}, {"07/07.asf", "07/07_06.amc"},
-    {"07/07.asf", "07/07_07.amc"}, {"07/07.asf", "07/07_08.amc"}, {"07/07.asf", "07/07_09.amc"},
-    {"07/07.asf", "07/07_10.amc"}, {"07/07.asf", "07/07_11.amc"}, {"09/09.asf", "09/09_06.amc"},
-    {"131/131.asf", "131/131_04.amc"}, {"135/135.asf", "135/135_06.amc"},
-    {"02/02.asf", "02/02_01.amc"}, {"02/02.asf", "02/02_02.amc"},
-};
-#define NF ((int)(sizeof files / sizeof files[0]))
+#define NF CMU_SAMPLE_N
 
 int main(void)
 {
@@ -42,12 +33,12 @@ int main(void)
 
     for (int i = 0; i < NF; i++) {
         char p[256];
-        snprintf(p, sizeof p, "data/cmu/subjects/%s", files[i].asf);
+        snprintf(p, sizeof p, "data/cmu/subjects/%s", cmu_sample[i].asf);
         if (asf_load(p, &skel[i], &err) < 0) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
         }
-        snprintf(p, sizeof p, "data/cmu/subjects/%s", files[i].amc);
+        snprintf(p, sizeof p, "data/cmu/subjects/%s", cmu_sample[i].amc);
         if (out_read_file(p, &buf[i], &len[i], &err) < 0) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
@@ -61,7 +52,7 @@ int main(void)
     do {
         for (int i = 0; i < NF; i++) {
             mr_motion m;
-            if (amc_parse(buf[i], len[i], files[i].amc, skel[i], 120, &m, &err) < 0) {
+            if (amc_parse(buf[i], len[i], cmu_sample[i].amc, skel[i], 120, &m, &err) < 0) {
                 fprintf(stderr, "%s\n", err.msg);
                 return 1;
             }
@@ -93,7 +84,7 @@ int main(void)
             for (int i = 0; i < 11; i++) {
                 char p[256];
                 mr_motion m;
-                snprintf(p, sizeof p, "data/cmu/subjects/%s", files[i].amc);
+                snprintf(p, sizeof p, "data/cmu/subjects/%s", cmu_sample[i].amc);
                 if (amc_load(p, s, 120, &m, &err) < 0) {
                     fprintf(stderr, "%s\n", err.msg);
                     return 1;

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "src/amc.h"
+#include "tests/cmu_sample.h"
 #include "src/asf.h"
 #include "src/bvh.h"
 #include "src/output.h"
@@ -135,20 +136,8 @@ static int teardown(void **state)
 static void test_every_vendored_file(void **state)
 {
     (void)state;
-    static const struct {
-        const char *asf, *amc;
-        int frames;
-    } files[] = {
-        {"07/07.asf", "07/07_01.amc", 316},   {"07/07.asf", "07/07_02.amc", 329},
-        {"07/07.asf", "07/07_03.amc", 415},   {"07/07.asf", "07/07_04.amc", 449},
-        {"07/07.asf", "07/07_05.amc", 517},   {"07/07.asf", "07/07_06.amc", 417},
-        {"07/07.asf", "07/07_07.amc", 379},   {"07/07.asf", "07/07_08.amc", 362},
-        {"07/07.asf", "07/07_09.amc", 306},   {"07/07.asf", "07/07_10.amc", 301},
-        {"07/07.asf", "07/07_11.amc", 315},   {"09/09.asf", "09/09_06.amc", 141},
-        {"131/131.asf", "131/131_04.amc", 1086}, {"135/135.asf", "135/135_06.amc", 3261},
-        {"02/02.asf", "02/02_01.amc", 343},   {"02/02.asf", "02/02_02.amc", 298},
-    };
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    const struct cmu_sample_file *files = cmu_sample;
+    for (int i = 0; i < CMU_SAMPLE_N; i++) {
         char a[256], m[256];
         mr_err err = {0};
         mr_skel *s = NULL;

@@ -17,6 +17,7 @@
 #include "src/asf.h"
 #include "src/bvh.h"
 #include "src/skel.h"
+#include "tests/cmu_sample.h"
 
 static mr_skel *parse_asf_text(const char *t)
 {
@@ -211,18 +212,9 @@ static void check_lengths(const mr_skel *s, const mr_motion *m, const char *what
 static void test_bone_lengths_constant(void **state)
 {
     (void)state;
-    static const struct {
-        const char *asf, *amc;
-    } pairs[] = {
-        {"07/07.asf", "07/07_01.amc"}, {"07/07.asf", "07/07_02.amc"}, {"07/07.asf", "07/07_03.amc"},
-        {"07/07.asf", "07/07_04.amc"}, {"07/07.asf", "07/07_05.amc"}, {"07/07.asf", "07/07_06.amc"},
-        {"07/07.asf", "07/07_07.amc"}, {"07/07.asf", "07/07_08.amc"}, {"07/07.asf", "07/07_09.amc"},
-        {"07/07.asf", "07/07_10.amc"}, {"07/07.asf", "07/07_11.amc"}, {"09/09.asf", "09/09_06.amc"},
-        {"131/131.asf", "131/131_04.amc"}, {"135/135.asf", "135/135_06.amc"},
-        {"02/02.asf", "02/02_01.amc"}, {"02/02.asf", "02/02_02.amc"},
-    };
+    const struct cmu_sample_file *pairs = cmu_sample;
     int frames = 0;
-    for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+    for (int i = 0; i < CMU_SAMPLE_N; i++) {
         char a[256], m[256];
         mr_err err = {0};
         mr_skel *s = NULL;
