@@ -148,17 +148,6 @@ void gl_upload(const int rect[4])
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
 }
 
-void gl_copy(int sx, int sy, int dx, int dy, int w, int h)
-{
-    if (!g.fbo) return;
-    glDisable(GL_SCISSOR_TEST);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo);
-    glBlitFramebuffer(sx, sy, sx + w, sy + h, dx, dy, dx + w, dy + h,
-                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-}
-
 int gl_read_bgra(uint8_t *out, mr_err *err)
 {
     if (!g.ctx || !g.fbo)

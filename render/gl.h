@@ -61,12 +61,6 @@ void gl_resolve(const int rect[4]);
  * without multisampling. Leaves the multisample target bound. */
 void gl_upload(const int rect[4]);
 
-/* Copies colour and depth of the single-sample framebuffer from the w × h
- * rectangle at (sx, sy) to the one at (dx, dy) (GL pixels, bottom-up; the
- * two must not overlap). Used to draw a floor that every panel shares once
- * and copy it. Leaves the single-sample framebuffer bound. */
-void gl_copy(int sx, int sy, int dx, int dy, int w, int h);
-
 /* Waits for rendering (glFinish) and reads the single-sample target as
  * B,G,R,A bytes, bottom row first, into out (width*height*4 bytes, owned by
  * the caller). Returns 0 or MR_EGL. Leaves the single-sample target bound. */

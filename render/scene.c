@@ -164,7 +164,10 @@ void scene_clear(int width, int height, const float rgb[3])
 {
     glDisable(GL_SCISSOR_TEST);
     glViewport(0, 0, width, height);
-    glClearColor(rgb[0], rgb[1], rgb[2], 1);
+    if (rgb)
+        glClearColor(rgb[0], rgb[1], rgb[2], 1);
+    else
+        glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
@@ -488,7 +491,9 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
 
     if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints) {
         glEnable(GL_BLEND);
-        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        /* alpha accumulates as coverage, so a frame cleared to transparent
+         * holds premultiplied colour (floor_composite lays it on the floor) */
+        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(-1, -2);
@@ -516,7 +521,9 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         flush_keep(s, 1);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glEnable(GL_BLEND);
-        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        /* alpha accumulates as coverage, so a frame cleared to transparent
+         * holds premultiplied colour (floor_composite lays it on the floor) */
+        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthFunc(GL_EQUAL);
         glDepthMask(GL_FALSE);
         flush(s);

@@ -3,6 +3,7 @@
 
 #include "render/camera.h"
 #include "render/encoder.h"
+#include "render/floor.h"
 #include "render/gl.h"
 #include "render/layout.h"
 #include "render/png.h"
@@ -43,6 +44,9 @@ struct video_renderer {
     text_overlay *ov;
     double *pose;            /* njoints × 3 scratch for one interpolated pose */
     double *gpose;           /* same, ghost */
+    uint8_t *bg;             /* W × H BGRA, rows bottom-up: gutters, and each frame's floors */
+    uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
+    int fw, fh;
 };
 
 int video_output_frames(int nframes, double src_fps, double fps)
@@ -188,10 +192,29 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
     r->nout = video_output_frames(d->nframes, d->src_fps, d->fps);
     r->pose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
     r->gpose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
-    if (!r->pose || !r->gpose) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
+    r->bg = malloc((size_t)r->W * r->H * 4);
+    if (r->bg) {
+        /* the gutters never change; the panels' floors are drawn per frame */
+        uint8_t g[4] = { (uint8_t)(GUTTER_RGB[2] * 255 + 0.5f), (uint8_t)(GUTTER_RGB[1] * 255 + 0.5f),
+                         (uint8_t)(GUTTER_RGB[0] * 255 + 0.5f), 255 };
+        for (size_t i = 0; i < (size_t)r->W * r->H; i++)
+            memcpy(r->bg + 4 * i, g, 4);
+    }
+    if (!r->pose || !r->gpose || !r->bg) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+        goto fail;
+    }
     if ((ret = layout_compute(&(layout_desc){ .width = r->W, .height = r->H, .npanels = d->npanels,
                                               .rows = d->rows, .cols = d->cols }, &r->L, err)) < 0)
         goto fail;
+    for (int i = 0; i < d->npanels; i++) {
+        if (r->L.panel[i].w > r->fw) r->fw = r->L.panel[i].w;
+        if (r->L.panel[i].h > r->fh) r->fh = r->L.panel[i].h;
+    }
+    if (!(r->floor = malloc((size_t)r->fw * r->fh * 4))) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+        goto fail;
+    }
 
     /* Reference panel: the first original, else the first. */
     r->ref = 0;
@@ -341,28 +364,34 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
                                       .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
         return ret;
-    scene_clear(r->W, r->H, GUTTER_RGB);
+    /* GL draws shadows and figures over a transparent frame; the floors
+     * are computed on the CPU (floor.h) into the background they are laid
+     * on after read-back. Panels of one size share one camera and floor
+     * height, so they share one floor image. */
+    scene_clear(r->W, r->H, NULL);
     double s = src_frame(r, k);
     int ms = gl_samples() > 1;
     int rects[LAYOUT_MAX_PANELS][4];
     memset(rects, 0, sizeof rects);
-    /* Pass 1, single-sample: every panel's ground (floor, shadow); without
-     * antialiasing the figures too. Pass 2, multisampled: the rectangle
-     * around each figure, ground and figure, resolved into pass 1's image.
-     * The floor is the same in every panel of one size (one camera, one
-     * floor height), and filling it is most of llvmpipe's work: it is drawn
-     * in the first panel and copied into the others. */
-    for (int i = 0; i < d->npanels; i++) {
-        const layout_rect *pr = &r->L.panel[i], *p0 = &r->L.panel[0];
-        if (i > 0 && pr->w == p0->w && pr->h == p0->h && r->L.label[i].h == r->L.label[0].h) {
-            gl_copy(p0->x, r->H - (p0->y + p0->h), pr->x, r->H - (pr->y + pr->h), pr->w, pr->h);
-            continue;
-        }
+    size_t stride = (size_t)r->W * 4;
+    /* One floor image for every panel: the panels of a grid differ in size
+     * by a pixel at most (1280 / 3), which moves the floor by under half a
+     * pixel; each panel takes a centred crop of it. */
+    {
         cam_view v;
-        view_for(r, k, i, &v);
-        scene_panel sp = { .view = &v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
-                           .floor_y = r->floor_y, .layers = SCENE_FLOOR };
-        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
+        view_for(r, k, 0, &v);
+        cam_look(v.target, r->az, r->el, r->dist, r->fov, (double)r->fw / r->fh, &v);
+        cam_shift(&v, 0, -(double)r->L.label[0].h / r->fh);
+        if (floor_draw(&v, r->fw, r->fh, r->floor_y, scene_default_bg, r->floor, (size_t)r->fw * 4) < 0)
+            return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+    }
+    for (int i = 0; i < d->npanels; i++) {
+        const layout_rect *pr = &r->L.panel[i];
+        uint8_t *dst = r->bg + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
+        int oy = r->fh - pr->h;
+        for (int y = 0; y < pr->h; y++)
+            memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy / 2) * r->fw + (size_t)((r->fw - pr->w) / 2)) * 4,
+                   4 * (size_t)pr->w);
     }
     /* Shadows (and, without antialiasing, the figures) over the floor. */
     for (int i = 0; i < d->npanels; i++) {
@@ -401,6 +430,7 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     for (int i = 0; ms && i < d->npanels; i++)
         if (rects[i][2] > 0) gl_resolve(rects[i]);
     if ((ret = gl_read_bgra(bgra, err)) < 0) return ret;
+    floor_composite(bgra, r->bg, (size_t)r->W * r->H);
     char tt[96];
     int sf = (int)lround(s);
     if (sf > d->nframes - 1) sf = d->nframes - 1;
@@ -416,6 +446,8 @@ void video_renderer_destroy(video_renderer *r)
     text_overlay_destroy(r->ov);
     free(r->pose);
     free(r->gpose);
+    free(r->bg);
+    free(r->floor);
     free(r);
 }
 

@@ -1,0 +1,97 @@
+/* Tests for render/floor: the CPU floor's tile colours, horizon and fog, and
+ * the premultiplied compositing of figures over it. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/camera.h"
+#include "render/floor.h"
+
+static const float BG[3] = { 0.86f, 0.87f, 0.90f };
+
+/* BGRA of a pure colour bg - off, as floor.c makes its tiles. */
+static void expect_rgb(const uint8_t *px, double off, int tol)
+{
+    for (int k = 0; k < 3; k++) {
+        int want = (int)(((double)BG[2 - k] - off) * 255 + 0.5);
+        if (abs(px[k] - want) > tol)
+            fail_msg("channel %d: %d, want %d (offset %.2f)", k, px[k], want, off);
+    }
+    assert_int_equal(px[3], 255);
+}
+
+/* Looking straight down from 2 m, the centre pixel shows the tile under the
+ * target: (25, 25) cm lies on tile (0, 0), even, the darker colour; (75, 25)
+ * on tile (1, 0), odd, the lighter one. Close up there is no fog. */
+static void test_tile_parity_from_above(void **state)
+{
+    (void)state;
+    enum { W = 64, H = 64 };
+    uint8_t *img = malloc(W * H * 4);
+    cam_view v;
+    double t0[3] = { 25, 0, 25 }, t1[3] = { 75, 0, 25 };
+    cam_look(t0, 0, 89.5, 200, 20, 1.0, &v);
+    assert_int_equal(floor_draw(&v, W, H, 0, BG, img, W * 4), 0);
+    expect_rgb(img + ((H / 2) * W + W / 2) * 4, 0.21, 2);
+    cam_look(t1, 0, 89.5, 200, 20, 1.0, &v);
+    assert_int_equal(floor_draw(&v, W, H, 0, BG, img, W * 4), 0);
+    expect_rgb(img + ((H / 2) * W + W / 2) * 4, 0.12, 2);
+    free(img);
+}
+
+/* A level camera 1 m above the floor: the upper half of the image is sky
+ * (exactly the background), the bottom row is floor, and the rows just
+ * below the horizon have faded into the background through the fog. */
+static void test_horizon_and_fog(void **state)
+{
+    (void)state;
+    enum { W = 80, H = 60 };
+    uint8_t *img = malloc(W * H * 4);
+    cam_view v;
+    double t[3] = { 0, 100, 0 };
+    cam_look(t, 0, 0, 300, 40, (double)W / H, &v);
+    assert_int_equal(floor_draw(&v, W, H, 0, BG, img, W * 4), 0);
+    uint8_t bgc[4] = { (uint8_t)((double)BG[2] * 255 + 0.5), (uint8_t)((double)BG[1] * 255 + 0.5),
+                       (uint8_t)((double)BG[0] * 255 + 0.5), 255 };
+    /* rows bottom-up: row H-1 is the top */
+    for (int r = H / 2 + 1; r < H; r++)
+        for (int c = 0; c < W; c++)
+            assert_memory_equal(img + (r * W + c) * 4, bgc, 4);
+    /* just below the horizon: fogged to within a couple of levels of bg */
+    const uint8_t *nh = img + ((H / 2 - 1) * W + W / 2) * 4;
+    for (int k = 0; k < 3; k++)
+        assert_true(abs(nh[k] - bgc[k]) <= 2);
+    /* the bottom row is floor: darker than the background */
+    const uint8_t *bot = img + (0 * W + W / 2) * 4;
+    assert_true(bot[1] < bgc[1] - 20);
+    free(img);
+}
+
+/* Premultiplied over opaque: transparent shows the floor, opaque keeps the
+ * figure, half coverage mixes them. */
+static void test_composite(void **state)
+{
+    (void)state;
+    uint8_t dst[12] = { 0, 0, 0, 0,  10, 20, 30, 255,  50, 0, 100, 128 };
+    const uint8_t bg[12] = { 200, 100, 50, 255,  200, 100, 50, 255,  200, 100, 50, 255 };
+    floor_composite(dst, bg, 3);
+    const uint8_t want[12] = { 200, 100, 50, 255,  10, 20, 30, 255,
+                               (uint8_t)(50 + (127 * 200 + 127) / 255), (uint8_t)(0 + (127 * 100 + 127) / 255),
+                               (uint8_t)(100 + (127 * 50 + 127) / 255), 255 };
+    assert_memory_equal(dst, want, 12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_tile_parity_from_above),
+        cmocka_unit_test(test_horizon_and_fog),
+        cmocka_unit_test(test_composite),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
