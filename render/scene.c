@@ -29,8 +29,6 @@ struct scene {
     float sphere2[162][3];  /* subdivision 2, for a head many pixels wide */
     int nsphere2;
     GLuint sphere2_ix[320 * 3];
-    GLuint floor_tex;       /* checker texture, of context generation tex_gen */
-    int tex_gen;
 };
 
 /* ---- geometry buffer ---------------------------------------------------- */
@@ -154,7 +152,6 @@ void scene_destroy(scene *s)
 {
     if (!s) return;
     /* The texture dies with its context; delete it only while that lives. */
-    if (s->floor_tex && s->tex_gen == gl_generation()) glDeleteTextures(1, &s->floor_tex);
     free(s->v);
     free(s->ix);
     free(s);
@@ -259,77 +256,7 @@ static int add_figure(scene *s, const light *L, const scene_figure *f, double px
     return 0;
 }
 
-/* ---- floor and shadows -------------------------------------------------- */
-
-/* The checker texture: 2 × 2 tiles, 32 texels each, mipmapped so distant
- * tiles blend to their mean instead of shimmering. */
-static void make_floor_tex(scene *s, const float bg[3])
-{
-    enum { T = 64 };
-    uint8_t img[T * T * 4];   /* 16 KiB */
-    uint8_t c0[3], c1[3];
-    for (int k = 0; k < 3; k++) {
-        c0[k] = (uint8_t)(255 * (bg[k] - 0.12f) + 0.5f);
-        c1[k] = (uint8_t)(255 * (bg[k] - 0.21f) + 0.5f);
-    }
-    for (int y = 0; y < T; y++)
-        for (int x = 0; x < T; x++) {
-            const uint8_t *c = (((x / (T / 2)) + (y / (T / 2))) & 1) ? c0 : c1;
-            uint8_t *p = img + 4 * (y * T + x);
-            p[0] = c[0]; p[1] = c[1]; p[2] = c[2]; p[3] = 255;
-        }
-    glGenTextures(1, &s->floor_tex);
-    glBindTexture(GL_TEXTURE_2D, s->floor_tex);
-    glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, T, T, 0, GL_RGBA, GL_UNSIGNED_BYTE, img);
-    s->tex_gen = gl_generation();
-}
-
-/* A textured grid of world-aligned 50 cm tiles reaching into the fog. The
- * grid (not one big quad) matters: fixed-function fog is evaluated per
- * vertex, and a quad whose corners all lie in the fog would be fogged all
- * over. */
-static void draw_floor(scene *s, const cam_view *v, double fy, const float bg[3])
-{
-    enum { N = 16 };   /* cells per side */
-    if (!s->floor_tex || s->tex_gen != gl_generation()) make_floor_tex(s, bg);
-    double dist = 0;
-    for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
-    double ext = sqrt(dist) * 4;
-    double tile = 50;   /* cm; one texture repeat = 2 tiles */
-    double cx = v->target[0], cz = v->target[2];
-    GLfloat pos[(N + 1) * (N + 1)][3], tc[(N + 1) * (N + 1)][2];
-    GLuint ix[N * N * 6];
-    for (int i = 0; i <= N; i++)
-        for (int j = 0; j <= N; j++) {
-            double x = cx - ext + 2 * ext * i / N, z = cz - ext + 2 * ext * j / N;
-            int q = i * (N + 1) + j;
-            pos[q][0] = (GLfloat)x; pos[q][1] = (GLfloat)fy; pos[q][2] = (GLfloat)z;
-            tc[q][0] = (GLfloat)(x / (2 * tile)); tc[q][1] = (GLfloat)(z / (2 * tile));
-        }
-    int n = 0;
-    for (int i = 0; i < N; i++)
-        for (int j = 0; j < N; j++) {
-            GLuint a = (GLuint)(i * (N + 1) + j), b = a + 1, c = a + N + 1, d = c + 1;
-            ix[n++] = a; ix[n++] = c; ix[n++] = d;
-            ix[n++] = a; ix[n++] = d; ix[n++] = b;
-        }
-    glBindTexture(GL_TEXTURE_2D, s->floor_tex);
-    glEnable(GL_TEXTURE_2D);
-    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
-    glDisableClientState(GL_COLOR_ARRAY);
-    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
-    glVertexPointer(3, GL_FLOAT, 0, pos);
-    glTexCoordPointer(2, GL_FLOAT, 0, tc);
-    glDrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT, ix);
-    glDisableClientState(GL_TEXTURE_COORD_ARRAY);
-    glEnableClientState(GL_COLOR_ARRAY);
-    glDisable(GL_TEXTURE_2D);
-}
+/* ---- shadows ------------------------------------------------------------- */
 
 static void add_blob(scene *s, double x, double y, double z, double r, double alpha)
 {
@@ -428,9 +355,8 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
 {
     if (!s || !p || !p->view || p->vp[2] < 1 || p->vp[3] < 1)
         return mr_err_set(err, MR_EARG, NULL, 0, "scene_draw_panel: invalid arguments");
-    const float *bg = (p->bg[0] || p->bg[1] || p->bg[2]) ? p->bg : scene_default_bg;
     const cam_view *v = p->view;
-    int layers = p->layers ? p->layers : SCENE_GROUND | SCENE_FIGURES;
+    int layers = p->layers ? p->layers : SCENE_SHADOW | SCENE_FIGURES;
 
     glEnable(GL_SCISSOR_TEST);
     if (p->scissor[2] > 0 && p->scissor[3] > 0)
@@ -438,10 +364,6 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     else
         glScissor(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
     glViewport(p->vp[0], p->vp[1], p->vp[2], p->vp[3]);
-    if (layers & SCENE_FLOOR) {
-        glClearColor(bg[0], bg[1], bg[2], 1);
-        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    }
 
     glMatrixMode(GL_PROJECTION);
     glLoadMatrixd(v->proj);
@@ -462,19 +384,6 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
     double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
-    if (layers & SCENE_FLOOR) {
-        GLfloat fogc[4] = { bg[0], bg[1], bg[2], 1 };
-        glFogi(GL_FOG_MODE, GL_LINEAR);
-        glHint(GL_FOG_HINT, GL_NICEST);
-        glFogfv(GL_FOG_COLOR, fogc);
-        glFogf(GL_FOG_START, (GLfloat)(dist * 1.3));
-        glFogf(GL_FOG_END, (GLfloat)(dist * 3.4));
-        glEnable(GL_FOG);
-        glDepthMask(GL_FALSE);
-        draw_floor(s, v, p->floor_y, bg);
-        glDepthMask(GL_TRUE);
-        glDisable(GL_FOG);
-    }
 
     /* Light fixed relative to the camera: from upper left, in front. */
     const double *m = v->view;

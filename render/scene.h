@@ -1,4 +1,4 @@
-/* scene: draws one panel: checkered floor, contact shadows, shaded figures.
+/* scene: draws one panel's contact shadows and shaded figures.
  *
  * A figure is a skeleton given by joint positions (world cm, Y up) and a
  * parent-index array: each bone (joint j with parent[j] ≥ 0) becomes a
@@ -6,11 +6,12 @@
  * Shading is computed per vertex on the CPU (ambient + diffuse + a little
  * specular from a light fixed relative to the camera), so the GL state stays
  * fixed-function and simple; all geometry of a panel goes out in a few
- * glDrawArrays calls from client-side arrays. The floor is a world-aligned
- * checkerboard (so a following camera shows the figure travel) fading into
- * the background by fog; under the figure lie soft dark blobs whose darkness
- * grows as joints near the floor. A ghost figure is drawn translucent (depth
- * pre-pass, so only its front surface blends, once).
+ * glDrawArrays calls from client-side arrays. Under the figure lie soft
+ * dark blobs whose darkness grows as joints near the floor. A ghost figure
+ * is drawn translucent (depth pre-pass, so only its front surface blends,
+ * once). Blending keeps alpha as coverage, so drawn over a transparent
+ * clear the result is premultiplied colour, ready to be laid over the
+ * floor, which floor.h draws on the CPU.
  *
  *     scene *s; scene_create(&s, &err);
  *     gl_begin(...);                       // context current, target bound
@@ -41,25 +42,22 @@ typedef struct scene_figure {
 } scene_figure;
 
 /* Layers of a panel (scene_panel.layers; 0 → all). */
-enum { SCENE_FLOOR = 1,     /* clear, floor (colour only: the floor writes no depth, so
-                               a reconstructed foot below it stays visible) */
-       SCENE_FIGURES = 2,   /* the figure and its ghost */
-       SCENE_SHADOW = 4,    /* contact shadow (drawn over the floor) */
-       SCENE_GROUND = SCENE_FLOOR | SCENE_SHADOW };
+enum { SCENE_FIGURES = 2,   /* the figure and its ghost */
+       SCENE_SHADOW = 4 };  /* contact shadow (the floor itself is drawn on the CPU: floor.h) */
 
 typedef struct scene_panel {
     const cam_view *view;
     int vp[4];              /* GL viewport x, y (bottom-up), w, h in pixels */
     int scissor[4];         /* draw (and clear) only inside this GL rectangle; w = 0 → the viewport */
-    int layers;             /* SCENE_FLOOR | SCENE_SHADOW | SCENE_FIGURES; 0 → all */
+    int layers;             /* SCENE_SHADOW | SCENE_FIGURES; 0 → both */
     double floor_y;         /* floor height (cm) */
-    float bg[3];            /* background colour; all 0 → default light grey */
     scene_figure fig;       /* the opaque figure */
     scene_figure ghost;     /* optional translucent figure (joints NULL → none) */
     int no_shadow;          /* 1 → no contact shadow */
 } scene_panel;
 
-/* Default background colour, exposed for tests (RGB in 0..1). */
+/* Background colour of the panels (RGB in 0..1): the floor's fog and sky
+ * (floor.h). */
 extern const float scene_default_bg[3];
 
 int scene_create(scene **out, mr_err *err);
@@ -67,7 +65,7 @@ int scene_create(scene **out, mr_err *err);
 void scene_destroy(scene *s);
 
 /* Draws the panel's layers into the currently bound framebuffer, inside its
- * scissor rectangle; the ground layer first clears that rectangle.
+ * scissor rectangle (nothing is cleared: see scene_clear).
  * Returns 0, MR_EARG, or MR_ENOMEM. */
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
 
