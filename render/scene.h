@@ -75,7 +75,8 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
  * behind or very near the camera gives the whole viewport. */
 int scene_figure_rect(const scene_panel *p, int rect[4]);
 
-/* Clears the whole current target to the given colour (gutters, title). */
+/* Clears the whole current target (colour and depth) to rgb, opaque, or,
+ * with rgb NULL, to transparent black (figures then come out premultiplied). */
 void scene_clear(int width, int height, const float rgb[3]);
 
 #endif
