@@ -59,6 +59,24 @@ static void info(const char *what, double value, const char *unit)
     printf("  %-44s %10.4f %s\n", what, value, unit);
 }
 
+/* Fits d on X three times, recording each fit's total, build and eigen
+ * times; *rd keeps the last fit (for projections), *st its stats. */
+static int fit3(const reducer_desc *d, const double *X, int n, int dim, reducer **rd,
+                reducer_stats *st, double fit[3], double bld[3], double eig[3], mr_err *err)
+{
+    for (int rep = 0; rep < 3; rep++) {
+        reducer_destroy(*rd);
+        *rd = NULL;
+        if (reducer_fit(d, X, n, n, dim, rd, err) < 0)
+            return -1;
+        reducer_get_stats(*rd, st);
+        fit[rep] = st->total_fit_s;
+        bld[rep] = st->build_s;
+        eig[rep] = st->eig_s;
+    }
+    return 0;
+}
+
 int main(void)
 {
     int ret = 1;
@@ -129,18 +147,9 @@ int main(void)
     {
         double fit[3], bld[3], eig[3];
         reducer_stats st = {0};
-        for (int rep = 0; rep < 3; rep++) {
-            if (reducer_fit(&(reducer_desc){.method = REDUCER_KPCA, .r = 20}, X, n, n, dim, &rd, &err) < 0)
-                goto fail;
-            reducer_get_stats(rd, &st);
-            fit[rep] = st.total_fit_s;
-            bld[rep] = st.build_s;
-            eig[rep] = st.eig_s;
-            if (rep < 2) {
-                reducer_destroy(rd);
-                rd = NULL;
-            }
-        }
+        if (fit3(&(reducer_desc){.method = REDUCER_KPCA, .r = 20}, X, n, dim, &rd, &st, fit, bld, eig,
+                 &err) < 0)
+            goto fail;
         printf("kernel PCA (r = 20, sigma = median distance = %.3f), median of 3:\n", st.sigma);
         info("kernel build (Gram, median, exp, centring)", median(bld, 3), "s");
         info("eigen-solve (block Krylov)", median(eig, 3), "s");
@@ -240,19 +249,9 @@ int main(void)
     {
         double fit[3], bld[3], eig[3];
         reducer_stats st = {0};
-        for (int rep = 0; rep < 3; rep++) {
-            if (reducer_fit(&(reducer_desc){.method = REDUCER_ISOMAP, .r = 10, .neighbors = 10}, X, n, n,
-                            dim, &rd, &err) < 0)
-                goto fail;
-            reducer_get_stats(rd, &st);
-            fit[rep] = st.total_fit_s;
-            bld[rep] = st.build_s;
-            eig[rep] = st.eig_s;
-            if (rep < 2) {
-                reducer_destroy(rd);
-                rd = NULL;
-            }
-        }
+        if (fit3(&(reducer_desc){.method = REDUCER_ISOMAP, .r = 10, .neighbors = 10}, X, n, dim, &rd,
+                 &st, fit, bld, eig, &err) < 0)
+            goto fail;
         printf("Isomap (k = 10, r = 10), median of 3:\n");
         info("graph build (k-NN, Dijkstra x N, centring)", median(bld, 3), "s");
         info("eigen-solve (block Krylov)", median(eig, 3), "s");
