@@ -9,7 +9,9 @@
  * shimmer in the distance), faded into the background colour with the same
  * linear fog the GL path used. GL then renders only shadows and figures
  * over a transparent background (premultiplied alpha), and floor_composite
- * lays that over the floor.
+ * (or floor_composite_over, in place on the floor) lays that over the floor.
+ * A video's camera only slides, so it uses floor_table_* below: the
+ * per-pixel geometry once, one cheap pass per frame.
  *
  *     floor_draw(&view, w, h, floor_y, bg, img, w * 4);   // one panel
  *     floor_composite(frame, background, npixels);         // figures over it
@@ -36,9 +38,35 @@
 int floor_draw(const cam_view *v, int w, int h, double floor_y, const float bg[3],
                uint8_t *bgra, size_t stride);
 
+/* The floor of a camera that only slides over the ground. With the follow
+ * camera only the target's (x, z) changes from frame to frame (orientation,
+ * height and lens stay), so every pixel's ray hit relative to the target,
+ * its filter footprint and its fog are fixed: floor_table_create computes
+ * them once (as floor_draw would) and floor_table_draw makes each frame's
+ * floor from them in one pass of a few float operations per pixel.
+ *
+ *     floor_table *t; floor_table_create(&view0, w, h, floor_y, bg, &t);
+ *     floor_table_draw(t, target_x, target_z, img, w * 4);   // per frame
+ *     floor_table_destroy(t);
+ *
+ * create returns 0, or -1 when out of memory (or w, h < 1). */
+typedef struct floor_table floor_table;
+int floor_table_create(const cam_view *v, int w, int h, double floor_y, const float bg[3],
+                       floor_table **out);
+/* Draws the floor for a camera like the table's with its target moved to
+ * (tx, tz) cm on the ground (rows bottom-up, `stride` bytes apart). */
+void floor_table_draw(const floor_table *t, double tx, double tz, uint8_t *bgra, size_t stride);
+/* NULL is a no-op. */
+void floor_table_destroy(floor_table *t);
+
 /* dst = dst + (1 - alpha(dst)) * bg for n pixels: dst holds premultiplied
  * figures over a transparent background, bg is opaque; the result is
  * opaque. */
 void floor_composite(uint8_t *dst, const uint8_t *bg, size_t n);
+
+/* The same "over" in place on the floor: dst = fig + (1 - alpha(fig)) * dst
+ * for n pixels, fig premultiplied, dst opaque (and left alone where fig is
+ * transparent). */
+void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n);
 
 #endif

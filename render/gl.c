@@ -136,18 +136,6 @@ void gl_resolve(const int rect[4])
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
 }
 
-void gl_upload(const int rect[4])
-{
-    if (g.samples <= 1 || !g.fbo_ms) return;
-    int x = rect[0], y = rect[1], w = rect[2], h = rect[3];
-    glDisable(GL_SCISSOR_TEST);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.fbo_ms);
-    glBlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h,
-                      GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo_ms);
-}
-
 int gl_read_bgra(uint8_t *out, mr_err *err)
 {
     if (!g.ctx || !g.fbo)
@@ -156,6 +144,36 @@ int gl_read_bgra(uint8_t *out, mr_err *err)
     glFinish();
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, g.width, g.height, GL_BGRA, GL_UNSIGNED_BYTE, out);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR)
+        return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);
+    return 0;
+}
+
+void gl_clear_rect(const int rect[4])
+{
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(rect[0], rect[1], rect[2], rect[3]);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+}
+
+int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err)
+{
+    if (!g.ctx || !g.fbo)
+        return mr_err_set(err, MR_EGL, NULL, 0, "gl_read_rects without gl_begin");
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    glFinish();
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glPixelStorei(GL_PACK_ROW_LENGTH, g.width);
+    for (int i = 0; i < n; i++) {
+        const int *r = rects[i];
+        if (r[2] <= 0 || r[3] <= 0) continue;
+        glReadPixels(r[0], r[1], r[2], r[3], GL_BGRA, GL_UNSIGNED_BYTE,
+                     out + ((size_t)r[1] * (size_t)g.width + (size_t)r[0]) * 4);
+    }
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR)
         return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);

@@ -14,12 +14,12 @@
  * one (colour + depth), always, which gl_read_bgra reads; and with
  * samples > 1 a multisample one (colour + depth renderbuffers) that
  * gl_resolve blits into the single-sample one, for the whole frame or for
- * rectangles only. The renderer uses the latter: the floor is drawn once
- * without MSAA (its checker is a mipmapped texture, so it needs none) and
- * only the rectangles around the figures are drawn multisampled and
- * resolved, which costs a fraction of multisampling the whole frame on
- * llvmpipe (measured: 4x MSAA clear + resolve of a whole 1280x720 frame is
- * about 10 ms by itself).
+ * rectangles only. The renderer uses the latter: the floor is computed on
+ * the CPU (floor.h) and GL clears, draws, resolves and reads back only the
+ * rectangles around the figures (gl_clear_rect, gl_resolve, gl_read_rects),
+ * which costs a fraction of multisampling the whole frame on llvmpipe
+ * (measured: 4x MSAA clear + resolve of a whole 1280x720 frame is about
+ * 10 ms by itself).
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all
@@ -55,16 +55,21 @@ void gl_bind(int ms);
  * A no-op without multisampling. Leaves the multisample target bound. */
 void gl_resolve(const int rect[4]);
 
-/* Copies colour and depth inside rect {x, y, w, h} from the single-sample
- * framebuffer into every sample of the multisample one (so figures drawn
- * there next blend their edges over the ground already drawn). A no-op
- * without multisampling. Leaves the multisample target bound. */
-void gl_upload(const int rect[4]);
-
 /* Waits for rendering (glFinish) and reads the single-sample target as
  * B,G,R,A bytes, bottom row first, into out (width*height*4 bytes, owned by
  * the caller). Returns 0 or MR_EGL. Leaves the single-sample target bound. */
 int gl_read_bgra(uint8_t *out, mr_err *err);
+
+/* Clears colour and depth inside rect {x, y, w, h} (GL pixels, bottom-up)
+ * of the bound framebuffer to transparent black and the far plane. */
+void gl_clear_rect(const int rect[4]);
+
+/* Like gl_read_bgra for n rectangles only: each rect {x, y, w, h} of the
+ * single-sample target lands at the same place in out, a frame of the
+ * target's size (rows bottom-up); the rest of out is left alone. One wait
+ * for rendering, then the reads. Rects with w or h <= 0 are skipped.
+ * Returns 0 or MR_EGL. */
+int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err);
 
 /* A counter that changes whenever a new context is created (0 before the
  * first), so modules holding GL objects (textures) know when to re-create

@@ -326,6 +326,42 @@ static int grow_rect(const scene_panel *p, const scene_figure *f, double b[4])
     return 0;
 }
 
+/* Extends b by the projected shadow blobs of figure f (the circles
+ * add_shadow draws, as 16-gons slightly larger than the drawn 20-gons). */
+static int grow_shadow(const scene_panel *p, const scene_figure *f, double b[4])
+{
+    double H = f->scale_cm > 0 ? f->scale_cm : 170, fy = p->floor_y;
+    double cx = 0, cz = 0;
+    for (int j = 0; j < f->njoints; j++) {
+        cx += f->joints[3 * j];
+        cz += f->joints[3 * j + 2];
+    }
+    cx /= f->njoints;
+    cz /= f->njoints;
+    double reach = 0.22 * H;
+    for (int j = -1; j < f->njoints; j++) {
+        double x = cx, z = cz, r = 0.28 * H;
+        if (j >= 0) {
+            double h = f->joints[3 * j + 1] - fy;
+            if (h > reach) continue;
+            double k = 1 - fmax(0, h) / reach;
+            x = f->joints[3 * j];
+            z = f->joints[3 * j + 2];
+            r = 0.07 * H * (1.6 - 0.6 * k);
+        }
+        r *= 1.03;   /* 1 / cos(pi / 16): the 16-gon holds the circle */
+        for (int i = 0; i < 16; i++) {
+            double q[3] = { x + r * cos(SC_PI * i / 8), fy, z + r * sin(SC_PI * i / 8) }, px, py;
+            if (cam_project(p->view, q, p->vp[2], p->vp[3], &px, &py) < 0) return -1;
+            if (px - 2 < b[0]) b[0] = px - 2;
+            if (py - 2 < b[1]) b[1] = py - 2;
+            if (px + 2 > b[2]) b[2] = px + 2;
+            if (py + 2 > b[3]) b[3] = py + 2;
+        }
+    }
+    return 0;
+}
+
 int scene_figure_rect(const scene_panel *p, int rect[4])
 {
     double b[4] = { 1e30, 1e30, -1e30, -1e30 };
@@ -334,6 +370,10 @@ int scene_figure_rect(const scene_panel *p, int rect[4])
     int all = 0;
     if (p->fig.joints && grow_rect(p, &p->fig, b) < 0) all = 1;
     if (p->ghost.joints && grow_rect(p, &p->ghost, b) < 0) all = 1;
+    int layers = p->layers ? p->layers : SCENE_SHADOW | SCENE_FIGURES;
+    if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints && p->fig.njoints > 0 &&
+        grow_shadow(p, &p->fig, b) < 0)
+        all = 1;
     if (all) {
         memcpy(rect, p->vp, sizeof(int[4]));
         return 1;

@@ -70,7 +70,8 @@ void scene_destroy(scene *s);
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
 
 /* The GL rectangle (x, y, w, h; bottom-up) that holds the panel's figure and
- * ghost as drawn, with a margin of a few pixels, clipped to the viewport.
+ * ghost as drawn, and its contact shadow when the panel's layers include
+ * it, with a margin of a few pixels, clipped to the viewport.
  * Returns 1, or 0 when no figure is in view (rect then empty). A joint
  * behind or very near the camera gives the whole viewport. */
 int scene_figure_rect(const scene_panel *p, int rect[4]);

@@ -44,9 +44,13 @@ struct video_renderer {
     text_overlay *ov;
     double *pose;            /* njoints × 3 scratch for one interpolated pose */
     double *gpose;           /* same, ghost */
-    uint8_t *bg;             /* W × H BGRA, rows bottom-up: gutters, and each frame's floors */
+    uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
+    uint8_t *glbuf;          /* W × H BGRA: GL read-back, only inside the figure rectangles */
     uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
     int fw, fh;
+    floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
+    struct gspan { int y, x0, x1; } *gutter;   /* GL rows (bottom-up): pixels of no panel and no title */
+    int ngutter;
 };
 
 int video_output_frames(int nframes, double src_fps, double fps)
@@ -211,10 +215,31 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
         if (r->L.panel[i].w > r->fw) r->fw = r->L.panel[i].w;
         if (r->L.panel[i].h > r->fh) r->fh = r->L.panel[i].h;
     }
-    if (!(r->floor = malloc((size_t)r->fw * r->fh * 4))) {
+    r->floor = malloc((size_t)r->fw * r->fh * 4);
+    r->glbuf = malloc((size_t)r->W * r->H * 4);
+    /* at most one span per gap between panels per row */
+    r->gutter = malloc(sizeof *r->gutter * (size_t)r->H * (size_t)(d->npanels + 1));
+    unsigned char *cov = malloc((size_t)r->W);
+    if (!r->floor || !r->glbuf || !r->gutter || !cov) {
+        free(cov);
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
         goto fail;
     }
+    for (int y = 0; y < r->H; y++) {   /* y top-down */
+        if (y >= r->L.title.y && y < r->L.title.y + r->L.title.h) continue;   /* the title band covers it */
+        memset(cov, 0, (size_t)r->W);
+        for (int i = 0; i < d->npanels; i++) {
+            const layout_rect *pr = &r->L.panel[i];
+            if (y >= pr->y && y < pr->y + pr->h) memset(cov + pr->x, 1, (size_t)pr->w);
+        }
+        for (int x = 0; x < r->W;) {
+            if (cov[x]) { x++; continue; }
+            int x0 = x;
+            while (x < r->W && !cov[x]) x++;
+            r->gutter[r->ngutter++] = (struct gspan){ r->H - 1 - y, x0, x };
+        }
+    }
+    free(cov);
 
     /* Reference panel: the first original, else the first. */
     r->ref = 0;
@@ -281,6 +306,19 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
         r->dist = R * 1.02 / sin(atan(tv < th ? tv : th));
     }
 
+    {
+        /* The floor table for the target at frame 0; later frames slide it.
+         * (cam_look clears its output first, so the target goes in a copy.) */
+        cam_view v;
+        double tg[3];
+        cam_track_at(&r->track, 0, tg);
+        cam_look(tg, r->az, r->el, r->dist, r->fov, (double)r->fw / r->fh, &v);
+        cam_shift(&v, 0, -(double)r->L.label[0].h / r->fh);
+        if (floor_table_create(&v, r->fw, r->fh, r->floor_y, scene_default_bg, &r->ft) < 0) {
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+            goto fail;
+        }
+    }
     if ((ret = scene_create(&r->sc, err)) < 0) goto fail;
     const char **labels = malloc(sizeof(char *) * (size_t)d->npanels);
     if (!labels) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
@@ -364,73 +402,58 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
                                       .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
         return ret;
-    /* GL draws shadows and figures over a transparent frame; the floors
-     * are computed on the CPU (floor.h) into the background they are laid
-     * on after read-back. Panels of one size share one camera and floor
-     * height, so they share one floor image. */
-    scene_clear(r->W, r->H, NULL);
+    /* The frame is put together on the CPU: gutters, then every panel's
+     * floor (floor.h, one image shared by all panels), then the figures and
+     * their shadows, which GL draws over a transparent background only
+     * inside the rectangle around each figure, composited over the floor,
+     * then the text. Outside those rectangles GL does nothing at all. */
     double s = src_frame(r, k);
     int ms = gl_samples() > 1;
     int rects[LAYOUT_MAX_PANELS][4];
     memset(rects, 0, sizeof rects);
     size_t stride = (size_t)r->W * 4;
+    for (int i = 0; i < r->ngutter; i++) {
+        const struct gspan *g = &r->gutter[i];
+        size_t o = (size_t)g->y * stride + 4 * (size_t)g->x0;
+        memcpy(bgra + o, r->bg + o, 4 * (size_t)(g->x1 - g->x0));
+    }
     /* One floor image for every panel: the panels of a grid differ in size
      * by a pixel at most (1280 / 3), which moves the floor by under half a
      * pixel; each panel takes a centred crop of it. */
     {
-        cam_view v;
-        view_for(r, k, 0, &v);
-        cam_look(v.target, r->az, r->el, r->dist, r->fov, (double)r->fw / r->fh, &v);
-        cam_shift(&v, 0, -(double)r->L.label[0].h / r->fh);
-        if (floor_draw(&v, r->fw, r->fh, r->floor_y, scene_default_bg, r->floor, (size_t)r->fw * 4) < 0)
-            return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+        double tgt[3];
+        cam_track_at(&r->track, s, tgt);
+        floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
     }
     for (int i = 0; i < d->npanels; i++) {
         const layout_rect *pr = &r->L.panel[i];
-        uint8_t *dst = r->bg + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
+        uint8_t *dst = bgra + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
         int oy = r->fh - pr->h;
         for (int y = 0; y < pr->h; y++)
             memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy / 2) * r->fw + (size_t)((r->fw - pr->w) / 2)) * 4,
                    4 * (size_t)pr->w);
     }
-    /* Shadows (and, without antialiasing, the figures) over the floor. */
+    /* Figures and shadows, multisampled when antialiasing is on; every
+     * draw before the first resolve (a blit makes llvmpipe finish the work
+     * queued so far). */
+    gl_bind(ms);
     for (int i = 0; i < d->npanels; i++) {
         cam_view v;
         scene_panel sp;
         panel_scene(r, k, i, s, &v, &sp);
-        sp.layers = SCENE_SHADOW | (ms ? 0 : SCENE_FIGURES);
+        if (!scene_figure_rect(&sp, rects[i])) continue;
+        gl_clear_rect(rects[i]);
+        memcpy(sp.scissor, rects[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
-    if (ms) {
-        /* Multisampled: the rectangle around each figure. Every upload
-         * first, then every draw: a blit between draws makes llvmpipe
-         * finish the work queued so far. */
-        gl_bind(1);
-        for (int i = 0; i < d->npanels; i++) {
-            cam_view v;
-            scene_panel sp;
-            panel_scene(r, k, i, s, &v, &sp);
-            if (scene_figure_rect(&sp, rects[i]))
-                gl_upload(rects[i]);   /* the ground, colour and depth */
-            else
-                memset(rects[i], 0, sizeof rects[i]);
-        }
-        for (int i = 0; i < d->npanels; i++) {
-            if (rects[i][2] <= 0) continue;
-            cam_view v;
-            scene_panel sp;
-            panel_scene(r, k, i, s, &v, &sp);
-            memcpy(sp.scissor, rects[i], sizeof sp.scissor);
-            sp.layers = SCENE_FIGURES;
-            if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
-        }
-    }
-    /* Resolve after all panels: each blit makes llvmpipe finish the
-     * multisample target first, so one wait instead of one per panel. */
     for (int i = 0; ms && i < d->npanels; i++)
         if (rects[i][2] > 0) gl_resolve(rects[i]);
-    if ((ret = gl_read_bgra(bgra, err)) < 0) return ret;
-    floor_composite(bgra, r->bg, (size_t)r->W * r->H);
+    if ((ret = gl_read_rects((const int (*)[4])rects, d->npanels, r->glbuf, err)) < 0) return ret;
+    for (int i = 0; i < d->npanels; i++)
+        for (int y = rects[i][1]; y < rects[i][1] + rects[i][3]; y++) {
+            size_t o = (size_t)y * stride + 4 * (size_t)rects[i][0];
+            floor_composite_over(bgra + o, r->glbuf + o, (size_t)rects[i][2]);
+        }
     char tt[96];
     int sf = (int)lround(s);
     if (sf > d->nframes - 1) sf = d->nframes - 1;
@@ -447,7 +470,10 @@ void video_renderer_destroy(video_renderer *r)
     free(r->pose);
     free(r->gpose);
     free(r->bg);
+    free(r->glbuf);
+    free(r->gutter);
     free(r->floor);
+    floor_table_destroy(r->ft);
     free(r);
 }
 

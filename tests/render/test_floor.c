@@ -72,6 +72,53 @@ static void test_horizon_and_fog(void **state)
     free(img);
 }
 
+/* A table made for one target and slid to another gives the floor drawn
+ * afresh for that target (within a level of rounding), with the SIMD and
+ * scalar columns alike (a width that is not a multiple of four). */
+static void test_table_slides(void **state)
+{
+    (void)state;
+    enum { W = 83, H = 47 };
+    uint8_t *a = malloc(W * H * 4), *b = malloc(W * H * 4);
+    cam_view v;
+    double t0[3] = { 40, 80, -30 };
+    cam_look(t0, 30, 12, 420, 35, (double)W / H, &v);
+    cam_shift(&v, 0, -0.1);
+    floor_table *t = NULL;
+    assert_int_equal(floor_table_create(&v, W, H, -4, BG, &t), 0);
+    for (int k = 0; k < 4; k++) {
+        double tk[3] = { 40 + 61.3 * k, 80, -30 - 1234.5 * k };
+        cam_look(tk, 30, 12, 420, 35, (double)W / H, &v);
+        cam_shift(&v, 0, -0.1);
+        assert_int_equal(floor_draw(&v, W, H, -4, BG, a, W * 4), 0);
+        floor_table_draw(t, tk[0], tk[2], b, W * 4);
+        int lighter = 0;
+        for (int i = 0; i < W * H * 4; i++) {
+            if (abs(a[i] - b[i]) > 1) fail_msg("frame %d byte %d: %d vs %d", k, i, a[i], b[i]);
+            lighter += k && a[i] != b[i];
+        }
+        assert_true(lighter < W * H);   /* rounding only */
+    }
+    floor_table_destroy(t);
+    floor_table_destroy(NULL);
+    free(a);
+    free(b);
+}
+
+/* Premultiplied over opaque, both ways round: floor_composite keeps the
+ * result in the figure layer, floor_composite_over in the floor. */
+static void test_composite_over(void **state)
+{
+    (void)state;
+    uint8_t fig[12] = { 0, 0, 0, 0,  10, 20, 30, 255,  50, 0, 100, 128 };
+    uint8_t flo[12] = { 200, 100, 50, 255,  200, 100, 50, 255,  200, 100, 50, 255 };
+    floor_composite_over(flo, fig, 3);
+    uint8_t want[12] = { 200, 100, 50, 255,  10, 20, 30, 255,
+                         (uint8_t)(50 + (127 * 200 + 127) / 255), (uint8_t)(0 + (127 * 100 + 127) / 255),
+                         (uint8_t)(100 + (127 * 50 + 127) / 255), 255 };
+    assert_memory_equal(flo, want, 12);
+}
+
 /* Premultiplied over opaque: transparent shows the floor, opaque keeps the
  * figure, half coverage mixes them. */
 static void test_composite(void **state)
@@ -92,6 +139,8 @@ int main(void)
         cmocka_unit_test(test_tile_parity_from_above),
         cmocka_unit_test(test_horizon_and_fog),
         cmocka_unit_test(test_composite),
+        cmocka_unit_test(test_table_slides),
+        cmocka_unit_test(test_composite_over),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
