@@ -69,4 +69,9 @@ void floor_composite(uint8_t *dst, const uint8_t *bg, size_t n);
  * transparent). */
 void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n);
 
+/* floor_composite_over of a layer drawn at twice the resolution: fig
+ * pixel i is the mean of pixels 2i and 2i+1 of row0 and of row1 (the two
+ * layer rows under the floor row), premultiplied, rounded. */
+void floor_composite_over_2x2(uint8_t *dst, const uint8_t *row0, const uint8_t *row1, size_t n);
+
 #endif

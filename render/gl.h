@@ -14,12 +14,13 @@
  * one (colour + depth), always, which gl_read_bgra reads; and with
  * samples > 1 a multisample one (colour + depth renderbuffers) that
  * gl_resolve blits into the single-sample one, for the whole frame or for
- * rectangles only. The renderer uses the latter: the floor is computed on
- * the CPU (floor.h) and GL clears, draws, resolves and reads back only the
- * rectangles around the figures (gl_clear_rect, gl_resolve, gl_read_rects),
- * which costs a fraction of multisampling the whole frame on llvmpipe
- * (measured: 4x MSAA clear + resolve of a whole 1280x720 frame is about
- * 10 ms by itself).
+ * rectangles only. The video renderer (video.c) uses a single-sample
+ * target of twice the frame's size instead: the floor is computed on the
+ * CPU (floor.h) and GL clears, draws and reads back only the rectangles
+ * around the figures (gl_clear_rect, gl_read_rects), at 2x2 the frame's
+ * resolution, averaged on the CPU; on llvmpipe that is cheaper than 4x MSAA
+ * (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel frame), and 4x
+ * MSAA clear + resolve of a whole 1280x720 frame is about 10 ms by itself.
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all

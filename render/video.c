@@ -45,7 +45,8 @@ struct video_renderer {
     double *pose;            /* njoints × 3 scratch for one interpolated pose */
     double *gpose;           /* same, ghost */
     uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
-    uint8_t *glbuf;          /* W × H BGRA: GL read-back, only inside the figure rectangles */
+    int ss;                  /* supersampling factor per axis: 2 with antialiasing, else 1 */
+    uint8_t *glbuf;          /* (ss W) × (ss H) BGRA: GL read-back, only inside the figure rectangles */
     uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
     int fw, fh;
     floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
@@ -216,7 +217,8 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
         if (r->L.panel[i].h > r->fh) r->fh = r->L.panel[i].h;
     }
     r->floor = malloc((size_t)r->fw * r->fh * 4);
-    r->glbuf = malloc((size_t)r->W * r->H * 4);
+    r->ss = d->no_antialias ? 1 : 2;
+    r->glbuf = malloc((size_t)r->W * r->H * 4 * (size_t)(r->ss * r->ss));
     /* at most one span per gap between panels per row */
     r->gutter = malloc(sizeof *r->gutter * (size_t)r->H * (size_t)(d->npanels + 1));
     unsigned char *cov = malloc((size_t)r->W);
@@ -326,8 +328,8 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
     ret = text_overlay_create(&r->L, d->title, labels, &r->ov, err);
     free(labels);
     if (ret < 0) goto fail;
-    if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
-                                      .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
+    if ((ret = gl_begin(&(gl_target){ .width = r->W * r->ss, .height = r->H * r->ss,
+                                      .samples = 1 }, err)) < 0)
         goto fail;
     *out = r;
     return 0;
@@ -399,8 +401,8 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     if (!r || !bgra || k < 0 || k >= r->nout)
         return mr_err_set(err, MR_EARG, NULL, 0, "video_renderer_draw: frame %d of %d", k, r ? r->nout : 0);
     const video_desc *d = &r->d;
-    if ((ret = gl_begin(&(gl_target){ .width = r->W, .height = r->H,
-                                      .samples = d->no_antialias ? 1 : 4 }, err)) < 0)
+    if ((ret = gl_begin(&(gl_target){ .width = r->W * r->ss, .height = r->H * r->ss,
+                                      .samples = 1 }, err)) < 0)
         return ret;
     /* The frame is put together on the CPU: gutters, then every panel's
      * floor (floor.h, one image shared by all panels), then the figures and
@@ -408,7 +410,6 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
      * inside the rectangle around each figure, composited over the floor,
      * then the text. Outside those rectangles GL does nothing at all. */
     double s = src_frame(r, k);
-    int ms = gl_samples() > 1;
     int rects[LAYOUT_MAX_PANELS][4];
     memset(rects, 0, sizeof rects);
     size_t stride = (size_t)r->W * 4;
@@ -433,26 +434,37 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
             memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy / 2) * r->fw + (size_t)((r->fw - pr->w) / 2)) * 4,
                    4 * (size_t)pr->w);
     }
-    /* Figures and shadows, multisampled when antialiasing is on; every
-     * draw before the first resolve (a blit makes llvmpipe finish the work
-     * queued so far). */
-    gl_bind(ms);
+    /* Figures and shadows. Antialiasing is 2x2 supersampling: GL draws at
+     * twice the frame's resolution (only inside the rectangles) and each
+     * frame pixel is the mean of four, premultiplied, laid over the floor.
+     * On llvmpipe that is cheaper than its 4x MSAA with the same number of
+     * samples (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel
+     * frame). */
+    int q = r->ss, qr[LAYOUT_MAX_PANELS][4];
+    gl_bind(0);
     for (int i = 0; i < d->npanels; i++) {
         cam_view v;
         scene_panel sp;
         panel_scene(r, k, i, s, &v, &sp);
+        memset(qr[i], 0, sizeof qr[i]);
         if (!scene_figure_rect(&sp, rects[i])) continue;
-        gl_clear_rect(rects[i]);
-        memcpy(sp.scissor, rects[i], sizeof sp.scissor);
+        for (int j = 0; j < 4; j++) {
+            qr[i][j] = rects[i][j] * q;
+            sp.vp[j] *= q;
+        }
+        gl_clear_rect(qr[i]);
+        memcpy(sp.scissor, qr[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
-    for (int i = 0; ms && i < d->npanels; i++)
-        if (rects[i][2] > 0) gl_resolve(rects[i]);
-    if ((ret = gl_read_rects((const int (*)[4])rects, d->npanels, r->glbuf, err)) < 0) return ret;
+    if ((ret = gl_read_rects((const int (*)[4])qr, d->npanels, r->glbuf, err)) < 0) return ret;
     for (int i = 0; i < d->npanels; i++)
         for (int y = rects[i][1]; y < rects[i][1] + rects[i][3]; y++) {
-            size_t o = (size_t)y * stride + 4 * (size_t)rects[i][0];
-            floor_composite_over(bgra + o, r->glbuf + o, (size_t)rects[i][2]);
+            uint8_t *o = bgra + (size_t)y * stride + 4 * (size_t)rects[i][0];
+            const uint8_t *g = r->glbuf + ((size_t)(q * y) * (size_t)(q * r->W) + (size_t)(q * rects[i][0])) * 4;
+            if (q == 2)
+                floor_composite_over_2x2(o, g, g + stride * 2, (size_t)rects[i][2]);
+            else
+                floor_composite_over(o, g, (size_t)rects[i][2]);
         }
     char tt[96];
     int sf = (int)lround(s);

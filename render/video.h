@@ -25,9 +25,11 @@
  * the lowest sphere just touches it). Azimuth is in the world frame: 0° puts
  * the camera on the +Z side of the target looking towards -Z, 90° on +X.
  * Without camera_set the renderer picks a three-quarter front view of the
- * direction of travel (60° off it) at 12° elevation. Antialiasing is 4×
- * MSAA over the rectangles around the figures (see gl.h); llvmpipe offers
- * no 2× mode (a request for 2 samples gets 4).
+ * direction of travel (60° off it) at 12° elevation. The floor is computed
+ * on the CPU (floor.h); GL draws only the figures and their shadows, inside
+ * the rectangle around each. Antialiasing is 2×2 supersampling of those
+ * rectangles (4 samples per pixel, ordered grid): on llvmpipe that costs
+ * less than its 4× MSAA, and it offers no 2× mode.
  *
  * Ownership: video_render only reads the desc and the arrays it points to;
  * they must stay valid for the duration of the call. Nothing is retained.
@@ -76,7 +78,7 @@ typedef struct video_desc {
     int crf;                /* x264 constant rate factor; 0 → 23 */
     const char *preset;     /* x264 preset; NULL → "veryfast" */
     int threads;            /* encoder threads, 0 → 2 (fixed, so output is byte-reproducible) */
-    int no_antialias;       /* 1 → MSAA off (faster) */
+    int no_antialias;       /* 1 → no supersampling (faster) */
     const int *stills; int nstills;   /* output frame indices to also save as PNG (out-of-range: MR_ERANGE) */
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
     int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */
