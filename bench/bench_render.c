@@ -2,8 +2,9 @@
  * default x264 preset (veryfast, 2 threads) and antialiasing on, measured in
  * ONE run on the same frames:
  *
- *   render alone   video_renderer_draw: GL drawing + MSAA resolve + readback
- *                  + labels, into memory, no encoding
+ *   render alone   video_renderer_draw: CPU floor, GL figures (2x2
+ *                  supersampled) + readback + compositing + labels, into
+ *                  memory, no encoding
  *   encode alone   the pre-rendered frames through swscale + x264 + MP4 mux
  *   whole          video_render: render thread + encode thread, to an MP4
  *
@@ -155,7 +156,10 @@ int main(void)
     size_t fsz = (size_t)W * H * 4;
     unsigned char *frames = malloc(fsz * (size_t)nout);
     if (!frames) { fprintf(stderr, "bench_render: cannot hold %d frames\n", nout); return 1; }
-    memset(frames, 0, fsz * (size_t)nout);   /* fault the pages in before timing */
+    /* Fault the pages in before timing. Not with zeros: the compiler may
+     * turn malloc + memset(0) into calloc, whose fresh pages are never
+     * touched. */
+    memset(frames, 1, fsz * (size_t)nout);
 
     double la0[3] = {0};
     if (getloadavg(la0, 3) < 0) la0[0] = -1;
@@ -193,7 +197,7 @@ int main(void)
     printf("  load average at the end: %.2f %.2f %.2f (this benchmark itself keeps 2-3 threads busy on\n"
            "  a shared machine; clearly more means other processes took CPU from these runs)\n",
            la[0], la[1], la[2]);
-    printf("  render alone, AA on (4x MSAA around figures) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
+    printf("  render alone, AA on (2x2 supersampled figures): %6.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
     printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
     printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
     printf("  whole, video_render, AA on                   : %7.1f fps  (%.1f ms CPU/frame)\n", w_fps, wcpu);

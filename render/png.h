@@ -1,4 +1,4 @@
-/* png: write a BGRA frame as a PNG file, atomically (cairo's PNG writer).
+/* png: write a BGRA frame as a PNG file, atomically (libpng, fast settings).
  *
  *     png_write_bgra("out/x/still_0010.png", pixels, 1280, 720, 1, &err);
  *
