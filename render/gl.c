@@ -166,18 +166,24 @@ int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err)
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glFinish();
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
-    glPixelStorei(GL_PACK_ROW_LENGTH, g.width);
     for (int i = 0; i < n; i++) {
         const int *r = rects[i];
         if (r[2] <= 0 || r[3] <= 0) continue;
-        glReadPixels(r[0], r[1], r[2], r[3], GL_BGRA, GL_UNSIGNED_BYTE,
-                     out + ((size_t)r[1] * (size_t)g.width + (size_t)r[0]) * 4);
+        glReadPixels(r[0], r[1], r[2], r[3], GL_BGRA, GL_UNSIGNED_BYTE, out);
+        out += (size_t)r[2] * (size_t)r[3] * 4;
     }
-    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR)
         return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);
     return 0;
+}
+
+void gl_release(void)
+{
+    if (g.ctx) {
+        glFinish();
+        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
+    }
 }
 
 int gl_generation(void)

@@ -24,7 +24,8 @@
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all
- * gl_* calls and drawing must come from that thread. Not reentrant.
+ * gl_* calls and drawing must come from that thread until it calls
+ * gl_release; the next gl_begin, on any thread, takes it. Not reentrant.
  */
 #ifndef MR_RENDER_GL_H
 #define MR_RENDER_GL_H
@@ -65,12 +66,17 @@ int gl_read_bgra(uint8_t *out, mr_err *err);
  * of the bound framebuffer to transparent black and the far plane. */
 void gl_clear_rect(const int rect[4]);
 
-/* Like gl_read_bgra for n rectangles only: each rect {x, y, w, h} of the
- * single-sample target lands at the same place in out, a frame of the
- * target's size (rows bottom-up); the rest of out is left alone. One wait
- * for rendering, then the reads. Rects with w or h <= 0 are skipped.
- * Returns 0 or MR_EGL. */
+/* Like gl_read_bgra for n rectangles only: the pixels of rect i
+ * {x, y, w, h} (GL pixels, bottom-up) go to out one rectangle after the
+ * other, each packed (w pixels a row, bottom row first), so out needs the
+ * sum of w*h*4 bytes. One wait for rendering, then the reads. Rects with w
+ * or h <= 0 are skipped (take no room). Returns 0 or MR_EGL. */
 int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err);
+
+/* Finishes pending work and makes the context current on no thread, so
+ * another thread's gl_begin can take it (video_prepare creates it on a
+ * thread of its own). A no-op without a context. */
+void gl_release(void);
 
 /* A counter that changes whenever a new context is created (0 before the
  * first), so modules holding GL objects (textures) know when to re-create

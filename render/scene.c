@@ -423,7 +423,8 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
-    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
+    /* output pixels per cm at the target */
+    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist / (p->px_scale > 0 ? p->px_scale : 1);
 
     /* Light fixed relative to the camera: from upper left, in front. */
     const double *m = v->view;

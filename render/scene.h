@@ -54,6 +54,8 @@ typedef struct scene_panel {
     scene_figure fig;       /* the opaque figure */
     scene_figure ghost;     /* optional translucent figure (joints NULL → none) */
     int no_shadow;          /* 1 → no contact shadow */
+    double px_scale;        /* target pixels per output pixel (supersampling), so the
+                               level of detail follows the output; 0 → 1 */
 } scene_panel;
 
 /* Background colour of the panels (RGB in 0..1): the floor's fog and sky

@@ -46,13 +46,83 @@ struct video_renderer {
     double *gpose;           /* same, ghost */
     uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
     int ss;                  /* supersampling factor per axis: 2 with antialiasing, else 1 */
-    uint8_t *glbuf;          /* (ss W) × (ss H) BGRA: GL read-back, only inside the figure rectangles */
+    uint8_t *glbuf;          /* GL read-back of the figure rectangles, packed; room for the whole target */
     uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
     int fw, fh;
     floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
     struct gspan { int y, x0, x1; } *gutter;   /* GL rows (bottom-up): pixels of no panel and no title */
     int ngutter;
 };
+
+/* The GL target of a width x height video: twice the size with
+ * antialiasing (2x2 supersampling), single-sample. */
+static gl_target target_for(int width, int height, int no_antialias)
+{
+    int q = no_antialias ? 1 : 2;
+    return (gl_target){ .width = width * q, .height = height * q, .samples = 1 };
+}
+
+/* ---- video_prepare: the GL start-up on a thread of its own -------------- */
+
+static struct {
+    pthread_t th;
+    int running;
+    gl_target t;
+} prep;
+
+/* Creates the context and draws one small panel with every layer the
+ * renderer uses (shadow, figure, ghost), so llvmpipe compiles those shader
+ * variants now; then leaves the context current nowhere. Errors are left
+ * for video_render to meet and report. */
+static void *prepare_main(void *arg)
+{
+    (void)arg;
+    scene *sc = NULL;
+    if (gl_begin(&prep.t, NULL) < 0 || scene_create(&sc, NULL) < 0) {
+        gl_release();
+        return NULL;
+    }
+    static const double joints[4][3] = { { 0, 90, 0 }, { 0, 140, 0 }, { 0, 165, 0 }, { 10, 40, 5 } };
+    static const int parent[4] = { -1, 0, 1, 0 };
+    double tgt[3] = { 0, 90, 0 };
+    cam_view v;
+    cam_look(tgt, 30, 12, 400, 40, 1.0, &v);
+    int rect[4] = { 0, 0, 64, 64 };
+    scene_panel sp = {
+        .view = &v, .vp = { 0, 0, 64, 64 }, .scissor = { 0, 0, 64, 64 }, .floor_y = 0,
+        .fig = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
+                 .rgba = { 0.3f, 0.4f, 0.7f, 1 }, .scale_cm = 170 },
+        .ghost = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
+                   .rgba = { 0.9f, 0.5f, 0.1f, GHOST_ALPHA }, .scale_cm = 170 },
+    };
+    static uint8_t px[64 * 64 * 4];
+    gl_bind(0);
+    gl_clear_rect(rect);
+    if (scene_draw_panel(sc, &sp, NULL) == 0)
+        gl_read_rects((const int (*)[4])&rect, 1, px, NULL);
+    scene_destroy(sc);
+    gl_release();
+    return NULL;
+}
+
+int video_prepare(int width, int height, int no_antialias)
+{
+    if (prep.running) return 0;
+    if (width == 0) width = DEFAULT_W;
+    if (height == 0) height = DEFAULT_H;
+    if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
+    prep.t = target_for(width, height, no_antialias);
+    if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
+    prep.running = 1;
+    return 0;
+}
+
+void video_prepare_wait(void)
+{
+    if (!prep.running) return;
+    pthread_join(prep.th, NULL);
+    prep.running = 0;
+}
 
 int video_output_frames(int nframes, double src_fps, double fps)
 {
@@ -188,6 +258,7 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
 {
     int ret;
     if ((ret = validate(d, 0, err)) < 0) return ret;
+    video_prepare_wait();   /* the context, if video_prepare is making it */
     video_renderer *r = calloc(1, sizeof *r);
     if (!r) return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
     r->d = *d;
@@ -328,8 +399,8 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
     ret = text_overlay_create(&r->L, d->title, labels, &r->ov, err);
     free(labels);
     if (ret < 0) goto fail;
-    if ((ret = gl_begin(&(gl_target){ .width = r->W * r->ss, .height = r->H * r->ss,
-                                      .samples = 1 }, err)) < 0)
+    gl_target gt = target_for(r->W, r->H, d->no_antialias);
+    if ((ret = gl_begin(&gt, err)) < 0)
         goto fail;
     *out = r;
     return 0;
@@ -401,8 +472,8 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     if (!r || !bgra || k < 0 || k >= r->nout)
         return mr_err_set(err, MR_EARG, NULL, 0, "video_renderer_draw: frame %d of %d", k, r ? r->nout : 0);
     const video_desc *d = &r->d;
-    if ((ret = gl_begin(&(gl_target){ .width = r->W * r->ss, .height = r->H * r->ss,
-                                      .samples = 1 }, err)) < 0)
+    gl_target gt = target_for(r->W, r->H, d->no_antialias);
+    if ((ret = gl_begin(&gt, err)) < 0)
         return ret;
     /* The frame is put together on the CPU: gutters, then every panel's
      * floor (floor.h, one image shared by all panels), then the figures and
@@ -452,20 +523,24 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
             qr[i][j] = rects[i][j] * q;
             sp.vp[j] *= q;
         }
+        sp.px_scale = q;
         gl_clear_rect(qr[i]);
         memcpy(sp.scissor, qr[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
     if ((ret = gl_read_rects((const int (*)[4])qr, d->npanels, r->glbuf, err)) < 0) return ret;
-    for (int i = 0; i < d->npanels; i++)
-        for (int y = rects[i][1]; y < rects[i][1] + rects[i][3]; y++) {
-            uint8_t *o = bgra + (size_t)y * stride + 4 * (size_t)rects[i][0];
-            const uint8_t *g = r->glbuf + ((size_t)(q * y) * (size_t)(q * r->W) + (size_t)(q * rects[i][0])) * 4;
+    const uint8_t *g = r->glbuf;   /* the rectangles, packed one after the other */
+    for (int i = 0; i < d->npanels; i++) {
+        if (rects[i][2] <= 0) continue;
+        size_t gs = (size_t)qr[i][2] * 4;   /* one row of the layer */
+        for (int y = 0; y < rects[i][3]; y++, g += gs * (size_t)q) {
+            uint8_t *o = bgra + (size_t)(rects[i][1] + y) * stride + 4 * (size_t)rects[i][0];
             if (q == 2)
-                floor_composite_over_2x2(o, g, g + stride * 2, (size_t)rects[i][2]);
+                floor_composite_over_2x2(o, g, g + gs, (size_t)rects[i][2]);
             else
                 floor_composite_over(o, g, (size_t)rects[i][2]);
         }
+    }
     char tt[96];
     int sf = (int)lround(s);
     if (sf > d->nframes - 1) sf = d->nframes - 1;

@@ -764,6 +764,9 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (!c)
         return mr_err_set(err, MR_EARG, NULL, 0, "pipeline_run: no configuration");
     R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
+    /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
+    if (c->video.enabled && !(o && o->dry_run))
+        video_prepare(c->video.width, c->video.height, !c->video.antialias);
 
     if (c->skeleton && (ret = asf_load(c->skeleton, &R.skel, err)) < 0)
         goto fail;
@@ -878,6 +881,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     logf_(&R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, now_s() - t1,
           R.out_dir);
 fail:
+    video_prepare_wait();
     free(tr);
     free(te);
     if (R.show.panel)
