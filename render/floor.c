@@ -103,6 +103,7 @@ struct floor_table {
      * turns the background into fogged tile colour (0 where the ray misses
      * the floor or the fog has swallowed it) */
     float *u0, *v0, *hu, *hv, *a, *b;
+    unsigned char *hit;  /* per pixel: 1 where the ray meets the floor */
 };
 
 void floor_table_destroy(floor_table *t)
@@ -110,6 +111,7 @@ void floor_table_destroy(floor_table *t)
     if (!t)
         return;
     free(t->u0);
+    free(t->hit);
     free(t);
 }
 
@@ -122,9 +124,11 @@ int floor_table_create(const cam_view *v, int w, int h, double floor_y, const fl
     size_t np = (size_t)w * (size_t)h, nc = (size_t)w + 1;
     double *hbuf = malloc(sizeof(double) * 4 * nc);
     unsigned char *obuf = malloc(2 * nc);
-    if (t)
+    if (t) {
         t->u0 = malloc(sizeof(float) * 6 * np);
-    if (!t || !t->u0 || !hbuf || !obuf) {
+        t->hit = calloc(np, 1);
+    }
+    if (!t || !t->u0 || !t->hit || !hbuf || !obuf) {
         floor_table_destroy(t);
         free(hbuf);
         free(obuf);
@@ -194,6 +198,7 @@ int floor_table_create(const cam_view *v, int w, int h, double floor_y, const fl
              * the odd tiles' coverage 0.5 - 0.5 S (S: the product of the
              * two box-filtered square waves) and faded into bg by the fog
              * factor f: bg - f (0.165 + 0.045 S). */
+            t->hit[i] = 1;
             t->u0[i] = (float)((hx[c] - t->tx) / tile);
             t->v0[i] = (float)((hz[c] - t->tz) / tile);
             t->hu[i] = (float)(0.5 * wx);
@@ -344,5 +349,30 @@ void floor_composite_over_2x2(uint8_t *dst, const uint8_t *row0, const uint8_t *
             dst[k] = (uint8_t)(v > 255 ? 255 : v);
         }
         dst[3] = 255;
+    }
+}
+
+void floor_table_blob(const floor_table *t, double tx, double tz, const floor_blob *bl,
+                      const int box[4], int ox, int oy, uint8_t *img, size_t stride)
+{
+    const float tile = (float)FLOOR_TILE_CM;
+    float bx = (float)(bl->x - tx), bz = (float)(bl->z - tz);   /* relative to the target */
+    float r = (float)bl->r, r2 = r * r, ir = 1.0f / r, al = (float)bl->alpha;
+    float dk[3] = { bl->bgr[0], bl->bgr[1], bl->bgr[2] };
+    for (int y = box[1]; y < box[3]; y++) {
+        int ty = y + oy;
+        if (ty < 0 || ty >= t->h) continue;
+        for (int x = box[0]; x < box[2]; x++) {
+            int tx_ = x + ox;
+            if (tx_ < 0 || tx_ >= t->w) continue;
+            size_t i = (size_t)ty * (size_t)t->w + (size_t)tx_;
+            if (!t->hit[i]) continue;
+            float dx = t->u0[i] * tile - bx, dz = t->v0[i] * tile - bz, d2 = dx * dx + dz * dz;
+            if (d2 >= r2) continue;
+            float a = al * (1.0f - sqrtf(d2) * ir);
+            uint8_t *p = img + (size_t)y * stride + 4 * (size_t)x;
+            for (int k = 0; k < 3; k++)
+                p[k] = (uint8_t)(p[k] + a * (dk[k] - p[k]) + 0.5f);
+        }
     }
 }

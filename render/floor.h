@@ -59,6 +59,19 @@ void floor_table_draw(const floor_table *t, double tx, double tz, uint8_t *bgra,
 /* NULL is a no-op. */
 void floor_table_destroy(floor_table *t);
 
+/* A soft round shadow lying on the floor: centre (x, z) and radius r in
+ * cm, darkness alpha at the centre falling linearly to 0 at the rim (as a
+ * Gouraud-shaded triangle fan would), colour bgr (bytes). */
+typedef struct floor_blob { double x, z, r, alpha; uint8_t bgr[3]; } floor_blob;
+
+/* Lays blob bl "over" the floor pixels of img inside box {x0, y0, x1, y1}
+ * (img pixels, rows bottom-up, x1/y1 exclusive): img pixel (x, y) shows
+ * table pixel (x + ox, y + oy) of a floor drawn with the target at
+ * (tx, tz), so each pixel's ground point comes from the table. Pixels that
+ * do not see the floor are left alone. */
+void floor_table_blob(const floor_table *t, double tx, double tz, const floor_blob *bl,
+                      const int box[4], int ox, int oy, uint8_t *img, size_t stride);
+
 /* dst = dst + (1 - alpha(dst)) * bg for n pixels: dst holds premultiplied
  * figures over a transparent background, bg is opaque; the result is
  * opaque. */

@@ -13,6 +13,7 @@
 #define CYL_SIDES 10
 
 const float scene_default_bg[3] = { 0.86f, 0.88f, 0.91f };
+const float scene_shadow_rgb[3] = { 10 / 255.0f, 12 / 255.0f, 20 / 255.0f };
 
 typedef struct vtx { float p[3]; uint8_t c[4]; } vtx;
 
@@ -261,7 +262,7 @@ static int add_figure(scene *s, const light *L, const scene_figure *f, double px
 static void add_blob(scene *s, double x, double y, double z, double r, double alpha)
 {
     enum { SEG = 20 };
-    uint8_t cc[4] = { 10, 12, 20, (uint8_t)(alpha * 255 + 0.5) }, ce[4] = { 10, 12, 20, 0 };
+    uint8_t cc[4] = { 10, 12, 20, (uint8_t)(alpha * 255 + 0.5) }, ce[4] = { 10, 12, 20, 0 };   /* scene_shadow_rgb */
     size_t c = s->n;
     put(s, x, y, z, cc);
     for (int i = 0; i < SEG; i++) {
@@ -271,10 +272,10 @@ static void add_blob(scene *s, double x, double y, double z, double r, double al
     for (int i = 0; i < SEG; i++) tri(s, c, c + 1 + (size_t)((i + 1) % SEG), c + 1 + (size_t)i);
 }
 
-static int add_shadow(scene *s, const scene_figure *f, double fy)
+int scene_shadow_blobs(const scene_figure *f, double fy, scene_blob *out)
 {
+    if (!f || !f->joints || f->njoints < 1) return 0;
     double H = f->scale_cm > 0 ? f->scale_cm : 170;
-    if (reserve(s, (size_t)(f->njoints + 1) * 21, (size_t)(f->njoints + 1) * 60) < 0) return -1;
     double cx = 0, cz = 0, miny = 1e30;
     for (int j = 0; j < f->njoints; j++) {
         cx += f->joints[3 * j];
@@ -283,19 +284,31 @@ static int add_shadow(scene *s, const scene_figure *f, double fy)
     }
     cx /= f->njoints;
     cz /= f->njoints;
+    int n = 0;
     /* A broad soft blob under the body, fainter when the whole figure is in the air. */
     double lift = miny - fy;
-    double a = 0.30 * (1 - fmin(1, fmax(0, lift) / (0.5 * H)));
-    double y = fy + 0.002 * H;
-    add_blob(s, cx, y, cz, 0.28 * H, a);
+    out[n++] = (scene_blob){ cx, cz, 0.28 * H, 0.30 * (1 - fmin(1, fmax(0, lift) / (0.5 * H))) };
     /* Contact darkening under joints near the floor. */
     double reach = 0.22 * H;
     for (int j = 0; j < f->njoints; j++) {
         double h = f->joints[3 * j + 1] - fy;
         if (h > reach) continue;
         double k = 1 - fmax(0, h) / reach;
-        add_blob(s, f->joints[3 * j], y, f->joints[3 * j + 2], 0.07 * H * (1.6 - 0.6 * k), 0.22 * k);
+        out[n++] = (scene_blob){ f->joints[3 * j], f->joints[3 * j + 2], 0.07 * H * (1.6 - 0.6 * k), 0.22 * k };
     }
+    return n;
+}
+
+static int add_shadow(scene *s, const scene_figure *f, double fy)
+{
+    double H = f->scale_cm > 0 ? f->scale_cm : 170;
+    if (reserve(s, (size_t)(f->njoints + 1) * 21, (size_t)(f->njoints + 1) * 60) < 0) return -1;
+    scene_blob *b = malloc(sizeof *b * (size_t)(f->njoints + 1));
+    if (!b) return -1;
+    int n = scene_shadow_blobs(f, fy, b);
+    double y = fy + 0.002 * H;
+    for (int i = 0; i < n; i++) add_blob(s, b[i].x, y, b[i].z, b[i].r, b[i].alpha);
+    free(b);
     return 0;
 }
 
@@ -330,35 +343,34 @@ static int grow_rect(const scene_panel *p, const scene_figure *f, double b[4])
  * add_shadow draws, as 16-gons slightly larger than the drawn 20-gons). */
 static int grow_shadow(const scene_panel *p, const scene_figure *f, double b[4])
 {
-    double H = f->scale_cm > 0 ? f->scale_cm : 170, fy = p->floor_y;
-    double cx = 0, cz = 0;
-    for (int j = 0; j < f->njoints; j++) {
-        cx += f->joints[3 * j];
-        cz += f->joints[3 * j + 2];
+    scene_blob *bl = malloc(sizeof *bl * (size_t)(f->njoints + 1));
+    if (!bl) return -1;   /* the whole viewport then */
+    int n = scene_shadow_blobs(f, p->floor_y, bl), ret = 0;
+    for (int i = 0; i < n && ret == 0; i++) {
+        int r[4];
+        if (scene_blob_rect(p, &bl[i], r) < 0) { ret = -1; break; }
+        if (r[0] < b[0]) b[0] = r[0];
+        if (r[1] < b[1]) b[1] = r[1];
+        if (r[2] > b[2]) b[2] = r[2];
+        if (r[3] > b[3]) b[3] = r[3];
     }
-    cx /= f->njoints;
-    cz /= f->njoints;
-    double reach = 0.22 * H;
-    for (int j = -1; j < f->njoints; j++) {
-        double x = cx, z = cz, r = 0.28 * H;
-        if (j >= 0) {
-            double h = f->joints[3 * j + 1] - fy;
-            if (h > reach) continue;
-            double k = 1 - fmax(0, h) / reach;
-            x = f->joints[3 * j];
-            z = f->joints[3 * j + 2];
-            r = 0.07 * H * (1.6 - 0.6 * k);
-        }
-        r *= 1.03;   /* 1 / cos(pi / 16): the 16-gon holds the circle */
-        for (int i = 0; i < 16; i++) {
-            double q[3] = { x + r * cos(SC_PI * i / 8), fy, z + r * sin(SC_PI * i / 8) }, px, py;
-            if (cam_project(p->view, q, p->vp[2], p->vp[3], &px, &py) < 0) return -1;
-            if (px - 2 < b[0]) b[0] = px - 2;
-            if (py - 2 < b[1]) b[1] = py - 2;
-            if (px + 2 > b[2]) b[2] = px + 2;
-            if (py + 2 > b[3]) b[3] = py + 2;
-        }
+    free(bl);
+    return ret;
+}
+
+int scene_blob_rect(const scene_panel *p, const scene_blob *bl, int box[4])
+{
+    double b[4] = { 1e30, 1e30, -1e30, -1e30 };
+    double r = bl->r * 1.03;   /* 1 / cos(pi / 16): the 16-gon holds the circle */
+    for (int i = 0; i < 16; i++) {
+        double q[3] = { bl->x + r * cos(SC_PI * i / 8), p->floor_y, bl->z + r * sin(SC_PI * i / 8) }, px, py;
+        if (cam_project(p->view, q, p->vp[2], p->vp[3], &px, &py) < 0) return -1;
+        if (px - 2 < b[0]) b[0] = px - 2;
+        if (py - 2 < b[1]) b[1] = py - 2;
+        if (px + 2 > b[2]) b[2] = px + 2;
+        if (py + 2 > b[3]) b[3] = py + 2;
     }
+    for (int k = 0; k < 4; k++) box[k] = (int)(k < 2 ? floor(b[k]) : ceil(b[k]));
     return 0;
 }
 
@@ -423,8 +435,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
     dist = sqrt(dist);
-    /* output pixels per cm at the target */
-    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist / (p->px_scale > 0 ? p->px_scale : 1);
+    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
 
     /* Light fixed relative to the camera: from upper left, in front. */
     const double *m = v->view;

@@ -54,8 +54,6 @@ typedef struct scene_panel {
     scene_figure fig;       /* the opaque figure */
     scene_figure ghost;     /* optional translucent figure (joints NULL → none) */
     int no_shadow;          /* 1 → no contact shadow */
-    double px_scale;        /* target pixels per output pixel (supersampling), so the
-                               level of detail follows the output; 0 → 1 */
 } scene_panel;
 
 /* Background colour of the panels (RGB in 0..1): the floor's fog and sky
@@ -77,6 +75,23 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
  * Returns 1, or 0 when no figure is in view (rect then empty). A joint
  * behind or very near the camera gives the whole viewport. */
 int scene_figure_rect(const scene_panel *p, int rect[4]);
+
+/* One soft round shadow on the floor: centre (x, z) in cm, radius r cm,
+ * darkness alpha at the centre falling linearly to 0 at the rim, colour
+ * scene_shadow_rgb. */
+typedef struct scene_blob { double x, z, r, alpha; } scene_blob;
+extern const float scene_shadow_rgb[3];
+
+/* The shadow blobs of figure f over a floor at height fy, in drawing order
+ * (each laid "over" the ones before): out needs f->njoints + 1 entries.
+ * Returns their number (0 without a figure). The GL shadow layer draws
+ * exactly these; floor.h's floor_shadow draws them on the CPU. */
+int scene_shadow_blobs(const scene_figure *f, double fy, scene_blob *out);
+
+/* The pixel box {x0, y0, x1, y1} (top-down, viewport pixels, unclipped)
+ * around blob b seen in panel p, with a margin. Returns 0, or -1 when part
+ * of it is behind the camera. */
+int scene_blob_rect(const scene_panel *p, const scene_blob *b, int box[4]);
 
 /* Clears the whole current target (colour and depth) to rgb, opaque, or,
  * with rgb NULL, to transparent black (figures then come out premultiplied). */

@@ -52,6 +52,8 @@ struct video_renderer {
     floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
     struct gspan { int y, x0, x1; } *gutter;   /* GL rows (bottom-up): pixels of no panel and no title */
     int ngutter;
+    scene_blob *blobs;       /* njoints + 1: one panel's shadow blobs */
+    uint8_t shadow_bgr[3];
 };
 
 /* The GL target of a width x height video: twice the size with
@@ -95,6 +97,7 @@ static void *prepare_main(void *arg)
         .ghost = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
                    .rgba = { 0.9f, 0.5f, 0.1f, GHOST_ALPHA }, .scale_cm = 170 },
     };
+    sp.layers = SCENE_FIGURES;   /* as the renderer draws (its shadows are on the CPU) */
     static uint8_t px[64 * 64 * 4];
     gl_bind(0);
     gl_clear_rect(rect);
@@ -288,12 +291,15 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
         if (r->L.panel[i].h > r->fh) r->fh = r->L.panel[i].h;
     }
     r->floor = malloc((size_t)r->fw * r->fh * 4);
+    r->blobs = malloc(sizeof *r->blobs * (size_t)(d->njoints + 1));
+    for (int k = 0; k < 3; k++)
+        r->shadow_bgr[k] = (uint8_t)(scene_shadow_rgb[2 - k] * 255 + 0.5f);
     r->ss = d->no_antialias ? 1 : 2;
     r->glbuf = malloc((size_t)r->W * r->H * 4 * (size_t)(r->ss * r->ss));
     /* at most one span per gap between panels per row */
     r->gutter = malloc(sizeof *r->gutter * (size_t)r->H * (size_t)(d->npanels + 1));
     unsigned char *cov = malloc((size_t)r->W);
-    if (!r->floor || !r->glbuf || !r->gutter || !cov) {
+    if (!r->floor || !r->glbuf || !r->gutter || !cov || !r->blobs) {
         free(cov);
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
         goto fail;
@@ -476,10 +482,10 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     if ((ret = gl_begin(&gt, err)) < 0)
         return ret;
     /* The frame is put together on the CPU: gutters, then every panel's
-     * floor (floor.h, one image shared by all panels), then the figures and
-     * their shadows, which GL draws over a transparent background only
-     * inside the rectangle around each figure, composited over the floor,
-     * then the text. Outside those rectangles GL does nothing at all. */
+     * floor (floor.h, one image shared by all panels) with its figure's
+     * contact shadows, then the figures, which GL draws over a transparent
+     * background only inside the rectangle around each, composited over
+     * the floor, then the text. Outside those rectangles GL does nothing. */
     double s = src_frame(r, k);
     int rects[LAYOUT_MAX_PANELS][4];
     memset(rects, 0, sizeof rects);
@@ -492,18 +498,40 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     /* One floor image for every panel: the panels of a grid differ in size
      * by a pixel at most (1280 / 3), which moves the floor by under half a
      * pixel; each panel takes a centred crop of it. */
-    {
-        double tgt[3];
-        cam_track_at(&r->track, s, tgt);
-        floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
-    }
+    double tgt[3];
+    cam_track_at(&r->track, s, tgt);
+    floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
     for (int i = 0; i < d->npanels; i++) {
         const layout_rect *pr = &r->L.panel[i];
         uint8_t *dst = bgra + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
-        int oy = r->fh - pr->h;
+        int ox = (r->fw - pr->w) / 2, oy = (r->fh - pr->h) / 2;
         for (int y = 0; y < pr->h; y++)
-            memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy / 2) * r->fw + (size_t)((r->fw - pr->w) / 2)) * 4,
+            memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy) * r->fw + (size_t)ox) * 4,
                    4 * (size_t)pr->w);
+        /* The contact shadows, on the CPU too: each floor pixel's ground
+         * point is in the floor table, and a soft blob needs no
+         * supersampling. */
+        cam_view v;
+        scene_panel sp;
+        panel_scene(r, k, i, s, &v, &sp);
+        int nb = scene_shadow_blobs(&sp.fig, r->floor_y, r->blobs);
+        for (int b = 0; b < nb; b++) {
+            int box[4];
+            if (scene_blob_rect(&sp, &r->blobs[b], box) < 0) {
+                box[0] = box[1] = 0;   /* partly behind the camera: test every pixel */
+                box[2] = pr->w;
+                box[3] = pr->h;
+            } else {
+                int y0 = pr->h - box[3], y1 = pr->h - box[1];   /* top-down → bottom-up */
+                box[1] = y0 < 0 ? 0 : y0;
+                box[3] = y1 > pr->h ? pr->h : y1;
+                if (box[0] < 0) box[0] = 0;
+                if (box[2] > pr->w) box[2] = pr->w;
+            }
+            const scene_blob *sb = &r->blobs[b];
+            floor_blob fb = { sb->x, sb->z, sb->r, sb->alpha, { r->shadow_bgr[0], r->shadow_bgr[1], r->shadow_bgr[2] } };
+            floor_table_blob(r->ft, tgt[0], tgt[2], &fb, box, ox, oy, dst, stride);
+        }
     }
     /* Figures and shadows. Antialiasing is 2x2 supersampling: GL draws at
      * twice the frame's resolution (only inside the rectangles) and each
@@ -517,13 +545,13 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
         cam_view v;
         scene_panel sp;
         panel_scene(r, k, i, s, &v, &sp);
+        sp.layers = SCENE_FIGURES;   /* the shadows are on the floor already */
         memset(qr[i], 0, sizeof qr[i]);
         if (!scene_figure_rect(&sp, rects[i])) continue;
         for (int j = 0; j < 4; j++) {
             qr[i][j] = rects[i][j] * q;
             sp.vp[j] *= q;
         }
-        sp.px_scale = q;
         gl_clear_rect(qr[i]);
         memcpy(sp.scissor, qr[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
@@ -558,6 +586,7 @@ void video_renderer_destroy(video_renderer *r)
     free(r->gpose);
     free(r->bg);
     free(r->glbuf);
+    free(r->blobs);
     free(r->gutter);
     free(r->floor);
     floor_table_destroy(r->ft);

@@ -25,9 +25,9 @@
  * the lowest sphere just touches it). Azimuth is in the world frame: 0° puts
  * the camera on the +Z side of the target looking towards -Z, 90° on +X.
  * Without camera_set the renderer picks a three-quarter front view of the
- * direction of travel (60° off it) at 12° elevation. The floor is computed
- * on the CPU (floor.h); GL draws only the figures and their shadows, inside
- * the rectangle around each. Antialiasing is 2×2 supersampling of those
+ * direction of travel (60° off it) at 12° elevation. The floor and the
+ * contact shadows are computed on the CPU (floor.h); GL draws only the
+ * figures, inside the rectangle around each. Antialiasing is 2×2 supersampling of those
  * rectangles (4 samples per pixel, ordered grid): on llvmpipe that costs
  * less than its 4× MSAA, and it offers no 2× mode.
  *
