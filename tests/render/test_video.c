@@ -488,6 +488,62 @@ static void test_camera_follows_or_stays(void **state)
     }
 }
 
+/* The floor is seen through the same camera as the figures and follows
+ * it: at tile centres around the walker (away from its shadow and body),
+ * projected with the renderer's own camera, the odd tiles are the lighter
+ * ones, at the first and the last frame (the camera has moved ~1 m). */
+static void test_floor_under_camera(void **state)
+{
+    fixture *f = *state;
+    enum { W = 640, H = 360 };
+    video_desc d = base_desc(f, NULL, W, H, 1);
+    video_renderer *r = NULL;
+    mr_err err = {0};
+    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
+    layout L;
+    assert_int_equal(layout_compute(&(layout_desc){ .width = W, .height = H, .npanels = 1 }, &L, &err), 0);
+    uint8_t *img = malloc((size_t)W * H * 4);
+    double fy = video_renderer_floor(r);
+    int last = video_renderer_frames(r) - 1;
+    for (int k = 0; k <= last; k += last) {
+        assert_int_equal(video_renderer_draw(r, k, img, &err), 0);
+        const double *pose = video_renderer_pose(r, k, 0);
+        double rx = pose[0], rz = pose[2], bx0 = 1e9, bx1 = -1e9, by0 = 1e9, by1 = -1e9;
+        for (int j = 0; j < WALK_NJ; j++) {
+            double x, y;
+            if (video_project(r, k, 0, pose + 3 * j, &x, &y) < 0) continue;
+            if (x < bx0) bx0 = x;
+            if (x > bx1) bx1 = x;
+            if (y < by0) by0 = y;
+            if (y > by1) by1 = y;
+        }
+        double sum[2] = { 0, 0 };
+        int n[2] = { 0, 0 };
+        for (int i = -8; i <= 8; i++)
+            for (int j = -8; j <= 8; j++) {
+                double p[3] = { (floor(rx / 50) + i + 0.5) * 50, fy, (floor(rz / 50) + j + 0.5) * 50 };
+                double g = hypot(p[0] - rx, p[2] - rz), x, y;
+                if (g < 90 || g > 260) continue;   /* off the shadows, before the fog */
+                if (video_project(r, k, 0, p, &x, &y) < 0) continue;
+                if (x < L.panel[0].x + 6 || x > L.panel[0].x + L.panel[0].w - 6 ||
+                    y < L.label[0].y + L.label[0].h + 6 || y > L.panel[0].y + L.panel[0].h - 6)
+                    continue;
+                if (x > bx0 - 15 && x < bx1 + 15 && y > by0 - 15 && y < by1 + 15) continue;   /* the body */
+                const uint8_t *q = img + ((size_t)(H - 1 - (int)y) * W + (size_t)x) * 4;
+                int odd = ((int)floor(p[0] / 50) + (int)floor(p[2] / 50)) & 1;
+                sum[odd] += q[1];
+                n[odd]++;
+            }
+        assert_true(n[0] >= 4 && n[1] >= 4);
+        /* 0.09 of 255 apart without fog; allow a little fog */
+        if (sum[1] / n[1] - sum[0] / n[0] < 15)
+            fail_msg("frame %d: odd tiles %.1f, even %.1f (%d, %d samples)", k, sum[1] / n[1],
+                     sum[0] / n[0], n[1], n[0]);
+    }
+    free(img);
+    video_renderer_destroy(r);
+}
+
 /* One source frame: one output frame, still a valid MP4. */
 static void test_single_frame(void **state)
 {
@@ -525,6 +581,7 @@ int main(void)
         cmocka_unit_test(test_stills_and_progress),
         cmocka_unit_test(test_ghost_overlay),
         cmocka_unit_test(test_camera_follows_or_stays),
+        cmocka_unit_test(test_floor_under_camera),
         cmocka_unit_test(test_single_frame),
     };
     return cmocka_run_group_tests(tests, setup, global_teardown);
