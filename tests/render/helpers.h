@@ -126,8 +126,11 @@ static inline int dec_video(const char *path, dec_info *info, int want, uint8_t 
         while (avcodec_receive_frame(c, fr) == 0) {
             if (info->nframes == want && rgb) {
                 *rgb = malloc((size_t)fr->width * fr->height * 3);
+                /* ACCURATE_RND: swscale's fast yuv420p -> RGB24 path
+                 * converts 8 pixels at a time and leaves the last columns
+                 * of a width like 100 unwritten */
                 struct SwsContext *sw = sws_getContext(fr->width, fr->height, fr->format, fr->width,
-                                                       fr->height, AV_PIX_FMT_RGB24, SWS_POINT, NULL, NULL, NULL);
+                                                       fr->height, AV_PIX_FMT_RGB24, SWS_POINT | SWS_ACCURATE_RND, NULL, NULL, NULL);
                 uint8_t *dst[4] = { *rgb, NULL, NULL, NULL };
                 int ds[4] = { fr->width * 3, 0, 0, 0 };
                 sws_scale(sw, (const uint8_t *const *)fr->data, fr->linesize, 0, fr->height, dst, ds);

@@ -25,13 +25,14 @@ static void fill(uint8_t *b, int w, int h, int k)
         }
 }
 
-static void test_roundtrip(void **state)
+/* W: 96 goes through the converter's SIMD path only, 100 also through its
+ * scalar tail (the last 4 columns), checked there too. */
+static void roundtrip(int W)
 {
-    (void)state;
     char path[512];
-    snprintf(path, sizeof path, "%s/enc_rt.mp4", tmpdir());
+    snprintf(path, sizeof path, "%s/enc_rt%d.mp4", tmpdir(), W);
     remove(path);
-    int W = 96, H = 64;
+    int H = 64;
     uint8_t *b = malloc((size_t)W * H * 4);
     enc *e = NULL;
     mr_err err = {0};
@@ -65,8 +66,18 @@ static void test_roundtrip(void **state)
     /* Limited-range BT.601 both ways: colours within a few levels. */
     assert_true(abs(top[0] - 200) < 12 && abs(top[1] - 40) < 12 && abs(top[2] - 30) < 12);
     assert_true(abs(bot[0] - 20) < 12 && abs(bot[1] - 60) < 12 && abs(bot[2] - 190) < 12);
+    const uint8_t *tr = rgb + ((size_t)(H / 4) * W + W - 2) * 3, *br = rgb + ((size_t)(3 * H / 4) * W + W - 2) * 3;
+    assert_true(abs(tr[0] - 200) < 12 && abs(tr[1] - 40) < 12 && abs(tr[2] - 30) < 12);
+    assert_true(abs(br[0] - 20) < 12 && abs(br[1] - 60) < 12 && abs(br[2] - 190) < 12);
     free(rgb);
     free(b);
+}
+
+static void test_roundtrip(void **state)
+{
+    (void)state;
+    roundtrip(96);
+    roundtrip(100);
 }
 
 static void test_close_without_finish_removes_temp(void **state)
