@@ -465,7 +465,12 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glDisable(GL_BLEND);
     }
     if ((layers & SCENE_FIGURES) && p->fig.joints) {
-        /* No face culling: the cylinders are open tubes, seen from both sides. */
+        /* Back faces culled: spheres are closed, and the open ends of the
+         * tubes lie inside the joint spheres (radius 0.026 H against
+         * 0.021 H), so a tube's inside is never in view; half the
+         * fragments. Triangles wind counter-clockwise seen from outside. */
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
         if (add_figure(s, &L, &p->fig, ppc) < 0) goto nomem;
         flush(s);
     }
@@ -494,9 +499,11 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glDisable(GL_BLEND);
     }
     glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_CULL_FACE);
     return 0;
 nomem:
     s->n = s->ni = 0;
     glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_CULL_FACE);
     return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene: out of memory for geometry");
 }
