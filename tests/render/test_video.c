@@ -544,6 +544,34 @@ static void test_floor_under_camera(void **state)
     video_renderer_destroy(r);
 }
 
+/* video_prepare makes the context on a thread of its own; a video of the
+ * prepared size, then one of another size (the buffers are re-made), and
+ * a prepare no video follows (waited for) all work. */
+static void test_prepare(void **state)
+{
+    fixture *f = *state;
+    char path[512];
+    path_in_tmp(path, sizeof path, "prepared.mp4");
+    mr_err err = {0};
+    assert_int_equal(video_prepare(320, 180, 0), 0);
+    assert_int_equal(video_prepare(320, 180, 0), 0);   /* one runs: a no-op */
+    video_desc d = base_desc(f, path, 320, 180, 2);
+    if (video_render(&d, &err)) fail_msg("%s", err.msg);
+    dec_info info;
+    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    assert_int_equal(info.nframes, video_output_frames(f->n, 120, 30));
+    assert_int_equal(video_prepare(640, 360, 1), 0);
+    d = base_desc(f, path, 320, 180, 2);
+    if (video_render(&d, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    assert_int_equal(info.width, 320);
+    assert_int_equal(video_prepare(320, 180, 0), 0);
+    video_prepare_wait();
+    video_prepare_wait();   /* none runs: a no-op */
+    assert_int_equal(video_prepare(15, 180, 0), -1);
+    assert_int_equal(video_prepare(9000, 180, 0), -1);
+}
+
 /* One source frame: one output frame, still a valid MP4. */
 static void test_single_frame(void **state)
 {
@@ -582,6 +610,7 @@ int main(void)
         cmocka_unit_test(test_ghost_overlay),
         cmocka_unit_test(test_camera_follows_or_stays),
         cmocka_unit_test(test_floor_under_camera),
+        cmocka_unit_test(test_prepare),
         cmocka_unit_test(test_single_frame),
     };
     return cmocka_run_group_tests(tests, setup, global_teardown);
