@@ -306,21 +306,6 @@ int floor_draw(const cam_view *v, int w, int h, double floor_y, const float bg[3
     return 0;
 }
 
-void floor_composite(uint8_t *dst, const uint8_t *bg, size_t n)
-{
-    for (size_t i = 0; i < n; i++, dst += 4, bg += 4) {
-        unsigned a = dst[3];
-        if (a == 255)
-            continue;
-        unsigned ia = 255 - a;
-        for (int k = 0; k < 3; k++) {
-            unsigned v = dst[k] + (ia * bg[k] + 127) / 255;
-            dst[k] = (uint8_t)(v > 255 ? 255 : v);
-        }
-        dst[3] = 255;
-    }
-}
-
 void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n)
 {
     for (size_t i = 0; i < n; i++, dst += 4, fig += 4) {

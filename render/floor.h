@@ -7,18 +7,19 @@
  * directly: every pixel's ray meets the plane y = floor_y at a point whose
  * tile parity gives the colour, box-filtered over the pixel's footprint (no
  * shimmer in the distance), faded into the background colour with the same
- * linear fog the GL path used. GL then renders only shadows and figures
- * over a transparent background (premultiplied alpha), and floor_composite
- * (or floor_composite_over, in place on the floor) lays that over the floor.
+ * linear fog the GL path used. The contact shadows are laid on it here too
+ * (floor_table_blob); GL renders only the figures over a transparent
+ * background (premultiplied alpha), and floor_composite_over lays them
+ * over the floor, in place.
  * A video's camera only slides, so it uses floor_table_* below: the
  * per-pixel geometry once, one cheap pass per frame.
  *
  *     floor_draw(&view, w, h, floor_y, bg, img, w * 4);   // one panel
- *     floor_composite(frame, background, npixels);         // figures over it
+ *     floor_composite_over(floor_img, figures, npixels);   // figures over it
  *
  * Pixels are B,G,R,A bytes, rows bottom-up (OpenGL order). floor_draw
- * needs a little scratch memory (two rows of doubles) and returns -1 only
- * when it cannot get it.
+ * needs scratch memory (a table, see below) and returns -1 only when it
+ * cannot get it.
  */
 #ifndef MR_RENDER_FLOOR_H
 #define MR_RENDER_FLOOR_H
@@ -72,14 +73,9 @@ typedef struct floor_blob { double x, z, r, alpha; uint8_t bgr[3]; } floor_blob;
 void floor_table_blob(const floor_table *t, double tx, double tz, const floor_blob *bl,
                       const int box[4], int ox, int oy, uint8_t *img, size_t stride);
 
-/* dst = dst + (1 - alpha(dst)) * bg for n pixels: dst holds premultiplied
- * figures over a transparent background, bg is opaque; the result is
- * opaque. */
-void floor_composite(uint8_t *dst, const uint8_t *bg, size_t n);
-
-/* The same "over" in place on the floor: dst = fig + (1 - alpha(fig)) * dst
- * for n pixels, fig premultiplied, dst opaque (and left alone where fig is
- * transparent). */
+/* Premultiplied "over" in place on the floor: dst = fig + (1 - alpha(fig))
+ * * dst for n pixels, fig premultiplied, dst opaque (and left alone where
+ * fig is transparent). */
 void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n);
 
 /* floor_composite_over of a layer drawn at twice the resolution: fig

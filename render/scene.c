@@ -158,17 +158,6 @@ void scene_destroy(scene *s)
     free(s);
 }
 
-void scene_clear(int width, int height, const float rgb[3])
-{
-    glDisable(GL_SCISSOR_TEST);
-    glViewport(0, 0, width, height);
-    if (rgb)
-        glClearColor(rgb[0], rgb[1], rgb[2], 1);
-    else
-        glClearColor(0, 0, 0, 0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-}
-
 /* ---- shading ------------------------------------------------------------ */
 
 typedef struct light { double l[3], h[3]; } light;
@@ -453,7 +442,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints) {
         glEnable(GL_BLEND);
         /* alpha accumulates as coverage, so a frame cleared to transparent
-         * holds premultiplied colour (floor_composite lays it on the floor) */
+         * holds premultiplied colour (floor_composite_over lays it on the floor) */
         glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);
         glEnable(GL_POLYGON_OFFSET_FILL);
@@ -488,7 +477,7 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glEnable(GL_BLEND);
         /* alpha accumulates as coverage, so a frame cleared to transparent
-         * holds premultiplied colour (floor_composite lays it on the floor) */
+         * holds premultiplied colour (floor_composite_over lays it on the floor) */
         glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthFunc(GL_EQUAL);
         glDepthMask(GL_FALSE);

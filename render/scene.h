@@ -6,8 +6,10 @@
  * Shading is computed per vertex on the CPU (ambient + diffuse + a little
  * specular from a light fixed relative to the camera), so the GL state stays
  * fixed-function and simple; all geometry of a panel goes out in a few
- * glDrawArrays calls from client-side arrays. Under the figure lie soft
- * dark blobs whose darkness grows as joints near the floor. A ghost figure
+ * glDrawArrays calls from client-side arrays; back faces are culled. Under
+ * the figure lie soft dark blobs whose darkness grows as joints near the
+ * floor (scene_shadow_blobs lists them; the video renderer lays them on
+ * its CPU floor, floor.h, and asks GL for the figures only). A ghost figure
  * is drawn translucent (depth pre-pass, so only its front surface blends,
  * once). Blending keeps alpha as coverage, so drawn over a transparent
  * clear the result is premultiplied colour, ready to be laid over the
@@ -65,7 +67,7 @@ int scene_create(scene **out, mr_err *err);
 void scene_destroy(scene *s);
 
 /* Draws the panel's layers into the currently bound framebuffer, inside its
- * scissor rectangle (nothing is cleared: see scene_clear).
+ * scissor rectangle (nothing is cleared: see gl_clear_rect).
  * Returns 0, MR_EARG, or MR_ENOMEM. */
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
 
@@ -92,9 +94,5 @@ int scene_shadow_blobs(const scene_figure *f, double fy, scene_blob *out);
  * around blob b seen in panel p, with a margin. Returns 0, or -1 when part
  * of it is behind the camera. */
 int scene_blob_rect(const scene_panel *p, const scene_blob *b, int box[4]);
-
-/* Clears the whole current target (colour and depth) to rgb, opaque, or,
- * with rgb NULL, to transparent black (figures then come out premultiplied). */
-void scene_clear(int width, int height, const float rgb[3]);
 
 #endif

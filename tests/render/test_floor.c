@@ -125,8 +125,8 @@ static void test_composite_2x2(void **state)
     assert_int_equal(flo[11], 255);
 }
 
-/* Premultiplied over opaque, both ways round: floor_composite keeps the
- * result in the figure layer, floor_composite_over in the floor. */
+/* Premultiplied over opaque, in place on the floor: transparent keeps the
+ * floor, opaque the figure, half coverage mixes them. */
 static void test_composite_over(void **state)
 {
     (void)state;
@@ -139,26 +139,12 @@ static void test_composite_over(void **state)
     assert_memory_equal(flo, want, 12);
 }
 
-/* Premultiplied over opaque: transparent shows the floor, opaque keeps the
- * figure, half coverage mixes them. */
-static void test_composite(void **state)
-{
-    (void)state;
-    uint8_t dst[12] = { 0, 0, 0, 0,  10, 20, 30, 255,  50, 0, 100, 128 };
-    const uint8_t bg[12] = { 200, 100, 50, 255,  200, 100, 50, 255,  200, 100, 50, 255 };
-    floor_composite(dst, bg, 3);
-    const uint8_t want[12] = { 200, 100, 50, 255,  10, 20, 30, 255,
-                               (uint8_t)(50 + (127 * 200 + 127) / 255), (uint8_t)(0 + (127 * 100 + 127) / 255),
-                               (uint8_t)(100 + (127 * 50 + 127) / 255), 255 };
-    assert_memory_equal(dst, want, 12);
-}
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tile_parity_from_above),
         cmocka_unit_test(test_horizon_and_fog),
-        cmocka_unit_test(test_composite),
         cmocka_unit_test(test_table_slides),
         cmocka_unit_test(test_composite_over),
         cmocka_unit_test(test_composite_2x2),
