@@ -5,7 +5,7 @@
  *   render alone   video_renderer_draw: CPU floor, GL figures (2x2
  *                  supersampled) + readback + compositing + labels, into
  *                  memory, no encoding
- *   encode alone   the pre-rendered frames through yuv420p conversion + x264
+ *   encode alone   the pre-rendered frames through swscale + x264
  *                  + MP4 mux
  *   whole          video_render: render thread + encode thread, to an MP4
  *
@@ -200,7 +200,7 @@ int main(void)
            la[0], la[1], la[2]);
     printf("  render alone, AA on (2x2 supersampled figures): %6.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
     printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
-    printf("  encode alone (yuv420p + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
+    printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
     printf("  whole, video_render, AA on                   : %7.1f fps  (%.1f ms CPU/frame)\n", w_fps, wcpu);
     printf("  whole, video_render, AA off                  : %7.1f fps  (%.1f ms CPU/frame)\n", wn_fps, wncpu);
     double q1 = w_fps / e_fps, q2 = r_fps / e_fps;

@@ -5,13 +5,11 @@
 #include <libavformat/avformat.h>
 #include <libavutil/opt.h>
 #include <libavutil/imgutils.h>
+#include <libswscale/swscale.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
 
 struct enc {
     AVFormatContext *oc;
@@ -19,6 +17,7 @@ struct enc {
     AVStream *st;
     AVFrame *frame;
     AVPacket *pkt;
+    struct SwsContext *sws;
     int width, height, nframes, finished, opened_io, header;
     char *path, *tmp;
 };
@@ -30,108 +29,6 @@ int enc_temp_name(const char *path, char *buf, size_t n)
     const char *base = slash ? slash + 1 : path;
     int w = snprintf(buf, n, "%.*s.%s.part-%ld", dirlen, path, base, (long)getpid());
     return (w < 0 || (size_t)w >= n) ? -1 : 0;
-}
-
-
-/* ---- BGRA -> yuv420p ------------------------------------------------------
- * BT.601, limited range, 8-bit fixed point (the usual 66/129/25 weights);
- * chroma from the mean of each 2x2 block. Offsets keep every intermediate
- * non-negative and below 2^16, so the SSE2 path (unsigned 16-bit lanes)
- * and the scalar one give the same bytes. Against swscale's bilinear
- * conversion: luma within 1 level, chroma within 8 at sharp edges (where
- * the two place and filter chroma differently); 0.5 against 3.2 ms CPU for
- * a 1280x720 frame. */
-static inline uint8_t luma(int r, int g, int b)
-{
-    return (uint8_t)((66 * r + 129 * g + 25 * b + 128 + (16 << 8)) >> 8);
-}
-static inline uint8_t chroma_u(int r, int g, int b)
-{
-    return (uint8_t)((112 * b - 38 * r - 74 * g + 128 + (128 << 8)) >> 8);
-}
-static inline uint8_t chroma_v(int r, int g, int b)
-{
-    return (uint8_t)((112 * r - 94 * g - 18 * b + 128 + (128 << 8)) >> 8);
-}
-
-#ifdef __SSE2__
-/* B, G, R of 8 BGRA pixels as 16-bit lanes. */
-static inline void chans8(const uint8_t *p, __m128i *b, __m128i *g, __m128i *r)
-{
-    const __m128i m = _mm_set1_epi32(0xff);
-    __m128i a0 = _mm_loadu_si128((const __m128i *)(const void *)p);
-    __m128i a1 = _mm_loadu_si128((const __m128i *)(const void *)(p + 16));
-    *b = _mm_packs_epi32(_mm_and_si128(a0, m), _mm_and_si128(a1, m));
-    *g = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(a0, 8), m), _mm_and_si128(_mm_srli_epi32(a1, 8), m));
-    *r = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(a0, 16), m), _mm_and_si128(_mm_srli_epi32(a1, 16), m));
-}
-
-static inline __m128i dot16(__m128i r, __m128i g, __m128i b, int cr, int cg, int cb, int off)
-{
-    __m128i s = _mm_add_epi16(_mm_mullo_epi16(r, _mm_set1_epi16((short)cr)),
-                              _mm_mullo_epi16(g, _mm_set1_epi16((short)cg)));
-    s = _mm_add_epi16(s, _mm_mullo_epi16(b, _mm_set1_epi16((short)cb)));
-    return _mm_srli_epi16(_mm_add_epi16(s, _mm_set1_epi16((short)off)), 8);
-}
-
-/* The mean of each horizontal pair of two rows' 16 lanes (2 x 8) → 8 lanes. */
-static inline __m128i mean2x2(__m128i a0, __m128i a1, __m128i c0, __m128i c1)
-{
-    const __m128i one = _mm_set1_epi16(1), two = _mm_set1_epi32(2);
-    __m128i s0 = _mm_madd_epi16(_mm_add_epi16(a0, c0), one);
-    __m128i s1 = _mm_madd_epi16(_mm_add_epi16(a1, c1), one);
-    s0 = _mm_srli_epi32(_mm_add_epi32(s0, two), 2);
-    s1 = _mm_srli_epi32(_mm_add_epi32(s1, two), 2);
-    return _mm_packs_epi32(s0, s1);
-}
-#endif
-
-static void bgra_to_yuv420(const uint8_t *bgra, int w, int h, int bottom_up,
-                    uint8_t *Y, int ys, uint8_t *U, int us, uint8_t *V, int vs)
-{
-    for (int y = 0; y < h; y += 2) {
-        const uint8_t *r0 = bgra + (size_t)(bottom_up ? h - 1 - y : y) * (size_t)w * 4;
-        const uint8_t *r1 = y + 1 < h ? bgra + (size_t)(bottom_up ? h - 2 - y : y + 1) * (size_t)w * 4 : r0;
-        uint8_t *y0 = Y + (size_t)y * (size_t)ys, *y1 = y + 1 < h ? y0 + ys : y0;
-        uint8_t *u = U + (size_t)(y / 2) * (size_t)us, *v = V + (size_t)(y / 2) * (size_t)vs;
-        int x = 0;
-#ifdef __SSE2__
-        for (; x + 16 <= w; x += 16) {
-            __m128i b[4], g[4], r[4];
-            chans8(r0 + 4 * x, &b[0], &g[0], &r[0]);
-            chans8(r0 + 4 * x + 32, &b[1], &g[1], &r[1]);
-            chans8(r1 + 4 * x, &b[2], &g[2], &r[2]);
-            chans8(r1 + 4 * x + 32, &b[3], &g[3], &r[3]);
-            __m128i l0 = dot16(r[0], g[0], b[0], 66, 129, 25, 128 + (16 << 8));
-            __m128i l1 = dot16(r[1], g[1], b[1], 66, 129, 25, 128 + (16 << 8));
-            __m128i l2 = dot16(r[2], g[2], b[2], 66, 129, 25, 128 + (16 << 8));
-            __m128i l3 = dot16(r[3], g[3], b[3], 66, 129, 25, 128 + (16 << 8));
-            _mm_storeu_si128((__m128i *)(void *)(y0 + x), _mm_packus_epi16(l0, l1));
-            _mm_storeu_si128((__m128i *)(void *)(y1 + x), _mm_packus_epi16(l2, l3));
-            __m128i mb = mean2x2(b[0], b[1], b[2], b[3]);
-            __m128i mg = mean2x2(g[0], g[1], g[2], g[3]);
-            __m128i mr = mean2x2(r[0], r[1], r[2], r[3]);
-            __m128i cu = dot16(mr, mg, mb, -38, -74, 112, 128 + (128 << 8));
-            __m128i cv = dot16(mr, mg, mb, 112, -94, -18, 128 + (128 << 8));
-            _mm_storel_epi64((__m128i *)(void *)(u + x / 2), _mm_packus_epi16(cu, cu));
-            _mm_storel_epi64((__m128i *)(void *)(v + x / 2), _mm_packus_epi16(cv, cv));
-        }
-#endif
-        for (; x < w; x += 2) {
-            int sb = 0, sg = 0, sr = 0;
-            for (int k = 0; k < 2 && x + k < w; k++) {
-                const uint8_t *a = r0 + 4 * (x + k), *c = r1 + 4 * (x + k);
-                y0[x + k] = luma(a[2], a[1], a[0]);
-                y1[x + k] = luma(c[2], c[1], c[0]);
-                sb += a[0] + c[0];
-                sg += a[1] + c[1];
-                sr += a[2] + c[2];
-            }
-            int mb = (sb + 2) >> 2, mg = (sg + 2) >> 2, mr = (sr + 2) >> 2;
-            u[x / 2] = chroma_u(mr, mg, mb);
-            v[x / 2] = chroma_v(mr, mg, mb);
-        }
-    }
 }
 
 static int av_fail(mr_err *err, int code, int averr, const char *what, const char *path)
@@ -238,6 +135,12 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
         ret = av_fail(err, MR_ENOMEM, r, "frame buffer", NULL);
         goto fail;
     }
+    e->sws = sws_getContext(d->width, d->height, AV_PIX_FMT_BGRA, d->width, d->height,
+                            AV_PIX_FMT_YUV420P, SWS_BILINEAR, NULL, NULL, NULL);
+    if (!e->sws) { ret = mr_err_set(err, MR_EAV, NULL, 0, "cannot create the swscale context"); goto fail; }
+    /* Source full-range RGB, destination BT.601 limited range, as tagged. */
+    sws_setColorspaceDetails(e->sws, sws_getCoefficients(SWS_CS_ITU601), 1,
+                             sws_getCoefficients(SWS_CS_ITU601), 0, 0, 1 << 16, 1 << 16);
 
     if ((r = avio_open(&e->oc->pb, e->tmp, AVIO_FLAG_WRITE)) < 0) {
         ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot write the video: %s", av_err2str(r));
@@ -279,9 +182,11 @@ int enc_write_bgra(enc *e, const uint8_t *bgra, mr_err *err)
 {
     int r = av_frame_make_writable(e->frame);
     if (r < 0) return av_fail(err, MR_EAV, r, "frame not writable", e->path);
-    /* Bottom-up rows: the converter reads them from the last. */
-    bgra_to_yuv420(bgra, e->width, e->height, 1, e->frame->data[0], e->frame->linesize[0],
-                   e->frame->data[1], e->frame->linesize[1], e->frame->data[2], e->frame->linesize[2]);
+    int stride = e->width * 4;
+    /* Bottom-up rows: start at the last row, walk backwards. */
+    const uint8_t *src[4] = { bgra + (size_t)(e->height - 1) * (size_t)stride, NULL, NULL, NULL };
+    const int srcs[4] = { -stride, 0, 0, 0 };
+    sws_scale(e->sws, src, srcs, 0, e->height, e->frame->data, e->frame->linesize);
     e->frame->pts = e->nframes++;
     return drain(e, e->frame, err);
 }
@@ -319,6 +224,7 @@ void enc_close(enc **pe)
     avcodec_free_context(&e->c);
     av_frame_free(&e->frame);
     av_packet_free(&e->pkt);
+    sws_freeContext(e->sws);
     free(e->path);
     free(e->tmp);
     free(e);

@@ -8,9 +8,8 @@
  *     enc_close(&e);            // frees; removes the temporary if not finished
  *
  * Frames are B,G,R,A bytes, width*4 bytes per row, bottom row first (as
- * OpenGL reads them); a converter of its own (SSE2, 6x faster than
- * swscale here) turns them into yuv420p (BT.601, limited range, chroma the
- * mean of each 2x2 block), reading the rows from the last. The stream
+ * OpenGL reads them); swscale converts them to yuv420p (BT.601, limited
+ * range, bilinear), flipping for free through a negative stride. The stream
  * is tagged BT.601 limited range; time base 1/fps; the MP4 is written with
  * movflags=+faststart. x264 runs a fixed number of threads so the same input
  * gives the same bytes.

@@ -25,8 +25,8 @@ static void fill(uint8_t *b, int w, int h, int k)
         }
 }
 
-/* W: 96 goes through the converter's SIMD path only, 100 also through its
- * scalar tail (the last 4 columns), checked there too. */
+/* W: 96 is a multiple of swscale's 8-pixel blocks, 100 is not: its last
+ * columns are checked too. */
 static void roundtrip(int W)
 {
     char path[512];
