@@ -33,6 +33,7 @@ PKG_ANALYSIS := openblas lapacke
 PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
 PKG_TEST     := cmocka
 
+.DEFAULT_GOAL := all
 NODEPS_GOALS := clean deps help
 ifeq ($(filter $(NODEPS_GOALS),$(MAKECMDGOALS)),)
 -include $(O)/pkg.mk
@@ -158,10 +159,11 @@ FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
 fuzz: $(O)/pkg.mk
 	@mkdir -p $(O)/fuzz
 	@for f in $(FUZZ_C); do n=$$(basename $$f .c); \
-	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined \
+	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
 	     $(PC_CFLAGS_SRC) -o $(O)/fuzz/$$n $$f $(SRC_C) $(CORE_C) $(PC_LIBS_SRC) -lm || exit 1; \
 	   mkdir -p $(O)/fuzz/$$n.corpus; \
-	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus tests/fuzz/seeds || exit 1; \
+	   case $$n in fuzz_cfg) seeds=configs;; *) seeds=tests/fuzz/seeds;; esac; \
+	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus $$seeds || exit 1; \
 	 done
 
 demo: $(BIN)

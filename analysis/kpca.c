@@ -159,18 +159,44 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
             }
         }
         m->sigma = sigma;
-        upper_pass(K, m->xx, n, 1, 1.0 / (2.0 * sigma * sigma), threads);
+        double inv = 1.0 / (2.0 * sigma * sigma);
+        if (!isfinite(inv) || !(inv > 0.0)) {
+            ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                             "kpca_fit: sigma = %g cannot be used (1/(2 sigma^2) is %g); use "
+                             "sigma = median", sigma, inv);
+            goto fail;
+        }
+        upper_pass(K, m->xx, n, 1, inv, threads);
     }
-    /* Column means from the upper triangle, then centre in place. */
-    double all = 0.0;
+    /* Column means from the upper triangle, then centre in place; the
+     * largest off-diagonal entry tells a usable Gaussian kernel from one
+     * that is the identity (every pose orthogonal to every other). */
+    double all = 0.0, kmax = 0.0;
+    int finite = 1;
     for (int j = 0; j < n; j++) {
         const double *c = K + (size_t)j * n;
         double s = 0.0;
         for (int i = 0; i < j; i++) {
             s += c[i];
             m->colmean[i] += c[i];
+            if (c[i] > kmax)
+                kmax = c[i];
         }
         m->colmean[j] += s + c[j];
+        finite &= isfinite(s + c[j]);
+    }
+    if (!finite) {
+        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                         "kpca_fit: the kernel matrix is not finite (extreme feature values?)");
+        goto fail;
+    }
+    if (m->kernel == KERNEL_GAUSSIAN && kmax < 1e-12) {
+        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                         "kpca_fit: the kernel has no usable spectrum: with sigma = %g even the "
+                         "two closest of the %d poses have kernel value %.3g, so every pose is "
+                         "orthogonal to every other and nothing can be learned; use "
+                         "sigma = median or a larger sigma", m->sigma, n, kmax);
+        goto fail;
     }
     for (int i = 0; i < n; i++) {
         m->colmean[i] /= n;
@@ -204,8 +230,9 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         rank++;
     if (rank == 0) {
         ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the centred kernel has no positive eigenvalue (all %d poses "
-                         "identical?)", n);
+                         "kpca_fit: the centred kernel has no positive eigenvalue: the %d poses "
+                         "are identical, or sigma = %g is far larger than their distances; use "
+                         "sigma = median", n, m->sigma);
         goto fail;
     }
     m->rank = rank;
@@ -425,11 +452,18 @@ int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, 
             g[i] += (1.0 - sg) / n;
         for (int c = 0; c < dim; c++)
             z[c] = Xhat[q + (size_t)c * ldxh];
-        int it = preimage_fixed_point(md->X, n, n, dim, g, md->sigma,
-                                      po.fp_max_iter > 0 ? po.fp_max_iter : 100,
-                                      po.fp_tol > 0 ? po.fp_tol : 1e-6, z, err);
+        int max_iter = po.fp_max_iter > 0 ? po.fp_max_iter : 100;
+        double tol = po.fp_tol > 0 ? po.fp_tol : 1e-6;
+        int it = preimage_fixed_point(md->X, n, n, dim, g, md->sigma, max_iter, tol, z, err);
         if (it < 0) {
             ret = it;
+            goto fail;
+        }
+        if (it >= max_iter) { /* still moving at the cap: not a pre-image */
+            ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                             "kpca: the fixed-point pre-image of pose %d did not converge in "
+                             "max_iter = %d iterations (tol = %g); raise max_iter or tol, or use "
+                             "preimage = kwok_tsang or learned", q + 1, max_iter, tol);
             goto fail;
         }
         for (int c = 0; c < dim; c++)

@@ -250,6 +250,12 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
                                          cnt + 1, TOKF(p, e));
                         goto fail;
                     }
+                    if (fabs(v) > OUT_MAX_ABS) {
+                        ret = mr_err_set(err, MR_ERANGE, name, line,
+                                         "bone '%s': value %d ('%.*s') has an absurd magnitude "
+                                         "(more than %g)", bn->name, cnt + 1, TOKF(p, e), OUT_MAX_ABS);
+                        goto fail;
+                    }
                     if (cnt < bn->ndof)
                         dst[cnt] = v;
                     cnt++;

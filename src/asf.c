@@ -77,6 +77,10 @@ static int tok_num(asf_state *st, const char *ts, const char *te, double *v, con
     if (!isfinite(*v))
         return mr_err_set(st->err, MR_ENONFINITE, st->name, st->line, "%s: value '%.*s' is not finite",
                           what, (int)(te - ts > 40 ? 40 : te - ts), ts);
+    if (fabs(*v) > OUT_MAX_ABS)
+        return mr_err_set(st->err, MR_ERANGE, st->name, st->line,
+                          "%s: value '%.*s' has an absurd magnitude (more than %g)", what,
+                          (int)(te - ts > 40 ? 40 : te - ts), ts, OUT_MAX_ABS);
     return 0;
 }
 

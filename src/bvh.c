@@ -180,9 +180,14 @@ static int parse_hierarchy(bvh_lex *lx, bone_vec *v, int root)
         }
         if (tok_is(lx, "OFFSET")) {
             double o[3];
-            for (int a = 0; a < 3; a++)
+            for (int a = 0; a < 3; a++) {
                 if ((ret = lex_num(lx, &o[a], "OFFSET")) < 0)
                     return ret;
+                if (fabs(o[a]) > OUT_MAX_ABS)
+                    return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline,
+                                      "OFFSET: '%.*s' has an absurd magnitude (more than %g)",
+                                      TOKF(lx->ts, lx->te), OUT_MAX_ABS);
+            }
             set_offset(&v->b[cur], o);
         } else if (tok_is(lx, "CHANNELS")) {
             double n;
@@ -406,6 +411,12 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
                 if (!isfinite(val)) {
                     ret = mr_err_set(err, MR_ENONFINITE, name, line, "frame %d: value %d is not finite",
                                      f + 1, cnt + 1);
+                    goto fail;
+                }
+                if (fabs(val) > OUT_MAX_ABS) {
+                    ret = mr_err_set(err, MR_ERANGE, name, line,
+                                     "frame %d: value %d has an absurd magnitude (more than %g)",
+                                     f + 1, cnt + 1, OUT_MAX_ABS);
                     goto fail;
                 }
                 if (cnt < nd)

@@ -832,8 +832,10 @@ static int h_method(pstate *p, int mi, const char *sec, const char *key, const c
 static int h_output(pstate *p, const char *key, const char *val)
 {
     cfg *c = p->c;
-    if (!strcmp(key, "dir"))
+    if (!strcmp(key, "dir")) {
+        c->out_dir_line = p->line;
         return get_path(p, "output", key, val, &c->out_dir);
+    }
     if (!strcmp(key, "amc"))
         return get_bool(p, "output", key, val, &c->write_amc);
     if (!strcmp(key, "table"))

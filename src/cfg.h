@@ -120,6 +120,7 @@ typedef struct cfg {
 
     /* [output] */
     char *out_dir;                /* resolved; default "out/<config stem>" (cwd-relative) */
+    int out_dir_line;             /* line of [output] dir, 0 if not given */
     int write_amc, write_table, write_plot;
 
     /* [video] */

@@ -1,6 +1,7 @@
 /* mocaprender: the program. Parses the command line, loads the config and
  * hands both to the pipeline; decides the exit status (0 success, 1 runtime
- * failure, 2 bad usage, config or input). */
+ * failure, 2 bad usage, config or input, 128 + signal number when stopped by
+ * SIGINT (130) or SIGTERM (143)). */
 #include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
@@ -12,19 +13,28 @@
 #include "src/err.h"
 #include "src/pipeline.h"
 
-/* Set by SIGINT/SIGTERM: the pipeline stops at the next frame or step and
- * removes its temporary files, so an interrupted run leaves nothing
- * half-written behind. A second signal kills at once (SA_RESETHAND). */
+/* The signal number of SIGINT/SIGTERM, 0 until one arrives: the pipeline
+ * stops at the next frame or step and removes its temporary files, so an
+ * interrupted run leaves nothing half-written behind; the exit status is then
+ * 128 + the signal number, as a shell reports a process the signal killed. A
+ * second signal kills at once (SA_RESETHAND). */
 static volatile sig_atomic_t interrupted;
 
 static void on_signal(int sig)
 {
-    (void)sig;
-    interrupted = 1;
+    interrupted = sig;
 }
 
 int main(int argc, char **argv)
 {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
     /* llvmpipe allocates and frees megabytes per frame; glibc's heap
      * trimming makes that 2-3.6x slower (see TOOLCHAIN.md) */
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
@@ -49,13 +59,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err.msg);
         return mr_err_exit_status(err.code);
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sa.sa_flags = SA_RESETHAND;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
 
     pipeline_opts po = {
         .out_dir = o.out_dir,
@@ -69,7 +72,7 @@ int main(int argc, char **argv)
     cfg_free(&c);
     if (rc < 0) {
         fprintf(stderr, "%s\n", err.msg);
-        return mr_err_exit_status(rc);
+        return rc == MR_EINTR && interrupted ? 128 + interrupted : mr_err_exit_status(rc);
     }
     return 0;
 }

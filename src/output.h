@@ -42,6 +42,12 @@ int out_mkdirs(const char *dir, mr_err *err);
  * strtod's result. */
 const char *out_scan_double(const char *p, const char *end, double *out);
 
+/* The largest magnitude a number in an ASF, AMC or BVH file may have: a
+ * million degrees, or a million length units (22 km in CMU's units), is no
+ * capture. The parsers reject larger values (MR_ERANGE, "absurd magnitude")
+ * before they can overflow forward kinematics or the analysis. */
+#define OUT_MAX_ABS 1e6
+
 /* Appends value formatted as "%.*g" with `digits` significant digits (1..17)
  * into dst (size cap, NUL-terminated); returns the length written, like
  * snprintf. Negative zero is written as "0". */

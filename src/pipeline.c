@@ -22,6 +22,7 @@
 #include "src/motion.h"
 #include "src/output.h"
 #include "src/skel.h"
+#include "src/stage.h"
 
 /* One loaded motion file, resampled to the analysis rate. */
 typedef struct loaded {
@@ -59,7 +60,10 @@ typedef struct shown {
 typedef struct run {
     const cfg *c;
     const pipeline_opts *o;
-    const char *out_dir;
+    const char *final_dir;  /* the output folder (for messages) */
+    const char *out_dir;    /* where outputs are written: final_dir, then from
+                               stage_open on the staging folder inside it */
+    stage st;               /* moved into final_dir when the whole run succeeded */
     mr_skel *skel;          /* the ASF skeleton, NULL when every motion is BVH */
     loaded *train; int ntrain;
     loaded *test; int ntest;
@@ -67,6 +71,40 @@ typedef struct run {
     shown show;
     int nfeatures;          /* feature columns of the training matrix */
 } run;
+
+/* Re-reports the message in *err (without its "error: " or location prefix)
+ * at file:line with code and a prefix ("[kpca] "), so that a failure deep in
+ * the analysis names the config section to change. Returns code. */
+static int err_at(mr_err *err, int code, const char *file, int line, const char *prefix)
+{
+    char m[sizeof err->msg];
+    const char *s = strstr(err->msg, "error: ");
+    snprintf(m, sizeof m, "%s", s ? s + 7 : err->msg);
+    return mr_err_set(err, code, file, line, "%s%s", prefix, m);
+}
+
+/* What to change when a method's numbers go wrong. */
+static const char *numeric_advice(cfg_method_type t)
+{
+    switch (t) {
+    case CFG_KPCA: return "try sigma = median, a smaller r, or preimage = kwok_tsang";
+    case CFG_ISOMAP: return "try more neighbors or a smaller r";
+    default: return "check the input motions for extreme values";
+    }
+}
+
+/* MR_ENUMERIC naming the method's section when n values are not all
+ * finite; 0 when they are. */
+static int check_finite(const cfg *c, const cfg_method *cm, const char *what, const double *v,
+                        size_t n, mr_err *err)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return mr_err_set(err, MR_ENUMERIC, c->path, cm->line,
+                              "[%s] %s is not finite (NaN or infinite); %s", cm->id, what,
+                              numeric_advice(cm->type));
+    return 0;
+}
 
 static double now_s(void)
 {
@@ -299,6 +337,8 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     for (int mi = 0; mi < c->nmethods; mi++) {
         const cfg_method *cm = &c->methods[mi];
         int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0;
+        char pre[160]; /* "[kpca.fixed] ": prefixes analysis errors */
+        snprintf(pre, sizeof pre, "[%s] ", cm->id);
         if (R->o->cancel && *R->o->cancel) {
             ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
             goto fail;
@@ -319,8 +359,11 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
             fflush(R->o->log);
         }
         double t0 = now_s();
-        if ((ret = reducer_fit(&d, mtr.X, mtr.n, mtr.n, mtr.d, &rd, err)) < 0)
+        if ((ret = reducer_fit(&d, mtr.X, mtr.n, mtr.n, mtr.d, &rd, err)) < 0) {
+            if (ret == MR_ENUMERIC || ret == MR_EGRAPH) /* name the section to change */
+                ret = err_at(err, ret, c->path, cm->line, pre);
             goto fail;
+        }
         double fit_s = now_s() - t0;
         int rank = reducer_rank(rd);
         free(evr);
@@ -339,7 +382,11 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
 
         /* dims: the configured ones, or the variance-chosen rank */
         int ndims = cm->ndims ? cm->ndims : 1;
-        if ((ret = reducer_project(rd, mte.X, mte.n, mte.n, Y, mte.n, err)) < 0) {
+        if ((ret = reducer_project(rd, mte.X, mte.n, mte.n, Y, mte.n, err)) < 0 ||
+            (ret = check_finite(c, cm, "the projection of the test poses", Y,
+                                (size_t)mte.n * (size_t)rank, err)) < 0) {
+            if (ret == MR_ENUMERIC && err->line == 0)
+                ret = err_at(err, ret, c->path, cm->line, pre);
             goto fail;
         }
         for (int di = 0; di < ndims; di++) {
@@ -350,7 +397,12 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                                  cm->id, dim, rank);
                 goto fail;
             }
-            if ((ret = reducer_reconstruct(rd, dim, Y, mte.n, mte.n, Xhat, mte.n, err)) < 0) {
+            char what[96];
+            snprintf(what, sizeof what, "the reconstruction at r = %d", dim);
+            if ((ret = reducer_reconstruct(rd, dim, Y, mte.n, mte.n, Xhat, mte.n, err)) < 0 ||
+                (ret = check_finite(c, cm, what, Xhat, (size_t)mte.n * (size_t)mtr.d, err)) < 0) {
+                if (ret == MR_ENUMERIC && err->line == 0)
+                    ret = err_at(err, ret, c->path, cm->line, pre);
                 goto fail;
             }
             for (int k = 0; k < mte.nmotions; k++) {
@@ -370,6 +422,10 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                              .evr = dim <= rank ? evr[dim - 1] : NAN };
                 metrics_positions(pos_o, pos_r, rec.nframes, rec.skel->nbones,
                                   &r.pos_rms, &r.mpjpe);
+                double errs[3] = { r.angle_rms, r.pos_rms, r.mpjpe };
+                snprintf(what, sizeof what, "the error of '%s' at r = %d", te[k]->name, dim);
+                if ((ret = check_finite(c, cm, what, errs, 3, err)) < 0)
+                    goto fail;
                 if ((ret = add_result(R, &r, err)) < 0) {
                     goto fail;
                 }
@@ -727,7 +783,7 @@ static void print_plan(const run *R)
             fprintf(L, " (by variance %.3g)", cm->var_fraction);
         fprintf(L, "\n");
     }
-    fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->out_dir);
+    fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
     if (c->write_amc)
         fprintf(L, "  amc/<motion>_<method>_r<dim>.amc (reconstructed motions)\n");
     if (c->write_table)
@@ -763,7 +819,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     int ret = 0;
     if (!c)
         return mr_err_set(err, MR_EARG, NULL, 0, "pipeline_run: no configuration");
-    R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
+    R.final_dir = R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
 
     if (c->skeleton && (ret = asf_load(c->skeleton, &R.skel, err)) < 0)
         goto fail;
@@ -831,8 +887,15 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         goto fail;
     }
 
-    if ((ret = out_mkdirs(R.out_dir, err)) < 0)
+    /* Every output goes into a staging folder, moved into place only when
+     * the whole run has succeeded: a failure leaves nothing behind. */
+    if ((ret = stage_open(R.final_dir, &R.st, err)) < 0) {
+        if (ret == MR_EIO) /* a bad output folder is a usage or config error */
+            ret = R.o->out_dir ? err_at(err, MR_EUSAGE, NULL, 0, "-o: ")
+                               : err_at(err, MR_ECONFIG, c->path, c->out_dir_line, "[output] dir: ");
         goto fail;
+    }
+    R.out_dir = R.st.dir;
     if (c->write_amc) {
         char *d = path_join(R.out_dir, "amc");
         ret = d ? out_mkdirs(d, err) : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
@@ -875,9 +938,16 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     double t1 = now_s();
     if (c->video.enabled && (ret = write_video(&R, err)) < 0)
         goto fail;
+    if (R.o->cancel && *R.o->cancel) {
+        ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
+        goto fail;
+    }
+    if ((ret = stage_commit(&R.st, err)) < 0)
+        goto fail;
     logf_(&R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, now_s() - t1,
-          R.out_dir);
+          R.final_dir);
 fail:
+    stage_close(&R.st);
     free(tr);
     free(te);
     if (R.show.panel)

@@ -379,7 +379,7 @@ static void test_still_out_of_range(void **state)
     assert_false(exists(outd));
 }
 
-/* SIGINT mid-run: exit status 1, the message says so, and neither the MP4
+/* SIGINT mid-run: exit status 130 (128 + SIGINT), the message says so, and neither the MP4
  * nor any temporary file is left in the output folder. The signal comes
  * half a second in, after start-up and long before a 1280x720 video of
  * 79 frames is done. */
@@ -416,7 +416,7 @@ static void test_interrupt_leaves_nothing(void **state)
     int st;
     assert_int_equal(waitpid(pid, &st, 0), pid);
     assert_true(WIFEXITED(st));
-    assert_int_equal(WEXITSTATUS(st), 1);
+    assert_int_equal(WEXITSTATUS(st), 130);
     char *log;
     assert_int_equal(out_read_file(logp, &log, &len, NULL), 0);
     assert_non_null(strstr(log, "error: interrupted"));
@@ -434,8 +434,8 @@ static void test_interrupt_leaves_nothing(void **state)
     }
 }
 
-/* An output folder that cannot be created: runtime failure (exit 1), and
- * -o overrides the config's folder. */
+/* An output folder that cannot be created: a usage error (exit 2) found
+ * before any work, and -o overrides the config's folder. */
 static void test_unwritable_output(void **state)
 {
     (void)state;
@@ -445,8 +445,8 @@ static void test_unwritable_output(void **state)
     write_text(blocker, "a file, not a folder\n");
     write_small_config(cfgp, "unused", NULL);
     snprintf(args, sizeof args, "-o %s/sub %s", blocker, cfgp);
-    assert_int_equal(run_bin(args, &out), 1);
-    assert_non_null(strstr(out, "error:"));
+    assert_int_equal(run_bin(args, &out), 2);
+    assert_non_null(strstr(out, "error: -o: cannot create the output folder"));
     free(out);
 }
 
