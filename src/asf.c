@@ -77,7 +77,7 @@ static int tok_num(asf_state *st, const char *ts, const char *te, double *v, con
     if (!isfinite(*v))
         return mr_err_set(st->err, MR_ENONFINITE, st->name, st->line, "%s: value '%.*s' is not finite",
                           what, (int)(te - ts > 40 ? 40 : te - ts), ts);
-    if (fabs(*v) > OUT_MAX_ABS)
+    if (fabs(*v) > OUT_MAX_ABS && strcmp(what, "id") != 0) /* ids have their own check */
         return mr_err_set(st->err, MR_ERANGE, st->name, st->line,
                           "%s: value '%.*s' has an absurd magnitude (more than %g)", what,
                           (int)(te - ts > 40 ? 40 : te - ts), ts, OUT_MAX_ABS);
@@ -578,6 +578,12 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
     if (!saw_root && !saw_bonedata) {
         ret = mr_err_set(err, MR_ESYNTAX, name, st.line ? 1 : 0,
                          "no :root or :bonedata section: not an ASF file");
+        goto fail;
+    }
+    if (st.nbones < 2) {
+        ret = mr_err_set(err, MR_ETRUNC, name, st.line,
+                         "no bones: the :bonedata section is %s (truncated file?)",
+                         saw_bonedata ? "empty" : "missing");
         goto fail;
     }
 

@@ -99,6 +99,10 @@ typedef struct bone_vec {
 
 static int add_bone(bone_vec *v, bvh_lex *lx, int parent, const char *nm, size_t nlen)
 {
+    for (int i = 0; i < v->n; i++)
+        if (strlen(v->b[i].name) == nlen && !memcmp(v->b[i].name, nm, nlen))
+            return mr_err_set(lx->err, MR_EDUPBONE, lx->name, lx->tline, "joint '%.*s' appears twice",
+                              (int)(nlen > 60 ? 60 : nlen), nm);
     if (v->n == v->cap) {
         int ncap = v->cap ? v->cap * 2 : 32;
         mr_bone *nb = realloc(v->b, sizeof(mr_bone) * (size_t)ncap);

@@ -419,7 +419,12 @@ static char *reader(char *str, int num, void *stream)
         return NULL;
     const char *s = p->text + p->pos;
     size_t rem = p->len - p->pos;
-    const char *nl = memchr(s, '\n', rem);
+    /* a line ends at LF, CRLF or a lone CR (old Mac files) */
+    const char *nl = memchr(s, '\n', rem), *cr = memchr(s, '\r', nl ? (size_t)(nl - s) : rem);
+    if (cr && cr + 1 < s + rem && cr[1] != '\n')
+        nl = cr;
+    else if (cr && cr + 1 == s + rem)
+        nl = cr;
     size_t n = nl ? (size_t)(nl - s) : rem;
     p->pos += n + (nl ? 1 : 0);
     p->line++;
@@ -1292,7 +1297,7 @@ int cfg_load(const char *path, cfg *out, mr_err *err)
             break;
     }
     if (ferror(f)) {
-        ret = mr_err_set(err, MR_EIO, path, 0, "read error: %s", strerror(errno));
+        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read the configuration: %s", strerror(errno));
         fclose(f);
         goto fail;
     }

@@ -27,6 +27,11 @@ int out_read_file(const char *path, char **buf, size_t *len, mr_err *err)
         ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot open: %s", strerror(errno));
         goto fail;
     }
+    struct stat sb;
+    if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read: it is a folder, not a file");
+        goto fail;
+    }
     if (fseek(f, 0, SEEK_END) == 0) {
         long sz = ftell(f);
         if (sz > 0)

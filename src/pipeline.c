@@ -177,6 +177,37 @@ static int load_set(run *R, const cfg_file *files, int n, loaded **out, mr_err *
     return 0;
 }
 
+/* Every motion must share the first training motion's skeleton (unless
+ * mixing is allowed) and frame rate: checked here, so that the error names
+ * the config line of the motion that differs. */
+static int check_motions(const run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    const mr_motion *m0 = &R->train[0].m;
+    for (int s = 0; s < 2; s++) {
+        const loaded *set = s ? R->test : R->train;
+        int n = s ? R->ntest : R->ntrain;
+        for (int i = 0; i < n; i++) {
+            const mr_motion *m = &set[i].m;
+            const cfg_file *f = set[i].file;
+            const char *key = s ? "test" : "train";
+            if (m->skel != m0->skel && !c->allow_mixed_skeletons)
+                return mr_err_set(err, MR_ESKEL, c->path, f->line,
+                                  "[data] %s: motion '%s' uses skeleton '%s', but '%s' uses '%s' "
+                                  "(a motion for another skeleton; set [data] "
+                                  "allow_mixed_skeletons = true to mix skeletons with the same "
+                                  "DOF layout)", key, f->stem, m->skel->name ? m->skel->name : "?",
+                                  R->train[0].file->stem, m0->skel->name ? m0->skel->name : "?");
+            if (fabs(m->fps - m0->fps) > 1e-9 * m0->fps)
+                return mr_err_set(err, MR_ECONFIG, c->path, f->line,
+                                  "[data] %s: motion '%s' is at %g fps, but '%s' is at %g fps; set "
+                                  "[data] fps to resample them to one rate", key, f->stem, m->fps,
+                                  R->train[0].file->stem, m0->fps);
+        }
+    }
+    return 0;
+}
+
 static void free_set(loaded *s, int n)
 {
     for (int i = 0; s && i < n; i++) {
@@ -347,6 +378,19 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
             ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
                              "[%s] dims: %d exceeds the %d features / %d training poses",
                              cm->id, rmax, mtr.d, mtr.n);
+            goto fail;
+        }
+        /* neighbourhoods larger than the training set: k must be < N */
+        int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
+        const char *kkey = "neighbors";
+        if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
+            kn = cm->preimage_k;
+            kkey = "preimage_k";
+        }
+        if (kn >= mtr.n) {
+            ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
+                             "[%s] %s: %d, but there are only %d training poses (k must be "
+                             "smaller than N)", cm->id, kkey, kn, mtr.n);
             goto fail;
         }
         reducer_desc d = method_desc(cm, rmax);
@@ -826,7 +870,8 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     R.ntrain = c->ntrain;
     R.ntest = c->ntest;
     if ((ret = load_set(&R, c->train, c->ntrain, &R.train, err)) < 0 ||
-        (ret = load_set(&R, c->test, c->ntest, &R.test, err)) < 0)
+        (ret = load_set(&R, c->test, c->ntest, &R.test, err)) < 0 ||
+        (ret = check_motions(&R, err)) < 0)
         goto fail;
 
     /* The motion shown in the video. */
@@ -891,7 +936,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
      * the whole run has succeeded: a failure leaves nothing behind. */
     if ((ret = stage_open(R.final_dir, &R.st, err)) < 0) {
         if (ret == MR_EIO) /* a bad output folder is a usage or config error */
-            ret = R.o->out_dir ? err_at(err, MR_EUSAGE, NULL, 0, "-o: ")
+            ret = R.o->out_dir ? err_at(err, MR_EUSAGE, "mocaprender", 0, "-o: ")
                                : err_at(err, MR_ECONFIG, c->path, c->out_dir_line, "[output] dir: ");
         goto fail;
     }
