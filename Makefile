@@ -74,6 +74,11 @@ LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
 LIBS_ALL      = $(LIBS_SRC) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
 
 BIN := $(O)/bin/mocaprender
+# The same program linked with tests/fault/fault_hooks.c, whose wrappers
+# fail the n-th allocation or inject NaN on request (test-only; see there).
+FAULT_BIN := $(O)/bin/mocaprender-fault
+FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
+              -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
 .PHONY: all test check bench fuzz demo deps install clean help headers
 all: $(BIN)
@@ -97,6 +102,10 @@ ALL_LIBS = $(LIB_PIPE) $(LIB_SRC) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
 $(BIN): $(call obj,src/main.c) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+
+$(FAULT_BIN): $(call obj,src/main.c) $(call obj,tests/fault/fault_hooks.c) $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) $(FAULT_WRAP) -o $@ $^ $(LIBS_ALL)
 
 # ---- tests: tests/<wing>/test_*.c, one binary per module -----------------
 # A test of one wing links that wing only (plus err), so the wings stay
@@ -131,11 +140,11 @@ headers: $(HEADER_STAMPS)
 
 # Tests run from the repository root (they read data/cmu/) and write under
 # $(O)/test-tmp/. MR_TEST_BIN tells the pipeline tests where the binary is.
-test: $(TESTS) $(BIN) headers
+test: $(TESTS) $(BIN) $(FAULT_BIN) headers
 	@mkdir -p $(O)/test-tmp
 	@fail=0; for t in $(TESTS); do \
 	   echo "== $$t"; \
-	   MR_TEST_BIN=$(BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
+	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
 	 done; \
 	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
 

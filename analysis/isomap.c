@@ -46,6 +46,8 @@ static void graph_free(graph *g)
 {
     free(g->start);
     free(g->e);
+    g->start = NULL; /* graph_build frees on failure, and so may its caller */
+    g->e = NULL;
 }
 
 static int edge_cmp(const void *a, const void *b)

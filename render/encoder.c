@@ -8,6 +8,7 @@
 #include <libswscale/swscale.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -202,7 +203,8 @@ int enc_finish(enc *e, mr_err *err)
         return mr_err_set(err, MR_EIO, e->path, 0, "cannot close the video: %s", av_err2str(r));
     e->opened_io = 0;
     if (rename(e->tmp, e->path) != 0)
-        return mr_err_set(err, MR_EIO, e->path, 0, "cannot rename the finished video into place");
+        return mr_err_set(err, MR_EIO, e->path, 0, "cannot rename the finished video into place: %s",
+                          strerror(errno));
     e->finished = 1;
     return 0;
 }

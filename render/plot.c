@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 
 #define FONT "DejaVu Sans"
@@ -256,8 +257,9 @@ int plot_png(const plot_desc *d, mr_err *err)
         goto fail;
     }
     if (rename(tmp, d->path) != 0) {
+        int e = errno;
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot rename the plot into place");
+        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot rename the plot into place: %s", strerror(e));
         goto fail;
     }
 fail:

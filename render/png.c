@@ -5,6 +5,7 @@
 #include <cairo.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 
 int png_write_bgra(const char *path, const uint8_t *pixels, int width, int height,
@@ -35,8 +36,9 @@ int png_write_bgra(const char *path, const uint8_t *pixels, int width, int heigh
         goto fail;
     }
     if (rename(tmp, path) != 0) {
+        int e = errno;
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, path, 0, "cannot rename the PNG into place");
+        ret = mr_err_set(err, MR_EIO, path, 0, "cannot rename the PNG into place: %s", strerror(e));
         goto fail;
     }
 fail:

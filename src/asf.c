@@ -323,13 +323,15 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
                 sec = SEC_NONE;
                 if (next_tok(&q, le, &ts, &te)) {
                     free(s->version);
-                    s->version = tok_dup(ts, te);
+                    if (!(s->version = tok_dup(ts, te)))
+                        goto nomem;
                 }
             } else if (tok_eq(ts, te, ":name")) {
                 sec = SEC_NONE;
                 if (next_tok(&q, le, &ts, &te)) {
                     free(s->asf_name);
-                    s->asf_name = tok_dup(ts, te);
+                    if (!(s->asf_name = tok_dup(ts, te)))
+                        goto nomem;
                 }
             } else if (tok_eq(ts, te, ":units")) {
                 sec = SEC_UNITS;

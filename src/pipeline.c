@@ -758,8 +758,12 @@ static int write_video(const run *R, mr_err *err)
     }
     if (c->video.nstills) {
         char *stem = out_stem(c->video.file);
+        if (!stem) {
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+            goto fail;
+        }
         char rel[512];
-        snprintf(rel, sizeof rel, "stills/%s_%%d.png", stem ? stem : "still");
+        snprintf(rel, sizeof rel, "stills/%s_%%d.png", stem);
         free(stem);
         stills_pattern = path_join(R->out_dir, rel);
         char *dir = path_join(R->out_dir, "stills");

@@ -3,6 +3,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,14 @@ static char *join(const char *a, const char *b)
     return s;
 }
 
+/* a/b into buf (PATH_MAX): committing and cleaning up allocate nothing, so
+ * they work when memory has run out. 0, or -1 when too long. */
+static int join_buf(char *buf, const char *a, const char *b)
+{
+    int n = snprintf(buf, PATH_MAX, "%s/%s", a, b);
+    return n < 0 || n >= PATH_MAX ? -1 : 0;
+}
+
 /* rm -r without following symbolic links; errors are ignored (it cleans up
  * after a failure, and a folder that is already gone is fine). */
 static void remove_tree(const char *path)
@@ -28,13 +37,12 @@ static void remove_tree(const char *path)
     if (S_ISDIR(sb.st_mode)) {
         DIR *d = opendir(path);
         if (d) {
+            char p[PATH_MAX];
             for (struct dirent *e; (e = readdir(d));) {
                 if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
                     continue;
-                char *p = join(path, e->d_name);
-                if (p)
+                if (join_buf(p, path, e->d_name) == 0)
                     remove_tree(p);
-                free(p);
             }
             closedir(d);
         }
@@ -60,18 +68,23 @@ int stage_open(const char *dir, stage *st, mr_err *err)
         if (c != '/' && c != 0)
             continue;
         *p = 0;
+        /* room for the name first: a folder made must be on the list */
+        char **m = realloc(st->made, sizeof *m * (size_t)(st->nmade + 1));
+        if (!m)
+            goto nomem;
+        st->made = m;
+        if (!(st->made[st->nmade] = strdup(s)))
+            goto nomem;
         if (mkdir(s, 0777) == 0) {
-            char **m = realloc(st->made, sizeof *m * (size_t)(st->nmade + 1));
-            if (!m)
-                goto nomem;
-            st->made = m;
-            if (!(st->made[st->nmade] = strdup(s)))
-                goto nomem;
             st->nmade++;
         } else if (errno != EEXIST) {
+            int e = errno;
+            free(st->made[st->nmade]);
             ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot create the output folder '%s': %s", s,
-                             strerror(errno));
+                             strerror(e));
             goto fail;
+        } else {
+            free(st->made[st->nmade]);
         }
         *p = c;
         if (c == 0)
@@ -112,13 +125,13 @@ static int move_tree(const char *src, const char *dst, mr_err *err)
     if (!d)
         return mr_err_set(err, MR_EIO, NULL, 0, "cannot read '%s' (did the output folder "
                           "disappear during the run?): %s", src, strerror(errno));
+    char s[PATH_MAX], t[PATH_MAX];
     for (struct dirent *e; ret == 0 && (e = readdir(d));) {
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
-        char *s = join(src, e->d_name), *t = join(dst, e->d_name);
         struct stat sb;
-        if (!s || !t) {
-            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        if (join_buf(s, src, e->d_name) < 0 || join_buf(t, dst, e->d_name) < 0) {
+            ret = mr_err_set(err, MR_EIO, NULL, 0, "path too long in '%s'", dst);
         } else if (lstat(s, &sb) != 0) {
             ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s", s, strerror(errno));
         } else if (S_ISDIR(sb.st_mode)) {
@@ -131,8 +144,6 @@ static int move_tree(const char *src, const char *dst, mr_err *err)
             ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot move '%s' into place: %s", t,
                              strerror(errno));
         }
-        free(s);
-        free(t);
     }
     closedir(d);
     return ret;

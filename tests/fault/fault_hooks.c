@@ -1,0 +1,184 @@
+/* Test-only fault injection for the mocaprender-fault binary (the
+ * Makefile links it from the same objects as mocaprender, with
+ * -Wl,--wrap=... for every function below, so no production source knows
+ * about it). Driven by the environment:
+ *
+ *   MR_FAULT_ALLOC=n     the n-th allocation made by mocaprender's own code
+ *                        (malloc, calloc, realloc, strdup, strndup,
+ *                        aligned_alloc) fails with ENOMEM; counted from 1
+ *   MR_FAULT_COUNT=path  at exit, write the number of allocations made
+ *   MR_FAULT_NAN=recon   every reconstruction gets a NaN in its first value
+ *   MR_FAULT_NAN=error   every position error comes out NaN
+ *   MR_FAULT_TRACE=1     print a backtrace of the allocation made to fail
+ *   MR_FAULT_SWEEP=lo:hi:dir
+ *                        a sweep: the process forks one run of the program
+ *                        per n in lo..hi (two at a time), each with
+ *                        MR_FAULT_ALLOC=n, in the folder dir/n (made here;
+ *                        stdout and stderr to dir/n/log, the allocation
+ *                        count to dir/n/count), and writes "n status" lines
+ *                        to dir/sweep.txt (status: the exit code, or 1000 +
+ *                        128 + the signal); it never runs main itself. The
+ *                        fork comes after the shared libraries are loaded,
+ *                        which is most of a small run's start-up time.
+ *
+ * Libraries (libc internals, OpenBLAS, Mesa, FFmpeg, cJSON, inih) allocate
+ * through their own references to malloc, which --wrap does not touch.
+ * The counter is atomic: the video's render and encode threads allocate
+ * too. */
+#include <errno.h>
+#include <execinfo.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "analysis/metrics.h"
+#include "analysis/reducer.h"
+
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t n, size_t m);
+void *__real_realloc(void *p, size_t n);
+char *__real_strdup(const char *s);
+char *__real_strndup(const char *s, size_t n);
+void *__real_aligned_alloc(size_t a, size_t n);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t n, size_t m);
+void *__wrap_realloc(void *p, size_t n);
+char *__wrap_strdup(const char *s);
+char *__wrap_strndup(const char *s, size_t n);
+void *__wrap_aligned_alloc(size_t a, size_t n);
+void __real_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
+                              double *rms, double *mean);
+void __wrap_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
+                              double *rms, double *mean);
+int __real_reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
+                               double *Xhat, int ldxh, mr_err *err);
+int __wrap_reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
+                               double *Xhat, int ldxh, mr_err *err);
+
+static long fail_at = -1;
+static long count;
+static const char *count_path;
+static const char *nan_mode;
+
+static void report(void)
+{
+    if (!count_path)
+        return;
+    FILE *f = fopen(count_path, "w");
+    if (f) {
+        fprintf(f, "%ld\n", __atomic_load_n(&count, __ATOMIC_SEQ_CST));
+        fclose(f);
+    }
+}
+
+static char child_count[4096];
+
+/* Returns in a child (set up for its n); the parent exits when done. */
+static void sweep(const char *spec)
+{
+    long lo, hi;
+    char dir[3000];
+    if (sscanf(spec, "%ld:%ld:%2999s", &lo, &hi, dir) != 3)
+        _exit(97);
+    char res[3100];
+    snprintf(res, sizeof res, "%s/sweep.txt", dir);
+    FILE *out = fopen(res, "w");
+    if (!out)
+        _exit(96);
+    pid_t pids[2] = {0, 0};
+    long ns[2] = {0, 0};
+    long next = lo;
+    for (;;) {
+        for (int j = 0; j < 2 && next <= hi; j++) {
+            if (pids[j])
+                continue;
+            char d[3100];
+            snprintf(d, sizeof d, "%s/%ld", dir, next);
+            mkdir(d, 0777);
+            fflush(out);
+            pid_t pid = fork();
+            if (pid < 0)
+                _exit(95);
+            if (pid == 0) {
+                fclose(out);
+                char log[3200];
+                snprintf(log, sizeof log, "%s/log", d);
+                snprintf(child_count, sizeof child_count, "%s/count", d);
+                if (chdir(d) != 0 || !freopen(log, "w", stderr) || dup2(2, 1) < 0)
+                    _exit(94);
+                fail_at = next;
+                count = 0;
+                count_path = child_count;
+                return;
+            }
+            pids[j] = pid;
+            ns[j] = next++;
+        }
+        if (!pids[0] && !pids[1])
+            break;
+        int st;
+        pid_t w = wait(&st);
+        for (int j = 0; j < 2; j++)
+            if (pids[j] && pids[j] == w) {
+                fprintf(out, "%ld %d\n", ns[j], WIFEXITED(st) ? WEXITSTATUS(st) : 1128 + WTERMSIG(st));
+                pids[j] = 0;
+            }
+    }
+    fclose(out);
+    _exit(0);
+}
+
+__attribute__((constructor)) static void fault_init(void)
+{
+    const char *s = getenv("MR_FAULT_ALLOC");
+    fail_at = s ? atol(s) : -1;
+    count_path = getenv("MR_FAULT_COUNT");
+    nan_mode = getenv("MR_FAULT_NAN");
+    const char *sw = getenv("MR_FAULT_SWEEP");
+    if (sw)
+        sweep(sw);
+    atexit(report);
+}
+
+/* 1 when this allocation is the one to fail. */
+static int fail_now(void)
+{
+    long n = __atomic_add_fetch(&count, 1, __ATOMIC_SEQ_CST);
+    if (n == fail_at) {
+        if (getenv("MR_FAULT_TRACE")) {
+            void *bt[32];
+            backtrace_symbols_fd(bt, backtrace(bt, 32), 2);
+        }
+        errno = ENOMEM;
+        return 1;
+    }
+    return 0;
+}
+
+void *__wrap_malloc(size_t n) { return fail_now() ? NULL : __real_malloc(n); }
+void *__wrap_calloc(size_t n, size_t m) { return fail_now() ? NULL : __real_calloc(n, m); }
+void *__wrap_realloc(void *p, size_t n) { return fail_now() ? NULL : __real_realloc(p, n); }
+char *__wrap_strdup(const char *s) { return fail_now() ? NULL : __real_strdup(s); }
+char *__wrap_strndup(const char *s, size_t n) { return fail_now() ? NULL : __real_strndup(s, n); }
+void *__wrap_aligned_alloc(size_t a, size_t n) { return fail_now() ? NULL : __real_aligned_alloc(a, n); }
+
+void __wrap_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
+                              double *rms, double *mean)
+{
+    __real_metrics_positions(P, Q, nframes, njoints, rms, mean);
+    if (nan_mode && !strcmp(nan_mode, "error"))
+        *rms = NAN;
+}
+
+int __wrap_reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
+                               double *Xhat, int ldxh, mr_err *err)
+{
+    int ret = __real_reducer_reconstruct(r, rr, Y, ldy, n, Xhat, ldxh, err);
+    if (ret == 0 && n > 0 && nan_mode && !strcmp(nan_mode, "recon"))
+        Xhat[0] = NAN;
+    return ret;
+}
