@@ -250,10 +250,16 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
                                          cnt + 1, TOKF(p, e));
                         goto fail;
                     }
-                    if (fabs(v) > OUT_MAX_ABS) {
+                    /* the bound holds for the stored value: degrees (an angle
+                     * given in radians is converted below) or length units */
+                    double scale = radians && cnt < bn->ndof && skel_dof_is_rotation(bn->dof[cnt])
+                                       ? RAD2DEG : 1.0;
+                    if (fabs(v) * scale > OUT_MAX_ABS) {
                         ret = mr_err_set(err, MR_ERANGE, name, line,
-                                         "bone '%s': value %d ('%.*s') has an absurd magnitude "
-                                         "(more than %g)", bn->name, cnt + 1, TOKF(p, e), OUT_MAX_ABS);
+                                         "bone '%s': value %d ('%.*s'%s) has an absurd magnitude "
+                                         "(more than %g%s)", bn->name, cnt + 1, TOKF(p, e),
+                                         scale != 1.0 ? " radians" : "", OUT_MAX_ABS,
+                                         scale != 1.0 ? " degrees" : "");
                         goto fail;
                     }
                     if (cnt < bn->ndof)

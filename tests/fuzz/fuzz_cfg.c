@@ -1,5 +1,5 @@
 /* libFuzzer target: cfg_parse (inih over our own line reader) on arbitrary
- * bytes, not NUL-terminated. Seeds: configs/*.ini (`make fuzz`). A config
+ * bytes, not NUL-terminated. Seeds: the configs in configs/ (`make fuzz`). A config
  * that parses must satisfy the invariants cfg.h promises; one that fails
  * must report a negative code and leave the cfg zeroed. */
 #include <stdint.h>
