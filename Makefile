@@ -4,8 +4,11 @@
 #   make demo       render the default example (configs/walk_study.ini) into out/
 #   make test       build and run every cmocka test binary
 #   make check      the tests again under AddressSanitizer + UBSan (out/san/)
+#   make memcheck   valgrind memcheck of the demo config (shorter video)
+#                   (CI=1 make test runs check and memcheck too)
 #   make bench      build and run the benchmarks; they print their figures
-#   make fuzz       run the parser fuzz targets (clang + libFuzzer), FUZZ_SECONDS each
+#   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
+#                   FUZZ_SECONDS each
 #   make deps       install the Debian packages the build needs (as root), or
 #                   print the apt-get command to run
 #   make install PREFIX=/usr/local
@@ -80,7 +83,7 @@ FAULT_BIN := $(O)/bin/mocaprender-fault
 FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
               -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check bench fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -147,11 +150,18 @@ test: $(TESTS) $(BIN) $(FAULT_BIN) headers
 	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
 	 done; \
 	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
+	@if [ -n "$(CI)" ] && [ -z "$(SAN)" ]; then \
+	   $(MAKE) --no-print-directory check && $(MAKE) --no-print-directory memcheck; fi
 
+# In CI (CI non-empty) `make test` goes on with `make check` and `make memcheck`.
 check:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
 	$(MAKE) O=$(O)/san OPT="-O1 -g" SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" test
+
+# valgrind memcheck of the demo config with a shorter video (see the script).
+memcheck: $(BIN)
+	@sh tests/valgrind/memcheck.sh $(BIN) $(O)/test-tmp
 
 # ---- benchmarks: bench/bench_*.c, link everything, print their figures ----
 BENCHES := $(patsubst %.c,$(O)/%,$(wildcard bench/bench_*.c))
@@ -189,6 +199,6 @@ clean:
 	rm -rf $(O)
 
 help:
-	@sed -n '2,19p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,18p' Makefile | sed 's/^# \{0,1\}//'
 
 -include $(shell find $(O)/obj -name '*.d' 2>/dev/null)
