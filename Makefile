@@ -156,7 +156,7 @@ test: $(TESTS) $(BIN) $(FAULT_BIN) headers
 # In CI (CI non-empty) `make test` goes on with `make check` and `make memcheck`.
 check:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 MR_TEST_VIDEO_STRIDE=4 \
 	$(MAKE) O=$(O)/san OPT="-O1 -g" SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" test
 
 # valgrind memcheck of the demo config with a shorter video (see the script).

@@ -10,9 +10,9 @@
  *   MR_FAULT_NAN=recon   every reconstruction gets a NaN in its first value
  *   MR_FAULT_NAN=error   every position error comes out NaN
  *   MR_FAULT_TRACE=1     print a backtrace of the allocation made to fail
- *   MR_FAULT_SWEEP=lo:hi:dir
+ *   MR_FAULT_SWEEP=lo:hi:step:dir
  *                        a sweep: the process forks one run of the program
- *                        per n in lo..hi (two at a time), each with
+ *                        per n in lo, lo + step, ... <= hi (two at a time), each with
  *                        MR_FAULT_ALLOC=n, in the folder dir/n (made here;
  *                        stdout and stderr to dir/n/log, the allocation
  *                        count to dir/n/count), and writes "n status" lines
@@ -80,9 +80,9 @@ static char child_count[4096];
 /* Returns in a child (set up for its n); the parent exits when done. */
 static void sweep(const char *spec)
 {
-    long lo, hi;
+    long lo, hi, step;
     char dir[3000];
-    if (sscanf(spec, "%ld:%ld:%2999s", &lo, &hi, dir) != 3)
+    if (sscanf(spec, "%ld:%ld:%ld:%2999s", &lo, &hi, &step, dir) != 4 || step < 1)
         _exit(97);
     char res[3100];
     snprintf(res, sizeof res, "%s/sweep.txt", dir);
@@ -116,7 +116,8 @@ static void sweep(const char *spec)
                 return;
             }
             pids[j] = pid;
-            ns[j] = next++;
+            ns[j] = next;
+            next += step;
         }
         if (!pids[0] && !pids[1])
             break;

@@ -402,14 +402,14 @@ static void out_listing(const char *od, char *buf, size_t cap)
  * shrinking realloc keeps the larger block) or never met (the video's
  * threads make the count vary by a few); never a crash or a sanitizer
  * report. Returns the number of runs that said "out of memory". */
-static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, const char *ref_list,
-                       int *nfail, int *nok)
+static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, long stride,
+                       const char *ref_list, int *nfail, int *nok)
 {
     char dir[sizeof tmp + 64], env[sizeof dir + 64], log[sizeof dir + 16], cmd[2 * sizeof dir + 32];
     snprintf(dir, sizeof dir, "%s/%s", tmp, name);
     snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
     assert_int_equal(system(cmd), 0);
-    snprintf(env, sizeof env, "MR_FAULT_SWEEP=%ld:%ld:%s", lo, hi, dir);
+    snprintf(env, sizeof env, "MR_FAULT_SWEEP=%ld:%ld:%ld:%s", lo, hi, stride, dir);
     snprintf(log, sizeof log, "%s.log", dir);
     const char *a[] = {"-q", "-o", "out", cfgp, NULL};
     assert_int_equal(run(fbin, a, env, log), 0);
@@ -450,7 +450,7 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, con
         free(out);
     }
     fclose(f);
-    assert_int_equal(nres, hi - lo + 1);
+    assert_int_equal(nres, (hi - lo) / stride + 1);
     return oom;
 }
 
@@ -505,20 +505,25 @@ static void test_alloc_failure(void **state)
     int nfail = 0, nok = 0;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    int oom1 = alloc_sweep(cfgp, "alloc", 1, n_plain, ref, &nfail, &nok);
+    int oom1 = alloc_sweep(cfgp, "alloc", 1, n_plain, 1, ref, &nfail, &nok);
     /* the video run makes the same allocations up to the video, then the
-     * video's own: sweep those (and a few more: the count varies) */
-    int oom2 = alloc_sweep(cfgv, "allocv", n_plain + 1, n_video + 8, refv, &nfail, &nok);
+     * video's own: sweep those (and a few more: the count varies). Each
+     * of these runs starts a renderer and an encoder; under the sanitizers
+     * (slow) `make check` asks for every 4th n only (MR_TEST_VIDEO_STRIDE) */
+    const char *vs = getenv("MR_TEST_VIDEO_STRIDE");
+    long stride = vs && atol(vs) > 0 ? atol(vs) : 1;
+    int oom2 = alloc_sweep(cfgv, "allocv", n_plain + 1, n_video + 8, stride, refv, &nfail, &nok);
+    long nruns = n_plain + (n_video + 8 - n_plain - 1) / stride + 1;
     clock_gettime(CLOCK_MONOTONIC, &t1);
-    print_message("allocation failure: every n of the %ld allocations without video and of the "
-                  "%ld the tiny video adds (+8): %ld runs, %d said 'out of memory', %d succeeded "
-                  "with complete outputs (failure harmless or not reached), %d bad (%.1f s)\n",
-                  n_plain, n_video - n_plain, n_video + 8, oom1 + oom2, nok, nfail,
+    print_message("allocation failure: every n of the %ld allocations without video, every "
+                  "%ld. n of the %ld the tiny video adds (+8): %ld runs, %d said 'out of memory', "
+                  "%d succeeded with complete outputs (failure harmless or not reached), %d bad "
+                  "(%.1f s)\n", n_plain, stride, n_video - n_plain, nruns, oom1 + oom2, nok, nfail,
                   (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
     assert_int_equal(nfail, 0);
     /* nearly every failure is reported as such (a few surface as the
      * error they caused) */
-    assert_true(oom1 + oom2 > 9 * (n_video - nok) / 10);
+    assert_true(oom1 + oom2 > 9 * (nruns - nok) / 10);
 }
 
 int main(void)
