@@ -141,13 +141,18 @@ $(O)/hdr/%.ok: %.h $(O)/pkg.mk
 	@printf '#include "%s"\n' $< | $(CC) $(CFLAGS_ALL) -MF /dev/null -x c -fsyntax-only - && touch $@
 headers: $(HEADER_STAMPS)
 
+# In CI the allocation-failure sweep without video runs once, under the
+# sanitizers (make check), not twice.
+ALLOC_VIDEO_ONLY := $(if $(CI),$(if $(SAN),0,1),0)
+
 # Tests run from the repository root (they read data/cmu/) and write under
 # $(O)/test-tmp/. MR_TEST_BIN tells the pipeline tests where the binary is.
 test: $(TESTS) $(BIN) $(FAULT_BIN) headers
 	@mkdir -p $(O)/test-tmp
 	@fail=0; for t in $(TESTS); do \
 	   echo "== $$t"; \
-	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
+	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp \
+	   MR_TEST_ALLOC_VIDEO_ONLY=$(ALLOC_VIDEO_ONLY) ./$$t || fail=1; \
 	 done; \
 	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
 	@if [ -n "$(CI)" ] && [ -z "$(SAN)" ]; then \

@@ -505,7 +505,12 @@ static void test_alloc_failure(void **state)
     int nfail = 0, nok = 0;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    int oom1 = alloc_sweep(cfgp, "alloc", 1, n_plain, 1, ref, &nfail, &nok);
+    /* MR_TEST_ALLOC_VIDEO_ONLY=1: the part without video is left to the
+     * sanitizer run that follows (CI=1 make test runs make check next,
+     * which sweeps it under LeakSanitizer) */
+    const char *vo = getenv("MR_TEST_ALLOC_VIDEO_ONLY");
+    int video_only = vo && *vo == '1';
+    int oom1 = video_only ? 0 : alloc_sweep(cfgp, "alloc", 1, n_plain, 1, ref, &nfail, &nok);
     /* the video run makes the same allocations up to the video, then the
      * video's own: sweep those (and a few more: the count varies). Each
      * of these runs starts a renderer and an encoder; under the sanitizers
@@ -513,12 +518,13 @@ static void test_alloc_failure(void **state)
     const char *vs = getenv("MR_TEST_VIDEO_STRIDE");
     long stride = vs && atol(vs) > 0 ? atol(vs) : 1;
     int oom2 = alloc_sweep(cfgv, "allocv", n_plain + 1, n_video + 8, stride, refv, &nfail, &nok);
-    long nruns = n_plain + (n_video + 8 - n_plain - 1) / stride + 1;
+    long nruns = (video_only ? 0 : n_plain) + (n_video + 8 - n_plain - 1) / stride + 1;
     clock_gettime(CLOCK_MONOTONIC, &t1);
-    print_message("allocation failure: every n of the %ld allocations without video, every "
-                  "%ld. n of the %ld the tiny video adds (+8): %ld runs, %d said 'out of memory', "
-                  "%d succeeded with complete outputs (failure harmless or not reached), %d bad "
-                  "(%.1f s)\n", n_plain, stride, n_video - n_plain, nruns, oom1 + oom2, nok, nfail,
+    print_message("allocation failure: %s the %ld allocations without video, every %ld. n of "
+                  "the %ld the tiny video adds (+8): %ld runs, %d said 'out of memory', %d "
+                  "succeeded with complete outputs (failure harmless or not reached), %d bad "
+                  "(%.1f s)\n", video_only ? "none of (left to make check)" : "every n of",
+                  n_plain, stride, n_video - n_plain, nruns, oom1 + oom2, nok, nfail,
                   (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
     assert_int_equal(nfail, 0);
     /* nearly every failure is reported as such (a few surface as the
