@@ -9,7 +9,8 @@
 #   sh tests/valgrind/memcheck.sh BIN TMPDIR      (make memcheck; CI runs it)
 set -eu
 bin=$1
-dir=$2/memcheck
+mkdir -p "$2"
+dir=$(cd "$2" && pwd)/memcheck   # absolute: the config resolves paths from its folder
 root=$(pwd)
 rm -rf "$dir"
 mkdir -p "$dir"
