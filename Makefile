@@ -4,8 +4,11 @@
 #   make demo       render the default example (configs/walk_study.ini) into out/
 #   make test       build and run every cmocka test binary
 #   make check      the tests again under AddressSanitizer + UBSan (out/san/)
+#   make memcheck   valgrind memcheck of the demo config (shorter video)
+#                   (CI=1 make test runs check and memcheck too)
 #   make bench      build and run the benchmarks; they print their figures
-#   make fuzz       run the parser fuzz targets (clang + libFuzzer), FUZZ_SECONDS each
+#   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
+#                   FUZZ_SECONDS each
 #   make deps       install the Debian packages the build needs (as root), or
 #                   print the apt-get command to run
 #   make install PREFIX=/usr/local
@@ -33,6 +36,7 @@ PKG_ANALYSIS := openblas lapacke
 PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
 PKG_TEST     := cmocka
 
+.DEFAULT_GOAL := all
 NODEPS_GOALS := clean deps help
 ifeq ($(filter $(NODEPS_GOALS),$(MAKECMDGOALS)),)
 -include $(O)/pkg.mk
@@ -73,8 +77,13 @@ LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
 LIBS_ALL      = $(LIBS_SRC) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
 
 BIN := $(O)/bin/mocaprender
+# The same program linked with tests/fault/fault_hooks.c, whose wrappers
+# fail the n-th allocation or inject NaN on request (test-only; see there).
+FAULT_BIN := $(O)/bin/mocaprender-fault
+FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
+              -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check bench fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -96,6 +105,10 @@ ALL_LIBS = $(LIB_PIPE) $(LIB_SRC) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
 $(BIN): $(call obj,src/main.c) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+
+$(FAULT_BIN): $(call obj,src/main.c) $(call obj,tests/fault/fault_hooks.c) $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) $(FAULT_WRAP) -o $@ $^ $(LIBS_ALL)
 
 # ---- tests: tests/<wing>/test_*.c, one binary per module -----------------
 # A test of one wing links that wing only (plus err), so the wings stay
@@ -128,20 +141,32 @@ $(O)/hdr/%.ok: %.h $(O)/pkg.mk
 	@printf '#include "%s"\n' $< | $(CC) $(CFLAGS_ALL) -MF /dev/null -x c -fsyntax-only - && touch $@
 headers: $(HEADER_STAMPS)
 
+# In CI the allocation-failure sweep without video runs once, under the
+# sanitizers (make check), not twice.
+ALLOC_VIDEO_ONLY := $(if $(CI),$(if $(SAN),0,1),0)
+
 # Tests run from the repository root (they read data/cmu/) and write under
 # $(O)/test-tmp/. MR_TEST_BIN tells the pipeline tests where the binary is.
-test: $(TESTS) $(BIN) headers
+test: $(TESTS) $(BIN) $(FAULT_BIN) headers
 	@mkdir -p $(O)/test-tmp
 	@fail=0; for t in $(TESTS); do \
 	   echo "== $$t"; \
-	   MR_TEST_BIN=$(BIN) MR_TEST_TMP=$(O)/test-tmp ./$$t || fail=1; \
+	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp \
+	   MR_TEST_ALLOC_VIDEO_ONLY=$(ALLOC_VIDEO_ONLY) ./$$t || fail=1; \
 	 done; \
 	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
+	@if [ -n "$(CI)" ] && [ -z "$(SAN)" ]; then \
+	   $(MAKE) --no-print-directory check && $(MAKE) --no-print-directory memcheck; fi
 
+# In CI (CI non-empty) `make test` goes on with `make check` and `make memcheck`.
 check:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 MR_TEST_VIDEO_STRIDE=4 \
 	$(MAKE) O=$(O)/san OPT="-O1 -g" SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" test
+
+# valgrind memcheck of the demo config with a shorter video (see the script).
+memcheck: $(BIN)
+	@sh tests/valgrind/memcheck.sh $(BIN) $(O)/test-tmp
 
 # ---- benchmarks: bench/bench_*.c, link everything, print their figures ----
 BENCHES := $(patsubst %.c,$(O)/%,$(wildcard bench/bench_*.c))
@@ -158,10 +183,11 @@ FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
 fuzz: $(O)/pkg.mk
 	@mkdir -p $(O)/fuzz
 	@for f in $(FUZZ_C); do n=$$(basename $$f .c); \
-	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined \
+	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
 	     $(PC_CFLAGS_SRC) -o $(O)/fuzz/$$n $$f $(SRC_C) $(CORE_C) $(PC_LIBS_SRC) -lm || exit 1; \
 	   mkdir -p $(O)/fuzz/$$n.corpus; \
-	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus tests/fuzz/seeds || exit 1; \
+	   case $$n in fuzz_cfg) seeds=configs;; *) seeds=tests/fuzz/seeds;; esac; \
+	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus $$seeds || exit 1; \
 	 done
 
 demo: $(BIN)
@@ -178,6 +204,6 @@ clean:
 	rm -rf $(O)
 
 help:
-	@sed -n '2,19p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,18p' Makefile | sed 's/^# \{0,1\}//'
 
 -include $(shell find $(O)/obj -name '*.d' 2>/dev/null)

@@ -5,6 +5,7 @@
 #include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 
 /* libpng reports errors by longjmp; the writer below keeps everything it
@@ -72,8 +73,9 @@ int png_write_bgra(const char *path, const uint8_t *pixels, int width, int heigh
         goto fail;
     }
     if (rename(tmp, path) != 0) {
+        int e = errno;
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, path, 0, "cannot rename the PNG into place");
+        ret = mr_err_set(err, MR_EIO, path, 0, "cannot rename the PNG into place: %s", strerror(e));
         goto fail;
     }
 fail:
