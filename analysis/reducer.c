@@ -155,18 +155,27 @@ int reducer_project(const reducer *r, const double *X, int ldx, int n, double *Y
 int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
                         double *Xhat, int ldxh, mr_err *err)
 {
+    return reducer_reconstruct_pre(r, 0, 0.0, rr, Y, ldy, n, Xhat, ldxh, err);
+}
+
+int reducer_reconstruct_pre(const reducer *r, int k, double ridge, int rr, const double *Y,
+                            int ldy, int n, double *Xhat, int ldxh, mr_err *err)
+{
     if (!r)
         return mr_err_set(err, MR_EARG, NULL, 0, "reducer_reconstruct: NULL reducer");
+    if (k <= 0)
+        k = r->d.preimage_k;
+    if (!(ridge > 0))
+        ridge = r->d.ridge;
     if (r->pca)
         return pca_reconstruct(r->pca, rr, Y, ldy, n, Xhat, ldxh, err);
     if (r->kpca)
         return kpca_reconstruct(r->kpca,
-                                &(kpca_preimage_opts){.method = r->d.preimage, .k = r->d.preimage_k,
+                                &(kpca_preimage_opts){.method = r->d.preimage, .k = k,
                                                       .fp_max_iter = r->d.fp_max_iter,
-                                                      .fp_tol = r->d.fp_tol, .ridge = r->d.ridge},
+                                                      .fp_tol = r->d.fp_tol, .ridge = ridge},
                                 rr, Y, ldy, n, Xhat, ldxh, err);
-    return iso_reconstruct(r->iso, r->d.preimage, r->d.preimage_k, r->d.ridge, rr, Y, ldy, n, Xhat,
-                           ldxh, err);
+    return iso_reconstruct(r->iso, r->d.preimage, k, ridge, rr, Y, ldy, n, Xhat, ldxh, err);
 }
 
 int reducer_explained_variance(const reducer *r, double *ratio, int k)

@@ -93,6 +93,13 @@ int reducer_project(const reducer *r, const double *X, int ldx, int n,
 int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
                         double *Xhat, int ldxh, mr_err *err);
 
+/* As reducer_reconstruct, with the pre-image's neighbours k and regulariser
+ * ridge given for this call instead of the fit's (k <= 0 or ridge <= 0 keep
+ * the fit's value), so a parameter search over the pre-image needs one fit.
+ * PCA and the linear kernel ignore both. */
+int reducer_reconstruct_pre(const reducer *r, int k, double ridge, int rr, const double *Y,
+                            int ldy, int n, double *Xhat, int ldxh, mr_err *err);
+
 /* PCA: explained-variance ratio of the first k components into ratio[0..k-1];
  * KPCA: share of the centred kernel's eigenvalue sum (its trace); Isomap:
  * share of the sum of the positive MDS eigenvalues (this one computes the

@@ -97,6 +97,10 @@ int plot_png(const plot_desc *d, mr_err *err)
             if (!isfinite(x) || !isfinite(y) || (d->log_y && !(y > 0))) continue;
             xlo = fmin(xlo, x); xhi = fmax(xhi, x);
             ylo = fmin(ylo, y); yhi = fmax(yhi, y);
+            if (ps->yerr && isfinite(ps->yerr[i]) && ps->yerr[i] > 0) {
+                yhi = fmax(yhi, y + ps->yerr[i]);
+                if (!d->log_y || y - ps->yerr[i] > 0) ylo = fmin(ylo, y - ps->yerr[i]);
+            }
             npts++;
         }
     }
@@ -184,6 +188,25 @@ int plot_png(const plot_desc *d, mr_err *err)
             if (pen) cairo_line_to(cr, MAPX(x), MAPY(y));
             else cairo_move_to(cr, MAPX(x), MAPY(y));
             pen = 1;
+        }
+        cairo_stroke(cr);
+    }
+    /* Error bars: y ± yerr with short caps, in the series colour. */
+    cairo_set_line_width(cr, fmax(1.0, fs / 10));
+    for (int s = 0; s < d->nseries; s++) {
+        const plot_series *ps = &d->series[s];
+        if (!ps->yerr) continue;
+        const double *c = PALETTE[s % NPAL];
+        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        for (int i = 0; i < ps->n; i++) {
+            double x = ps->x[i], y = ps->y[i], e = ps->yerr[i];
+            if (!isfinite(x) || !isfinite(y) || !isfinite(e) || !(e > 0)) continue;
+            double lo = y - e, hi = y + e;
+            if (d->log_y && !(lo > 0)) lo = y;
+            double X = MAPX(x), cap = fs * 0.35;
+            cairo_move_to(cr, X, MAPY(lo)); cairo_line_to(cr, X, MAPY(hi));
+            cairo_move_to(cr, X - cap, MAPY(lo)); cairo_line_to(cr, X + cap, MAPY(lo));
+            cairo_move_to(cr, X - cap, MAPY(hi)); cairo_line_to(cr, X + cap, MAPY(hi));
         }
         cairo_stroke(cr);
     }

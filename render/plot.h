@@ -20,6 +20,8 @@
 typedef struct plot_series {
     const char *name;          /* legend entry (UTF-8); NULL → "series N" */
     const double *x, *y;       /* n points; non-finite points (and y ≤ 0 with log_y) are skipped */
+    const double *yerr;        /* NULL, or n half-lengths: a vertical error bar y ± yerr[i]
+                                  at each point (0 or non-finite: no bar) */
     int n;
 } plot_series;
 

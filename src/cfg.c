@@ -280,7 +280,12 @@ static void cfg_defaults(cfg *c)
     c->leave_one_out = 0;
     c->allow_mixed_skeletons = 0;
     c->root_xz = 0;
+    c->root_y = 1;
     c->encoding = CFG_ENC_EULER;
+    c->study.inner_folds = 3;
+    c->study.root_joint = 1;
+    c->study.baselines = 1;
+    /* the study's grids are filled after parsing if absent (study_defaults) */
     c->write_amc = c->write_table = c->write_plot = 1;
     c->video.enabled = 1;
     c->video.motion_test = c->video.motion_train = -1;
@@ -304,7 +309,7 @@ static void cfg_defaults(cfg *c)
 
 static int known_plain_section(const char *s)
 {
-    return !strcmp(s, "data") || !strcmp(s, "features") ||
+    return !strcmp(s, "data") || !strcmp(s, "features") || !strcmp(s, "study") ||
            !strcmp(s, "output") || !strcmp(s, "video");
 }
 
@@ -342,12 +347,16 @@ static int find_method(const cfg *c, const char *id)
 static void section_begin(pstate *p, const char *name)
 {
     cfg *c = p->c;
+    if (!strcmp(name, "study") && !c->study.enabled) {
+        c->study.enabled = 1;
+        c->study.line = p->line;
+    }
     if (known_plain_section(name))
         return;
     int t = method_type_of(name);
     if (t < 0) {
         perr(p, MR_ECONFIG, p->line,
-             "unknown section '[%s]' (expected [data], [features], [output], [video] "
+             "unknown section '[%s]' (expected [data], [features], [study], [output], [video] "
              "or a method: [pca], [kpca], [isomap], optionally with a '.name' suffix)", name);
         return;
     }
@@ -685,6 +694,126 @@ static int parse_int_list(pstate *p, const char *sec, const char *key, const cha
     return 0;
 }
 
+/* A list of positive numbers, stored sorted ascending, no repeats. */
+static int parse_double_list(pstate *p, const char *sec, const char *key, const char *val,
+                             double hi, double **out, int *nout)
+{
+    const char *s = val;
+    double *v = NULL;
+    int n = 0, cap = 0;
+    if (once(p, sec, key))
+        return -1;
+    for (;;) {
+        char *tok;
+        if (next_token(&s, &tok)) {
+            free(v);
+            return oom(p);
+        }
+        if (!tok)
+            break;
+        double x;
+        if (parse_double(tok, &x)) {
+            bad_type(p, sec, key, tok, "a number");
+            free(tok);
+            free(v);
+            return -1;
+        }
+        if (!(x > 0) || x > hi) {
+            perr(p, MR_ERANGE, p->line, "[%s] %s: %s is out of range (0 .. %g]", sec, key, tok,
+                 hi);
+            free(tok);
+            free(v);
+            return -1;
+        }
+        free(tok);
+        if (grow((void **)&v, &cap, n + 1, sizeof *v)) {
+            free(v);
+            return oom(p);
+        }
+        v[n++] = x;
+    }
+    if (!n) {
+        free(v);
+        return perr(p, MR_ECONFIG, p->line, "[%s] %s is empty", sec, key);
+    }
+    for (int i = 1; i < n; i++) /* insertion sort: the lists are short */
+        for (int j = i; j > 0 && v[j] < v[j - 1]; j--) {
+            double t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+    for (int i = 1; i < n; i++)
+        if (v[i] == v[i - 1]) {
+            perr(p, MR_ECONFIG, p->line, "[%s] %s: %g is given twice", sec, key, v[i]);
+            free(v);
+            return -1;
+        }
+    free(*out);
+    *out = v;
+    *nout = n;
+    return 0;
+}
+
+static int h_study(pstate *p, const char *key, const char *val)
+{
+    cfg *c = p->c;
+    const char *S = "study";
+    if (!strcmp(key, "encodings")) {
+        if (once(p, S, key))
+            return -1;
+        const char *s = val;
+        int n = 0;
+        for (;;) {
+            char *tok;
+            if (next_token(&s, &tok))
+                return oom(p);
+            if (!tok)
+                break;
+            int e = !strcmp(tok, "euler") ? CFG_ENC_EULER : !strcmp(tok, "sincos") ? CFG_ENC_SINCOS : -1;
+            if (e < 0) {
+                perr(p, MR_ECONFIG, p->line, "[study] encodings: '%s' is not one of euler, sincos",
+                     tok);
+                free(tok);
+                return -1;
+            }
+            free(tok);
+            for (int i = 0; i < n; i++)
+                if ((int)c->study.encodings[i] == e)
+                    return perr(p, MR_ECONFIG, p->line, "[study] encodings: '%s' is given twice",
+                                e ? "sincos" : "euler");
+            c->study.encodings[n++] = (cfg_encoding)e;
+        }
+        if (!n)
+            return perr(p, MR_ECONFIG, p->line, "[study] encodings is empty");
+        c->study.nencodings = n;
+        return 0;
+    }
+    if (!strcmp(key, "inner_folds"))
+        return get_int(p, S, key, val, 2, 1000, &c->study.inner_folds);
+    if (!strcmp(key, "sigma_grid"))
+        return parse_double_list(p, S, key, val, 1e6, &c->study.sigma_grid, &c->study.nsigma);
+    if (!strcmp(key, "ridge_grid"))
+        return parse_double_list(p, S, key, val, 1e6, &c->study.ridge_grid, &c->study.nridge);
+    if (!strcmp(key, "neighbors_grid")) {
+        if (once(p, S, key))
+            return -1;
+        return parse_int_list(p, S, key, val, 1, 100000, &c->study.neighbors_grid,
+                              &c->study.nneighbors);
+    }
+    if (!strcmp(key, "preimage_k_grid")) {
+        if (once(p, S, key))
+            return -1;
+        return parse_int_list(p, S, key, val, 1, 100000, &c->study.k_grid, &c->study.nk);
+    }
+    if (!strcmp(key, "root_joint"))
+        return get_bool(p, S, key, val, &c->study.root_joint);
+    if (!strcmp(key, "baselines"))
+        return get_bool(p, S, key, val, &c->study.baselines);
+    return perr(p, MR_ECONFIG, p->line, "unknown key '%s' in [study] (expected encodings, "
+                "inner_folds, sigma_grid, neighbors_grid, preimage_k_grid, ridge_grid, "
+                "root_joint, baselines)", key);
+}
+
 static int h_data(pstate *p, const char *key, const char *val)
 {
     cfg *c = p->c;
@@ -713,6 +842,8 @@ static int h_features(pstate *p, const char *key, const char *val)
     cfg *c = p->c;
     if (!strcmp(key, "root_xz"))
         return get_bool(p, "features", key, val, &c->root_xz);
+    if (!strcmp(key, "root_y"))
+        return get_bool(p, "features", key, val, &c->root_y);
     if (!strcmp(key, "encoding")) {
         static const char *const enc[] = { "euler", "sincos", NULL };
         int e;
@@ -722,7 +853,7 @@ static int h_features(pstate *p, const char *key, const char *val)
         return 0;
     }
     return perr(p, MR_ECONFIG, p->line,
-                "unknown key '%s' in [features] (expected root_xz, encoding)", key);
+                "unknown key '%s' in [features] (expected root_xz, root_y, encoding)", key);
 }
 
 static int h_sigma(pstate *p, const char *sec, cfg_method *m, const char *val)
@@ -737,7 +868,10 @@ static int h_sigma(pstate *p, const char *sec, cfg_method *m, const char *val)
         goto done;
     }
     double x;
-    if (t1 && !t2 && !strcmp(t1, "median")) {
+    if (t1 && !t2 && !strcmp(t1, "auto")) {
+        m->auto_sigma = 1;
+        ret = 0;
+    } else if (t1 && !t2 && !strcmp(t1, "median")) {
         m->sigma = 0;
         m->sigma_scale = 1;
         ret = 0;
@@ -758,7 +892,7 @@ static int h_sigma(pstate *p, const char *sec, cfg_method *m, const char *val)
         m->sigma_scale = x;
         ret = 0;
     } else {
-        bad_type(p, sec, "sigma", val, "a number, 'median' or '<number> median'");
+        bad_type(p, sec, "sigma", val, "a number, 'median', '<number> median' or 'auto'");
     }
 done:
     free(t1);
@@ -810,16 +944,25 @@ static int h_method(pstate *p, int mi, const char *sec, const char *key, const c
         m->preimage = t == CFG_KPCA ? kv[v] : iv[v];
         return 0;
     }
-    if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "preimage_k"))
+    if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "preimage_k")) {
+        if (!strcmp(val, "auto"))
+            return (m->auto_k = 1, once(p, sec, key));
         return get_int(p, sec, key, val, 1, 100000, &m->preimage_k);
-    if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "ridge"))
+    }
+    if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "ridge")) {
+        if (!strcmp(val, "auto"))
+            return (m->auto_ridge = 1, once(p, sec, key));
         return get_double(p, sec, key, val, 0, 0, 1e6, &m->ridge);
+    }
     if (t == CFG_KPCA && !strcmp(key, "max_iter"))
         return get_int(p, sec, key, val, 1, 1000000, &m->max_iter);
     if (t == CFG_KPCA && !strcmp(key, "tol"))
         return get_double(p, sec, key, val, 0, 1, 1, &m->tol);
-    if (t == CFG_ISOMAP && !strcmp(key, "neighbors"))
+    if (t == CFG_ISOMAP && !strcmp(key, "neighbors")) {
+        if (!strcmp(val, "auto"))
+            return (m->auto_neighbors = 1, once(p, sec, key));
         return get_int(p, sec, key, val, 1, 100000, &m->neighbors);
+    }
     static const char *const expect[] = {
         "dims, var_fraction, center",
         "dims, kernel, sigma, preimage, preimage_k, max_iter, tol, ridge",
@@ -967,6 +1110,8 @@ static int handler(void *user, const char *section, const char *name, const char
         h_data(p, name, value);
     else if (!strcmp(section, "features"))
         h_features(p, name, value);
+    else if (!strcmp(section, "study"))
+        h_study(p, name, value);
     else if (!strcmp(section, "output"))
         h_output(p, name, value);
     else if (!strcmp(section, "video"))
@@ -1044,6 +1189,74 @@ static int check_methods(pstate *p)
         if (m->ndims < 1 && !(m->type == CFG_PCA && m->var_fraction > 0))
             return perr(p, MR_ECONFIG, m->line, "[%s] needs dims = <one or more dimensions>%s",
                         m->id, m->type == CFG_PCA ? " (or var_fraction > 0)" : "");
+    }
+    return 0;
+}
+
+/* [study] needs leave_one_out; `auto` values need [study]. Fills the
+ * default grids. */
+static int check_study(pstate *p)
+{
+    cfg *c = p->c;
+    for (int i = 0; i < c->nmethods; i++) {
+        cfg_method *m = &c->methods[i];
+        if (!c->study.enabled && (m->auto_sigma || m->auto_neighbors || m->auto_k || m->auto_ridge))
+            return perr(p, MR_ECONFIG, m->line, "[%s]: 'auto' values are chosen by the study's "
+                        "inner cross-validation; add a [study] section", m->id);
+        if (m->auto_sigma && m->kernel_linear)
+            return perr(p, MR_ECONFIG, m->line, "[%s]: sigma = auto needs the Gaussian kernel",
+                        m->id);
+        if (m->type == CFG_PCA && m->var_fraction > 0 && c->study.enabled)
+            return perr(p, MR_ECONFIG, p->mlines[i].var, "[%s] var_fraction: the study needs "
+                        "fixed dims", m->id);
+    }
+    if (!c->study.enabled)
+        return 0;
+    if (!c->leave_one_out)
+        return perr(p, MR_ECONFIG, c->study.line, "[study] runs leave-one-motion-out over the "
+                    "training motions: set [data] leave_one_out = true");
+    if (c->ntrain < 3)
+        return perr(p, MR_ECONFIG, c->study.line, "[study] needs at least 3 training motions "
+                    "(%d given): each fold's inner cross-validation holds out motions of the "
+                    "remaining ones", c->ntrain);
+    if (c->video.enabled)
+        return perr(p, MR_ECONFIG, c->study.line, "[study] writes tables and plots, no video: "
+                    "set [video] enabled = false (render a fold with a plain leave_one_out "
+                    "config)");
+    if (c->write_amc)
+        return perr(p, MR_ECONFIG, c->study.line, "[study] writes tables and plots, no AMC "
+                    "files: set [output] amc = false");
+    if (!c->study.nencodings) {
+        c->study.encodings[0] = c->encoding;
+        c->study.nencodings = 1;
+    }
+    static const double sg[] = { 0.5, 0.75, 1, 1.5, 2 };
+    static const int ng[] = { 6, 8, 10, 12, 16 };
+    static const int kg[] = { 5, 10, 20 };
+    static const double rg[] = { 1e-4, 1e-3, 1e-2 };
+    if (!c->study.nsigma) {
+        if (!(c->study.sigma_grid = malloc(sizeof sg)))
+            return oom(p);
+        memcpy(c->study.sigma_grid, sg, sizeof sg);
+        c->study.nsigma = (int)(sizeof sg / sizeof *sg);
+    }
+    if (!c->study.nneighbors) {
+        if (!(c->study.neighbors_grid = malloc(sizeof ng)))
+            return oom(p);
+        memcpy(c->study.neighbors_grid, ng, sizeof ng);
+        c->study.nneighbors = (int)(sizeof ng / sizeof *ng);
+    }
+    if (!c->study.nk) {
+        if (!(c->study.k_grid = malloc(sizeof kg)))
+            return oom(p);
+        memcpy(c->study.k_grid, kg, sizeof kg);
+        c->study.nk = (int)(sizeof kg / sizeof *kg);
+    }
+    if (!c->study.nridge) {
+        if (!(c->study.ridge_grid = malloc(sizeof rg)))
+            return oom(p);
+        memcpy(c->study.ridge_grid, rg, sizeof rg);
+        c->study.nridge = (int)(sizeof rg / sizeof *rg);
     }
     return 0;
 }
@@ -1224,7 +1437,7 @@ int cfg_parse(const char *text, size_t len, const char *name, const char *base_d
     }
     if (p.code)
         goto done;
-    if (check_files(&p) || check_methods(&p) || check_video(&p) || fill_string_defaults(&p))
+    if (check_files(&p) || check_methods(&p) || check_study(&p) || check_video(&p) || fill_string_defaults(&p))
         goto done;
 
 done:
@@ -1353,6 +1566,10 @@ void cfg_free(cfg *c)
         free(c->methods[i].dims);
     }
     free(c->methods);
+    free(c->study.sigma_grid);
+    free(c->study.neighbors_grid);
+    free(c->study.k_grid);
+    free(c->study.ridge_grid);
     free(c->out_dir);
     free(c->video.file);
     free(c->video.motion);

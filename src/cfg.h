@@ -84,6 +84,12 @@ typedef struct cfg_method {
     double tol;            /* kpca fixed_point: relative step tolerance (default 1e-6) */
     double ridge;          /* pre-image regulariser; 0 (default) = the method default (analysis/reducer.h) */
     int neighbors;         /* isomap: k of the k-nearest-neighbour graph (default 10) */
+    /* `auto` values (study mode only): chosen per fold and dimension by inner
+     * cross-validation over the [study] grids; the plain field is then unused */
+    int auto_sigma;        /* kpca: sigma = auto (a multiple of the median, sigma_grid) */
+    int auto_neighbors;    /* isomap: neighbors = auto (neighbors_grid) */
+    int auto_k;            /* kpca/isomap: preimage_k = auto (preimage_k_grid) */
+    int auto_ridge;        /* kpca/isomap: ridge = auto (ridge_grid) */
 } cfg_method;
 
 /* One video panel: the original motion or a reconstruction. */
@@ -113,6 +119,8 @@ typedef struct cfg {
 
     /* [features] */
     int root_xz;                  /* 1: root TX, TZ are features too */
+    int root_y;                   /* 1 (default): root TY is a feature; 0: carried like TX, TZ
+                                     (ignored with root_xz) */
     cfg_encoding encoding;
 
     /* method sections, in file order */
@@ -121,6 +129,20 @@ typedef struct cfg {
     /* [output] */
     char *out_dir;                /* resolved; default "out/<config stem>" (cwd-relative) */
     int write_amc, write_table, write_plot;
+
+    /* [study]: leave-one-motion-out study with baselines and inner-CV parameter choice */
+    struct {
+        int enabled;              /* 1: a [study] section is present (needs leave_one_out) */
+        int line;                 /* its header line */
+        cfg_encoding encodings[2]; int nencodings; /* default: the [features] encoding */
+        int inner_folds;          /* inner CV folds over the training motions (default 3) */
+        double *sigma_grid; int nsigma;    /* multiples of the median distance */
+        int *neighbors_grid; int nneighbors;
+        int *k_grid; int nk;               /* pre-image neighbours */
+        double *ridge_grid; int nridge;    /* pre-image regularisers */
+        int root_joint;           /* 1 (default): the root counts as a joint in position errors */
+        int baselines;            /* 1 (default): mean pose, nearest training poses */
+    } study;
 
     /* [video] */
     struct {

@@ -68,19 +68,21 @@ static int layout_diff(const mr_skel *a, const mr_skel *b)
     return 0;
 }
 
-static int is_carried(const mr_skel *s, int bone, mr_dof kind, int root_xz)
+static int is_carried(const mr_skel *s, int bone, mr_dof kind, int root_xz, int carry_ty)
 {
-    return !root_xz && bone == 0 && s->bones[0].parent < 0 && (kind == MR_TX || kind == MR_TZ);
+    return !root_xz && bone == 0 && s->bones[0].parent < 0 &&
+           (kind == MR_TX || kind == MR_TZ || (carry_ty && kind == MR_TY));
 }
 
 /* Channel map and carried DOFs of skeleton s. */
-static int make_channels(mmat *o, const mr_skel *s, int encoding, int root_xz, mr_err *err)
+static int make_channels(mmat *o, const mr_skel *s, int encoding, int root_xz, int carry_ty,
+                         mr_err *err)
 {
     int d = 0, nc = 0;
     for (int b = 0; b < s->nbones; b++)
         for (int j = 0; j < s->bones[b].ndof; j++) {
             mr_dof k = s->bones[b].dof[j];
-            if (is_carried(s, b, k, root_xz))
+            if (is_carried(s, b, k, root_xz, carry_ty))
                 nc++;
             else
                 d += (encoding == MMAT_SINCOS && skel_dof_is_rotation(k)) ? 2 : 1;
@@ -95,7 +97,7 @@ static int make_channels(mmat *o, const mr_skel *s, int encoding, int root_xz, m
         for (int j = 0; j < s->bones[b].ndof; j++) {
             mr_dof k = s->bones[b].dof[j];
             int fv = s->bones[b].dof_offset + j;
-            if (is_carried(s, b, k, root_xz)) {
+            if (is_carried(s, b, k, root_xz, carry_ty)) {
                 o->carry_dof[cc++] = fv;
                 continue;
             }
@@ -132,7 +134,7 @@ static int copy_channels(mmat *o, const mmat *ref, mr_err *err)
 int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *desc,
                const mmat *ref, mmat *out, mr_err *err)
 {
-    static const mmat_desc zero_desc = { 0, 0, 0 };
+    static const mmat_desc zero_desc = { 0 };
     int ret = 0;
     char b1[32], b2[32];
     memset(out, 0, sizeof *out);
@@ -184,6 +186,7 @@ int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *d
     out->nmotions = nmotions;
     out->encoding = ref ? ref->encoding : desc->encoding;
     out->root_xz = ref ? ref->root_xz : (desc->root_xz != 0);
+    out->carry_ty = ref ? ref->carry_ty : (desc->carry_ty != 0);
     out->start = malloc((size_t)nmotions * sizeof *out->start);
     out->count = malloc((size_t)nmotions * sizeof *out->count);
     out->names = calloc((size_t)nmotions, sizeof *out->names);
@@ -211,7 +214,7 @@ int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *d
     out->n = (int)n;
 
     ret = ref ? copy_channels(out, ref, err)
-              : make_channels(out, base, out->encoding, out->root_xz, err);
+              : make_channels(out, base, out->encoding, out->root_xz, out->carry_ty, err);
     if (ret < 0)
         goto fail;
 

@@ -16,7 +16,7 @@
  *
  * Columns: every entry of the frame vector, in frame-vector order, except
  * root TX and TZ (the ground-plane path), which are "carried" alongside
- * unchanged unless root_xz is set. Euler encoding: one column per DOF,
+ * unchanged unless root_xz is set (and root TY too with carry_ty). Euler encoding: one column per DOF,
  * angles in degrees, unwrapped over time (see below). Sincos encoding: two
  * columns per rotational DOF (sin, then cos, unitless), translations plain
  * (ASF length units, or BVH units). Nothing else is dropped; constant
@@ -58,6 +58,8 @@ typedef struct mmat_desc {
     int root_xz;     /* 1: root TX, TZ become feature columns */
     int encoding;    /* MMAT_EULER or MMAT_SINCOS */
     int allow_mixed; /* 1: layout-identical skeletons may mix */
+    int carry_ty;    /* 1: root TY (height) is carried like TX, TZ, not a feature
+                        (ignored with root_xz) */
 } mmat_desc;
 
 /* What one feature column is. */
@@ -83,6 +85,7 @@ typedef struct mmat {
     int ndof;            /* frame-vector length of that skeleton */
     int encoding;        /* MMAT_EULER or MMAT_SINCOS */
     int root_xz;         /* as built */
+    int carry_ty;        /* as built: root TY carried too */
     double *carry;       /* n x ncarry column-major: frame-vector entries that are
                             not features (root TX, TZ unless root_xz), as loaded */
     int ncarry;

@@ -1,6 +1,7 @@
 /* pipeline: config -> motions -> matrices -> reducers -> errors, AMC, table,
  * plot, video. See pipeline.h. The only file that sees all three wings. */
 #include "src/pipeline.h"
+#include "src/pipeline_int.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -153,7 +154,7 @@ static void free_set(loaded *s, int n)
 /* FK of every frame of m into a new nframes x nbones x 3 array (cm). When
  * path is non-NULL, its root TX/TZ (the original floor-plane path) replace
  * m's before FK, so the error scores the pose, not the path. */
-static double *fk_motion(const mr_motion *m, const mr_motion *path)
+double *pipeline_fk_motion(const mr_motion *m, const mr_motion *path)
 {
     const mr_skel *s = m->skel;
     double *pos = malloc(sizeof(double) * 3 * (size_t)s->nbones * (size_t)m->nframes);
@@ -180,7 +181,7 @@ static double *fk_motion(const mr_motion *m, const mr_motion *path)
 }
 
 /* RMS over every rotational DOF value, differences wrapped to +-180. */
-static double angle_rms(const mr_motion *a, const mr_motion *b)
+double pipeline_angle_rms(const mr_motion *a, const mr_motion *b)
 {
     const mr_skel *s = a->skel;
     double sum = 0;
@@ -222,7 +223,7 @@ static int add_result(run *R, const result *r, mr_err *err)
 static mmat_desc matrix_desc(const cfg *c)
 {
     return (mmat_desc){ .root_xz = c->root_xz, .encoding = (int)c->encoding,
-                        .allow_mixed = c->allow_mixed_skeletons };
+                        .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
 }
 
 static reducer_desc method_desc(const cfg_method *cm, int r)
@@ -359,14 +360,14 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                 if ((ret = mmat_decode(&mte, k, Xhat + mte.start[k], mte.n, name, &rec, err)) < 0) {
                     goto fail;
                 }
-                pos_o = fk_motion(te[k], NULL);
-                pos_r = fk_motion(&rec, te[k]);
+                pos_o = pipeline_fk_motion(te[k], NULL);
+                pos_r = pipeline_fk_motion(&rec, te[k]);
                 if (!pos_o || !pos_r) {
                     ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
                     goto fail;
                 }
                 result r = { .method = mi, .dim = dim, .fold = fold, .motion = te[k]->name,
-                             .angle_rms = angle_rms(te[k], &rec), .fit_s = fit_s,
+                             .angle_rms = pipeline_angle_rms(te[k], &rec), .fit_s = fit_s,
                              .evr = dim <= rank ? evr[dim - 1] : NAN };
                 metrics_positions(pos_o, pos_r, rec.nframes, rec.skel->nbones,
                                   &r.pos_rms, &r.mpjpe);
@@ -580,14 +581,14 @@ static int load_amc_panel(const run *R, const cfg_panel *cp, int p, char *label,
         motion_free(&m);
         return ret;
     }
-    double *pos = fk_motion(&m, S->motion);
+    double *pos = pipeline_fk_motion(&m, S->motion);
     if (!pos) {
         motion_free(&m);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
     double rms, mean;
     metrics_positions(S->orig, pos, S->nframes, S->njoints, &rms, &mean);
-    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, angle_rms(S->motion, &m));
+    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, pipeline_angle_rms(S->motion, &m));
     S->panel[p] = pos;
     motion_free(&m);
     return 0;
@@ -786,7 +787,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         R.show.panel_err = calloc((size_t)c->video.npanels, sizeof *R.show.panel_err);
         R.show.panel_ang = calloc((size_t)c->video.npanels, sizeof *R.show.panel_ang);
         R.show.panel_dim = calloc((size_t)c->video.npanels, sizeof *R.show.panel_dim);
-        R.show.orig = fk_motion(shown_m, NULL);
+        R.show.orig = pipeline_fk_motion(shown_m, NULL);
         if (!R.show.panel || !R.show.panel_err || !R.show.panel_ang || !R.show.panel_dim || !R.show.orig) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;
@@ -841,6 +842,12 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
             goto fail;
     }
 
+    if (c->study.enabled) {
+        for (int i = 0; i < c->ntrain; i++)
+            tr[i] = &R.train[i].m;
+        ret = pipeline_study(c, R.o, R.out_dir, tr, c->ntrain, err);
+        goto fail;
+    }
     double t0 = now_s();
     if (c->leave_one_out) {
         for (int h = 0; h < c->ntrain; h++) {
