@@ -404,41 +404,26 @@ int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, 
         return ret;
     if (pm == PREIMAGE_KWOK_TSANG)
         return 0;
-    /* Fixed point from the Kwok-Tsang result. The projected point is
-     * sum_i g_i phi(x_i) with g = A y + (1 - sum A y) / n (centring undone). */
-    double *g = malloc((size_t)n * sizeof *g);
-    double *z = malloc((size_t)dim * sizeof *z);
-    if (!g || !z) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_reconstruct: out of memory");
-        goto fail;
-    }
+    /* Fixed point from the Kwok-Tsang result, all queries at once. The
+     * projected point is sum_i g_i phi(x_i) with g = A y + (1 - sum A y) / n
+     * (centring undone): G = Y A^T (m x n), then each row shifted. */
+    double *G = la_big_alloc((size_t)m * n * sizeof *G);
+    if (!G)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_reconstruct: out of memory");
+    la_gemm('N', 'T', m, n, rr, 1.0, Y, ldy, md->A, n, 0.0, G, m);
     for (int q = 0; q < m; q++) {
         double sg = 0.0;
-        for (int i = 0; i < n; i++) {
-            double t = 0.0;
-            for (int c = 0; c < rr; c++)
-                t += md->A[i + (size_t)c * n] * Y[q + (size_t)c * ldy];
-            g[i] = t;
-            sg += t;
-        }
         for (int i = 0; i < n; i++)
-            g[i] += (1.0 - sg) / n;
-        for (int c = 0; c < dim; c++)
-            z[c] = Xhat[q + (size_t)c * ldxh];
-        int it = preimage_fixed_point(md->X, n, n, dim, g, md->sigma,
-                                      po.fp_max_iter > 0 ? po.fp_max_iter : 100,
-                                      po.fp_tol > 0 ? po.fp_tol : 1e-6, z, err);
-        if (it < 0) {
-            ret = it;
-            goto fail;
-        }
-        for (int c = 0; c < dim; c++)
-            Xhat[q + (size_t)c * ldxh] = z[c];
+            sg += G[q + (size_t)i * m];
+        double sh = (1.0 - sg) / n;
+        for (int i = 0; i < n; i++)
+            G[q + (size_t)i * m] += sh;
     }
-fail:
-    free(g);
-    free(z);
-    return ret;
+    int it = preimage_fixed_point_batch(md->X, n, n, dim, G, m, m, md->sigma,
+                                        po.fp_max_iter > 0 ? po.fp_max_iter : 100,
+                                        po.fp_tol > 0 ? po.fp_tol : 1e-6, Xhat, ldxh, err);
+    la_big_free(G);
+    return it < 0 ? it : 0;
 }
 
 int kpca_explained_variance(const kpca_model *m, double *ratio, int k)

@@ -498,6 +498,13 @@ double la_select(double *v, size_t n, size_t k)
     return v[kk];
 }
 
+int la_set_blas_threads(int n)
+{
+    int prev = openblas_get_num_threads();
+    openblas_set_num_threads(n < 1 ? 1 : n);
+    return prev;
+}
+
 void *la_big_alloc(size_t bytes)
 {
     const size_t huge = (size_t)2 << 20;

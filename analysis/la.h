@@ -38,6 +38,12 @@ void la_symm_upper(int m, int n, double alpha, const double *A, int lda,
 /* Copies the upper triangle of the n x n matrix A into its lower triangle. */
 void la_mirror_upper(int n, double *A, int lda);
 
+/* Sets how many threads BLAS may use inside one call (OpenBLAS; n >= 1) and
+ * returns the previous count. Process-wide: a caller that runs several
+ * analyses at once on its own threads sets 1, so the two kinds of threads do
+ * not compete for the cores (OpenBLAS threads spin while they wait). */
+int la_set_blas_threads(int n);
+
 /* Squared Euclidean distances between the rows of A (na x d) and the rows of
  * B (nb x d) into D (na x nb, ldd >= na), via the Gram trick (one dgemm);
  * rounding can leave ~1e-13 relative errors, negative results are clamped to

@@ -130,6 +130,90 @@ fail:
     return ret;
 }
 
+int preimage_fixed_point_batch(const double *X, int ldx, int n, int dim, const double *G,
+                               int ldg, int m, double sigma, int max_iter, double tol,
+                               double *Z, int ldz, mr_err *err)
+{
+    int ret = 0, steps = 0;
+    if (m <= 0)
+        return 0;
+    int *act = malloc((size_t)m * sizeof *act);
+    double *Zc = malloc((size_t)m * dim * sizeof *Zc);
+    double *Nc = malloc((size_t)m * dim * sizeof *Nc);
+    double *W = la_big_alloc((size_t)m * n * sizeof *W);
+    double *xx = malloc((size_t)n * sizeof *xx);
+    double *den = malloc((size_t)m * sizeof *den);
+    double *absden = malloc((size_t)m * sizeof *absden);
+    if (!act || !Zc || !Nc || !W || !xx || !den || !absden) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "preimage_fixed_point_batch: out of memory");
+        goto fail;
+    }
+    la_row_sqnorms(X, ldx, n, dim, xx);
+    double inv2s2 = 1.0 / (2.0 * sigma * sigma);
+    int na = m;
+    for (int q = 0; q < m; q++)
+        act[q] = q;
+    for (int it = 0; it < max_iter && na > 0; it++) {
+        /* the active queries, compacted (ld na) */
+        for (int c = 0; c < dim; c++)
+            for (int a = 0; a < na; a++)
+                Zc[a + (size_t)c * na] = Z[act[a] + (size_t)c * ldz];
+        if ((ret = la_sqdist(Zc, na, na, X, ldx, n, dim, NULL, xx, W, na, err)) < 0)
+            goto fail;
+        for (int a = 0; a < na; a++)
+            den[a] = absden[a] = 0.0;
+        for (int i = 0; i < n; i++) {
+            double *wc = W + (size_t)i * na;
+            const double *gc = G + (size_t)i * ldg;
+            for (int a = 0; a < na; a++) {
+                double w = gc[act[a]] * exp(-wc[a] * inv2s2);
+                wc[a] = w;
+                den[a] += w;
+                absden[a] += fabs(w);
+            }
+        }
+        la_gemm('N', 'N', na, dim, n, 1.0, W, na, X, ldx, 0.0, Nc, na);
+        int keep = 0;
+        steps = it + 1;
+        for (int a = 0; a < na; a++) {
+            int q = act[a];
+            /* vanishing denominator or a non-finite step: keep the last good iterate */
+            int stop = !(fabs(den[a]) > 1e-12 * absden[a]) || absden[a] == 0.0;
+            double step2 = 0.0, z2 = 0.0;
+            if (!stop)
+                for (int c = 0; c < dim; c++) {
+                    double v = Nc[a + (size_t)c * na] / den[a];
+                    if (!isfinite(v))
+                        stop = 1;
+                    Nc[a + (size_t)c * na] = v;
+                }
+            if (!stop) {
+                for (int c = 0; c < dim; c++) {
+                    double v = Nc[a + (size_t)c * na], d = v - Z[q + (size_t)c * ldz];
+                    step2 += d * d;
+                    z2 += v * v;
+                    Z[q + (size_t)c * ldz] = v;
+                }
+                double zn = sqrt(z2);
+                stop = sqrt(step2) <= tol * (zn > 1e-12 ? zn : 1e-12);
+            }
+            if (!stop)
+                act[keep++] = q;
+        }
+        na = keep;
+    }
+    ret = steps;
+fail:
+    free(act);
+    free(Zc);
+    free(Nc);
+    la_big_free(W);
+    free(xx);
+    free(den);
+    free(absden);
+    return ret;
+}
+
 int preimage_barycentric(const double *Ytr, int ldyt, int n, int rr, const double *Xtr, int ldxt,
                          int dim, const double *Yq, int ldyq, int m, int k, double ridge,
                          double *Xhat, int ldxh, mr_err *err)

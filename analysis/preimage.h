@@ -30,6 +30,16 @@ int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, cons
 int preimage_fixed_point(const double *X, int ldx, int n, int dim, const double *g,
                          double sigma, int max_iter, double tol, double *z, mr_err *err);
 
+/* The same iteration for m queries at once, with BLAS: G (m x n, ldg) holds
+ * each query's weights g, Z (m x dim, ldz) its start, updated in place. Each
+ * query stops on its own (same rules as preimage_fixed_point) and is then
+ * left alone; the squared distances come from the Gram trick (la_sqdist), so
+ * the result agrees with m calls of preimage_fixed_point to rounding. Returns
+ * the largest number of steps any query took (>= 0) or a negative code. */
+int preimage_fixed_point_batch(const double *X, int ldx, int n, int dim, const double *G,
+                               int ldg, int m, double sigma, int max_iter, double tol,
+                               double *Z, int ldz, mr_err *err);
+
 /* Barycentric: for each of the m query rows of Yq (m x rr), the k nearest
  * rows of Ytr (n x rr, ldyt), weights w minimising |y - sum w_j y_j|^2 with
  * sum w = 1 (local Gram matrix plus ridge * trace I), applied to the matching

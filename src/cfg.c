@@ -285,6 +285,7 @@ static void cfg_defaults(cfg *c)
     c->study.inner_folds = 3;
     c->study.root_joint = 1;
     c->study.baselines = 1;
+    c->study.threads = 2;
     /* the study's grids are filled after parsing if absent (study_defaults) */
     c->write_amc = c->write_table = c->write_plot = 1;
     c->video.enabled = 1;
@@ -809,9 +810,11 @@ static int h_study(pstate *p, const char *key, const char *val)
         return get_bool(p, S, key, val, &c->study.root_joint);
     if (!strcmp(key, "baselines"))
         return get_bool(p, S, key, val, &c->study.baselines);
+    if (!strcmp(key, "threads"))
+        return get_int(p, S, key, val, 1, 16, &c->study.threads);
     return perr(p, MR_ECONFIG, p->line, "unknown key '%s' in [study] (expected encodings, "
                 "inner_folds, sigma_grid, neighbors_grid, preimage_k_grid, ridge_grid, "
-                "root_joint, baselines)", key);
+                "root_joint, baselines, threads)", key);
 }
 
 static int h_data(pstate *p, const char *key, const char *val)

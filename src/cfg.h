@@ -142,6 +142,8 @@ typedef struct cfg {
         double *ridge_grid; int nridge;    /* pre-image regularisers */
         int root_joint;           /* 1 (default): the root counts as a joint in position errors */
         int baselines;            /* 1 (default): mean pose, nearest training poses */
+        int threads;              /* folds run at once on their own threads (default 2; BLAS
+                                     and the analysis then use one thread each) */
     } study;
 
     /* [video] */

@@ -16,7 +16,9 @@
  * a search costs one fit per fit parameter per inner fold.
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -24,6 +26,7 @@
 #include <cjson/cJSON.h>
 
 #include "analysis/knn.h"
+#include "analysis/la.h"
 #include "analysis/reducer.h"
 #include "render/plot.h"
 #include "src/cfg.h"
@@ -70,6 +73,7 @@ typedef struct study {
     const pipeline_opts *o;
     int enc;                  /* current encoding index */
     int skip_root;            /* position errors leave out joint 0 */
+    int threads;              /* analysis threads per fit (0: the reducer's default) */
     srow *rows;
     int nrows, caprows;
 } study;
@@ -215,6 +219,7 @@ static int eval_fit(const study *S, const cfg_method *cm, const fitkey *fk, cons
         goto fail;
     }
     reducer_desc d = method_desc(cm, fk);
+    d.threads = S->threads;
     if ((ret = reducer_fit(&d, mtr.X, mtr.n, mtr.n, mtr.d, &rd, err)) < 0)
         goto fail;
     reducer_stats st;
@@ -949,7 +954,7 @@ static int write_plots(const study *S, const cell *cs, int nc, const char *dir, 
     int ret = 0;
     int ns = NBASE + c->nmethods;
     plot_series *s = calloc((size_t)ns, sizeof *s);
-    double *buf = calloc((size_t)(nc + 2 * ns) * 3, sizeof *buf);
+    double *buf = calloc((size_t)ns * 3 * ((size_t)nc + 2), sizeof *buf);
     char (*names)[96] = calloc((size_t)ns, sizeof *names);
     if (!s || !buf || !names) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
@@ -1043,53 +1048,143 @@ static void print_summary(const study *S, const cell *cs, int nc, double total_s
     fprintf(L, "study %.2f s\n", total_s);
 }
 
+/* One task: one (encoding, fold); its rows are kept apart so the merged
+ * table does not depend on which thread ran what. */
+typedef struct task {
+    int enc, h;
+    study S;             /* rows of this task */
+    int ret;
+    mr_err err;
+} task;
+
+typedef struct pool {
+    const cfg *c;
+    const pipeline_opts *o;
+    const mr_motion *const *motions;
+    double *const *pos;
+    int n;
+    task *tasks;
+    int ntasks;
+    atomic_int next;
+    atomic_int failed;
+    pthread_mutex_t log_mu;
+} pool;
+
+static int run_task(pool *P, task *T)
+{
+    const cfg *c = P->c;
+    int n = P->n, ntr = 0, ret = 0;
+    const mr_motion **tr = calloc((size_t)n, sizeof *tr);
+    if (!tr)
+        return mr_err_set(&T->err, MR_ENOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n; i++)
+        if (i != T->h)
+            tr[ntr++] = P->motions[i];
+    const pipeline_opts *o = P->o;
+    if (o->log && (o->verbosity > 0 || (o->progress && o->verbosity == 0))) {
+        pthread_mutex_lock(&P->log_mu);
+        if (o->verbosity > 0)
+            fprintf(o->log, "study: %s, fold %d/%d (holding out %s)\n",
+                    enc_name(c->study.encodings[T->enc]), T->h + 1, n, P->motions[T->h]->name);
+        else
+            fprintf(o->log, "\rstudy: %s, fold %d/%d   ", enc_name(c->study.encodings[T->enc]),
+                    T->h + 1, n);
+        fflush(o->log);
+        pthread_mutex_unlock(&P->log_mu);
+    }
+    if (c->study.baselines)
+        ret = run_baselines(&T->S, T->h + 1, tr, ntr, P->motions[T->h], P->pos[T->h], &T->err);
+    for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
+        if ((o->cancel && *o->cancel) || atomic_load(&P->failed)) {
+            ret = mr_err_set(&T->err, MR_EINTR, NULL, 0, "interrupted");
+            break;
+        }
+        ret = run_method(&T->S, mi, T->h + 1, tr, ntr, P->motions[T->h], P->pos[T->h], &T->err);
+    }
+    free(tr);
+    return ret;
+}
+
+static void *worker(void *arg)
+{
+    pool *P = arg;
+    for (;;) {
+        int t = atomic_fetch_add(&P->next, 1);
+        if (t >= P->ntasks || atomic_load(&P->failed))
+            break;
+        task *T = &P->tasks[t];
+        T->ret = run_task(P, T);
+        if (T->ret < 0)
+            atomic_store(&P->failed, 1);
+    }
+    return NULL;
+}
+
 int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
                    const mr_motion *const *motions, int n, mr_err *err)
 {
-    study S = { .c = c, .o = o, .skip_root = !c->study.root_joint };
     pipeline_opts dflt = {0};
-    if (!o)
-        S.o = &dflt;
-    int ret = 0;
+    study S = { .c = c, .o = o ? o : &dflt, .skip_root = !c->study.root_joint };
+    int ret = 0, nc = 0, nth = c->study.threads > 0 ? c->study.threads : 1;
     cell *cs = NULL;
-    int nc = 0;
-    const mr_motion **tr = calloc((size_t)n, sizeof *tr);
+    pool P = { .c = c, .o = S.o, .motions = motions, .n = n,
+               .ntasks = c->study.nencodings * n };
+    pthread_t tid[16];
+    int started[16] = {0};
     double **pos = fk_all(motions, n);
-    if (!tr || !pos) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        goto fail;
+    P.pos = pos;
+    P.tasks = calloc((size_t)P.ntasks, sizeof *P.tasks);
+    if (!pos || !P.tasks) {
+        free(P.tasks);
+        free_all(pos, n);
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
-    double t0 = now_s();
-    for (int e = 0; e < c->study.nencodings; e++) {
-        S.enc = e;
+    for (int e = 0; e < c->study.nencodings; e++)
         for (int h = 0; h < n; h++) {
-            int ntr = 0;
-            for (int i = 0; i < n; i++)
-                if (i != h)
-                    tr[ntr++] = motions[i];
-            if (S.o->cancel && *S.o->cancel) {
-                ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
-                goto fail;
-            }
-            if (S.o->log && S.o->verbosity > 0)
-                fprintf(S.o->log, "study: %s, fold %d/%d (holding out %s)\n",
-                        enc_name(c->study.encodings[e]), h + 1, n, motions[h]->name);
-            else if (S.o->log && S.o->progress && S.o->verbosity == 0) {
-                fprintf(S.o->log, "\rstudy: %s, fold %d/%d   ", enc_name(c->study.encodings[e]),
-                        h + 1, n);
-                fflush(S.o->log);
-            }
-            if (c->study.baselines &&
-                (ret = run_baselines(&S, h + 1, tr, ntr, motions[h], pos[h], err)) < 0)
-                goto fail;
-            for (int mi = 0; mi < c->nmethods; mi++)
-                if ((ret = run_method(&S, mi, h + 1, tr, ntr, motions[h], pos[h], err)) < 0)
-                    goto fail;
+            task *T = &P.tasks[e * n + h];
+            T->enc = e;
+            T->h = h;
+            T->S = S;
+            T->S.enc = e;
+            T->S.threads = nth > 1 ? 1 : 0;
         }
-    }
+    atomic_init(&P.next, 0);
+    atomic_init(&P.failed, 0);
+    pthread_mutex_init(&P.log_mu, NULL);
+    /* The folds run on nth threads of ours; BLAS then uses one each. */
+    int blas_prev = nth > 1 ? la_set_blas_threads(1) : 0;
+    double t0 = now_s();
+    if (nth > P.ntasks)
+        nth = P.ntasks;
+    for (int t = 1; t < nth; t++)
+        started[t] = pthread_create(&tid[t], NULL, worker, &P) == 0;
+    worker(&P);
+    for (int t = 1; t < nth; t++)
+        if (started[t])
+            pthread_join(tid[t], NULL);
     double total = now_s() - t0;
+    if (blas_prev > 0)
+        la_set_blas_threads(blas_prev);
+    pthread_mutex_destroy(&P.log_mu);
     if (S.o->log && S.o->progress && S.o->verbosity == 0)
         fprintf(S.o->log, "\r%-60s\r", "");
+    /* the first failure in task order (an interruption of another task is
+     * only its consequence) */
+    for (int pass = 0; pass < 2 && ret == 0; pass++)
+        for (int t = 0; t < P.ntasks && ret == 0; t++)
+            if (P.tasks[t].ret < 0 && (pass || P.tasks[t].ret != MR_EINTR)) {
+                ret = P.tasks[t].ret;
+                *err = P.tasks[t].err;
+            }
+    if (ret == 0 && S.o->cancel && *S.o->cancel)
+        ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
+    if (ret < 0)
+        goto fail;
+    for (int t = 0; t < P.ntasks && ret == 0; t++)
+        for (int i = 0; i < P.tasks[t].S.nrows && ret == 0; i++)
+            ret = add_row(&S, &P.tasks[t].S.rows[i], err);
+    if (ret < 0)
+        goto fail;
     if ((ret = summarise(&S, &cs, &nc, err)) < 0)
         goto fail;
     print_summary(&S, cs, nc, total);
@@ -1098,7 +1193,9 @@ int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
     if (c->write_plot && (ret = write_plots(&S, cs, nc, out_dir, err)) < 0)
         goto fail;
 fail:
-    free(tr);
+    for (int t = 0; t < P.ntasks; t++)
+        free(P.tasks[t].S.rows);
+    free(P.tasks);
     free_all(pos, n);
     free(cs);
     free(S.rows);
