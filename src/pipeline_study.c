@@ -691,6 +691,20 @@ static double sd(const double *v, int n, double mean)
     return sqrt(s / (n - 1));
 }
 
+static int row_cmp(const void *pa, const void *pb)
+{
+    const srow *a = pa, *b = pb;
+    int ka = a->method < 0 ? -1 - a->method : NBASE + a->method;
+    int kb = b->method < 0 ? -1 - b->method : NBASE + b->method;
+    if (a->enc != b->enc)
+        return a->enc - b->enc;
+    if (ka != kb)
+        return ka - kb;
+    if (a->dim != b->dim)
+        return a->dim - b->dim;
+    return a->fold - b->fold;
+}
+
 /* Summary cells in row order of first appearance (encoding, baselines,
  * methods in file order, dims ascending). */
 static int summarise(const study *S, cell **out, int *nout, mr_err *err)
@@ -1151,8 +1165,9 @@ int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
     atomic_init(&P.next, 0);
     atomic_init(&P.failed, 0);
     pthread_mutex_init(&P.log_mu, NULL);
-    /* The folds run on nth threads of ours; BLAS then uses one each. */
-    int blas_prev = nth > 1 ? la_set_blas_threads(1) : 0;
+    /* The folds run on nth threads of ours; BLAS uses one thread each: its
+     * matrices here are small, and its own threads spin while they wait. */
+    int blas_prev = la_set_blas_threads(1);
     double t0 = now_s();
     if (nth > P.ntasks)
         nth = P.ntasks;
@@ -1185,6 +1200,8 @@ int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
             ret = add_row(&S, &P.tasks[t].S.rows[i], err);
     if (ret < 0)
         goto fail;
+    /* encoding, then baselines and methods in file order, dims ascending, folds */
+    qsort(S.rows, (size_t)S.nrows, sizeof *S.rows, row_cmp);
     if ((ret = summarise(&S, &cs, &nc, err)) < 0)
         goto fail;
     print_summary(&S, cs, nc, total);

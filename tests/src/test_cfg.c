@@ -227,14 +227,16 @@ static void test_examples_cover_every_key(void **state)
         "preimage", "preimage_k", "max_iter", "tol", "ridge", "neighbors", "dir", "amc",
         "table", "plot", "enabled", "file", "motion", "panels", "rows", "cols", "width",
         "height", "crf", "preset", "threads", "antialias", "overlay", "camera", "azimuth",
-        "elevation", "distance", "fov", "stills", NULL
+        "elevation", "distance", "fov", "stills", "root_y", "encodings", "inner_folds",
+        "sigma_grid", "neighbors_grid", "preimage_k_grid", "ridge_grid", "root_joint",
+        "baselines", NULL
     };
     static const char *const files[] = { "configs/walk_study.ini", "configs/sweep.ini",
                                          "configs/loo.ini", "configs/hop_sincos.ini",
-                                         "configs/bvh.ini" };
+                                         "configs/bvh.ini", "configs/study.ini" };
     char *all = calloc(1, 1);
     size_t n = 0;
-    for (int i = 0; i < 5; i++) {
+    for (int i = 0; i < 6; i++) {
         FILE *f = fopen(files[i], "rb");
         assert_non_null(f);
         char buf[4096];
