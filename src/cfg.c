@@ -283,6 +283,7 @@ static void cfg_defaults(cfg *c)
     c->root_y = 1;
     c->encoding = CFG_ENC_EULER;
     c->study.inner_folds = 3;
+    c->study.inner_stride = 1;
     c->study.root_joint = 1;
     c->study.baselines = 1;
     c->study.threads = 2;
@@ -791,6 +792,8 @@ static int h_study(pstate *p, const char *key, const char *val)
     }
     if (!strcmp(key, "inner_folds"))
         return get_int(p, S, key, val, 2, 1000, &c->study.inner_folds);
+    if (!strcmp(key, "inner_stride"))
+        return get_int(p, S, key, val, 1, 1000, &c->study.inner_stride);
     if (!strcmp(key, "sigma_grid"))
         return parse_double_list(p, S, key, val, 1e6, &c->study.sigma_grid, &c->study.nsigma);
     if (!strcmp(key, "ridge_grid"))
@@ -813,7 +816,7 @@ static int h_study(pstate *p, const char *key, const char *val)
     if (!strcmp(key, "threads"))
         return get_int(p, S, key, val, 1, 16, &c->study.threads);
     return perr(p, MR_ECONFIG, p->line, "unknown key '%s' in [study] (expected encodings, "
-                "inner_folds, sigma_grid, neighbors_grid, preimage_k_grid, ridge_grid, "
+                "inner_folds, inner_stride, sigma_grid, neighbors_grid, preimage_k_grid, ridge_grid, "
                 "root_joint, baselines, threads)", key);
 }
 
@@ -895,7 +898,8 @@ static int h_sigma(pstate *p, const char *sec, cfg_method *m, const char *val)
         m->sigma_scale = x;
         ret = 0;
     } else {
-        bad_type(p, sec, "sigma", val, "a number, 'median', '<number> median' or 'auto'");
+        bad_type(p, sec, "sigma", val,
+                 "a number, 'median' or '<number> median' (or 'auto' with [study])");
     }
 done:
     free(t1);
@@ -948,13 +952,17 @@ static int h_method(pstate *p, int mi, const char *sec, const char *key, const c
         return 0;
     }
     if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "preimage_k")) {
-        if (!strcmp(val, "auto"))
-            return (m->auto_k = 1, once(p, sec, key));
+        if (!strcmp(val, "auto")) {
+            m->auto_k = 1;
+            return once(p, sec, key);
+        }
         return get_int(p, sec, key, val, 1, 100000, &m->preimage_k);
     }
     if ((t == CFG_KPCA || t == CFG_ISOMAP) && !strcmp(key, "ridge")) {
-        if (!strcmp(val, "auto"))
-            return (m->auto_ridge = 1, once(p, sec, key));
+        if (!strcmp(val, "auto")) {
+            m->auto_ridge = 1;
+            return once(p, sec, key);
+        }
         return get_double(p, sec, key, val, 0, 0, 1e6, &m->ridge);
     }
     if (t == CFG_KPCA && !strcmp(key, "max_iter"))
@@ -962,8 +970,10 @@ static int h_method(pstate *p, int mi, const char *sec, const char *key, const c
     if (t == CFG_KPCA && !strcmp(key, "tol"))
         return get_double(p, sec, key, val, 0, 1, 1, &m->tol);
     if (t == CFG_ISOMAP && !strcmp(key, "neighbors")) {
-        if (!strcmp(val, "auto"))
-            return (m->auto_neighbors = 1, once(p, sec, key));
+        if (!strcmp(val, "auto")) {
+            m->auto_neighbors = 1;
+            return once(p, sec, key);
+        }
         return get_int(p, sec, key, val, 1, 100000, &m->neighbors);
     }
     static const char *const expect[] = {

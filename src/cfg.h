@@ -136,6 +136,7 @@ typedef struct cfg {
         int line;                 /* its header line */
         cfg_encoding encodings[2]; int nencodings; /* default: the [features] encoding */
         int inner_folds;          /* inner CV folds over the training motions (default 3) */
+        int inner_stride;         /* inner CV scores every inner_stride-th frame (default 1) */
         double *sigma_grid; int nsigma;    /* multiples of the median distance */
         int *neighbors_grid; int nneighbors;
         int *k_grid; int nk;               /* pre-image neighbours */

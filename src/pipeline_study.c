@@ -327,6 +327,7 @@ static int run_method(study *S, int mi, int fold, const mr_motion *const *tr, in
     meas *out = NULL;
     unsigned char *need = NULL, *bad = NULL;
     const mr_motion **itr = NULL, **ite = NULL;
+    mr_motion *sub = NULL; /* the training motions as scored by the inner CV */
     double **ipos = NULL;
     int *best_f = NULL, *best_p = NULL;
     double t0 = now_s(), sigma_used = 0;
@@ -348,8 +349,26 @@ static int run_method(study *S, int mi, int fold, const mr_motion *const *tr, in
         bad = calloc((size_t)nfk, 1);
         itr = calloc((size_t)ntr, sizeof *itr);
         ite = calloc((size_t)ntr, sizeof *ite);
-        ipos = fk_all(tr, ntr);
-        if (!score || !bad || !itr || !ite || !ipos) {
+        sub = calloc((size_t)ntr, sizeof *sub);
+        if (!score || !bad || !itr || !ite || !sub) {
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+            goto fail;
+        }
+        /* An inner held-out motion is scored on every inner_stride-th frame
+         * (it is still learned from at every frame when it trains). The copy
+         * keeps the fps label: only the matrix builder reads it. */
+        int stride = c->study.inner_stride > 0 ? c->study.inner_stride : 1;
+        for (int i = 0; i < ntr; i++) {
+            const mr_motion *m = tr[i];
+            int nf = (m->nframes + stride - 1) / stride, nv = m->skel->ndof;
+            if ((ret = motion_alloc(&sub[i], m->skel, m->name, nf, m->fps, err)) < 0)
+                goto fail;
+            for (int f = 0; f < nf; f++)
+                memcpy(sub[i].data + (size_t)f * nv, m->data + (size_t)f * stride * nv,
+                       sizeof(double) * (size_t)nv);
+            ite[i] = &sub[i];
+        }
+        if (!(ipos = fk_all(ite, ntr))) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;
         }
@@ -366,7 +385,7 @@ static int run_method(study *S, int mi, int fold, const mr_motion *const *tr, in
             for (int i = 0; i < ntr; i++) {
                 if (i % K == g) {
                     gp[b] = ipos[i];
-                    ite[b++] = tr[i];
+                    ite[b++] = &sub[i];
                 } else {
                     itr[a++] = tr[i];
                 }
@@ -457,6 +476,9 @@ fail:
     free(bad);
     free(itr);
     free(ite);
+    for (int i = 0; sub && i < ntr; i++)
+        motion_free(&sub[i]);
+    free(sub);
     free_all(ipos, ntr);
     free(best_f);
     free(best_p);

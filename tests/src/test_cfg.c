@@ -227,7 +227,7 @@ static void test_examples_cover_every_key(void **state)
         "preimage", "preimage_k", "max_iter", "tol", "ridge", "neighbors", "dir", "amc",
         "table", "plot", "enabled", "file", "motion", "panels", "rows", "cols", "width",
         "height", "crf", "preset", "threads", "antialias", "overlay", "camera", "azimuth",
-        "elevation", "distance", "fov", "stills", "root_y", "encodings", "inner_folds",
+        "elevation", "distance", "fov", "stills", "root_y", "encodings", "inner_folds", "inner_stride",
         "sigma_grid", "neighbors_grid", "preimage_k_grid", "ridge_grid", "root_joint",
         "baselines", NULL
     };
