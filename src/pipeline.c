@@ -960,7 +960,13 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (c->study.enabled) {
         for (int i = 0; i < c->ntrain; i++)
             tr[i] = &R.train[i].m;
-        ret = pipeline_study(c, R.o, R.out_dir, tr, c->ntrain, err);
+        if ((ret = pipeline_study(c, R.o, R.out_dir, tr, c->ntrain, err)) < 0)
+            goto fail;
+        if (R.o->cancel && *R.o->cancel) {
+            ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
+            goto fail;
+        }
+        ret = stage_commit(&R.st, err);
         goto fail;
     }
     double t0 = now_s();

@@ -199,7 +199,7 @@ static const numcase numcases[] = {
     {"sigma_too_large", "[kpca]\ndims = 5\nsigma = 1e150", 1, 6,
      "the centred kernel has no positive eigenvalue", NULL},
     {"fixed_point_no_convergence", "[pca]\ndims = 2\n[kpca.fp]\ndims = 5\npreimage = fixed_point\nmax_iter = 2",
-     1, 8, "[kpca.fp] kpca: the fixed-point pre-image of pose 1 did not converge in max_iter = 2 "
+     1, 8, "[kpca.fp] kpca: the fixed-point pre-image did not converge in max_iter = 2 "
            "iterations (tol = 1e-06); raise max_iter or tol, or use preimage = kwok_tsang", NULL},
     {"isomap_disconnected", "[isomap]\ndims = 2\nneighbors = 1", 2, 6,
      "[isomap] isomap: the 1-nearest-neighbour graph of the 28 training poses has", NULL},
