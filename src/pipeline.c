@@ -295,7 +295,7 @@ static mmat_desc matrix_desc(const cfg *c)
                         .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
 }
 
-static reducer_desc method_desc(const cfg_method *cm, int r)
+reducer_desc pipeline_method_desc(const cfg_method *cm, int r)
 {
     reducer_desc d = {0};
     d.method = cm->type == CFG_PCA ? REDUCER_PCA
@@ -394,7 +394,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                              "smaller than N)", cm->id, kkey, kn, mtr.n);
             goto fail;
         }
-        reducer_desc d = method_desc(cm, rmax);
+        reducer_desc d = pipeline_method_desc(cm, rmax);
         logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr.n, mtr.d);
         if (R->o->progress && R->o->log && R->o->verbosity == 0) {
             /* one line, redrawn: the fit in progress (terminals only) */

@@ -6,6 +6,7 @@
 #define MR_PIPELINE_INT_H
 
 #include "src/err.h"
+#include "analysis/reducer.h"
 #include "src/pipeline.h"
 
 struct cfg;
@@ -19,6 +20,10 @@ double *pipeline_fk_motion(const struct mr_motion *m, const struct mr_motion *pa
 /* RMS over every rotational DOF value of a and b (same skeleton and frame
  * count), differences wrapped to +-180 degrees. */
 double pipeline_angle_rms(const struct mr_motion *a, const struct mr_motion *b);
+
+/* The reducer settings of config method cm, fitted at dimension r. */
+struct cfg_method;
+reducer_desc pipeline_method_desc(const struct cfg_method *cm, int r);
 
 /* The [study] mode: leave-one-motion-out over the n training motions (loaded
  * and resampled), for every encoding in [study] encodings: the baselines and

@@ -146,27 +146,13 @@ static int measure(const study *S, const mmat *mte, int t, const double *Xhat, i
     return 0;
 }
 
+/* The config's method with this fit's chosen sigma and neighbourhood. */
 static reducer_desc method_desc(const cfg_method *cm, const fitkey *fk)
 {
-    reducer_desc d = {0};
-    d.method = cm->type == CFG_PCA ? REDUCER_PCA
-             : cm->type == CFG_KPCA ? REDUCER_KPCA : REDUCER_ISOMAP;
-    d.r = cm->dims[cm->ndims - 1];
-    d.uncentered = cm->uncentered;
-    d.kernel = cm->kernel_linear ? KERNEL_LINEAR : KERNEL_GAUSSIAN;
+    reducer_desc d = pipeline_method_desc(cm, cm->dims[cm->ndims - 1]);
+    d.var_fraction = 0;
     d.sigma = fk->sigma;
     d.sigma_scale = fk->sigma_scale;
-    switch (cm->preimage) {
-    case CFG_PRE_KWOK_TSANG:  d.preimage = PREIMAGE_KWOK_TSANG; break;
-    case CFG_PRE_FIXED_POINT: d.preimage = PREIMAGE_FIXED_POINT; break;
-    case CFG_PRE_LEARNED:     d.preimage = PREIMAGE_LEARNED; break;
-    case CFG_PRE_BARYCENTRIC: d.preimage = PREIMAGE_BARYCENTRIC; break;
-    default:                  d.preimage = PREIMAGE_DEFAULT; break;
-    }
-    d.preimage_k = cm->preimage_k;
-    d.fp_max_iter = cm->max_iter;
-    d.fp_tol = cm->tol;
-    d.ridge = cm->ridge;
     d.neighbors = fk->neighbors;
     return d;
 }
