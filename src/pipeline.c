@@ -11,7 +11,6 @@
 
 #include <cjson/cJSON.h>
 
-#include "analysis/la.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
 #include "render/plot.h"
@@ -970,13 +969,6 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         ret = stage_commit(&R.st, err);
         goto fail;
     }
-    /* Below about 2,000 poses OpenBLAS's threads cost more than they save
-     * (they spin between the small products): the default example's
-     * analysis takes 0.17 s on one thread against 0.29 s on two. */
-    long nposes = 0;
-    for (int i = 0; i < c->ntrain; i++)
-        nposes += R.train[i].m.nframes;
-    int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
     double t0 = now_s();
     if (c->leave_one_out) {
         for (int h = 0; h < c->ntrain; h++) {
@@ -999,8 +991,6 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
             goto fail;
     }
     double t_analysis = now_s() - t0;
-    if (blas_prev > 0)
-        la_set_blas_threads(blas_prev);
     if (R.o->progress && R.o->log && R.o->verbosity == 0)
         fprintf(R.o->log, "\r%-78s\r", "");
     print_plan(&R);
