@@ -107,7 +107,7 @@ static int check_finite(const cfg *c, const cfg_method *cm, const char *what, co
     return 0;
 }
 
-static double now_s(void)
+double pipeline_now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -288,10 +288,9 @@ static int add_result(run *R, const result *r, mr_err *err)
 
 /* ---- one fold: fit every method on `tr`, reconstruct `te` --------------- */
 
-/* The motion matrix options the config asks for. */
-static mmat_desc matrix_desc(const cfg *c)
+mmat_desc pipeline_matrix_desc(const cfg *c, int encoding)
 {
-    return (mmat_desc){ .root_xz = c->root_xz, .encoding = (int)c->encoding,
+    return (mmat_desc){ .root_xz = c->root_xz, .encoding = encoding,
                         .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
 }
 
@@ -347,7 +346,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     const cfg *c = R->c;
     int ret = 0;
     mmat mtr = {0}, mte = {0};
-    mmat_desc md = matrix_desc(c);
+    mmat_desc md = pipeline_matrix_desc(c, (int)c->encoding);
     double *Y = NULL, *Xhat = NULL;
     reducer *rd = NULL;
     mr_motion rec = {0};
@@ -403,13 +402,13 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                     fold ? fold : 1, nfold, mi + 1, c->nmethods, cm->id, rmax, mtr.n);
             fflush(R->o->log);
         }
-        double t0 = now_s();
+        double t0 = pipeline_now_s();
         if ((ret = reducer_fit(&d, mtr.X, mtr.n, mtr.n, mtr.d, &rd, err)) < 0) {
             if (ret == MR_ENUMERIC || ret == MR_EGRAPH) /* name the section to change */
                 ret = err_at(err, ret, c->path, cm->line, pre);
             goto fail;
         }
-        double fit_s = now_s() - t0;
+        double fit_s = pipeline_now_s() - t0;
         int rank = reducer_rank(rd);
         free(evr);
         evr = calloc((size_t)rank, sizeof *evr);
@@ -916,7 +915,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         /* Validate the matrices (skeleton layouts, frame rates) and the
          * dims against the feature count without fitting anything. */
         mmat mtr = {0};
-        mmat_desc md = matrix_desc(c);
+        mmat_desc md = pipeline_matrix_desc(c, (int)c->encoding);
         for (int i = 0; i < c->ntrain; i++)
             tr[i] = &R.train[i].m;
         if ((ret = mmat_build(tr, c->ntrain, &md, NULL, &mtr, err)) < 0)
@@ -969,7 +968,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         ret = stage_commit(&R.st, err);
         goto fail;
     }
-    double t0 = now_s();
+    double t0 = pipeline_now_s();
     if (c->leave_one_out) {
         for (int h = 0; h < c->ntrain; h++) {
             int n = 0;
@@ -990,7 +989,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
                             c->ntest ? c->ntest : c->ntrain, err)) < 0)
             goto fail;
     }
-    double t_analysis = now_s() - t0;
+    double t_analysis = pipeline_now_s() - t0;
     if (R.o->progress && R.o->log && R.o->verbosity == 0)
         fprintf(R.o->log, "\r%-78s\r", "");
     print_plan(&R);
@@ -1000,7 +999,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         goto fail;
     if (c->write_plot && R.nres && (ret = write_plot(&R, err)) < 0)
         goto fail;
-    double t1 = now_s();
+    double t1 = pipeline_now_s();
     if (c->video.enabled && (ret = write_video(&R, err)) < 0)
         goto fail;
     if (R.o->cancel && *R.o->cancel) {
@@ -1009,7 +1008,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     }
     if ((ret = stage_commit(&R.st, err)) < 0)
         goto fail;
-    logf_(&R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, now_s() - t1,
+    logf_(&R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, pipeline_now_s() - t1,
           R.final_dir);
 fail:
     video_prepare_wait();

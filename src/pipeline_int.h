@@ -7,6 +7,7 @@
 
 #include "src/err.h"
 #include "analysis/reducer.h"
+#include "src/mmat.h"
 #include "src/pipeline.h"
 
 struct cfg;
@@ -20,6 +21,13 @@ double *pipeline_fk_motion(const struct mr_motion *m, const struct mr_motion *pa
 /* RMS over every rotational DOF value of a and b (same skeleton and frame
  * count), differences wrapped to +-180 degrees. */
 double pipeline_angle_rms(const struct mr_motion *a, const struct mr_motion *b);
+
+/* Monotonic clock, seconds. */
+double pipeline_now_s(void);
+
+/* The motion matrix options the config asks for, in the given encoding
+ * (cfg.encoding for a plain run, each [study] encoding in turn). */
+mmat_desc pipeline_matrix_desc(const struct cfg *c, int encoding);
 
 /* The reducer settings of config method cm, fitted at dimension r. */
 struct cfg_method;

@@ -78,13 +78,6 @@ typedef struct study {
     int nrows, caprows;
 } study;
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int add_row(study *S, const srow *r, mr_err *err)
 {
     if (S->nrows == S->caprows) {
@@ -99,11 +92,10 @@ static int add_row(study *S, const srow *r, mr_err *err)
     return 0;
 }
 
+/* The motion matrix options of this pass: the config's, in its encoding. */
 static mmat_desc enc_desc(const study *S)
 {
-    const cfg *c = S->c;
-    return (mmat_desc){ .root_xz = c->root_xz, .encoding = (int)c->study.encodings[S->enc],
-                        .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
+    return pipeline_matrix_desc(S->c, (int)S->c->study.encodings[S->enc]);
 }
 
 /* RMS and mean of |p - q| over frames and joints (joint 0 left out with
@@ -316,7 +308,7 @@ static int run_method(study *S, int mi, int fold, const mr_motion *const *tr, in
     mr_motion *sub = NULL; /* the training motions as scored by the inner CV */
     double **ipos = NULL;
     int *best_f = NULL, *best_p = NULL;
-    double t0 = now_s(), sigma_used = 0;
+    double t0 = pipeline_now_s(), sigma_used = 0;
     if ((ret = grids(c, cm, &fks, &nfk, &pks, &npk, err)) < 0)
         goto fail;
     size_t ncand = (size_t)nfk * npk * nd;
@@ -450,7 +442,7 @@ static int run_method(study *S, int mi, int fold, const mr_motion *const *tr, in
         }
     }
     /* the method's time in this fold, on each of its rows */
-    double dt = now_s() - t0;
+    double dt = pipeline_now_s() - t0;
     for (int i = S->nrows - nd; i < S->nrows; i++)
         S->rows[i].time_s = dt;
 fail:
@@ -517,7 +509,7 @@ static int run_baselines(study *S, int fold, const mr_motion *const *tr, int ntr
         goto fail;
     }
     for (int b = 0; b < NBASE; b++) {
-        double t0 = now_s();
+        double t0 = pipeline_now_s();
         if (b == 0) { /* the mean training pose (in feature space) */
             for (int j = 0; j < d; j++) {
                 double s = 0;
@@ -560,7 +552,7 @@ static int run_baselines(study *S, int fold, const mr_motion *const *tr, int ntr
                    .frames = te->nframes };
         if ((ret = measure(S, &mte, 0, Xh, m, te, pos_te, &r.m, err)) < 0)
             goto fail;
-        r.time_s = now_s() - t0;
+        r.time_s = pipeline_now_s() - t0;
         if ((ret = add_row(S, &r, err)) < 0)
             goto fail;
     }
@@ -1176,7 +1168,7 @@ int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
     /* The folds run on nth threads of ours; BLAS uses one thread each: its
      * matrices here are small, and its own threads spin while they wait. */
     int blas_prev = la_set_blas_threads(1);
-    double t0 = now_s();
+    double t0 = pipeline_now_s();
     if (nth > P.ntasks)
         nth = P.ntasks;
     for (int t = 1; t < nth; t++)
@@ -1185,7 +1177,7 @@ int pipeline_study(const cfg *c, const pipeline_opts *o, const char *out_dir,
     for (int t = 1; t < nth; t++)
         if (started[t])
             pthread_join(tid[t], NULL);
-    double total = now_s() - t0;
+    double total = pipeline_now_s() - t0;
     if (blas_prev > 0)
         la_set_blas_threads(blas_prev);
     pthread_mutex_destroy(&P.log_mu);
