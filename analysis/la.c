@@ -152,30 +152,33 @@ static void reverse_pairs(int n, int k, double *w, double *V, int ldv)
     }
 }
 
-int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
+/* dsyevd on the n x n symmetric A (upper triangle): eigenvalues into w
+ * (ascending), with jobz 'V' the eigenvectors into A. who names the caller
+ * in messages. */
+static int syevd(char jobz, int n, double *A, int lda, double *w, const char *who, mr_err *err)
 {
     if (n <= 0 || lda < n)
-        return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_all_desc: bad size %d", n);
-    lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'U', n, A, lda, w);
+        return mr_err_set(err, MR_EARG, NULL, 0, "%s: bad size %d", who, n);
+    lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, jobz, 'U', n, A, lda, w);
     if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_all_desc: out of memory");
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "%s: out of memory", who);
     if (info != 0)
         return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevd failed (info %d), n = %d",
                           (int)info, n);
-    reverse_pairs(n, n, w, A, lda);
     return 0;
+}
+
+int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
+{
+    int ret = syevd('V', n, A, lda, w, "la_eig_all_desc", err);
+    if (ret == 0)
+        reverse_pairs(n, n, w, A, lda);
+    return ret;
 }
 
 int la_eigvals_sym(int n, double *A, int lda, double *w, mr_err *err)
 {
-    if (n <= 0 || lda < n)
-        return mr_err_set(err, MR_EARG, NULL, 0, "la_eigvals_sym: bad size %d", n);
-    lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'N', 'U', n, A, lda, w);
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eigvals_sym: out of memory");
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevd failed (info %d), n = %d", (int)info, n);
-    return 0;
+    return syevd('N', n, A, lda, w, "la_eigvals_sym", err);
 }
 
 int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double *V,
