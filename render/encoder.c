@@ -88,6 +88,11 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
     c->framerate = rate;
     c->sample_aspect_ratio = (AVRational){ 1, 1 };
     c->thread_count = d->threads > 0 ? d->threads : 2;
+    /* Slice threads, not x264's default frame threads: with frame threads
+     * and its threaded lookahead, x264 0.164 wrote different bytes for the
+     * same frames from run to run (3 outcomes in 12 runs at 320x180), and
+     * they hold frames in flight, which a 79-frame video pays for twice. */
+    c->thread_type = FF_THREAD_SLICE;
     c->color_range = AVCOL_RANGE_MPEG;
     c->colorspace = AVCOL_SPC_SMPTE170M;
     c->color_primaries = AVCOL_PRI_SMPTE170M;

@@ -11,8 +11,9 @@
  * OpenGL reads them); swscale converts them to yuv420p (BT.601, limited
  * range, bilinear), flipping for free through a negative stride. The stream
  * is tagged BT.601 limited range; time base 1/fps; the MP4 is written with
- * movflags=+faststart. x264 runs a fixed number of threads so the same input
- * gives the same bytes.
+ * movflags=+faststart. x264 runs a fixed number of slice threads (not frame
+ * threads, whose output varied from run to run) so the same input gives the
+ * same bytes.
  *
  * Atomic output: the file is written as ".<name>.part-<pid>" in the target's
  * folder and renamed to the final path by enc_finish. Ownership: enc_open
