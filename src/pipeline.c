@@ -11,6 +11,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "analysis/la.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
 #include "render/plot.h"
@@ -859,6 +860,33 @@ static void print_summary(const run *R)
 
 /* ---- driver ------------------------------------------------------------- */
 
+/* The analysis proper: every fold's fits, reconstructions and errors. */
+static int run_analysis(run *R, const mr_motion **tr, const mr_motion **te, mr_err *err)
+{
+    int ret;
+    if (R->c->leave_one_out) {
+        for (int h = 0; h < R->c->ntrain; h++) {
+            int n = 0;
+            for (int i = 0; i < R->c->ntrain; i++)
+                if (i != h)
+                    tr[n++] = &R->train[i].m;
+            const mr_motion *held = &R->train[h].m;
+            logf_(R, 1, "fold %d/%d: holding out %s\n", h + 1, R->c->ntrain, held->name);
+            if ((ret = run_fold(R, h + 1, tr, n, &held, 1, err)) < 0)
+                return ret;
+        }
+    } else {
+        for (int i = 0; i < R->c->ntrain; i++)
+            tr[i] = &R->train[i].m;
+        /* Without test motions the training motions are reconstructed
+         * (in-sample). */
+        if ((ret = run_fold(R, 0, tr, R->c->ntrain, R->c->ntest ? te : tr,
+                            R->c->ntest ? R->c->ntest : R->c->ntrain, err)) < 0)
+            return ret;
+    }
+    return 0;
+}
+
 int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
 {
     pipeline_opts dflt = {0};
@@ -968,27 +996,21 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         ret = stage_commit(&R.st, err);
         goto fail;
     }
+    /* Below about 2,000 poses OpenBLAS's second thread costs more than it
+     * saves: between the small products it spins in sched_yield, and in the
+     * default example that took 0.35 s of CPU from the OpenGL start-up
+     * running beside the analysis (perf, 13 % of the run's CPU time, 2 % of
+     * it in BLAS kernels). The results do not depend on it. */
+    long nposes = 0;
+    for (int i = 0; i < c->ntrain; i++)
+        nposes += R.train[i].m.nframes;
+    int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
     double t0 = pipeline_now_s();
-    if (c->leave_one_out) {
-        for (int h = 0; h < c->ntrain; h++) {
-            int n = 0;
-            for (int i = 0; i < c->ntrain; i++)
-                if (i != h)
-                    tr[n++] = &R.train[i].m;
-            const mr_motion *held = &R.train[h].m;
-            logf_(&R, 1, "fold %d/%d: holding out %s\n", h + 1, c->ntrain, held->name);
-            if ((ret = run_fold(&R, h + 1, tr, n, &held, 1, err)) < 0)
-                goto fail;
-        }
-    } else {
-        for (int i = 0; i < c->ntrain; i++)
-            tr[i] = &R.train[i].m;
-        /* Without test motions the training motions are reconstructed
-         * (in-sample). */
-        if ((ret = run_fold(&R, 0, tr, c->ntrain, c->ntest ? te : tr,
-                            c->ntest ? c->ntest : c->ntrain, err)) < 0)
-            goto fail;
-    }
+    ret = run_analysis(&R, tr, te, err);
+    if (blas_prev > 0)
+        la_set_blas_threads(blas_prev);
+    if (ret < 0)
+        goto fail;
     double t_analysis = pipeline_now_s() - t0;
     if (R.o->progress && R.o->log && R.o->verbosity == 0)
         fprintf(R.o->log, "\r%-78s\r", "");
