@@ -12,9 +12,16 @@
  * and prints the ratios against their targets (whole >= 90 % of encode
  * alone; render alone faster than encode alone) with PASS/MISS. The motion
  * is real CMU data: subject 07's walks 07_01..07_04 (120 fps) through FK,
- * joined and resampled to 30 fps output (~377 frames); panel 1 is the
- * original, panels 2-6 the same motion with a small deterministic
- * perturbation standing in for reconstructions. AA-off figures are printed
+ * joined end to end (each walk moved to start where the last ended) and
+ * resampled to 30 fps output (~377 frames); panel 1 is the original, panels
+ * 2-6 the same motion with a small deterministic perturbation standing in
+ * for reconstructions. The camera is the default example's
+ * (configs/walk_study.ini: azimuth 30, elevation 12, fov 35, automatic
+ * distance), so the figures are as large on screen as there: the cost of
+ * rendering grows with their area. (Until 2026-12-13 the walks were joined
+ * without moving them; the jumps made the automatic framing back off to
+ * 2.3x the distance and the figures a fifth of the area, and rendering
+ * looked 3-5x cheaper than in the default example.) AA-off figures are printed
  * for reference. Each figure is the best of two runs in this process (the
  * machine is shared; the best is the least disturbed). Run from the
  * repository root (make bench); scratch files go to $MR_BENCH_TMP (default
@@ -122,8 +129,20 @@ int main(void)
         double *nj2 = realloc(joints, sizeof(double) * 3 * (size_t)nj * (size_t)(nsrc + m.nframes));
         if (!nj2) return 1;
         joints = nj2;
+        double *seg = joints + (size_t)nsrc * nj * 3;
         for (int f = 0; f < m.nframes; f++)
-            skel_fk(s, m.data + (size_t)f * s->ndof, joints + (size_t)(nsrc + f) * nj * 3);
+            skel_fk(s, m.data + (size_t)f * s->ndof, seg + (size_t)f * nj * 3);
+        if (nsrc > 0) {
+            /* Each walk starts where the one before ended (root x, z), so
+             * the follow camera never jumps and the automatic framing is a
+             * single walk's, as in the default example. */
+            const double *last = seg - (size_t)nj * 3;
+            double dx = last[0] - seg[0], dz = last[2] - seg[2];
+            for (size_t i = 0; i < (size_t)m.nframes * nj; i++) {
+                seg[3 * i] += dx;
+                seg[3 * i + 2] += dz;
+            }
+        }
         nsrc += m.nframes;
         motion_free(&m);
     }
@@ -152,7 +171,9 @@ int main(void)
     video_desc d = { .path = mp4, .width = W, .height = H, .fps = 30, .src_fps = 120,
                      .nframes = nsrc, .njoints = nj, .parent = parent, .root_joint = 0,
                      .head_joint = skel_find_bone(s, "head"), .panels = panels, .npanels = NPANELS,
-                     .title = "bench: 07 walks, 6 panels" };
+                     .title = "bench: 07 walks, 6 panels",
+                     /* the camera of configs/walk_study.ini */
+                     .camera_set = 1, .azimuth_deg = 30, .elevation_deg = 12, .fov_deg = 35 };
     int nout = video_output_frames(nsrc, 120, 30);
     size_t fsz = (size_t)W * H * 4;
     unsigned char *frames = malloc(fsz * (size_t)nout);

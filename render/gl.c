@@ -150,6 +150,13 @@ int gl_read_bgra(uint8_t *out, mr_err *err)
     return 0;
 }
 
+void gl_clear(void)
+{
+    glDisable(GL_SCISSOR_TEST);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
 void gl_clear_rect(const int rect[4])
 {
     glEnable(GL_SCISSOR_TEST);

@@ -16,9 +16,10 @@
  * gl_resolve blits into the single-sample one, for the whole frame or for
  * rectangles only. The video renderer (video.c) uses a single-sample
  * target of twice the frame's size instead: the floor is computed on the
- * CPU (floor.h) and GL clears, draws and reads back only the rectangles
- * around the figures (gl_clear_rect, gl_read_rects), at 2x2 the frame's
- * resolution, averaged on the CPU; on llvmpipe that is cheaper than 4x MSAA
+ * CPU (floor.h) and GL draws only the rectangles around the figures, each
+ * into a slot of an atlas target just large enough for them (gl_clear,
+ * gl_read_rects), at 2x2 the frame's resolution, averaged on the CPU; on
+ * llvmpipe that is cheaper than 4x MSAA
  * (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel frame), and 4x
  * MSAA clear + resolve of a whole 1280x720 frame is about 10 ms by itself.
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
@@ -61,6 +62,13 @@ void gl_resolve(const int rect[4]);
  * B,G,R,A bytes, bottom row first, into out (width*height*4 bytes, owned by
  * the caller). Returns 0 or MR_EGL. Leaves the single-sample target bound. */
 int gl_read_bgra(uint8_t *out, mr_err *err);
+
+/* Clears colour and depth of the whole bound framebuffer to transparent
+ * black and the far plane. On llvmpipe this is the fast clear (tile by
+ * tile, at memory speed); a clear with a scissor smaller than the
+ * framebuffer (gl_clear_rect) draws a quad through the fragment pipeline,
+ * several times slower per pixel. */
+void gl_clear(void);
 
 /* Clears colour and depth inside rect {x, y, w, h} (GL pixels, bottom-up)
  * of the bound framebuffer to transparent black and the far plane. */

@@ -46,7 +46,10 @@ struct video_renderer {
     double *gpose;           /* same, ghost */
     uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
     int ss;                  /* supersampling factor per axis: 2 with antialiasing, else 1 */
-    uint8_t *glbuf;          /* GL read-back of the figure rectangles, packed; room for the whole target */
+    gl_target atlas;         /* the GL target: one slot per panel, see atlas_plan */
+    int slot_w, slot_h;      /* a slot's size in GL pixels (ss × the largest figure rectangle) */
+    int slot_cols;           /* slots per atlas row */
+    uint8_t *glbuf;          /* GL read-back of the figure rectangles, packed; room for the whole frame */
     uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
     int fw, fh;
     floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
@@ -56,20 +59,16 @@ struct video_renderer {
     uint8_t shadow_bgr[3];
 };
 
-/* The GL target of a width x height video: twice the size with
- * antialiasing (2x2 supersampling), single-sample. */
-static gl_target target_for(int width, int height, int no_antialias)
-{
-    int q = no_antialias ? 1 : 2;
-    return (gl_target){ .width = width * q, .height = height * q, .samples = 1 };
-}
+/* The target video_prepare makes: small, since the figure atlas's size is
+ * known only from the poses (atlas_plan); its renderbuffers are remade at
+ * that size by the renderer. */
+static const gl_target PREP_TARGET = { .width = 64, .height = 64, .samples = 1 };
 
 /* ---- video_prepare: the GL start-up on a thread of its own -------------- */
 
 static struct {
     pthread_t th;
     int running;
-    gl_target t;
 } prep;
 
 /* Creates the context and draws one small panel with every layer the
@@ -80,7 +79,7 @@ static void *prepare_main(void *arg)
 {
     (void)arg;
     scene *sc = NULL;
-    if (gl_begin(&prep.t, NULL) < 0 || scene_create(&sc, NULL) < 0) {
+    if (gl_begin(&PREP_TARGET, NULL) < 0 || scene_create(&sc, NULL) < 0) {
         gl_release();
         return NULL;
     }
@@ -110,11 +109,11 @@ static void *prepare_main(void *arg)
 
 int video_prepare(int width, int height, int no_antialias)
 {
+    (void)no_antialias;
     if (prep.running) return 0;
     if (width == 0) width = DEFAULT_W;
     if (height == 0) height = DEFAULT_H;
     if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
-    prep.t = target_for(width, height, no_antialias);
     if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
     prep.running = 1;
     return 0;
@@ -256,6 +255,10 @@ static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
     /* Centre the view in the part of the panel below the label band. */
     cam_shift(v, 0, -(double)r->L.label[panel].h / p->h);
 }
+
+static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp);
+static int figure_rect(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp, int rect[4]);
+static void atlas_plan(video_renderer *r);
 
 int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err)
 {
@@ -405,8 +408,8 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
     ret = text_overlay_create(&r->L, d->title, labels, &r->ov, err);
     free(labels);
     if (ret < 0) goto fail;
-    gl_target gt = target_for(r->W, r->H, d->no_antialias);
-    if ((ret = gl_begin(&gt, err)) < 0)
+    atlas_plan(r);
+    if ((ret = gl_begin(&r->atlas, err)) < 0)
         goto fail;
     *out = r;
     return 0;
@@ -472,14 +475,55 @@ static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, 
     }
 }
 
+/* Panel i's scene at output frame k (source frame s) for the figure pass,
+ * and the rectangle around its figures (frame pixels, GL bottom-up);
+ * returns 0 when no figure is in view. */
+static int figure_rect(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp, int rect[4])
+{
+    panel_scene(r, k, i, s, v, sp);
+    sp->layers = SCENE_FIGURES;   /* the shadows are on the CPU floor */
+    return scene_figure_rect(sp, rect);
+}
+
+/* The GL target is an atlas of one slot per panel, each as large as the
+ * largest rectangle around that video's figures in any panel and frame, at
+ * the supersampled resolution. Each frame clears the whole atlas, which
+ * llvmpipe does tile by tile at memory speed, where a scissored clear of
+ * the rectangles of a frame-sized target runs a quad through the fragment
+ * pipeline (measured at 1280x720, 6 panels, figures as in
+ * configs/walk_study.ini: ~4 ms per frame for 0.8 M samples). */
+static void atlas_plan(video_renderer *r)
+{
+    const video_desc *d = &r->d;
+    int q = r->ss, mw = 1, mh = 1;
+    for (int k = 0; k < r->nout; k++) {
+        double s = src_frame(r, k);
+        for (int i = 0; i < d->npanels; i++) {
+            cam_view v;
+            scene_panel sp;
+            int rc[4];
+            if (!figure_rect(r, k, i, s, &v, &sp, rc)) continue;
+            if (rc[2] > mw) mw = rc[2];
+            if (rc[3] > mh) mh = rc[3];
+        }
+    }
+    r->slot_w = mw * q;
+    r->slot_h = mh * q;
+    /* A row of slots, wrapped at 8192 GL pixels (llvmpipe allows 16384). */
+    int cols = d->npanels;
+    while (cols > 1 && cols * r->slot_w > 8192) cols--;
+    r->slot_cols = cols;
+    int rows = (d->npanels + cols - 1) / cols;
+    r->atlas = (gl_target){ .width = cols * r->slot_w, .height = rows * r->slot_h, .samples = 1 };
+}
+
 int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err)
 {
     int ret;
     if (!r || !bgra || k < 0 || k >= r->nout)
         return mr_err_set(err, MR_EARG, NULL, 0, "video_renderer_draw: frame %d of %d", k, r ? r->nout : 0);
     const video_desc *d = &r->d;
-    gl_target gt = target_for(r->W, r->H, d->no_antialias);
-    if ((ret = gl_begin(&gt, err)) < 0)
+    if ((ret = gl_begin(&r->atlas, err)) < 0)
         return ret;
     /* The frame is put together on the CPU: gutters, then every panel's
      * floor (floor.h, one image shared by all panels) with its figure's
@@ -533,26 +577,34 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
             floor_table_blob(r->ft, tgt[0], tgt[2], &fb, box, ox, oy, dst, stride);
         }
     }
-    /* Figures and shadows. Antialiasing is 2x2 supersampling: GL draws at
-     * twice the frame's resolution (only inside the rectangles) and each
-     * frame pixel is the mean of four, premultiplied, laid over the floor.
+    /* The figures. Antialiasing is 2x2 supersampling: GL draws each
+     * panel's rectangle at twice the frame's resolution into that panel's
+     * slot of the atlas (atlas_plan), and each frame pixel is the mean of
+     * four, premultiplied, laid over the floor.
      * On llvmpipe that is cheaper than its 4x MSAA with the same number of
      * samples (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel
      * frame). */
     int q = r->ss, qr[LAYOUT_MAX_PANELS][4];
     gl_bind(0);
+    gl_clear();
     for (int i = 0; i < d->npanels; i++) {
         cam_view v;
         scene_panel sp;
-        panel_scene(r, k, i, s, &v, &sp);
-        sp.layers = SCENE_FIGURES;   /* the shadows are on the floor already */
         memset(qr[i], 0, sizeof qr[i]);
-        if (!scene_figure_rect(&sp, rects[i])) continue;
-        for (int j = 0; j < 4; j++) {
-            qr[i][j] = rects[i][j] * q;
-            sp.vp[j] *= q;
-        }
-        gl_clear_rect(qr[i]);
+        if (!figure_rect(r, k, i, s, &v, &sp, rects[i])) continue;
+        /* atlas_plan sized the slots from these very rectangles */
+        if (rects[i][2] * q > r->slot_w) rects[i][2] = r->slot_w / q;
+        if (rects[i][3] * q > r->slot_h) rects[i][3] = r->slot_h / q;
+        int sx = i % r->slot_cols * r->slot_w, sy = i / r->slot_cols * r->slot_h;
+        qr[i][0] = sx;
+        qr[i][1] = sy;
+        qr[i][2] = rects[i][2] * q;
+        qr[i][3] = rects[i][3] * q;
+        /* the panel's viewport, supersampled, moved so the rectangle lands in the slot */
+        sp.vp[0] = (sp.vp[0] - rects[i][0]) * q + sx;
+        sp.vp[1] = (sp.vp[1] - rects[i][1]) * q + sy;
+        sp.vp[2] *= q;
+        sp.vp[3] *= q;
         memcpy(sp.scissor, qr[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
