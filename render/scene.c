@@ -16,20 +16,18 @@ const float scene_default_bg[3] = { 0.86f, 0.88f, 0.91f };
 const float scene_shadow_rgb[3] = { 10 / 255.0f, 12 / 255.0f, 20 / 255.0f };
 
 typedef struct vtx { float p[3]; uint8_t c[4]; } vtx;
+/* A corner of a sphere's impostor quad: its position, the sphere (centre,
+ * radius; world cm) and the base colour. */
+typedef struct ivtx { float p[3]; float sph[4]; uint8_t c[4]; } ivtx;
 
 struct scene {
-    vtx *v;                 /* vertices being built */
+    vtx *v;                 /* vertices being built (tubes) */
     size_t n, cap;
     GLuint *ix;             /* triangle indices into v */
     size_t ni, icap;
-    float sphere[42][3];    /* unit icosphere (subdivision 1); normal = position */
-    int nsphere;
-    GLuint sphere_ix[80 * 3];
-    float ico[12][3];       /* unit icosahedron, for joints only a few pixels wide */
-    GLuint ico_ix[20 * 3];
-    float sphere2[162][3];  /* subdivision 2, for a head many pixels wide */
-    int nsphere2;
-    GLuint sphere2_ix[320 * 3];
+    ivtx *q;                /* sphere impostor quads being built, 4 vertices each */
+    size_t nq, qcap;        /* quads */
+    GLuint *qix;            /* 6 indices per quad, for the largest qcap so far */
 };
 
 /* ---- geometry buffer ---------------------------------------------------- */
@@ -70,81 +68,137 @@ static inline void put(scene *s, double x, double y, double z, const uint8_t c[4
     memcpy(v->c, c, 4);
 }
 
-/* Draws the indexed triangles built so far; keep → leave them for a second pass. */
-static void flush_keep(scene *s, int keep)
+/* ---- sphere impostors ---------------------------------------------------- */
+
+/* Joints and heads are spheres ray-cast per pixel on a camera-facing quad:
+ * the exact silhouette and depth at any size, lit per pixel like the tubes
+ * are per vertex, for 2 triangles where an icosphere took 80-320 (on
+ * llvmpipe, triangles were most of the figures' cost: 6 figures of 31
+ * joints were ~20,000 triangles a frame). Eye space: the camera at the
+ * origin looking down -z; the light, fixed relative to the camera, is the
+ * one shade() uses. */
+static const char *const IMP_VS =
+    "#version 120\n"
+    "varying vec3 p, c; varying float r;\n"
+    "void main() {\n"
+    "  vec4 e = gl_ModelViewMatrix * gl_Vertex;\n"
+    "  p = e.xyz;\n"
+    "  c = (gl_ModelViewMatrix * vec4(gl_MultiTexCoord0.xyz, 1.0)).xyz;\n"
+    "  r = gl_MultiTexCoord0.w;\n"
+    "  gl_FrontColor = gl_Color;\n"
+    "  gl_Position = gl_ProjectionMatrix * e;\n"
+    "}\n";
+static const char *const IMP_FS =
+    "#version 120\n"
+    "varying vec3 p, c; varying float r;\n"
+    "uniform vec2 zab;\n"   /* window depth = zab.x + zab.y / z_eye (perspective; plus a bias) */
+    "const vec3 L = vec3(-0.45, 0.65, 0.62) / 1.0039;\n"   /* |(-0.45, 0.65, 0.62)| */
+    "const vec3 Hv = vec3(-0.45, 0.65, 1.6239) / 1.8065;\n" /* L + (0, 0, 1), normalised */
+    "void main() {\n"
+    "  vec3 d = normalize(p);\n"
+    "  float b = dot(d, c), q = b * b - dot(c, c) + r * r;\n"
+    "  if (q < 0.0) discard;\n"
+    "  vec3 h = (b - sqrt(q)) * d, n = (h - c) / r;\n"
+    "  float df = max(dot(n, L), 0.0), s = max(dot(n, Hv), 0.0), s4 = s * s;\n"
+    "  s4 *= s4;\n"
+    "  float s16 = s4 * s4;\n"
+    "  s16 *= s16;\n"
+    "  gl_FragColor = vec4(clamp(gl_Color.rgb * (0.38 + 0.68 * df) + s16 * s4 * 0.22, 0.0, 1.0), gl_Color.a);\n"
+    "  gl_FragDepth = clamp(zab.x + zab.y / h.z, 0.0, 1.0);\n"
+    "}\n";
+
+/* The program, made once per GL context (gl_generation) and shared by all
+ * scenes, so llvmpipe compiles its variants once (video_prepare does it
+ * ahead of the first video). It dies with its context. */
+static struct { GLuint prog; GLint zab; int gen; } imp;
+
+static int imp_program(mr_err *err)
 {
+    if (imp.prog && imp.gen == gl_generation()) return 0;
+    imp.prog = 0;
+    const char *src[2] = { IMP_VS, IMP_FS };
+    GLenum type[2] = { GL_VERTEX_SHADER, GL_FRAGMENT_SHADER };
+    GLuint sh[2] = { 0, 0 }, prog = glCreateProgram();
+    char log[512] = "";
+    GLint ok = prog != 0;
+    for (int i = 0; i < 2 && ok; i++) {
+        sh[i] = glCreateShader(type[i]);
+        glShaderSource(sh[i], 1, &src[i], NULL);
+        glCompileShader(sh[i]);
+        glGetShaderiv(sh[i], GL_COMPILE_STATUS, &ok);
+        if (!ok) glGetShaderInfoLog(sh[i], sizeof log, NULL, log);
+        else glAttachShader(prog, sh[i]);
+    }
+    if (ok) {
+        glLinkProgram(prog);
+        glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+        if (!ok) glGetProgramInfoLog(prog, sizeof log, NULL, log);
+    }
+    for (int i = 0; i < 2; i++)
+        if (sh[i]) glDeleteShader(sh[i]);   /* freed with the program */
+    if (!ok) {
+        if (prog) glDeleteProgram(prog);
+        return mr_err_set(err, MR_EGL, NULL, 0, "the sphere shader does not build: %s", log);
+    }
+    imp.prog = prog;
+    imp.zab = glGetUniformLocation(prog, "zab");
+    imp.gen = gl_generation();
+    return 0;
+}
+
+/* Room for more quads (and their indices). */
+static int reserve_quads(scene *s, size_t more)
+{
+    if (s->nq + more <= s->qcap) return 0;
+    size_t cap = s->qcap ? s->qcap : 256;
+    while (cap < s->nq + more) cap *= 2;
+    ivtx *nq = realloc(s->q, cap * 4 * sizeof *nq);
+    if (!nq) return -1;
+    s->q = nq;
+    GLuint *ni = realloc(s->qix, cap * 6 * sizeof *ni);
+    if (!ni) return -1;
+    s->qix = ni;
+    for (size_t i = s->qcap; i < cap; i++) {
+        static const GLuint t[6] = { 0, 1, 2, 0, 2, 3 };
+        for (int k = 0; k < 6; k++) ni[6 * i + k] = (GLuint)(4 * i + t[k]);
+    }
+    s->qcap = cap;
+    return 0;
+}
+
+/* Draws the triangles and spheres built so far with projection proj (a
+ * perspective one: window depth = 0.5 - 0.5 P[10] - 0.5 P[14] / z_eye);
+ * keep → leave them for a second pass. bias: added to the spheres' window
+ * depth (polygon offset does not reach a depth the shader writes). */
+static int flush_keep(scene *s, const double *proj, int keep, double bias, mr_err *err)
+{
+    int ret = 0;
     if (s->ni) {
         glVertexPointer(3, GL_FLOAT, sizeof(vtx), s->v[0].p);
         glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(vtx), s->v[0].c);
         glDrawElements(GL_TRIANGLES, (GLsizei)s->ni, GL_UNSIGNED_INT, s->ix);
     }
-    if (!keep) s->n = s->ni = 0;
-}
-
-static void flush(scene *s) { flush_keep(s, 0); }
-
-/* ---- unit icosphere ----------------------------------------------------- */
-
-static void norm3(float v[3])
-{
-    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    v[0] /= l; v[1] /= l; v[2] /= l;
-}
-
-/* Splits each of the nf faces of an indexed unit-sphere mesh into four,
- * pushing the edge midpoints onto the sphere; shared edges give bit-identical
- * midpoints (a+b == b+a), which memcmp merges. ov must hold the result's
- * vertices, oix 12 * nf indices. Returns the vertex count. */
-static int subdivide(const float (*v)[3], const GLuint *ix, int nf, float (*ov)[3], GLuint *oix)
-{
-    int n = 0, ni = 0;
-    for (int i = 0; i < nf; i++) {
-        float a[3], b[3], c[3], ab[3], bc[3], ca[3];
-        memcpy(a, v[ix[3 * i]], sizeof a);
-        memcpy(b, v[ix[3 * i + 1]], sizeof b);
-        memcpy(c, v[ix[3 * i + 2]], sizeof c);
-        for (int k = 0; k < 3; k++) {
-            ab[k] = a[k] + b[k]; bc[k] = b[k] + c[k]; ca[k] = c[k] + a[k];
-        }
-        norm3(ab); norm3(bc); norm3(ca);
-        const float *tri[4][3] = { {a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca} };
-        for (int q = 0; q < 4; q++)
-            for (int k = 0; k < 3; k++) {
-                int found = -1;
-                for (int m = 0; m < n && found < 0; m++)
-                    if (!memcmp(ov[m], tri[q][k], sizeof(float[3]))) found = m;
-                if (found < 0) {
-                    memcpy(ov[n], tri[q][k], sizeof(float[3]));
-                    found = n++;
-                }
-                oix[ni++] = (GLuint)found;
-            }
+    if (s->nq && (ret = imp_program(err)) == 0) {
+        glUseProgram(imp.prog);
+        glUniform2f(imp.zab, (GLfloat)(0.5 - 0.5 * proj[10] + bias), (GLfloat)(-0.5 * proj[14]));
+        glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+        glVertexPointer(3, GL_FLOAT, sizeof(ivtx), s->q[0].p);
+        glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(ivtx), s->q[0].c);
+        glTexCoordPointer(4, GL_FLOAT, sizeof(ivtx), s->q[0].sph);
+        glDrawElements(GL_TRIANGLES, (GLsizei)(6 * s->nq), GL_UNSIGNED_INT, s->qix);
+        glDisableClientState(GL_TEXTURE_COORD_ARRAY);
+        glUseProgram(0);
     }
-    return n;
+    if (!keep) s->n = s->ni = s->nq = 0;
+    return ret;
 }
 
-static void build_sphere(scene *s)
-{
-    const float t = 1.6180339887f;
-    float vt[12][3] = { {-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                        {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                        {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1} };
-    static const int f[20][3] = { {0,11,5},{0,5,1},{0,1,7},{0,7,10},{0,10,11},
-        {1,5,9},{5,11,4},{11,10,2},{10,7,6},{7,1,8},{3,9,4},{3,4,2},{3,2,6},
-        {3,6,8},{3,8,9},{4,9,5},{2,4,11},{6,2,10},{8,6,7},{9,8,1} };
-    for (int i = 0; i < 12; i++) norm3(vt[i]);
-    memcpy(s->ico, vt, sizeof vt);
-    for (int i = 0; i < 20; i++)
-        for (int k = 0; k < 3; k++) s->ico_ix[3 * i + k] = (GLuint)f[i][k];
-    s->nsphere = subdivide((const float (*)[3])s->ico, s->ico_ix, 20, s->sphere, s->sphere_ix);
-    s->nsphere2 = subdivide((const float (*)[3])s->sphere, s->sphere_ix, 80, s->sphere2, s->sphere2_ix);
-}
+static int flush(scene *s, const double *proj, mr_err *err) { return flush_keep(s, proj, 0, 0, err); }
 
 int scene_create(scene **out, mr_err *err)
 {
     scene *s = calloc(1, sizeof *s);
     if (!s) return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene_create: out of memory");
-    build_sphere(s);
     *out = s;
     return 0;
 }
@@ -152,9 +206,10 @@ int scene_create(scene **out, mr_err *err)
 void scene_destroy(scene *s)
 {
     if (!s) return;
-    /* The texture dies with its context; delete it only while that lives. */
     free(s->v);
     free(s->ix);
+    free(s->q);
+    free(s->qix);
     free(s);
 }
 
@@ -175,22 +230,38 @@ static void shade(const light *L, const float base[4], double nx, double ny, dou
     c[3] = (uint8_t)(base[3] * 255 + 0.5);
 }
 
-/* lod 0: the 20-face icosahedron, 1: the 80-face icosphere, 2: 320 faces. */
-static void add_sphere(scene *s, const light *L, const double ctr[3], double r, const float base[4], int lod)
+/* The camera, for the impostor quads: its position and axes (world). */
+typedef struct eyecam { double eye[3], right[3], up[3], back[3]; } eyecam;
+
+/* A sphere's impostor: a quad facing the camera, through the centre, just
+ * large enough to hold the sphere's perspective silhouette. A sphere the
+ * camera is inside, or nearly beside, is left out. */
+static void add_sphere(scene *s, const eyecam *E, const double ctr[3], double r, const float base[4])
 {
-    size_t b = s->n;
-    int nv = lod == 2 ? s->nsphere2 : lod ? s->nsphere : 12;
-    int ni = lod == 2 ? 320 * 3 : lod ? 80 * 3 : 20 * 3;
-    const float (*vt)[3] = lod == 2 ? (const float (*)[3])s->sphere2
-                         : lod ? (const float (*)[3])s->sphere : (const float (*)[3])s->ico;
-    const GLuint *ix = lod == 2 ? s->sphere2_ix : lod ? s->sphere_ix : s->ico_ix;
-    for (int i = 0; i < nv; i++) {
-        const float *u = vt[i];
-        uint8_t c[4];
-        shade(L, base, u[0], u[1], u[2], c);
-        put(s, ctr[0] + r * u[0], ctr[1] + r * u[1], ctr[2] + r * u[2], c);
+    double c[3] = { ctr[0] - E->eye[0], ctr[1] - E->eye[1], ctr[2] - E->eye[2] };
+    double D = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    double dz = -(c[0] * E->back[0] + c[1] * E->back[1] + c[2] * E->back[2]);
+    if (!(D > 1.01 * r) || !(dz > 1.01 * r)) return;
+    double th = acos(fmin(1, dz / D)), al = asin(r / D);
+    if (th + al > 1.5) return;
+    /* the far edge of the silhouette on the centre's plane, from the centre */
+    double h = dz * (tan(th + al) - tan(th)) * 1.01 + 0.01;
+    static const double sx[4] = { -1, 1, 1, -1 }, sy[4] = { -1, -1, 1, 1 };
+    uint8_t col[4];
+    for (int k = 0; k < 4; k++) {
+        double v = base[k] * 255 + 0.5;
+        col[k] = (uint8_t)(v >= 255 ? 255 : v <= 0 ? 0 : v);
     }
-    for (int i = 0; i < ni; i++) s->ix[s->ni++] = (GLuint)(b + ix[i]);
+    ivtx *q = &s->q[4 * s->nq++];
+    for (int i = 0; i < 4; i++) {
+        for (int k = 0; k < 3; k++)
+            q[i].p[k] = (float)(ctr[k] + h * (sx[i] * E->right[k] + sy[i] * E->up[k]));
+        q[i].sph[0] = (float)ctr[0];
+        q[i].sph[1] = (float)ctr[1];
+        q[i].sph[2] = (float)ctr[2];
+        q[i].sph[3] = (float)r;
+        memcpy(q[i].c, col, 4);
+    }
 }
 
 static void add_cylinder(scene *s, const light *L, const double a[3], const double b[3],
@@ -224,24 +295,22 @@ static void add_cylinder(scene *s, const light *L, const double a[3], const doub
     }
 }
 
-/* px_per_cm: the image scale at the camera's target, which picks the level
- * of detail (coarser spheres and tubes when they are only a few pixels wide). */
-static int add_figure(scene *s, const light *L, const scene_figure *f, double px_per_cm)
+/* px_per_cm: the image scale at the camera's target, which picks the tubes'
+ * sides (fewer when they are only a few pixels wide). */
+static int add_figure(scene *s, const light *L, const eyecam *E, const scene_figure *f, double px_per_cm)
 {
     double H = f->scale_cm > 0 ? f->scale_cm : 170;
     double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
-    int fine = rj * px_per_cm >= 7, sides = rb * px_per_cm >= 5 ? CYL_SIDES : 8;
-    if (reserve(s, (size_t)f->njoints * ((size_t)s->nsphere + CYL_SIDES * 2) + (size_t)s->nsphere2,
-                (size_t)f->njoints * (80 * 3 + CYL_SIDES * 6) + 320 * 3) < 0)
+    int sides = rb * px_per_cm >= 5 ? CYL_SIDES : 8;
+    if (reserve(s, (size_t)f->njoints * CYL_SIDES * 2, (size_t)f->njoints * CYL_SIDES * 6) < 0 ||
+        reserve_quads(s, (size_t)f->njoints) < 0)
         return -1;
-    int head_lod = rh * px_per_cm >= 14 ? 2 : 1;
     for (int j = 0; j < f->njoints; j++) {
         const double *pj = f->joints + 3 * (size_t)j;
         int p = f->parent ? f->parent[j] : -1;
         if (p >= 0 && p < f->njoints)
             add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba, sides);
-        if (j == f->head_joint) add_sphere(s, L, pj, rh, f->rgba, head_lod);
-        else add_sphere(s, L, pj, rj, f->rgba, fine);
+        add_sphere(s, E, pj, j == f->head_joint ? rh : rj, f->rgba);
     }
     return 0;
 }
@@ -438,6 +507,14 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     for (int k = 0; k < 3; k++) L.l[k] /= sqrt(ln);
     for (int k = 0; k < 3; k++) { L.h[k] = L.l[k] + back[k]; hn += L.h[k] * L.h[k]; }
     for (int k = 0; k < 3; k++) L.h[k] /= sqrt(hn);
+    eyecam E;
+    for (int k = 0; k < 3; k++) {
+        E.eye[k] = v->eye[k];
+        E.right[k] = right[k];
+        E.up[k] = up[k];
+        E.back[k] = back[k];
+    }
+    int ret = 0;
 
     if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints) {
         glEnable(GL_BLEND);
@@ -448,32 +525,37 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(-1, -2);
         if (add_shadow(s, &p->fig, p->floor_y) < 0) goto nomem;
-        flush(s);
+        ret = flush(s, v->proj, err);
         glDisable(GL_POLYGON_OFFSET_FILL);
         glDepthMask(GL_TRUE);
         glDisable(GL_BLEND);
     }
     if ((layers & SCENE_FIGURES) && p->fig.joints) {
-        /* Back faces culled: spheres are closed, and the open ends of the
-         * tubes lie inside the joint spheres (radius 0.026 H against
-         * 0.021 H), so a tube's inside is never in view; half the
-         * fragments. Triangles wind counter-clockwise seen from outside. */
+        /* Back faces culled: the open ends of the tubes lie inside the
+         * joint spheres (radius 0.026 H against 0.021 H), so a tube's
+         * inside is never in view; half the fragments. Triangles wind
+         * counter-clockwise seen from outside; the spheres' quads face
+         * the camera. */
         glEnable(GL_CULL_FACE);
         glCullFace(GL_BACK);
-        if (add_figure(s, &L, &p->fig, ppc) < 0) goto nomem;
-        flush(s);
+        if (add_figure(s, &L, &E, &p->fig, ppc) < 0) goto nomem;
+        if (ret == 0) ret = flush(s, v->proj, err);
     }
-    if ((layers & SCENE_FIGURES) && p->ghost.joints) {
+    if (ret == 0 && (layers & SCENE_FIGURES) && p->ghost.joints) {
         /* Depth pre-pass, then blend only the front-most surface. Both
          * passes are pushed slightly back (polygon offset), so where the
          * ghost coincides with the opaque figure (a perfect reconstruction)
-         * the figure stays on top instead of being tinted all over. */
-        if (add_figure(s, &L, &p->ghost, ppc) < 0) goto nomem;
+         * the figure stays on top instead of being tinted all over; the
+         * spheres, whose depth the shader writes, by ~0.15 cm (window
+         * depth grows by about near / distance^2 per cm, near = 0.05
+         * distance; camera.c). */
+        if (add_figure(s, &L, &E, &p->ghost, ppc) < 0) goto nomem;
+        double bias = 0.15 * 0.05 / dist;
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(2, 8);
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         glDepthFunc(GL_LESS);
-        flush_keep(s, 1);
+        ret = flush_keep(s, v->proj, 1, bias, err);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         glEnable(GL_BLEND);
         /* alpha accumulates as coverage, so a frame cleared to transparent
@@ -481,17 +563,19 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
         glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthFunc(GL_EQUAL);
         glDepthMask(GL_FALSE);
-        flush(s);
+        if (ret == 0) ret = flush_keep(s, v->proj, 0, bias, err);
+        s->n = s->ni = s->nq = 0;
         glDisable(GL_POLYGON_OFFSET_FILL);
         glDepthFunc(GL_LEQUAL);
         glDepthMask(GL_TRUE);
         glDisable(GL_BLEND);
     }
+    s->n = s->ni = s->nq = 0;   /* left over only after an error */
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_CULL_FACE);
-    return 0;
+    return ret;
 nomem:
-    s->n = s->ni = 0;
+    s->n = s->ni = s->nq = 0;
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_CULL_FACE);
     return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene: out of memory for geometry");

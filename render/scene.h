@@ -2,11 +2,13 @@
  *
  * A figure is a skeleton given by joint positions (world cm, Y up) and a
  * parent-index array: each bone (joint j with parent[j] ≥ 0) becomes a
- * 10-sided cylinder, each joint a low-poly sphere (the head joint larger).
- * Shading is computed per vertex on the CPU (ambient + diffuse + a little
- * specular from a light fixed relative to the camera), so the GL state stays
- * fixed-function and simple; all geometry of a panel goes out in a few
- * glDrawArrays calls from client-side arrays; back faces are culled. Under
+ * 10-sided cylinder, each joint a sphere (the head joint larger). The
+ * tubes are shaded per vertex on the CPU and drawn fixed-function; the
+ * spheres are ray-cast per pixel by a small GLSL 1.20 shader on a quad
+ * facing the camera (exact silhouette and depth, 2 triangles each), with
+ * the same light: ambient + diffuse + a little specular, fixed relative to
+ * the camera. All geometry of a panel goes out in a few glDrawElements
+ * calls from client-side arrays; back faces are culled. Under
  * the figure lie soft dark blobs whose darkness grows as joints near the
  * floor (scene_shadow_blobs lists them; the video renderer lays them on
  * its CPU floor, floor.h, and asks GL for the figures only). A ghost figure
