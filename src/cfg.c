@@ -248,12 +248,6 @@ static char *path_stem(const char *path)
     return strndup(b, n);
 }
 
-static int cmp_int(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
-}
-
 /* ---- defaults, in one place -------------------------------------------- */
 
 static void method_defaults(cfg_method *m, cfg_method_type t)
@@ -650,66 +644,21 @@ static int add_files(pstate *p, const char *key, const char *val, cfg_file **arr
     return 0;
 }
 
-static int parse_int_list(pstate *p, const char *sec, const char *key, const char *val,
-                          int lo, int hi, int **out, int *nout)
+static int cmp_double(const void *a, const void *b)
 {
-    const char *s = val;
-    int *v = NULL, n = 0, cap = 0;
-    for (;;) {
-        char *tok;
-        if (next_token(&s, &tok)) {
-            free(v);
-            return oom(p);
-        }
-        if (!tok)
-            break;
-        int x;
-        if (parse_int(tok, &x)) {
-            bad_type(p, sec, key, tok, "a whole number");
-            free(tok);
-            free(v);
-            return -1;
-        }
-        if (x < lo || x > hi) {
-            perr(p, MR_ERANGE, p->line, "[%s] %s: %d is out of range (%d .. %d)",
-                 sec, key, x, lo, hi);
-            free(tok);
-            free(v);
-            return -1;
-        }
-        free(tok);
-        if (grow((void **)&v, &cap, n + 1, sizeof *v)) {
-            free(v);
-            return oom(p);
-        }
-        v[n++] = x;
-    }
-    if (!n) {
-        free(v);
-        return perr(p, MR_ECONFIG, p->line, "[%s] %s is empty", sec, key);
-    }
-    qsort(v, (size_t)n, sizeof *v, cmp_int);
-    for (int i = 1; i < n; i++)
-        if (v[i] == v[i - 1]) {
-            perr(p, MR_ECONFIG, p->line, "[%s] %s: %d is given twice", sec, key, v[i]);
-            free(v);
-            return -1;
-        }
-    free(*out);
-    *out = v;
-    *nout = n;
-    return 0;
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
 }
 
-/* A list of positive numbers, stored sorted ascending, no repeats. */
-static int parse_double_list(pstate *p, const char *sec, const char *key, const char *val,
-                             double hi, double **out, int *nout)
+/* A list of numbers, stored sorted ascending, no repeats: whole numbers in
+ * lo .. hi (whole = 1), or numbers in (0, hi] (whole = 0). On success *out
+ * (freed first) holds the *nout values. */
+static int parse_list(pstate *p, const char *sec, const char *key, const char *val, int whole,
+                      int lo, double hi, double **out, int *nout)
 {
     const char *s = val;
     double *v = NULL;
     int n = 0, cap = 0;
-    if (once(p, sec, key))
-        return -1;
     for (;;) {
         char *tok;
         if (next_token(&s, &tok)) {
@@ -719,20 +668,24 @@ static int parse_double_list(pstate *p, const char *sec, const char *key, const 
         if (!tok)
             break;
         double x;
-        if (parse_double(tok, &x)) {
-            bad_type(p, sec, key, tok, "a number");
-            free(tok);
-            free(v);
-            return -1;
-        }
-        if (!(x > 0) || x > hi) {
-            perr(p, MR_ERANGE, p->line, "[%s] %s: %s is out of range (0 .. %g]", sec, key, tok,
-                 hi);
-            free(tok);
-            free(v);
-            return -1;
+        int xi = 0, bad = whole ? parse_int(tok, &xi) : parse_double(tok, &x);
+        if (whole)
+            x = xi;
+        if (bad) {
+            bad_type(p, sec, key, tok, whole ? "a whole number" : "a number");
+        } else if (whole && (xi < lo || xi > hi)) {
+            perr(p, MR_ERANGE, p->line, "[%s] %s: %d is out of range (%d .. %d)", sec, key, xi, lo,
+                 (int)hi);
+            bad = 1;
+        } else if (!whole && (!(x > 0) || x > hi)) {
+            perr(p, MR_ERANGE, p->line, "[%s] %s: %s is out of range (0 .. %g]", sec, key, tok, hi);
+            bad = 1;
         }
         free(tok);
+        if (bad) {
+            free(v);
+            return -1;
+        }
         if (grow((void **)&v, &cap, n + 1, sizeof *v)) {
             free(v);
             return oom(p);
@@ -743,15 +696,13 @@ static int parse_double_list(pstate *p, const char *sec, const char *key, const 
         free(v);
         return perr(p, MR_ECONFIG, p->line, "[%s] %s is empty", sec, key);
     }
-    for (int i = 1; i < n; i++) /* insertion sort: the lists are short */
-        for (int j = i; j > 0 && v[j] < v[j - 1]; j--) {
-            double t = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = t;
-        }
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
     for (int i = 1; i < n; i++)
         if (v[i] == v[i - 1]) {
-            perr(p, MR_ECONFIG, p->line, "[%s] %s: %g is given twice", sec, key, v[i]);
+            if (whole)
+                perr(p, MR_ECONFIG, p->line, "[%s] %s: %d is given twice", sec, key, (int)v[i]);
+            else
+                perr(p, MR_ECONFIG, p->line, "[%s] %s: %g is given twice", sec, key, v[i]);
             free(v);
             return -1;
         }
@@ -759,6 +710,37 @@ static int parse_double_list(pstate *p, const char *sec, const char *key, const 
     *out = v;
     *nout = n;
     return 0;
+}
+
+/* parse_list's whole numbers in lo .. hi, as ints. */
+static int parse_int_list(pstate *p, const char *sec, const char *key, const char *val,
+                          int lo, int hi, int **out, int *nout)
+{
+    double *d = NULL;
+    int n = 0;
+    if (parse_list(p, sec, key, val, 1, lo, hi, &d, &n) < 0)
+        return -1;
+    int *v = malloc(sizeof *v * (size_t)n);
+    if (!v) {
+        free(d);
+        return oom(p);
+    }
+    for (int i = 0; i < n; i++)
+        v[i] = (int)d[i];
+    free(d);
+    free(*out);
+    *out = v;
+    *nout = n;
+    return 0;
+}
+
+/* parse_list's positive numbers up to hi; the key once per section. */
+static int parse_double_list(pstate *p, const char *sec, const char *key, const char *val,
+                             double hi, double **out, int *nout)
+{
+    if (once(p, sec, key))
+        return -1;
+    return parse_list(p, sec, key, val, 0, 0, hi, out, nout);
 }
 
 static int h_study(pstate *p, const char *key, const char *val)
