@@ -157,15 +157,6 @@ void gl_clear(void)
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
-void gl_clear_rect(const int rect[4])
-{
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(rect[0], rect[1], rect[2], rect[3]);
-    glClearColor(0, 0, 0, 0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glDisable(GL_SCISSOR_TEST);
-}
-
 int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err)
 {
     if (!g.ctx || !g.fbo)

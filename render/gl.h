@@ -66,13 +66,9 @@ int gl_read_bgra(uint8_t *out, mr_err *err);
 /* Clears colour and depth of the whole bound framebuffer to transparent
  * black and the far plane. On llvmpipe this is the fast clear (tile by
  * tile, at memory speed); a clear with a scissor smaller than the
- * framebuffer (gl_clear_rect) draws a quad through the fragment pipeline,
- * several times slower per pixel. */
+ * framebuffer draws a quad through the fragment pipeline instead, several
+ * times slower per pixel, so the renderer clears whole targets only. */
 void gl_clear(void);
-
-/* Clears colour and depth inside rect {x, y, w, h} (GL pixels, bottom-up)
- * of the bound framebuffer to transparent black and the far plane. */
-void gl_clear_rect(const int rect[4]);
 
 /* Like gl_read_bgra for n rectangles only: the pixels of rect i
  * {x, y, w, h} (GL pixels, bottom-up) go to out one rectangle after the

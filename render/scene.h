@@ -69,7 +69,7 @@ int scene_create(scene **out, mr_err *err);
 void scene_destroy(scene *s);
 
 /* Draws the panel's layers into the currently bound framebuffer, inside its
- * scissor rectangle (nothing is cleared: see gl_clear_rect).
+ * scissor rectangle (nothing is cleared: see gl_clear).
  * Returns 0, MR_EARG, or MR_ENOMEM. */
 int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err);
 

@@ -99,7 +99,7 @@ static void *prepare_main(void *arg)
     sp.layers = SCENE_FIGURES;   /* as the renderer draws (its shadows are on the CPU) */
     static uint8_t px[64 * 64 * 4];
     gl_bind(0);
-    gl_clear_rect(rect);
+    gl_clear();
     if (scene_draw_panel(sc, &sp, NULL) == 0)
         gl_read_rects((const int (*)[4])&rect, 1, px, NULL);
     scene_destroy(sc);

@@ -95,15 +95,16 @@ typedef struct video_desc {
  * On failure no file exists under d->path (a previous file there is kept). */
 int video_render(const video_desc *d, mr_err *err);
 
-/* Starts the OpenGL start-up (creating the OSMesa context and its buffers
- * and compiling the shaders the renderer uses, ~0.3 s on llvmpipe) on a
- * thread of its own, so that a video_render of a width x height video
- * (0 → 1280 × 720) with antialiasing as given, called later, finds it
- * done: call it early, e.g. before an analysis whose results the video
- * shows. Best effort: a failure there is met and reported by video_render.
- * Returns 0, or -1 for a size video_render would reject or when no thread
- * can be started (nothing is then running). A second call while one runs
- * is a no-op. */
+/* Starts the OpenGL start-up (creating the OSMesa context and compiling
+ * the shaders the renderer uses, ~0.3 s on llvmpipe) on a thread of its
+ * own, so that a video_render called later finds it done: call it early,
+ * e.g. before an analysis whose results the video shows. The framebuffers
+ * are not made here: their size comes from the poses (the figure atlas,
+ * video.c), so width x height (0 → 1280 × 720) and no_antialias are only
+ * checked as video_render will check them. Best effort: a failure there is
+ * met and reported by video_render. Returns 0, or -1 for a size
+ * video_render would reject or when no thread can be started (nothing is
+ * then running). A second call while one runs is a no-op. */
 int video_prepare(int width, int height, int no_antialias);
 
 /* Waits for video_prepare's thread, if one runs. video_render (and

@@ -544,9 +544,10 @@ static void test_floor_under_camera(void **state)
     video_renderer_destroy(r);
 }
 
-/* video_prepare makes the context on a thread of its own; a video of the
- * prepared size, then one of another size (the buffers are re-made), and
- * a prepare no video follows (waited for) all work. */
+/* video_prepare makes the context on a thread of its own; a video after
+ * it, one after a prepare for another size and no antialiasing (the size
+ * is only checked: the renderer makes its own buffers), and a prepare no
+ * video follows (waited for) all work. */
 static void test_prepare(void **state)
 {
     fixture *f = *state;
