@@ -257,7 +257,6 @@ static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
 }
 
 static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp);
-static int figure_rect(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp, int rect[4]);
 static void atlas_plan(video_renderer *r);
 
 int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err)
@@ -475,12 +474,10 @@ static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, 
     }
 }
 
-/* Panel i's scene at output frame k (source frame s) for the figure pass,
- * and the rectangle around its figures (frame pixels, GL bottom-up);
- * returns 0 when no figure is in view. */
-static int figure_rect(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp, int rect[4])
+/* The rectangle around the figures of panel scene sp (frame pixels, GL
+ * bottom-up), set up for the figure pass; returns 0 when none is in view. */
+static int figure_rect(scene_panel *sp, int rect[4])
 {
-    panel_scene(r, k, i, s, v, sp);
     sp->layers = SCENE_FIGURES;   /* the shadows are on the CPU floor */
     return scene_figure_rect(sp, rect);
 }
@@ -502,7 +499,8 @@ static void atlas_plan(video_renderer *r)
             cam_view v;
             scene_panel sp;
             int rc[4];
-            if (!figure_rect(r, k, i, s, &v, &sp, rc)) continue;
+            panel_scene(r, k, i, s, &v, &sp);
+            if (!figure_rect(&sp, rc)) continue;
             if (rc[2] > mw) mw = rc[2];
             if (rc[3] > mh) mh = rc[3];
         }
@@ -545,6 +543,16 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     double tgt[3];
     cam_track_at(&r->track, s, tgt);
     floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
+    /* The figures. Antialiasing is 2x2 supersampling: GL draws each
+     * panel's rectangle at twice the frame's resolution into that panel's
+     * slot of the atlas (atlas_plan), and each frame pixel is the mean of
+     * four, premultiplied, laid over the floor.
+     * On llvmpipe that is cheaper than its 4x MSAA with the same number of
+     * samples (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel
+     * frame). */
+    int q = r->ss, qr[LAYOUT_MAX_PANELS][4];
+    gl_bind(0);
+    gl_clear();
     for (int i = 0; i < d->npanels; i++) {
         const layout_rect *pr = &r->L.panel[i];
         uint8_t *dst = bgra + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
@@ -576,22 +584,8 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
             floor_blob fb = { sb->x, sb->z, sb->r, sb->alpha, { r->shadow_bgr[0], r->shadow_bgr[1], r->shadow_bgr[2] } };
             floor_table_blob(r->ft, tgt[0], tgt[2], &fb, box, ox, oy, dst, stride);
         }
-    }
-    /* The figures. Antialiasing is 2x2 supersampling: GL draws each
-     * panel's rectangle at twice the frame's resolution into that panel's
-     * slot of the atlas (atlas_plan), and each frame pixel is the mean of
-     * four, premultiplied, laid over the floor.
-     * On llvmpipe that is cheaper than its 4x MSAA with the same number of
-     * samples (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel
-     * frame). */
-    int q = r->ss, qr[LAYOUT_MAX_PANELS][4];
-    gl_bind(0);
-    gl_clear();
-    for (int i = 0; i < d->npanels; i++) {
-        cam_view v;
-        scene_panel sp;
         memset(qr[i], 0, sizeof qr[i]);
-        if (!figure_rect(r, k, i, s, &v, &sp, rects[i])) continue;
+        if (!figure_rect(&sp, rects[i])) continue;
         /* atlas_plan sized the slots from these very rectangles */
         if (rects[i][2] * q > r->slot_w) rects[i][2] = r->slot_w / q;
         if (rects[i][3] * q > r->slot_h) rects[i][3] = r->slot_h / q;
