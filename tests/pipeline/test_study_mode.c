@@ -233,8 +233,8 @@ static void test_baselines(void **state)
         tz = skel_dof_index(sk, 0, MR_TZ);
     double *frame = malloc(sizeof *frame * nd), *p = malloc(sizeof *p * 3 * nj),
            *q = malloc(sizeof *q * 3 * nj);
-    double s2 = 0;
-    long cnt = 0;
+    /* each held-out frame's nearest training frame in feature space */
+    int *nearest = malloc(sizeof *nearest * (size_t)B.n);
     for (int f = 0; f < B.n; f++) {
         int best = -1;
         double bd = INFINITY;
@@ -249,6 +249,12 @@ static void test_baselines(void **state)
                 best = i;
             }
         }
+        nearest[f] = best;
+    }
+    double s2 = 0;
+    long cnt = 0;
+    for (int f = 0; f < B.n; f++) {
+        int best = nearest[f];
         /* the training frame `best`, as loaded, with the held-out root path */
         int k = 0, row = best;
         while (row >= tr[k]->nframes)
@@ -274,22 +280,9 @@ static void test_baselines(void **state)
     /* and through the decoder: a training frame exactly (angles modulo 360) */
     mr_motion rec = {0};
     double *Xh = malloc(sizeof *Xh * (size_t)B.n * A.d);
-    for (int f = 0; f < B.n; f++) {
-        int best = 0;
-        double bd = INFINITY;
-        for (int i = 0; i < A.n; i++) {
-            double d = 0;
-            for (int j = 0; j < A.d; j++) {
-                double e = A.X[i + (size_t)j * A.n] - B.X[f + (size_t)j * B.n];
-                d += e * e;
-            }
-            if (d < bd) {
-                bd = d;
-                best = i;
-            }
-        }
+    for (int f = 0; f < B.n; f++)
         for (int j = 0; j < A.d; j++)
-            Xh[f + (size_t)j * B.n] = A.X[best + (size_t)j * A.n];
+            Xh[f + (size_t)j * B.n] = A.X[nearest[f] + (size_t)j * A.n];
     }
     assert_int_equal(mmat_decode(&B, 0, Xh, B.n, NULL, &rec, &err), 0);
     for (int f = 0; f < B.n; f++) {
@@ -314,6 +307,7 @@ static void test_baselines(void **state)
                     num(fold_row(g_first, "nn_feature", 0, f), "pos_rms_cm") + 1e-12);
     motion_free(&rec);
     free(Xh);
+    free(nearest);
     free(frame);
     free(p);
     free(q);
