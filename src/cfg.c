@@ -1195,6 +1195,19 @@ static int check_methods(pstate *p)
     return 0;
 }
 
+/* Unless a list was given (*n > 0), a copy of the default one: bytes of
+ * elements of elem bytes. Returns -1 when out of memory. */
+static int default_list(void **out, int *n, const void *vals, size_t bytes, size_t elem)
+{
+    if (*n)
+        return 0;
+    if (!(*out = malloc(bytes)))
+        return -1;
+    memcpy(*out, vals, bytes);
+    *n = (int)(bytes / elem);
+    return 0;
+}
+
 /* [study] needs leave_one_out; `auto` values need [study]. Fills the
  * default grids. */
 static int check_study(pstate *p)
@@ -1236,30 +1249,11 @@ static int check_study(pstate *p)
     static const int ng[] = { 6, 8, 10, 12, 16 };
     static const int kg[] = { 5, 10, 20 };
     static const double rg[] = { 1e-4, 1e-3, 1e-2 };
-    if (!c->study.nsigma) {
-        if (!(c->study.sigma_grid = malloc(sizeof sg)))
-            return oom(p);
-        memcpy(c->study.sigma_grid, sg, sizeof sg);
-        c->study.nsigma = (int)(sizeof sg / sizeof *sg);
-    }
-    if (!c->study.nneighbors) {
-        if (!(c->study.neighbors_grid = malloc(sizeof ng)))
-            return oom(p);
-        memcpy(c->study.neighbors_grid, ng, sizeof ng);
-        c->study.nneighbors = (int)(sizeof ng / sizeof *ng);
-    }
-    if (!c->study.nk) {
-        if (!(c->study.k_grid = malloc(sizeof kg)))
-            return oom(p);
-        memcpy(c->study.k_grid, kg, sizeof kg);
-        c->study.nk = (int)(sizeof kg / sizeof *kg);
-    }
-    if (!c->study.nridge) {
-        if (!(c->study.ridge_grid = malloc(sizeof rg)))
-            return oom(p);
-        memcpy(c->study.ridge_grid, rg, sizeof rg);
-        c->study.nridge = (int)(sizeof rg / sizeof *rg);
-    }
+    if (default_list((void **)&c->study.sigma_grid, &c->study.nsigma, sg, sizeof sg, sizeof *sg) ||
+        default_list((void **)&c->study.neighbors_grid, &c->study.nneighbors, ng, sizeof ng, sizeof *ng) ||
+        default_list((void **)&c->study.k_grid, &c->study.nk, kg, sizeof kg, sizeof *kg) ||
+        default_list((void **)&c->study.ridge_grid, &c->study.nridge, rg, sizeof rg, sizeof *rg))
+        return oom(p);
     return 0;
 }
 
