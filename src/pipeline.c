@@ -130,7 +130,7 @@ static void logf_(const run *R, int level, const char *fmt, ...)
     va_end(ap);
 }
 
-static char *path_join(const char *dir, const char *name)
+char *pipeline_path_join(const char *dir, const char *name)
 {
     size_t a = strlen(dir), b = strlen(name);
     char *p = malloc(a + b + 2);
@@ -333,7 +333,7 @@ static int write_amc(const run *R, const mr_motion *rec, const char *motion,
         return 0;
     char name[512];
     snprintf(name, sizeof name, "amc/%s_%s_r%d.amc", motion, cm->id, dim);
-    char *path = path_join(R->out_dir, name);
+    char *path = pipeline_path_join(R->out_dir, name);
     if (!path)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     int ret = amc_save(path, rec, err);
@@ -558,7 +558,7 @@ static int write_table(const run *R, mr_err *err)
             cJSON_AddNumberToObject(o, "explained_variance", r->evr);
         cJSON_AddItemToArray(rows, o);
     }
-    if (!(path = path_join(R->out_dir, "errors.csv"))) {
+    if (!(path = pipeline_path_join(R->out_dir, "errors.csv"))) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
@@ -566,7 +566,7 @@ static int write_table(const run *R, mr_err *err)
         goto fail;
     free(path);
     json = cJSON_Print(root);
-    if (!json || !(path = path_join(R->out_dir, "errors.json"))) {
+    if (!json || !(path = pipeline_path_join(R->out_dir, "errors.json"))) {
         path = NULL;
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
@@ -598,7 +598,7 @@ static int write_plot(const run *R, mr_err *err)
     plot_series *s = calloc((size_t)c->nmethods, sizeof *s);
     double *xs = calloc((size_t)R->nres + 1, sizeof *xs);
     double *ys = calloc((size_t)R->nres + 1, sizeof *ys);
-    char *path = path_join(R->out_dir, "errors.png");
+    char *path = pipeline_path_join(R->out_dir, "errors.png");
     if (!s || !xs || !ys || !path) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
@@ -703,7 +703,7 @@ static int write_video(const run *R, mr_err *err)
     char (*labels)[160] = calloc((size_t)n, sizeof *labels);
     int *parent = malloc(sizeof(int) * (size_t)S->njoints);
     int *stills = malloc(sizeof(int) * (size_t)(c->video.nstills + 1));
-    char *path = path_join(R->out_dir, c->video.file);
+    char *path = pipeline_path_join(R->out_dir, c->video.file);
     char *stills_pattern = NULL;
     if (!vp || !labels || !parent || !stills || !path) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
@@ -766,8 +766,8 @@ static int write_video(const run *R, mr_err *err)
         char rel[512];
         snprintf(rel, sizeof rel, "stills/%s_%%d.png", stem);
         free(stem);
-        stills_pattern = path_join(R->out_dir, rel);
-        char *dir = path_join(R->out_dir, "stills");
+        stills_pattern = pipeline_path_join(R->out_dir, rel);
+        char *dir = pipeline_path_join(R->out_dir, "stills");
         if (!stills_pattern || !dir) {
             free(dir);
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
@@ -977,7 +977,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     }
     R.out_dir = R.st.dir;
     if (c->write_amc) {
-        char *d = path_join(R.out_dir, "amc");
+        char *d = pipeline_path_join(R.out_dir, "amc");
         ret = d ? out_mkdirs(d, err) : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         free(d);
         if (ret < 0)

@@ -25,6 +25,9 @@ double pipeline_angle_rms(const struct mr_motion *a, const struct mr_motion *b);
 /* Monotonic clock, seconds. */
 double pipeline_now_s(void);
 
+/* "dir/name" in new memory (the caller frees), NULL when out of memory. */
+char *pipeline_path_join(const char *dir, const char *name);
+
 /* The motion matrix options the config asks for, in the given encoding
  * (cfg.encoding for a plain run, each [study] encoding in turn). */
 mmat_desc pipeline_matrix_desc(const struct cfg *c, int encoding);

@@ -763,18 +763,6 @@ static int summarise(const study *S, cell **out, int *nout, mr_err *err)
     return 0;
 }
 
-static char *join(const char *dir, const char *name)
-{
-    size_t a = strlen(dir), b = strlen(name);
-    char *p = malloc(a + b + 2);
-    if (p) {
-        memcpy(p, dir, a);
-        p[a] = '/';
-        memcpy(p + a + 1, name, b + 1);
-    }
-    return p;
-}
-
 /* A growing text buffer. */
 typedef struct sbuf {
     char *s;
@@ -821,7 +809,7 @@ static int write_file(const char *dir, const char *name, sbuf *b, mr_err *err)
 {
     if (b->oom)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    char *path = join(dir, name);
+    char *path = pipeline_path_join(dir, name);
     if (!path)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     int ret = out_write_atomic(path, b->s ? b->s : "", b->len, err);
@@ -1019,7 +1007,7 @@ static int write_plots(const study *S, const cell *cs, int nc, const char *dir, 
         snprintf(name, sizeof name, "study_%s.png", enc_name(c->study.encodings[e]));
         snprintf(title, sizeof title, "Leave-one-motion-out, %d folds (%s): mean \u00b1 std",
                  c->ntrain, enc_name(c->study.encodings[e]));
-        char *path = join(dir, name);
+        char *path = pipeline_path_join(dir, name);
         if (!path) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;
