@@ -41,16 +41,27 @@ double metrics_angle_rms_deg(const double *a, const double *b, size_t n)
 void metrics_positions(const double *P, const double *Q, int nframes, int njoints,
                        double *rms, double *mean)
 {
+    metrics_positions_from(P, Q, nframes, njoints, 0, rms, mean);
+}
+
+void metrics_positions_from(const double *P, const double *Q, int nframes, int njoints, int first,
+                            double *rms, double *mean)
+{
     double s2 = 0.0, s1 = 0.0;
-    size_t m = (nframes > 0 && njoints > 0) ? (size_t)nframes * (size_t)njoints : 0;
-    for (size_t i = 0; i < m; i++) {
-        double dx = P[3 * i] - Q[3 * i];
-        double dy = P[3 * i + 1] - Q[3 * i + 1];
-        double dz = P[3 * i + 2] - Q[3 * i + 2];
-        double e2 = dx * dx + dy * dy + dz * dz;
-        s2 += e2;
-        s1 += sqrt(e2);
-    }
+    size_t m = 0;
+    if (first < 0)
+        first = 0;
+    for (int f = 0; f < nframes; f++)
+        for (int j = first; j < njoints; j++) {
+            size_t i = (size_t)f * (size_t)njoints + (size_t)j;
+            double dx = P[3 * i] - Q[3 * i];
+            double dy = P[3 * i + 1] - Q[3 * i + 1];
+            double dz = P[3 * i + 2] - Q[3 * i + 2];
+            double e2 = dx * dx + dy * dy + dz * dz;
+            s2 += e2;
+            s1 += sqrt(e2);
+            m++;
+        }
     if (rms)
         *rms = m ? sqrt(s2 / (double)m) : 0.0;
     if (mean)

@@ -32,4 +32,9 @@ double metrics_wrap_deg(double d);
 void metrics_positions(const double *P, const double *Q, int nframes, int njoints,
                        double *rms, double *mean);
 
+/* The same over joints first .. njoints - 1 of each frame only (first = 1
+ * leaves the root out). */
+void metrics_positions_from(const double *P, const double *Q, int nframes, int njoints, int first,
+                            double *rms, double *mean);
+
 #endif

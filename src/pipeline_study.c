@@ -27,6 +27,7 @@
 
 #include "analysis/knn.h"
 #include "analysis/la.h"
+#include "analysis/metrics.h"
 #include "analysis/reducer.h"
 #include "render/plot.h"
 #include "src/cfg.h"
@@ -98,26 +99,6 @@ static mmat_desc enc_desc(const study *S)
     return pipeline_matrix_desc(S->c, (int)S->c->study.encodings[S->enc]);
 }
 
-/* RMS and mean of |p - q| over frames and joints (joint 0 left out with
- * skip_root), cm. */
-static void pos_err(const double *P, const double *Q, int nf, int nj, int skip_root,
-                    double *rms, double *mean)
-{
-    double s2 = 0, s1 = 0;
-    size_t cnt = 0;
-    for (int f = 0; f < nf; f++)
-        for (int j = skip_root ? 1 : 0; j < nj; j++) {
-            const double *a = P + ((size_t)f * nj + j) * 3, *b = Q + ((size_t)f * nj + j) * 3;
-            double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                        (a[2] - b[2]) * (a[2] - b[2]);
-            s2 += d2;
-            s1 += sqrt(d2);
-            cnt++;
-        }
-    *rms = cnt ? sqrt(s2 / (double)cnt) : 0;
-    *mean = cnt ? s1 / (double)cnt : 0;
-}
-
 /* Decodes motion t's rows of Xhat (ld ldx) and measures it against te. */
 static int measure(const study *S, const mmat *mte, int t, const double *Xhat, int ldx,
                    const mr_motion *te, const double *pos_o, meas *out, mr_err *err)
@@ -131,7 +112,8 @@ static int measure(const study *S, const mmat *mte, int t, const double *Xhat, i
         motion_free(&rec);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
-    pos_err(pos_o, pos_r, rec.nframes, rec.skel->nbones, S->skip_root, &out->pos, &out->mpjpe);
+    metrics_positions_from(pos_o, pos_r, rec.nframes, rec.skel->nbones, S->skip_root, &out->pos,
+                           &out->mpjpe);
     out->ang = pipeline_angle_rms(te, &rec);
     free(pos_r);
     motion_free(&rec);
