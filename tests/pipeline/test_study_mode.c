@@ -283,7 +283,6 @@ static void test_baselines(void **state)
     for (int f = 0; f < B.n; f++)
         for (int j = 0; j < A.d; j++)
             Xh[f + (size_t)j * B.n] = A.X[nearest[f] + (size_t)j * A.n];
-    }
     assert_int_equal(mmat_decode(&B, 0, Xh, B.n, NULL, &rec, &err), 0);
     for (int f = 0; f < B.n; f++) {
         /* find which training frame row f reproduces, by its features */
