@@ -46,6 +46,12 @@ static void test_positions(void **state)
     assert_true(fabs(mean - (5.0 + 0 + 1 + 3) / 4.0) < 1e-15);
     metrics_positions(P, Q, 0, 2, &rms, NULL);
     assert_true(rms == 0.0);
+    /* joint 0 of each frame left out: errors 0 and 3 */
+    metrics_positions_from(P, Q, 2, 2, 1, &rms, &mean);
+    assert_true(fabs(rms - sqrt((0 + 9.0) / 2.0)) < 1e-15);
+    assert_true(fabs(mean - 3.0 / 2.0) < 1e-15);
+    metrics_positions_from(P, Q, 2, 2, 2, &rms, &mean);   /* no joint left */
+    assert_true(rms == 0.0 && mean == 0.0);
 }
 
 int main(void)
