@@ -2,9 +2,9 @@
  * default x264 preset (veryfast, 2 threads) and antialiasing on, measured in
  * ONE run on the same frames:
  *
- *   render alone   video_renderer_draw: CPU floor, GL figures (2x2
- *                  supersampled) + readback + compositing + labels, into
- *                  memory, no encoding
+ *   render alone   video_renderer_draw: CPU floor, GL figures
+ *                  (antialiased by their shader's coverage) + readback +
+ *                  compositing + labels, into memory, no encoding
  *   encode alone   the pre-rendered frames through swscale + x264
  *                  + MP4 mux
  *   whole          video_render: render thread + encode thread, to an MP4
@@ -219,7 +219,7 @@ int main(void)
     printf("  load average at the end: %.2f %.2f %.2f (this benchmark itself keeps 2-3 threads busy on\n"
            "  a shared machine; clearly more means other processes took CPU from these runs)\n",
            la[0], la[1], la[2]);
-    printf("  render alone, AA on (2x2 supersampled figures): %6.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
+    printf("  render alone, AA on (coverage in the shader) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
     printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
     printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
     printf("  whole, video_render, AA on                   : %7.1f fps  (%.1f ms CPU/frame)\n", w_fps, wcpu);

@@ -321,22 +321,6 @@ void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n)
     }
 }
 
-void floor_composite_over_2x2(uint8_t *dst, const uint8_t *row0, const uint8_t *row1, size_t n)
-{
-    for (size_t i = 0; i < n; i++, dst += 4, row0 += 8, row1 += 8) {
-        unsigned a4 = (unsigned)row0[3] + row0[7] + row1[3] + row1[7];
-        if (a4 == 0)
-            continue;
-        unsigned a = (a4 + 2) >> 2, ia = 255 - a;
-        for (int k = 0; k < 3; k++) {
-            unsigned f = ((unsigned)row0[k] + row0[4 + k] + row1[k] + row1[4 + k] + 2) >> 2;
-            unsigned v = f + (ia * dst[k] + 127) / 255;
-            dst[k] = (uint8_t)(v > 255 ? 255 : v);
-        }
-        dst[3] = 255;
-    }
-}
-
 void floor_table_blob(const floor_table *t, double tx, double tz, const floor_blob *bl,
                       const int box[4], int ox, int oy, uint8_t *img, size_t stride)
 {

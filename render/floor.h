@@ -78,9 +78,4 @@ void floor_table_blob(const floor_table *t, double tx, double tz, const floor_bl
  * fig is transparent). */
 void floor_composite_over(uint8_t *dst, const uint8_t *fig, size_t n);
 
-/* floor_composite_over of a layer drawn at twice the resolution: fig
- * pixel i is the mean of pixels 2i and 2i+1 of row0 and of row1 (the two
- * layer rows under the floor row), premultiplied, rounded. */
-void floor_composite_over_2x2(uint8_t *dst, const uint8_t *row0, const uint8_t *row1, size_t n);
-
 #endif

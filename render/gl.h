@@ -15,13 +15,13 @@
  * samples > 1 a multisample one (colour + depth renderbuffers) that
  * gl_resolve blits into the single-sample one, for the whole frame or for
  * rectangles only. The video renderer (video.c) uses a single-sample
- * target of twice the frame's size instead: the floor is computed on the
- * CPU (floor.h) and GL draws only the rectangles around the figures, each
- * into a slot of an atlas target just large enough for them (gl_clear,
- * gl_read_rects), at 2x2 the frame's resolution, averaged on the CPU; on
- * llvmpipe that is cheaper than 4x MSAA
- * (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel frame), and 4x
- * MSAA clear + resolve of a whole 1280x720 frame is about 10 ms by itself.
+ * target instead: the floor is computed on the CPU (floor.h) and GL draws
+ * only the rectangles around the figures, each into a slot of an atlas
+ * target just large enough for them (gl_clear, gl_read_rects), antialiased
+ * by the figure shader's own coverage (scene.h); on llvmpipe 4x MSAA cost
+ * more than 2x2 supersampling (7.0 against 4.5 ms CPU per 1280x720
+ * six-panel frame), and 4x MSAA clear + resolve of a whole 1280x720 frame
+ * is about 10 ms by itself.
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all

@@ -10,24 +10,27 @@
 #include <string.h>
 
 #define SC_PI 3.14159265358979323846
-#define CYL_SIDES 10
 
 const float scene_default_bg[3] = { 0.86f, 0.88f, 0.91f };
 const float scene_shadow_rgb[3] = { 10 / 255.0f, 12 / 255.0f, 20 / 255.0f };
 
 typedef struct vtx { float p[3]; uint8_t c[4]; } vtx;
-/* A corner of a sphere's impostor quad: its position, the sphere (centre,
- * radius; world cm) and the base colour. */
-typedef struct ivtx { float p[3]; float sph[4]; uint8_t c[4]; } ivtx;
+/* A corner of an impostor quad (eye space): its position, the capsule's
+ * end A and radius, its end B, and the base colour. */
+typedef struct ivtx { float p[3]; float a[4]; float b[3]; uint8_t c[4]; } ivtx;
+/* One capsule's quad while a figure's are sorted far to near. */
+typedef struct capsule { double key; ivtx v[4]; } capsule;
 
 struct scene {
-    vtx *v;                 /* vertices being built (tubes) */
+    vtx *v;                 /* vertices being built (the GL shadow layer's blobs) */
     size_t n, cap;
     GLuint *ix;             /* triangle indices into v */
     size_t ni, icap;
-    ivtx *q;                /* sphere impostor quads being built, 4 vertices each */
+    ivtx *q;                /* impostor quads being built, 4 vertices each */
     size_t nq, qcap;        /* quads */
     GLuint *qix;            /* 6 indices per quad, for the largest qcap so far */
+    capsule *caps;          /* qcap entries: one figure's quads before sorting */
+    size_t ncaps;
 };
 
 /* ---- geometry buffer ---------------------------------------------------- */
@@ -68,49 +71,81 @@ static inline void put(scene *s, double x, double y, double z, const uint8_t c[4
     memcpy(v->c, c, 4);
 }
 
-/* ---- sphere impostors ---------------------------------------------------- */
+/* ---- capsule impostors --------------------------------------------------- */
 
-/* Joints and heads are spheres ray-cast per pixel on a camera-facing quad:
- * the exact silhouette and depth at any size, lit per pixel like the tubes
- * are per vertex, for 2 triangles where an icosphere took 80-320 (on
- * llvmpipe, triangles were most of the figures' cost: 6 figures of 31
- * joints were ~20,000 triangles a frame). Eye space: the camera at the
- * origin looking down -z; the light, fixed relative to the camera, is the
- * one shade() uses. */
+/* Bones are capsules (a segment swept by a sphere), joints and heads
+ * spheres, a sphere being a capsule whose two ends meet. Each is ray-cast
+ * per pixel by one GLSL 1.20 shader on a quad facing the camera that holds
+ * its silhouette: exact outline and depth at any size, lit per pixel, 2
+ * triangles each (on llvmpipe, triangles were most of the figures' cost
+ * when the tubes were meshes and the joints icospheres).
+ *
+ * Antialiasing is analytic: the shader knows how far the pixel's ray passes
+ * from the surface, in pixels, and writes that coverage as alpha (a ramp one
+ * pixel wide across the silhouette), which the blend lays over what was
+ * drawn before. The parts of a figure are therefore drawn far to near
+ * (sorted by depth), so each outline blends over what lies behind it. This
+ * replaced 2x2 supersampling of the figures, which rasterised, read back
+ * and averaged four times the pixels.
+ *
+ * Everything is in eye space (camera at the origin looking down -z): the
+ * quads' corners, the ends A and B and the radius r; the modelview matrix
+ * is not used. The light, fixed relative to the camera, is from the upper
+ * left, in front. */
 static const char *const IMP_VS =
     "#version 120\n"
-    "varying vec3 p, c; varying float r;\n"
+    "attribute vec4 capA;\n"   /* end A, radius */
+    "attribute vec3 capB;\n"   /* end B */
+    "varying vec3 p, A, B; varying float r;\n"
     "void main() {\n"
-    "  vec4 e = gl_ModelViewMatrix * gl_Vertex;\n"
-    "  p = e.xyz;\n"
-    "  c = (gl_ModelViewMatrix * vec4(gl_MultiTexCoord0.xyz, 1.0)).xyz;\n"
-    "  r = gl_MultiTexCoord0.w;\n"
+    "  p = gl_Vertex.xyz; A = capA.xyz; r = capA.w; B = capB;\n"
     "  gl_FrontColor = gl_Color;\n"
-    "  gl_Position = gl_ProjectionMatrix * e;\n"
+    "  gl_Position = gl_ProjectionMatrix * gl_Vertex;\n"
     "}\n";
 static const char *const IMP_FS =
     "#version 120\n"
-    "varying vec3 p, c; varying float r;\n"
-    "uniform vec2 zab;\n"   /* window depth = zab.x + zab.y / z_eye (perspective; plus a bias) */
-    "const vec3 L = vec3(-0.45, 0.65, 0.62) / 1.0039;\n"   /* |(-0.45, 0.65, 0.62)| */
+    "varying vec3 p, A, B; varying float r;\n"
+    "uniform vec2 zab;\n"    /* window depth = zab.x + zab.y / z_eye (perspective; plus a bias) */
+    "uniform float pxk;\n"   /* a pixel's size at depth 1 (eye units); 0: hard edges, no coverage */
+    "const vec3 L = vec3(-0.45, 0.65, 0.62) / 1.0039;\n"    /* |(-0.45, 0.65, 0.62)| */
     "const vec3 Hv = vec3(-0.45, 0.65, 1.6239) / 1.8065;\n" /* L + (0, 0, 1), normalised */
     "void main() {\n"
-    "  vec3 d = normalize(p);\n"
-    "  float b = dot(d, c), q = b * b - dot(c, c) + r * r;\n"
-    "  if (q < 0.0) discard;\n"
-    "  vec3 h = (b - sqrt(q)) * d, n = (h - c) / r;\n"
-    "  float df = max(dot(n, L), 0.0), s = max(dot(n, Hv), 0.0), s4 = s * s;\n"
+    "  vec3 d = normalize(p), u = B - A;\n"
+    "  float uu = dot(u, u), du = dot(d, u), dA = dot(d, A);\n"
+    /* where the ray t d comes nearest the axis A + s u, s in [0, 1] */
+    "  float den = uu - du * du, s = 0.0;\n"
+    "  if (uu > 1e-6) s = den > 1e-6 * uu ? clamp((dA * du - dot(u, A)) / den, 0.0, 1.0)\n"
+    "                                   : (B.z > A.z ? 1.0 : 0.0);\n"
+    "  float t = dA + s * du;\n"
+    "  vec3 c = A + s * u, q = t * d - c;\n"
+    "  float dist = length(q);\n"
+    "  float cov = pxk > 0.0 ? clamp((r - dist) / (pxk * t) + 0.5, 0.0, 1.0) : (dist < r ? 1.0 : 0.0);\n"
+    "  if (cov <= 0.0) discard;\n"
+    /* Back along the ray to the surface, from the nearest approach q:
+     * across the tube's side (s inside) the ray's part e across the axis
+     * meets the round section, at a rounded end (s clamped, or a sphere)
+     * the ray itself. Where the ray passes just outside (the outer half
+     * of the ramp) g is 0: the outline. A tube's hit beyond its end lies
+     * inside the larger joint sphere there, which hides it. */
+    "  vec3 e = s > 0.0 && s < 1.0 ? d - (du / uu) * u : d;\n"
+    "  float m = length(e), g = sqrt(max(r * r - dist * dist, 0.0));\n"
+    "  e /= m;\n"
+    "  vec3 n = normalize(q - g * e), h = (t - g / m) * d;\n"
+    "  float df = max(dot(n, L), 0.0), sp = max(dot(n, Hv), 0.0), s4 = sp * sp;\n"
     "  s4 *= s4;\n"
     "  float s16 = s4 * s4;\n"
     "  s16 *= s16;\n"
-    "  gl_FragColor = vec4(clamp(gl_Color.rgb * (0.38 + 0.68 * df) + s16 * s4 * 0.22, 0.0, 1.0), gl_Color.a);\n"
+    "  gl_FragColor = vec4(clamp(gl_Color.rgb * (0.38 + 0.68 * df) + s16 * s4 * 0.22, 0.0, 1.0),\n"
+    "                      gl_Color.a * cov);\n"
     "  gl_FragDepth = clamp(zab.x + zab.y / h.z, 0.0, 1.0);\n"
     "}\n";
+
+enum { ATTR_A = 1, ATTR_B = 2 };   /* not 0: gl_Vertex may alias it */
 
 /* The program, made once per GL context (gl_generation) and shared by all
  * scenes, so llvmpipe compiles its variants once (video_prepare does it
  * ahead of the first video). It dies with its context. */
-static struct { GLuint prog; GLint zab; int gen; } imp;
+static struct { GLuint prog; GLint zab, pxk; int gen; } imp;
 
 static int imp_program(mr_err *err)
 {
@@ -130,6 +165,8 @@ static int imp_program(mr_err *err)
         else glAttachShader(prog, sh[i]);
     }
     if (ok) {
+        glBindAttribLocation(prog, ATTR_A, "capA");
+        glBindAttribLocation(prog, ATTR_B, "capB");
         glLinkProgram(prog);
         glGetProgramiv(prog, GL_LINK_STATUS, &ok);
         if (!ok) glGetProgramInfoLog(prog, sizeof log, NULL, log);
@@ -138,10 +175,11 @@ static int imp_program(mr_err *err)
         if (sh[i]) glDeleteShader(sh[i]);   /* freed with the program */
     if (!ok) {
         if (prog) glDeleteProgram(prog);
-        return mr_err_set(err, MR_EGL, NULL, 0, "the sphere shader does not build: %s", log);
+        return mr_err_set(err, MR_EGL, NULL, 0, "the figure shader does not build: %s", log);
     }
     imp.prog = prog;
     imp.zab = glGetUniformLocation(prog, "zab");
+    imp.pxk = glGetUniformLocation(prog, "pxk");
     imp.gen = gl_generation();
     return 0;
 }
@@ -162,17 +200,20 @@ static int reserve_quads(scene *s, size_t more)
         static const GLuint t[6] = { 0, 1, 2, 0, 2, 3 };
         for (int k = 0; k < 6; k++) ni[6 * i + k] = (GLuint)(4 * i + t[k]);
     }
+    capsule *nc = realloc(s->caps, cap * sizeof *nc);
+    if (!nc) return -1;
+    s->caps = nc;
     s->qcap = cap;
     return 0;
 }
 
-/* Draws the triangles and spheres built so far with projection proj (a
- * perspective one: window depth = 0.5 - 0.5 P[10] - 0.5 P[14] / z_eye);
- * keep → leave them for a second pass. bias: added to the spheres' window
- * depth (polygon offset does not reach a depth the shader writes). */
-static int flush_keep(scene *s, const double *proj, int keep, double bias, mr_err *err)
+/* Draws the blobs and quads built so far with view v; keep → leave them for
+ * a second pass. bias: added to the quads' window depth (polygon offset
+ * does not reach a depth the shader writes). pxk: as the shader's. */
+static int flush_keep(scene *s, const cam_view *v, int keep, double bias, double pxk, mr_err *err)
 {
     int ret = 0;
+    const double *proj = v->proj;
     if (s->ni) {
         glVertexPointer(3, GL_FLOAT, sizeof(vtx), s->v[0].p);
         glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(vtx), s->v[0].c);
@@ -180,20 +221,25 @@ static int flush_keep(scene *s, const double *proj, int keep, double bias, mr_er
     }
     if (s->nq && (ret = imp_program(err)) == 0) {
         glUseProgram(imp.prog);
+        /* window depth = 0.5 - 0.5 P[10] - 0.5 P[14] / z_eye */
         glUniform2f(imp.zab, (GLfloat)(0.5 - 0.5 * proj[10] + bias), (GLfloat)(-0.5 * proj[14]));
-        glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+        glUniform1f(imp.pxk, (GLfloat)pxk);
+        glEnableVertexAttribArray(ATTR_A);
+        glEnableVertexAttribArray(ATTR_B);
         glVertexPointer(3, GL_FLOAT, sizeof(ivtx), s->q[0].p);
         glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(ivtx), s->q[0].c);
-        glTexCoordPointer(4, GL_FLOAT, sizeof(ivtx), s->q[0].sph);
+        glVertexAttribPointer(ATTR_A, 4, GL_FLOAT, GL_FALSE, sizeof(ivtx), s->q[0].a);
+        glVertexAttribPointer(ATTR_B, 3, GL_FLOAT, GL_FALSE, sizeof(ivtx), s->q[0].b);
         glDrawElements(GL_TRIANGLES, (GLsizei)(6 * s->nq), GL_UNSIGNED_INT, s->qix);
-        glDisableClientState(GL_TEXTURE_COORD_ARRAY);
+        glDisableVertexAttribArray(ATTR_A);
+        glDisableVertexAttribArray(ATTR_B);
         glUseProgram(0);
     }
     if (!keep) s->n = s->ni = s->nq = 0;
     return ret;
 }
 
-static int flush(scene *s, const double *proj, mr_err *err) { return flush_keep(s, proj, 0, 0, err); }
+static int flush(scene *s, const cam_view *v, double pxk, mr_err *err) { return flush_keep(s, v, 0, 0, pxk, err); }
 
 int scene_create(scene **out, mr_err *err)
 {
@@ -210,108 +256,109 @@ void scene_destroy(scene *s)
     free(s->ix);
     free(s->q);
     free(s->qix);
+    free(s->caps);
     free(s);
 }
 
-/* ---- shading ------------------------------------------------------------ */
+/* ---- figures ------------------------------------------------------------ */
 
-typedef struct light { double l[3], h[3]; } light;
+/* The view, for the impostor quads: eye-space transform (column-major),
+ * the near plane, and a pixel's size at depth 1 in the image plane
+ * (x / depth, y / depth). */
+typedef struct eyecam { const double *m; double znear, px; } eyecam;
 
-static void shade(const light *L, const float base[4], double nx, double ny, double nz, uint8_t c[4])
+static void to_eye(const eyecam *E, const double p[3], double e[3])
 {
-    double d = nx * L->l[0] + ny * L->l[1] + nz * L->l[2];
-    if (d < 0) d = 0;
-    double sp = nx * L->h[0] + ny * L->h[1] + nz * L->h[2];
-    sp = sp > 0 ? pow(sp, 20) * 0.22 : 0;
-    for (int k = 0; k < 3; k++) {
-        double v = base[k] * (0.38 + 0.68 * d) + sp;
-        c[k] = (uint8_t)(v >= 1 ? 255 : v <= 0 ? 0 : v * 255 + 0.5);
-    }
-    c[3] = (uint8_t)(base[3] * 255 + 0.5);
+    const double *m = E->m;
+    for (int i = 0; i < 3; i++) e[i] = m[i] * p[0] + m[4 + i] * p[1] + m[8 + i] * p[2] + m[12 + i];
 }
 
-/* The camera, for the impostor quads: its position and axes (world). */
-typedef struct eyecam { double eye[3], right[3], up[3], back[3]; } eyecam;
-
-/* A sphere's impostor: a quad facing the camera, through the centre, just
- * large enough to hold the sphere's perspective silhouette. A sphere the
- * camera is inside, or nearly beside, is left out. */
-static void add_sphere(scene *s, const eyecam *E, const double ctr[3], double r, const float base[4])
+/* The image-plane disc (centre, radius) that holds a sphere's perspective
+ * silhouette; -1 when the sphere is too near the camera or too far aside. */
+static int sphere_disc(const double c[3], double r, double uv[2], double *R)
 {
-    double c[3] = { ctr[0] - E->eye[0], ctr[1] - E->eye[1], ctr[2] - E->eye[2] };
-    double D = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    double dz = -(c[0] * E->back[0] + c[1] * E->back[1] + c[2] * E->back[2]);
-    if (!(D > 1.01 * r) || !(dz > 1.01 * r)) return;
+    double D = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), dz = -c[2];
+    if (!(D > 1.01 * r) || !(dz > 1.01 * r)) return -1;
     double th = acos(fmin(1, dz / D)), al = asin(r / D);
-    if (th + al > 1.5) return;
-    /* the far edge of the silhouette on the centre's plane, from the centre */
-    double h = dz * (tan(th + al) - tan(th)) * 1.01 + 0.01;
-    static const double sx[4] = { -1, 1, 1, -1 }, sy[4] = { -1, -1, 1, 1 };
-    uint8_t col[4];
-    for (int k = 0; k < 4; k++) {
-        double v = base[k] * 255 + 0.5;
-        col[k] = (uint8_t)(v >= 255 ? 255 : v <= 0 ? 0 : v);
-    }
-    ivtx *q = &s->q[4 * s->nq++];
-    for (int i = 0; i < 4; i++) {
-        for (int k = 0; k < 3; k++)
-            q[i].p[k] = (float)(ctr[k] + h * (sx[i] * E->right[k] + sy[i] * E->up[k]));
-        q[i].sph[0] = (float)ctr[0];
-        q[i].sph[1] = (float)ctr[1];
-        q[i].sph[2] = (float)ctr[2];
-        q[i].sph[3] = (float)r;
-        memcpy(q[i].c, col, 4);
-    }
+    if (th + al > 1.5) return -1;
+    uv[0] = c[0] / dz;
+    uv[1] = c[1] / dz;
+    /* the far edge of the silhouette, radially from the centre's image */
+    *R = (tan(th + al) - tan(th)) * 1.01 + 1e-4;
+    return 0;
 }
 
-static void add_cylinder(scene *s, const light *L, const double a[3], const double b[3],
-                         double r, const float base[4], int sides)
+/* Adds the capsule a-b (eye space; a == b: a sphere) of radius r to the
+ * figure's list: its quad is the image-plane rectangle around the two end
+ * discs (with a pixel and a half of room for the antialiasing ramp),
+ * placed at the capsule's nearest depth; a bone's (ends = 0) stops at
+ * the joints' centres, its rounded ends being inside the larger joint
+ * spheres. Left out when too near. */
+static void add_capsule(scene *s, const eyecam *E, const double a[3], const double b[3], double r,
+                        int ends, const uint8_t col[4])
 {
-    double ax[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-    double len = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
-    if (len < 1e-6) return;
-    for (int k = 0; k < 3; k++) ax[k] /= len;
-    /* Two unit vectors perpendicular to the axis. */
-    double t[3] = { 1, 0, 0 };
-    if (fabs(ax[0]) > 0.9) { t[0] = 0; t[1] = 1; }
-    double u[3] = { ax[1] * t[2] - ax[2] * t[1], ax[2] * t[0] - ax[0] * t[2], ax[0] * t[1] - ax[1] * t[0] };
-    double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (int k = 0; k < 3; k++) u[k] /= ul;
-    double w[3] = { ax[1] * u[2] - ax[2] * u[1], ax[2] * u[0] - ax[0] * u[2], ax[0] * u[1] - ax[1] * u[0] };
-    size_t base0 = s->n;
-    for (int i = 0; i < sides; i++) {
-        double th = 2 * SC_PI * i / sides, cs = cos(th), sn = sin(th);
-        double nr[3];
-        uint8_t col[4];
-        for (int k = 0; k < 3; k++) nr[k] = cs * u[k] + sn * w[k];
-        shade(L, base, nr[0], nr[1], nr[2], col);
-        put(s, a[0] + r * nr[0], a[1] + r * nr[1], a[2] + r * nr[2], col);
-        put(s, b[0] + r * nr[0], b[1] + r * nr[1], b[2] + r * nr[2], col);
+    double ua[2], ub[2], Ra, Rb;
+    if (sphere_disc(a, r, ua, &Ra) < 0 || sphere_disc(b, r, ub, &Rb) < 0) return;
+    double D = fmin(-a[2], -b[2]) - r;   /* the quad's depth: in front of the capsule */
+    if (!(D > 1.01 * E->znear)) return;
+    double R = fmax(Ra, Rb) + 1.5 * E->px, Rt = ends ? R : 0;
+    double t[2] = { ub[0] - ua[0], ub[1] - ua[1] }, tl = hypot(t[0], t[1]);
+    if (tl > 1e-9) { t[0] /= tl; t[1] /= tl; } else { t[0] = 1; t[1] = 0; }
+    double n[2] = { -t[1], t[0] };
+    double cu[4][2];
+    for (int k = 0; k < 2; k++) {
+        cu[0][k] = ua[k] - Rt * t[k] - R * n[k];
+        cu[1][k] = ub[k] + Rt * t[k] - R * n[k];
+        cu[2][k] = ub[k] + Rt * t[k] + R * n[k];
+        cu[3][k] = ua[k] - Rt * t[k] + R * n[k];
     }
-    for (int i = 0; i < sides; i++) {
-        size_t p0 = base0 + 2 * (size_t)i, p1 = base0 + 2 * (size_t)((i + 1) % sides);
-        tri(s, p0, p1, p1 + 1);
-        tri(s, p0, p1 + 1, p0 + 1);
+    capsule *c = &s->caps[s->ncaps++];
+    c->key = -(a[2] + b[2]);   /* twice the middle's depth: the larger, the earlier drawn */
+    for (int i = 0; i < 4; i++) {
+        ivtx *q = &c->v[i];
+        q->p[0] = (float)(cu[i][0] * D);
+        q->p[1] = (float)(cu[i][1] * D);
+        q->p[2] = (float)-D;
+        for (int k = 0; k < 3; k++) {
+            q->a[k] = (float)a[k];
+            q->b[k] = (float)b[k];
+        }
+        q->a[3] = (float)r;
+        memcpy(q->c, col, 4);
     }
 }
 
-/* px_per_cm: the image scale at the camera's target, which picks the tubes'
- * sides (fewer when they are only a few pixels wide). */
-static int add_figure(scene *s, const light *L, const eyecam *E, const scene_figure *f, double px_per_cm)
+static int far_first(const void *x, const void *y)
+{
+    double a = ((const capsule *)x)->key, b = ((const capsule *)y)->key;
+    return a > b ? -1 : a < b;
+}
+
+/* Adds figure f's bones and joints, far to near, as impostor quads. */
+static int add_figure(scene *s, const eyecam *E, const scene_figure *f)
 {
     double H = f->scale_cm > 0 ? f->scale_cm : 170;
     double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
-    int sides = rb * px_per_cm >= 5 ? CYL_SIDES : 8;
-    if (reserve(s, (size_t)f->njoints * CYL_SIDES * 2, (size_t)f->njoints * CYL_SIDES * 6) < 0 ||
-        reserve_quads(s, (size_t)f->njoints) < 0)
-        return -1;
-    for (int j = 0; j < f->njoints; j++) {
-        const double *pj = f->joints + 3 * (size_t)j;
-        int p = f->parent ? f->parent[j] : -1;
-        if (p >= 0 && p < f->njoints)
-            add_cylinder(s, L, f->joints + 3 * (size_t)p, pj, rb, f->rgba, sides);
-        add_sphere(s, E, pj, j == f->head_joint ? rh : rj, f->rgba);
+    if (reserve_quads(s, 2 * (size_t)f->njoints) < 0) return -1;
+    uint8_t col[4];
+    for (int k = 0; k < 4; k++) {
+        double v = f->rgba[k] * 255 + 0.5;
+        col[k] = (uint8_t)(v >= 255 ? 255 : v <= 0 ? 0 : v);
     }
+    s->ncaps = 0;
+    for (int j = 0; j < f->njoints; j++) {
+        double pj[3];
+        to_eye(E, f->joints + 3 * (size_t)j, pj);
+        int p = f->parent ? f->parent[j] : -1;
+        if (p >= 0 && p < f->njoints) {
+            double pp[3];
+            to_eye(E, f->joints + 3 * (size_t)p, pp);
+            add_capsule(s, E, pp, pj, rb, 0, col);
+        }
+        add_capsule(s, E, pj, pj, j == f->head_joint ? rh : rj, 1, col);
+    }
+    qsort(s->caps, s->ncaps, sizeof *s->caps, far_first);
+    for (size_t i = 0; i < s->ncaps; i++) memcpy(&s->q[4 * s->nq++], s->caps[i].v, sizeof s->caps[i].v);
     return 0;
 }
 
@@ -481,102 +528,64 @@ int scene_draw_panel(scene *s, const scene_panel *p, mr_err *err)
     glLoadMatrixd(v->view);
     glDisable(GL_LIGHTING);
     glDisable(GL_TEXTURE_2D);
+    glDisable(GL_CULL_FACE);
     glShadeModel(GL_SMOOTH);
     glEnableClientState(GL_VERTEX_ARRAY);
     glEnableClientState(GL_COLOR_ARRAY);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_TRUE);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_BLEND);
+    /* alpha accumulates as coverage, so a frame cleared to transparent
+     * holds premultiplied colour (floor_composite_over lays it on the floor) */
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
 
-    double dist = 0;
-    for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
-    dist = sqrt(dist);
-    double ppc = p->vp[3] / (2 * tan(v->fov_deg * SC_PI / 360)) / dist;   /* pixels per cm at the target */
-
-    /* Light fixed relative to the camera: from upper left, in front. */
-    const double *m = v->view;
-    double right[3] = { m[0], m[4], m[8] }, up[3] = { m[1], m[5], m[9] }, back[3] = { m[2], m[6], m[10] };
-    light L;
-    double ln = 0, hn = 0;
-    for (int k = 0; k < 3; k++) {
-        L.l[k] = -0.45 * right[k] + 0.65 * up[k] + 0.62 * back[k];
-        ln += L.l[k] * L.l[k];
-    }
-    for (int k = 0; k < 3; k++) L.l[k] /= sqrt(ln);
-    for (int k = 0; k < 3; k++) { L.h[k] = L.l[k] + back[k]; hn += L.h[k] * L.h[k]; }
-    for (int k = 0; k < 3; k++) L.h[k] /= sqrt(hn);
-    eyecam E;
-    for (int k = 0; k < 3; k++) {
-        E.eye[k] = v->eye[k];
-        E.right[k] = right[k];
-        E.up[k] = up[k];
-        E.back[k] = back[k];
-    }
+    /* near plane from the projection: P[14] / (P[10] - 1) */
+    eyecam E = { .m = v->view, .znear = v->proj[14] / (v->proj[10] - 1), .px = 2 / (v->proj[5] * p->vp[3]) };
+    double pxk = p->no_antialias ? 0 : E.px;
     int ret = 0;
 
     if ((layers & SCENE_SHADOW) && !p->no_shadow && p->fig.joints) {
-        glEnable(GL_BLEND);
-        /* alpha accumulates as coverage, so a frame cleared to transparent
-         * holds premultiplied colour (floor_composite_over lays it on the floor) */
-        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthMask(GL_FALSE);
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(-1, -2);
         if (add_shadow(s, &p->fig, p->floor_y) < 0) goto nomem;
-        ret = flush(s, v->proj, err);
+        ret = flush(s, v, pxk, err);
         glDisable(GL_POLYGON_OFFSET_FILL);
         glDepthMask(GL_TRUE);
-        glDisable(GL_BLEND);
     }
     if ((layers & SCENE_FIGURES) && p->fig.joints) {
-        /* Back faces culled: the open ends of the tubes lie inside the
-         * joint spheres (radius 0.026 H against 0.021 H), so a tube's
-         * inside is never in view; half the fragments. Triangles wind
-         * counter-clockwise seen from outside; the spheres' quads face
-         * the camera. */
-        glEnable(GL_CULL_FACE);
-        glCullFace(GL_BACK);
-        if (add_figure(s, &L, &E, &p->fig, ppc) < 0) goto nomem;
-        if (ret == 0) ret = flush(s, v->proj, err);
+        if (add_figure(s, &E, &p->fig) < 0) goto nomem;
+        if (ret == 0) ret = flush(s, v, pxk, err);
     }
     if (ret == 0 && (layers & SCENE_FIGURES) && p->ghost.joints) {
-        /* Depth pre-pass, then blend only the front-most surface. Both
-         * passes are pushed slightly back (polygon offset), so where the
-         * ghost coincides with the opaque figure (a perfect reconstruction)
-         * the figure stays on top instead of being tinted all over; the
-         * spheres, whose depth the shader writes, by ~0.15 cm (window
-         * depth grows by about near / distance^2 per cm, near = 0.05
-         * distance; camera.c). */
-        if (add_figure(s, &L, &E, &p->ghost, ppc) < 0) goto nomem;
-        double bias = 0.15 * 0.05 / dist;
-        glEnable(GL_POLYGON_OFFSET_FILL);
-        glPolygonOffset(2, 8);
+        /* Depth pre-pass, then blend only the front-most surface, once.
+         * Both passes are pushed slightly back, so where the ghost
+         * coincides with the opaque figure (a perfect reconstruction) the
+         * figure stays on top instead of being tinted all over: by ~0.15
+         * cm (window depth grows by about near / distance^2 per cm, near
+         * = 0.05 distance; camera.c). */
+        double dist = 0;
+        for (int k = 0; k < 3; k++) dist += (v->eye[k] - v->target[k]) * (v->eye[k] - v->target[k]);
+        double bias = 0.15 * 0.05 / sqrt(dist);
+        if (add_figure(s, &E, &p->ghost) < 0) goto nomem;
         glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         glDepthFunc(GL_LESS);
-        ret = flush_keep(s, v->proj, 1, bias, err);
+        ret = flush_keep(s, v, 1, bias, pxk, err);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-        glEnable(GL_BLEND);
-        /* alpha accumulates as coverage, so a frame cleared to transparent
-         * holds premultiplied colour (floor_composite_over lays it on the floor) */
-        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         glDepthFunc(GL_EQUAL);
         glDepthMask(GL_FALSE);
-        if (ret == 0) ret = flush_keep(s, v->proj, 0, bias, err);
-        s->n = s->ni = s->nq = 0;
-        glDisable(GL_POLYGON_OFFSET_FILL);
+        if (ret == 0) ret = flush_keep(s, v, 0, bias, pxk, err);
         glDepthFunc(GL_LEQUAL);
         glDepthMask(GL_TRUE);
-        glDisable(GL_BLEND);
     }
     s->n = s->ni = s->nq = 0;   /* left over only after an error */
+    glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
-    glDisable(GL_CULL_FACE);
     return ret;
 nomem:
     s->n = s->ni = s->nq = 0;
+    glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
-    glDisable(GL_CULL_FACE);
     return mr_err_set(err, MR_ENOMEM, NULL, 0, "scene: out of memory for geometry");
 }

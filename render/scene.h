@@ -2,13 +2,14 @@
  *
  * A figure is a skeleton given by joint positions (world cm, Y up) and a
  * parent-index array: each bone (joint j with parent[j] ≥ 0) becomes a
- * 10-sided cylinder, each joint a sphere (the head joint larger). The
- * tubes are shaded per vertex on the CPU and drawn fixed-function; the
- * spheres are ray-cast per pixel by a small GLSL 1.20 shader on a quad
- * facing the camera (exact silhouette and depth, 2 triangles each), with
- * the same light: ambient + diffuse + a little specular, fixed relative to
- * the camera. All geometry of a panel goes out in a few glDrawElements
- * calls from client-side arrays; back faces are culled. Under
+ * capsule, each joint a sphere (the head joint larger). Each is ray-cast
+ * per pixel by a small GLSL 1.20 shader on a quad facing the camera
+ * (exact silhouette and depth, 2 triangles each) and lit per pixel:
+ * ambient + diffuse + a little specular, the light fixed relative to the
+ * camera. Antialiasing is analytic: the shader writes the pixel's coverage
+ * of the outline (a ramp one pixel wide) as alpha, and a figure's parts
+ * are drawn far to near so each outline blends over what lies behind it;
+ * no_antialias gives hard edges. Under
  * the figure lie soft dark blobs whose darkness grows as joints near the
  * floor (scene_shadow_blobs lists them; the video renderer lays them on
  * its CPU floor, floor.h, and asks GL for the figures only). A ghost figure
@@ -58,6 +59,7 @@ typedef struct scene_panel {
     scene_figure fig;       /* the opaque figure */
     scene_figure ghost;     /* optional translucent figure (joints NULL → none) */
     int no_shadow;          /* 1 → no contact shadow */
+    int no_antialias;       /* 1 → hard outlines (no coverage ramp) */
 } scene_panel;
 
 /* Background colour of the panels (RGB in 0..1): the floor's fog and sky

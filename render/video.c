@@ -45,9 +45,8 @@ struct video_renderer {
     double *pose;            /* njoints × 3 scratch for one interpolated pose */
     double *gpose;           /* same, ghost */
     uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
-    int ss;                  /* supersampling factor per axis: 2 with antialiasing, else 1 */
     gl_target atlas;         /* the GL target: one slot per panel, see atlas_plan */
-    int slot_w, slot_h;      /* a slot's size in GL pixels (ss × the largest figure rectangle) */
+    int slot_w, slot_h;      /* a slot's size in GL pixels (the largest figure rectangle) */
     int slot_cols;           /* slots per atlas row */
     uint8_t *glbuf;          /* GL read-back of the figure rectangles, packed; room for the whole frame */
     uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
@@ -296,8 +295,7 @@ int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err
     r->blobs = malloc(sizeof *r->blobs * (size_t)(d->njoints + 1));
     for (int k = 0; k < 3; k++)
         r->shadow_bgr[k] = (uint8_t)(scene_shadow_rgb[2 - k] * 255 + 0.5f);
-    r->ss = d->no_antialias ? 1 : 2;
-    r->glbuf = malloc((size_t)r->W * r->H * 4 * (size_t)(r->ss * r->ss));
+    r->glbuf = malloc((size_t)r->W * r->H * 4);
     /* at most one span per gap between panels per row */
     r->gutter = malloc(sizeof *r->gutter * (size_t)r->H * (size_t)(d->npanels + 1));
     unsigned char *cov = malloc((size_t)r->W);
@@ -460,7 +458,7 @@ static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, 
     const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
     *sp = (scene_panel){
         .view = v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
-        .floor_y = r->floor_y,
+        .floor_y = r->floor_y, .no_antialias = d->no_antialias,
         .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
                  .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
     };
@@ -483,8 +481,7 @@ static int figure_rect(scene_panel *sp, int rect[4])
 }
 
 /* The GL target is an atlas of one slot per panel, each as large as the
- * largest rectangle around that video's figures in any panel and frame, at
- * the supersampled resolution. Each frame clears the whole atlas, which
+ * largest rectangle around that video's figures in any panel and frame. Each frame clears the whole atlas, which
  * llvmpipe does tile by tile at memory speed, where a scissored clear of
  * the rectangles of a frame-sized target runs a quad through the fragment
  * pipeline (measured at 1280x720, 6 panels, figures as in
@@ -492,7 +489,7 @@ static int figure_rect(scene_panel *sp, int rect[4])
 static void atlas_plan(video_renderer *r)
 {
     const video_desc *d = &r->d;
-    int q = r->ss, mw = 1, mh = 1;
+    int mw = 1, mh = 1;
     for (int k = 0; k < r->nout; k++) {
         double s = src_frame(r, k);
         for (int i = 0; i < d->npanels; i++) {
@@ -505,8 +502,8 @@ static void atlas_plan(video_renderer *r)
             if (rc[3] > mh) mh = rc[3];
         }
     }
-    r->slot_w = mw * q;
-    r->slot_h = mh * q;
+    r->slot_w = mw;
+    r->slot_h = mh;
     /* A row of slots, wrapped at 8192 GL pixels (llvmpipe allows 16384). */
     int cols = d->npanels;
     while (cols > 1 && cols * r->slot_w > 8192) cols--;
@@ -543,14 +540,11 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     double tgt[3];
     cam_track_at(&r->track, s, tgt);
     floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
-    /* The figures. Antialiasing is 2x2 supersampling: GL draws each
-     * panel's rectangle at twice the frame's resolution into that panel's
-     * slot of the atlas (atlas_plan), and each frame pixel is the mean of
-     * four, premultiplied, laid over the floor.
-     * On llvmpipe that is cheaper than its 4x MSAA with the same number of
-     * samples (measured: 4.5 against 7.0 ms CPU per 1280x720 six-panel
-     * frame). */
-    int q = r->ss, qr[LAYOUT_MAX_PANELS][4];
+    /* The figures: GL draws each panel's rectangle into that panel's slot
+     * of the atlas (atlas_plan), antialiased by the scene's shader
+     * (analytic coverage, scene.h), and the result, premultiplied, is laid
+     * over the floor. */
+    int qr[LAYOUT_MAX_PANELS][4];
     gl_bind(0);
     gl_clear();
     for (int i = 0; i < d->npanels; i++) {
@@ -587,18 +581,16 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
         memset(qr[i], 0, sizeof qr[i]);
         if (!figure_rect(&sp, rects[i])) continue;
         /* atlas_plan sized the slots from these very rectangles */
-        if (rects[i][2] * q > r->slot_w) rects[i][2] = r->slot_w / q;
-        if (rects[i][3] * q > r->slot_h) rects[i][3] = r->slot_h / q;
+        if (rects[i][2] > r->slot_w) rects[i][2] = r->slot_w;
+        if (rects[i][3] > r->slot_h) rects[i][3] = r->slot_h;
         int sx = i % r->slot_cols * r->slot_w, sy = i / r->slot_cols * r->slot_h;
         qr[i][0] = sx;
         qr[i][1] = sy;
-        qr[i][2] = rects[i][2] * q;
-        qr[i][3] = rects[i][3] * q;
-        /* the panel's viewport, supersampled, moved so the rectangle lands in the slot */
-        sp.vp[0] = (sp.vp[0] - rects[i][0]) * q + sx;
-        sp.vp[1] = (sp.vp[1] - rects[i][1]) * q + sy;
-        sp.vp[2] *= q;
-        sp.vp[3] *= q;
+        qr[i][2] = rects[i][2];
+        qr[i][3] = rects[i][3];
+        /* the panel's viewport, moved so the rectangle lands in the slot */
+        sp.vp[0] += sx - rects[i][0];
+        sp.vp[1] += sy - rects[i][1];
         memcpy(sp.scissor, qr[i], sizeof sp.scissor);
         if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
     }
@@ -607,12 +599,9 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     for (int i = 0; i < d->npanels; i++) {
         if (rects[i][2] <= 0) continue;
         size_t gs = (size_t)qr[i][2] * 4;   /* one row of the layer */
-        for (int y = 0; y < rects[i][3]; y++, g += gs * (size_t)q) {
+        for (int y = 0; y < rects[i][3]; y++, g += gs) {
             uint8_t *o = bgra + (size_t)(rects[i][1] + y) * stride + 4 * (size_t)rects[i][0];
-            if (q == 2)
-                floor_composite_over_2x2(o, g, g + gs, (size_t)rects[i][2]);
-            else
-                floor_composite_over(o, g, (size_t)rects[i][2]);
+            floor_composite_over(o, g, (size_t)rects[i][2]);
         }
     }
     char tt[96];

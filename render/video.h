@@ -27,9 +27,10 @@
  * Without camera_set the renderer picks a three-quarter front view of the
  * direction of travel (60° off it) at 12° elevation. The floor and the
  * contact shadows are computed on the CPU (floor.h); GL draws only the
- * figures, inside the rectangle around each. Antialiasing is 2×2 supersampling of those
- * rectangles (4 samples per pixel, ordered grid): on llvmpipe that costs
- * less than its 4× MSAA, and it offers no 2× mode.
+ * figures, inside the rectangle around each. Antialiasing is analytic: the
+ * figure shader writes each pixel's coverage of the outline (scene.h), so
+ * it costs about what hard edges cost; it replaced 2×2 supersampling of the
+ * rectangles (four times the pixels to rasterise, read back and average).
  *
  * Ownership: video_render only reads the desc and the arrays it points to;
  * they must stay valid for the duration of the call. Nothing is retained.
@@ -78,7 +79,7 @@ typedef struct video_desc {
     int crf;                /* x264 constant rate factor; 0 → 23 */
     const char *preset;     /* x264 preset; NULL → "veryfast" */
     int threads;            /* encoder threads, 0 → 2 (fixed, so output is byte-reproducible) */
-    int no_antialias;       /* 1 → no supersampling (faster) */
+    int no_antialias;       /* 1 → hard outlines (no faster since antialiasing is analytic) */
     const int *stills; int nstills;   /* output frame indices to also save as PNG (out-of-range: MR_ERANGE) */
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
     int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */

@@ -105,26 +105,6 @@ static void test_table_slides(void **state)
     free(b);
 }
 
-/* The 2x2 mean of a double-resolution layer, laid over the floor: a pixel
- * with no coverage keeps the floor, full coverage the layer's mean, half
- * coverage (two of four samples opaque) mixes them half and half. */
-static void test_composite_2x2(void **state)
-{
-    (void)state;
-    uint8_t r0[24] = { 0, 0, 0, 0, 0, 0, 0, 0,   10, 20, 30, 255, 30, 40, 50, 255,
-                       100, 100, 100, 255, 0, 0, 0, 0 };
-    uint8_t r1[24] = { 0, 0, 0, 0, 0, 0, 0, 0,   10, 20, 30, 255, 30, 40, 50, 255,
-                       100, 100, 100, 255, 0, 0, 0, 0 };
-    uint8_t flo[12] = { 200, 100, 50, 255,  200, 100, 50, 255,  200, 100, 50, 255 };
-    floor_composite_over_2x2(flo, r0, r1, 3);
-    assert_memory_equal(flo, ((uint8_t[8]){ 200, 100, 50, 255, 20, 30, 40, 255 }), 8);
-    /* a = 128: 50 + 127 * bg / 255 */
-    assert_int_equal(flo[8], 50 + (127 * 200 + 127) / 255);
-    assert_int_equal(flo[9], 50 + (127 * 100 + 127) / 255);
-    assert_int_equal(flo[10], 50 + (127 * 50 + 127) / 255);
-    assert_int_equal(flo[11], 255);
-}
-
 /* Premultiplied over opaque, in place on the floor: transparent keeps the
  * floor, opaque the figure, half coverage mixes them. */
 static void test_composite_over(void **state)
@@ -147,7 +127,6 @@ int main(void)
         cmocka_unit_test(test_horizon_and_fog),
         cmocka_unit_test(test_table_slides),
         cmocka_unit_test(test_composite_over),
-        cmocka_unit_test(test_composite_2x2),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
