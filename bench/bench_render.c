@@ -22,8 +22,11 @@
  * without moving them; the jumps made the automatic framing back off to
  * 2.3x the distance and the figures a fifth of the area, and rendering
  * looked 3-5x cheaper than in the default example.) AA-off figures are printed
- * for reference. Each figure is the best of two runs in this process (the
- * machine is shared; the best is the least disturbed). Run from the
+ * for reference. Three rounds of all five runs, back to back; the ratios
+ * are taken within each round and the median round is judged (until
+ * 2026-12-13 each figure was the best of two runs, taken independently,
+ * which let the machine's drift of 10-20 % between runs decide a ratio
+ * near its target). Run from the
  * repository root (make bench); scratch files go to $MR_BENCH_TMP (default
  * out/bench-tmp). */
 #include <math.h>
@@ -100,6 +103,15 @@ static double encode_alone(const char *path, const unsigned char *frames, int no
     enc_close(&e);
     *cpu_ms = (cpu_now() - c0) / nout * 1000;
     return nout / (now() - t0);
+}
+
+/* The median of three. */
+static double median3(const double v[3])
+{
+    double a = v[0], b = v[1], c = v[2];
+    if (a > b) { double t = a; a = b; b = t; }
+    if (b > c) b = c;
+    return a > b ? a : b;
 }
 
 static double whole(const video_desc *d, int nout, double *cpu_ms)
@@ -197,21 +209,20 @@ int main(void)
     snprintf(np, sizeof np, "%s/bench_render_noaa.mp4", tmp);
     dn.path = np;
 
-    double r_noaa = 0, rcpu_noaa = 0, r_fps = 0, rcpu = 0, e_fps = 0, ecpu = 0;
-    double w_fps = 0, wcpu = 0, wn_fps = 0, wncpu = 0;
-    for (int run = 0; run < 2; run++) {
-        double f, c;
-        if ((f = render_alone(&dn, frames, nout, &c)) < 0) return 1;
-        if (f > r_noaa) { r_noaa = f; rcpu_noaa = c; }
-        /* Last: leaves the antialiased frames in memory for the encoder. */
-        if ((f = render_alone(&d, frames, nout, &c)) < 0) return 1;
-        if (f > r_fps) { r_fps = f; rcpu = c; }
-        if ((f = encode_alone(ep, frames, nout, &c)) < 0) return 1;
-        if (f > e_fps) { e_fps = f; ecpu = c; }
-        if ((f = whole(&d, nout, &c)) < 0) return 1;
-        if (f > w_fps) { w_fps = f; wcpu = c; }
-        if ((f = whole(&dn, nout, &c)) < 0) return 1;
-        if (f > wn_fps) { wn_fps = f; wncpu = c; }
+    /* ROUNDS rounds, each: render alone (AA off, then on: the frames it
+     * leaves are the encoder's), encode alone, whole (AA on, then off),
+     * back to back. The ratios are taken within a round, whose runs share
+     * the machine's state of those ~20 s (its speed drifts by 10-20 % from
+     * minute to minute here), and the median of the rounds is judged. */
+    enum { ROUNDS = 3 };
+    double rn[ROUNDS], rnc[ROUNDS], ra[ROUNDS], rac[ROUNDS], en[ROUNDS], enc_[ROUNDS];
+    double wa[ROUNDS], wac[ROUNDS], wn[ROUNDS], wnc[ROUNDS];
+    for (int k = 0; k < ROUNDS; k++) {
+        if ((rn[k] = render_alone(&dn, frames, nout, &rnc[k])) < 0) return 1;
+        if ((ra[k] = render_alone(&d, frames, nout, &rac[k])) < 0) return 1;
+        if ((en[k] = encode_alone(ep, frames, nout, &enc_[k])) < 0) return 1;
+        if ((wa[k] = whole(&d, nout, &wac[k])) < 0) return 1;
+        if ((wn[k] = whole(&dn, nout, &wnc[k])) < 0) return 1;
     }
 
     double la[3] = {0};
@@ -219,17 +230,30 @@ int main(void)
     printf("  load average at the end: %.2f %.2f %.2f (this benchmark itself keeps 2-3 threads busy on\n"
            "  a shared machine; clearly more means other processes took CPU from these runs)\n",
            la[0], la[1], la[2]);
-    printf("  render alone, AA on (coverage in the shader) : %7.1f fps  (%.1f ms CPU/frame)\n", r_fps, rcpu);
-    printf("  render alone, AA off                         : %7.1f fps  (%.1f ms CPU/frame)\n", r_noaa, rcpu_noaa);
-    printf("  encode alone (swscale + x264 + mux)          : %7.1f fps  (%.1f ms CPU/frame)\n", e_fps, ecpu);
-    printf("  whole, video_render, AA on                   : %7.1f fps  (%.1f ms CPU/frame)\n", w_fps, wcpu);
-    printf("  whole, video_render, AA off                  : %7.1f fps  (%.1f ms CPU/frame)\n", wn_fps, wncpu);
-    double q1 = w_fps / e_fps, q2 = r_fps / e_fps;
-    printf("  whole / encode alone  = %5.1f %%   target >= 90 %%   %s\n", 100 * q1, q1 >= 0.90 ? "PASS" : "MISS");
-    printf("  render / encode alone = %5.2f x   target >  1 x    %s\n", q2, q2 > 1 ? "PASS" : "MISS");
-    printf("  (AA off: whole / encode = %.1f %%, render / encode = %.2f x)\n", 100 * wn_fps / e_fps, r_noaa / e_fps);
+    printf("  fps (ms CPU per frame)  render AA on    render AA off   encode alone    whole AA on     whole AA off\n");
+    double q1[ROUNDS], q2[ROUNDS], q3[ROUNDS];
+    for (int k = 0; k < ROUNDS; k++) {
+        printf("  round %d             %6.1f (%4.1f)  %6.1f (%4.1f)  %6.1f (%4.1f)  %6.1f (%4.1f)  %6.1f (%4.1f)\n", k + 1,
+               ra[k], rac[k], rn[k], rnc[k], en[k], enc_[k], wa[k], wac[k], wn[k], wnc[k]);
+        q1[k] = wa[k] / en[k];
+        q2[k] = ra[k] / en[k];
+        q3[k] = wn[k] / en[k];
+    }
+    printf("  whole / encode alone, AA on, per round:");
+    for (int k = 0; k < ROUNDS; k++) printf(" %.1f %%", 100 * q1[k]);
+    printf("  (AA off:");
+    for (int k = 0; k < ROUNDS; k++) printf(" %.1f %%", 100 * q3[k]);
+    printf(")\n");
+    double m1 = median3(q1), m2 = median3(q2);
+    printf("  whole / encode alone  = %5.1f %% (median of the rounds)   target >= 90 %%   %s\n", 100 * m1,
+           m1 >= 0.90 ? "PASS" : "MISS");
+    printf("  render / encode alone = %5.2f x (median of the rounds)   target >  1 x    %s\n", m2,
+           m2 > 1 ? "PASS" : "MISS");
+    int mk = 0;   /* the median round of q1, for the CPU bound */
+    for (int k = 0; k < ROUNDS; k++) if (q1[k] == m1) mk = k;
+    double rcpu = rac[mk], ecpu = enc_[mk];
     /* With 2 cores the whole cannot beat 2 / (render CPU + encode CPU). */
-    printf("  CPU bound for the whole on %ld CPUs: %.1f fps (render + encode CPU per frame)\n",
+    printf("  CPU bound for the whole on %ld CPUs: %.1f fps (render + encode CPU per frame, median round)\n",
            sysconf(_SC_NPROCESSORS_ONLN), sysconf(_SC_NPROCESSORS_ONLN) * 1000.0 / (rcpu + ecpu));
 
     free(frames);
