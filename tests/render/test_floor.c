@@ -119,6 +119,40 @@ static void test_composite_over(void **state)
     assert_memory_equal(flo, want, 12);
 }
 
+/* The same over random pixels of any length up to 37: every byte as the
+ * formula says, saturating where colour + floor exceeds 255 (not
+ * premultiplied), the floor untouched where coverage is 0 (a quarter of
+ * the pixels, and a run of four). */
+static void test_composite_over_random(void **state)
+{
+    (void)state;
+    uint32_t x = 12345;
+    for (int n = 0; n <= 37; n++) {
+        uint8_t fig[37 * 4], flo[37 * 4], want[37 * 4];
+        for (int i = 0; i < 4 * n; i++) {
+            x = x * 1664525u + 1013904223u;
+            fig[i] = (uint8_t)(x >> 24);
+            x = x * 1664525u + 1013904223u;
+            flo[i] = (uint8_t)(x >> 24);
+        }
+        for (int p = 0; p < n; p++) {
+            x = x * 1664525u + 1013904223u;
+            if ((x >> 30) == 0 || (p >= 8 && p < 12)) fig[4 * p + 3] = 0;
+        }
+        for (int p = 0; p < n; p++) {
+            unsigned a = fig[4 * p + 3];
+            for (int k = 0; k < 4; k++) want[4 * p + k] = flo[4 * p + k];
+            if (a == 0) continue;
+            for (int k = 0; k < 3; k++) {
+                unsigned v = fig[4 * p + k] + ((255 - a) * flo[4 * p + k] + 127) / 255;
+                want[4 * p + k] = (uint8_t)(v > 255 ? 255 : v);
+            }
+            want[4 * p + 3] = 255;
+        }
+        floor_composite_over(flo, fig, (size_t)n);
+        if (n) assert_memory_equal(flo, want, 4 * (size_t)n);
+    }
+}
 
 int main(void)
 {
@@ -127,6 +161,7 @@ int main(void)
         cmocka_unit_test(test_horizon_and_fog),
         cmocka_unit_test(test_table_slides),
         cmocka_unit_test(test_composite_over),
+        cmocka_unit_test(test_composite_over_random),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
