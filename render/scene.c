@@ -288,20 +288,27 @@ static int sphere_disc(const double c[3], double r, double uv[2], double *R)
     return 0;
 }
 
-/* Adds the capsule a-b (eye space; a == b: a sphere) of radius r to the
- * figure's list: its quad is the image-plane rectangle around the two end
- * discs (with a pixel and a half of room for the antialiasing ramp),
- * placed at the capsule's nearest depth; a bone's (ends = 0) stops at
- * the joints' centres, its rounded ends being inside the larger joint
- * spheres. Left out when too near. */
+/* Adds the capsule a-b (eye space) of radius r to the figure's list; a
+ * sphere when b is a itself (the same array). Its quad is the image-plane
+ * rectangle around the two end discs (with a pixel and a half of room for
+ * the antialiasing ramp), placed at the capsule's nearest depth; a bone's
+ * stops at the joints' centres, its rounded ends being inside the larger
+ * joint spheres. Left out when too near. */
 static void add_capsule(scene *s, const eyecam *E, const double a[3], const double b[3], double r,
-                        int ends, const uint8_t col[4])
+                        const uint8_t col[4])
 {
+    int sphere = a == b;
     double ua[2], ub[2], Ra, Rb;
-    if (sphere_disc(a, r, ua, &Ra) < 0 || sphere_disc(b, r, ub, &Rb) < 0) return;
+    if (sphere_disc(a, r, ua, &Ra) < 0) return;
+    if (sphere) {
+        memcpy(ub, ua, sizeof ub);
+        Rb = Ra;
+    } else if (sphere_disc(b, r, ub, &Rb) < 0) {
+        return;
+    }
     double D = fmin(-a[2], -b[2]) - r;   /* the quad's depth: in front of the capsule */
     if (!(D > 1.01 * E->znear)) return;
-    double R = fmax(Ra, Rb) + 1.5 * E->px, Rt = ends ? R : 0;
+    double R = fmax(Ra, Rb) + 1.5 * E->px, Rt = sphere ? R : 0;
     double t[2] = { ub[0] - ua[0], ub[1] - ua[1] }, tl = hypot(t[0], t[1]);
     if (tl > 1e-9) { t[0] /= tl; t[1] /= tl; } else { t[0] = 1; t[1] = 0; }
     double n[2] = { -t[1], t[0] };
@@ -353,9 +360,9 @@ static int add_figure(scene *s, const eyecam *E, const scene_figure *f)
         if (p >= 0 && p < f->njoints) {
             double pp[3];
             to_eye(E, f->joints + 3 * (size_t)p, pp);
-            add_capsule(s, E, pp, pj, rb, 0, col);
+            add_capsule(s, E, pp, pj, rb, col);
         }
-        add_capsule(s, E, pj, pj, j == f->head_joint ? rh : rj, 1, col);
+        add_capsule(s, E, pj, pj, j == f->head_joint ? rh : rj, col);
     }
     qsort(s->caps, s->ncaps, sizeof *s->caps, far_first);
     for (size_t i = 0; i < s->ncaps; i++) memcpy(&s->q[4 * s->nq++], s->caps[i].v, sizeof s->caps[i].v);

@@ -481,10 +481,10 @@ static int figure_rect(scene_panel *sp, int rect[4])
 }
 
 /* The GL target is an atlas of one slot per panel, each as large as the
- * largest rectangle around that video's figures in any panel and frame. Each frame clears the whole atlas, which
- * llvmpipe does tile by tile at memory speed, where a scissored clear of
- * the rectangles of a frame-sized target runs a quad through the fragment
- * pipeline (measured at 1280x720, 6 panels, figures as in
+ * largest rectangle around that video's figures in any panel and frame.
+ * Each frame clears the whole atlas, which llvmpipe does tile by tile at
+ * memory speed, where a scissored clear of the rectangles of a frame-sized
+ * target runs a quad through the fragment pipeline (measured at 1280x720, 6 panels, figures as in
  * configs/walk_study.ini: ~4 ms per frame for 0.8 M samples). */
 static void atlas_plan(video_renderer *r)
 {
