@@ -106,9 +106,8 @@ static void *prepare_main(void *arg)
     return NULL;
 }
 
-int video_prepare(int width, int height, int no_antialias)
+int video_prepare(int width, int height)
 {
-    (void)no_antialias;
     if (prep.running) return 0;
     if (width == 0) width = DEFAULT_W;
     if (height == 0) height = DEFAULT_H;

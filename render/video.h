@@ -101,12 +101,12 @@ int video_render(const video_desc *d, mr_err *err);
  * own, so that a video_render called later finds it done: call it early,
  * e.g. before an analysis whose results the video shows. The framebuffers
  * are not made here: their size comes from the poses (the figure atlas,
- * video.c), so width x height (0 → 1280 × 720) and no_antialias are only
- * checked as video_render will check them. Best effort: a failure there is
+ * video.c), so width x height (0 → 1280 × 720) is only checked as
+ * video_render will check it (antialiasing changes nothing here). Best effort: a failure there is
  * met and reported by video_render. Returns 0, or -1 for a size
  * video_render would reject or when no thread can be started (nothing is
  * then running). A second call while one runs is a no-op. */
-int video_prepare(int width, int height, int no_antialias);
+int video_prepare(int width, int height);
 
 /* Waits for video_prepare's thread, if one runs. video_render (and
  * video_renderer_create) wait by themselves; call it when no video

@@ -898,7 +898,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     R.final_dir = R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
     if (c->video.enabled && !(o && o->dry_run))
-        video_prepare(c->video.width, c->video.height, !c->video.antialias);
+        video_prepare(c->video.width, c->video.height);
 
     if (c->skeleton && (ret = asf_load(c->skeleton, &R.skel, err)) < 0)
         goto fail;

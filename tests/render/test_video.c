@@ -545,8 +545,8 @@ static void test_floor_under_camera(void **state)
 }
 
 /* video_prepare makes the context on a thread of its own; a video after
- * it, one after a prepare for another size and no antialiasing (the size
- * is only checked: the renderer makes its own buffers), and a prepare no
+ * it, one after a prepare for another size (the size is only checked:
+ * the renderer makes its own buffers), and a prepare no
  * video follows (waited for) all work. */
 static void test_prepare(void **state)
 {
@@ -554,23 +554,23 @@ static void test_prepare(void **state)
     char path[512];
     path_in_tmp(path, sizeof path, "prepared.mp4");
     mr_err err = {0};
-    assert_int_equal(video_prepare(320, 180, 0), 0);
-    assert_int_equal(video_prepare(320, 180, 0), 0);   /* one runs: a no-op */
+    assert_int_equal(video_prepare(320, 180), 0);
+    assert_int_equal(video_prepare(320, 180), 0);   /* one runs: a no-op */
     video_desc d = base_desc(f, path, 320, 180, 2);
     if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
     assert_int_equal(dec_video(path, &info, -1, NULL), 0);
     assert_int_equal(info.nframes, video_output_frames(f->n, 120, 30));
-    assert_int_equal(video_prepare(640, 360, 1), 0);
+    assert_int_equal(video_prepare(640, 360), 0);
     d = base_desc(f, path, 320, 180, 2);
     if (video_render(&d, &err)) fail_msg("%s", err.msg);
     assert_int_equal(dec_video(path, &info, -1, NULL), 0);
     assert_int_equal(info.width, 320);
-    assert_int_equal(video_prepare(320, 180, 0), 0);
+    assert_int_equal(video_prepare(320, 180), 0);
     video_prepare_wait();
     video_prepare_wait();   /* none runs: a no-op */
-    assert_int_equal(video_prepare(15, 180, 0), -1);
-    assert_int_equal(video_prepare(9000, 180, 0), -1);
+    assert_int_equal(video_prepare(15, 180), -1);
+    assert_int_equal(video_prepare(9000, 180), -1);
 }
 
 /* One source frame: one output frame, still a valid MP4. */
