@@ -7,7 +7,8 @@
  *                  compositing + labels, into memory, no encoding
  *   encode alone   the pre-rendered frames through swscale + x264
  *                  + MP4 mux
- *   whole          video_render: render thread + encode thread, to an MP4
+ *   whole          video_render: render thread (drawing + the colour
+ *                  conversion) + encode thread (x264 + mux), to an MP4
  *
  * and prints the ratios against their targets (whole >= 90 % of encode
  * alone; render alone faster than encode alone) with PASS/MISS. The motion

@@ -184,15 +184,64 @@ static int drain(enc *e, AVFrame *frame, mr_err *err)
     }
 }
 
-int enc_write_bgra(enc *e, const uint8_t *bgra, mr_err *err)
+struct enc_frame {
+    AVFrame *f;
+};
+
+int enc_frame_alloc(const enc *e, enc_frame **out, mr_err *err)
 {
-    int r = av_frame_make_writable(e->frame);
+    enc_frame *f = calloc(1, sizeof *f);
+    if (f) f->f = av_frame_alloc();
+    if (f && f->f) {
+        f->f->format = AV_PIX_FMT_YUV420P;
+        f->f->width = e->width;
+        f->f->height = e->height;
+        if (av_frame_get_buffer(f->f, 0) == 0) {
+            *out = f;
+            return 0;
+        }
+    }
+    enc_frame_free(&f);
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "encoder: out of memory for a frame");
+}
+
+void enc_frame_free(enc_frame **pf)
+{
+    if (!pf || !*pf) return;
+    av_frame_free(&(*pf)->f);
+    free(*pf);
+    *pf = NULL;
+}
+
+static int convert(enc *e, const uint8_t *bgra, AVFrame *f, mr_err *err)
+{
+    /* libavcodec drops its reference before avcodec_send_frame returns
+     * (drain takes every packet), so this copies only if it did not. */
+    int r = av_frame_make_writable(f);
     if (r < 0) return av_fail(err, MR_EAV, r, "frame not writable", e->path);
     int stride = e->width * 4;
     /* Bottom-up rows: start at the last row, walk backwards. */
     const uint8_t *src[4] = { bgra + (size_t)(e->height - 1) * (size_t)stride, NULL, NULL, NULL };
     const int srcs[4] = { -stride, 0, 0, 0 };
-    sws_scale(e->sws, src, srcs, 0, e->height, e->frame->data, e->frame->linesize);
+    sws_scale(e->sws, src, srcs, 0, e->height, f->data, f->linesize);
+    return 0;
+}
+
+int enc_convert(enc *e, const uint8_t *bgra, enc_frame *f, mr_err *err)
+{
+    return convert(e, bgra, f->f, err);
+}
+
+int enc_write_frame(enc *e, enc_frame *f, mr_err *err)
+{
+    f->f->pts = e->nframes++;
+    return drain(e, f->f, err);
+}
+
+int enc_write_bgra(enc *e, const uint8_t *bgra, mr_err *err)
+{
+    int r = convert(e, bgra, e->frame, err);
+    if (r < 0) return r;
     e->frame->pts = e->nframes++;
     return drain(e, e->frame, err);
 }

@@ -4,6 +4,8 @@
  *     if (enc_open(&(enc_desc){ .path = "out/a.mp4", .width = 1280, .height = 720,
  *                               .fps = 30 }, &e, &err) < 0) goto fail;
  *     for each frame: enc_write_bgra(e, pixels, &err);  // rows bottom-up
+ *       (or, converting on another thread: enc_convert(e, pixels, f, &err)
+ *        there, enc_write_frame(e, f, &err) here; see enc_frame)
  *     enc_finish(e, &err);      // flush, trailer, rename into place
  *     enc_close(&e);            // frees; removes the temporary if not finished
  *
@@ -44,6 +46,24 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err);
 
 /* Converts and encodes one frame. Returns 0 or MR_EAV / MR_EIO. */
 int enc_write_bgra(enc *e, const uint8_t *bgra_bottom_up, mr_err *err);
+
+/* A frame in the encoder's own format (yuv420p), for a pipeline that
+ * converts on one thread while another encodes: enc_convert fills it from
+ * BGRA, enc_write_frame encodes it. enc_convert may run while
+ * enc_write_frame works on another frame, but not beside enc_write_bgra or
+ * another enc_convert (they share the converter). */
+typedef struct enc_frame enc_frame;
+
+/* Allocates a frame of e's size. Returns 0 or MR_ENOMEM. */
+int enc_frame_alloc(const enc *e, enc_frame **out, mr_err *err);
+void enc_frame_free(enc_frame **f);
+
+/* Converts one BGRA frame (rows bottom-up) into f. Returns 0 or MR_EAV. */
+int enc_convert(enc *e, const uint8_t *bgra_bottom_up, enc_frame *f, mr_err *err);
+
+/* Encodes f as the next frame. f may be converted into again on return.
+ * Returns 0 or MR_EAV / MR_EIO. */
+int enc_write_frame(enc *e, enc_frame *f, mr_err *err);
 
 /* Flushes the encoder, writes the trailer (faststart rewrite), closes and
  * renames the file into place. Returns 0 or MR_EAV / MR_EIO; on failure the

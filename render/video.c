@@ -632,7 +632,7 @@ void video_renderer_destroy(video_renderer *r)
 typedef struct ring {
     pthread_mutex_t mu;
     pthread_cond_t cv;
-    unsigned char *buf[RING];
+    enc_frame *buf[RING];
     int head, tail;       /* frames produced / consumed (monotonic) */
     int total, done;      /* done: frames encoded */
     int stop;             /* producer failed: consumer quits */
@@ -650,10 +650,10 @@ static void *encode_main(void *arg)
         while (q->tail == q->head && !q->stop && q->tail < q->total)
             pthread_cond_wait(&q->cv, &q->mu);
         if (q->stop || q->tail >= q->total) { pthread_mutex_unlock(&q->mu); break; }
-        unsigned char *b = q->buf[q->tail % RING];
+        enc_frame *b = q->buf[q->tail % RING];
         pthread_mutex_unlock(&q->mu);
 
-        int r = enc_write_bgra(q->e, b, &q->err);
+        int r = enc_write_frame(q->e, b, &q->err);
 
         pthread_mutex_lock(&q->mu);
         if (r < 0) { q->failed = 1; q->ret = r; }
@@ -677,6 +677,7 @@ int video_render(const video_desc *d, mr_err *err)
     int ret;
     video_renderer *r = NULL;
     ring q;
+    unsigned char *b = NULL;   /* the frame being drawn; converted into the ring */
     pthread_t th;
     int thread_up = 0, sync_up = 0;
     memset(&q, 0, sizeof q);
@@ -687,8 +688,9 @@ int video_render(const video_desc *d, mr_err *err)
                         &q.e, err)) < 0)
         goto fail;
     size_t fsz = (size_t)r->W * (size_t)r->H * 4;
+    if (!(b = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
     for (int i = 0; i < RING; i++)
-        if (!(q.buf[i] = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
+        if ((ret = enc_frame_alloc(q.e, &q.buf[i], err)) < 0) goto fail;
     q.total = r->nout;
     if (pthread_mutex_init(&q.mu, NULL) != 0) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: mutex"); goto fail; }
     if (pthread_cond_init(&q.cv, NULL) != 0) {
@@ -714,7 +716,6 @@ int video_render(const video_desc *d, mr_err *err)
         int failed = q.failed, done = q.done;
         pthread_mutex_unlock(&q.mu);
         if (failed) break;
-        unsigned char *b = q.buf[k % RING];
         if ((ret = video_renderer_draw(r, k, b, err)) < 0) goto fail;
         for (int i = 0; i < d->nstills; i++) {
             if (d->stills[i] != k) continue;
@@ -727,6 +728,11 @@ int video_render(const video_desc *d, mr_err *err)
             }
             if ((ret = png_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
         }
+        /* The colour conversion (swscale, ~2.5 ms a frame at 1280x720) on
+         * this thread, off the encoder's: the encode thread's time per
+         * frame then is x264's alone, and this thread, which finishes a
+         * frame in a third of the encoder's time, absorbs it. */
+        if ((ret = enc_convert(q.e, b, q.buf[k % RING], err)) < 0) goto fail;
         pthread_mutex_lock(&q.mu);
         q.head++;
         pthread_cond_broadcast(&q.cv);
@@ -764,7 +770,8 @@ fail:
         pthread_cond_destroy(&q.cv);
     }
     enc_close(&q.e);   /* removes the temporary unless finished */
-    for (int i = 0; i < RING; i++) free(q.buf[i]);
+    for (int i = 0; i < RING; i++) enc_frame_free(&q.buf[i]);
+    free(b);
     video_renderer_destroy(r);
     return ret;
 }

@@ -5,7 +5,9 @@
  * (a parent-index array), and gets an MP4 whose panels show each motion as a
  * shaded 3-D figure on a checkered floor, under a title line with the running
  * time. Rendering (OSMesa, see gl.h) and encoding (libx264, see encoder.h)
- * run on two threads over a small ring of frames.
+ * run on two threads over a small ring of frames: the render thread draws
+ * a frame and converts it to the encoder's yuv420p, the encode thread only
+ * encodes.
  *
  *     video_panel p[2] = {
  *         { .label = "original", .role = VIDEO_ROLE_ORIGINAL, .joints = orig },
@@ -119,7 +121,8 @@ void video_prepare_wait(void);
 int video_output_frames(int nframes, double src_fps, double fps);
 
 /* ---- lower level: the frame renderer alone (tests, benchmarks) -----------
- * video_render is video_renderer_* on one thread plus the encoder on another.
+ * video_render is video_renderer_* and enc_convert on one thread plus
+ * enc_write_frame on another.
  * A renderer validates d like video_render (path and stills may be unset),
  * makes the OSMesa context current on the calling thread and draws output
  * frame k (0-based, < video_renderer_frames) into a caller buffer of

@@ -176,4 +176,16 @@ static inline unsigned char *slurp(const char *p, size_t *n)
     return b;
 }
 
+/* The size of files a and b when both are readable and hold the same
+ * bytes, else -1. */
+static inline long same_bytes(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    unsigned char *ba = slurp(a, &na), *bb = slurp(b, &nb);
+    long r = ba && bb && na == nb && memcmp(ba, bb, na) == 0 ? (long)na : -1;
+    free(ba);
+    free(bb);
+    return r;
+}
+
 #endif

@@ -80,6 +80,51 @@ static void test_roundtrip(void **state)
     roundtrip(100);
 }
 
+/* The pipeline's path (enc_convert into frames of its own, enc_write_frame
+ * later, two frames in flight) writes the same bytes as enc_write_bgra. */
+static void test_convert_then_write(void **state)
+{
+    (void)state;
+    int W = 100, H = 64, N = 9;
+    char pa[512], pb[512];
+    snprintf(pa, sizeof pa, "%s/enc_direct.mp4", tmpdir());
+    snprintf(pb, sizeof pb, "%s/enc_split.mp4", tmpdir());
+    uint8_t *b = malloc((size_t)W * H * 4);
+    mr_err err = {0};
+    enc *e = NULL;
+    assert_int_equal(enc_open(&(enc_desc){ .path = pa, .width = W, .height = H }, &e, &err), 0);
+    for (int k = 0; k < N; k++) {
+        fill(b, W, H, k);
+        assert_int_equal(enc_write_bgra(e, b, &err), 0);
+    }
+    assert_int_equal(enc_finish(e, &err), 0);
+    enc_close(&e);
+
+    assert_int_equal(enc_open(&(enc_desc){ .path = pb, .width = W, .height = H }, &e, &err), 0);
+    enc_frame *f[2] = { NULL, NULL };
+    assert_int_equal(enc_frame_alloc(e, &f[0], &err), 0);
+    assert_int_equal(enc_frame_alloc(e, &f[1], &err), 0);
+    fill(b, W, H, 0);
+    assert_int_equal(enc_convert(e, b, f[0], &err), 0);
+    for (int k = 0; k < N; k++) {
+        if (k + 1 < N) {   /* the next frame is converted before this one is written */
+            fill(b, W, H, k + 1);
+            assert_int_equal(enc_convert(e, b, f[(k + 1) % 2], &err), 0);
+        }
+        assert_int_equal(enc_write_frame(e, f[k % 2], &err), 0);
+    }
+    assert_int_equal(enc_frames(e), N);
+    assert_int_equal(enc_finish(e, &err), 0);
+    enc_close(&e);
+    enc_frame_free(&f[0]);
+    enc_frame_free(&f[1]);
+    assert_null(f[0]);
+    enc_frame_free(&f[0]);   /* NULL: no-op */
+
+    assert_true(same_bytes(pa, pb) > 1000);
+    free(b);
+}
+
 static void test_close_without_finish_removes_temp(void **state)
 {
     (void)state;
@@ -136,6 +181,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_convert_then_write),
         cmocka_unit_test(test_close_without_finish_removes_temp),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_temp_name),
