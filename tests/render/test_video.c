@@ -242,15 +242,7 @@ static void test_byte_identical(void **state)
     assert_int_equal(video_render(&d, &err), 0);
     d.path = b;
     assert_int_equal(video_render(&d, &err), 0);
-    size_t na, nb;
-    unsigned char *ba = slurp(a, &na), *bb = slurp(b, &nb);
-    assert_non_null(ba);
-    assert_non_null(bb);
-    assert_true(na > 1000);
-    assert_int_equal(na, nb);
-    assert_memory_equal(ba, bb, na);
-    free(ba);
-    free(bb);
+    assert_true(same_bytes(a, b) > 1000);
 }
 
 static void test_odd_size_rejected(void **state)
