@@ -22,7 +22,15 @@
 #define DEFAULT_FPS 30.0
 #define DEFAULT_FOV 40.0
 #define DEFAULT_ELEV 12.0
-#define RING 3          /* frames in flight between the render and encode threads */
+/* Frames in flight between the render and encode threads: up to RING_MAX,
+ * within RING_BYTES of converted frames, at least 2. x264 (veryfast, slice
+ * threads) spends 20-30 ms on every fourth frame it is handed and 4-10 ms
+ * on the others (the default example); a ring of 8 lets the render thread
+ * run on through the long ones instead of waiting with a core idle (bench_render, four interleaved
+ * pairs against a ring of 3: whole / encode alone, medians of the rounds,
+ * 93.7-102.2 % against 91.9-94.3 %). */
+#define RING_MAX 8
+#define RING_BYTES ((size_t)64 << 20)
 
 static const float ROLE_RGB[2][3] = {
     { 0.30f, 0.42f, 0.72f },   /* original: slate blue */
@@ -632,7 +640,8 @@ void video_renderer_destroy(video_renderer *r)
 typedef struct ring {
     pthread_mutex_t mu;
     pthread_cond_t cv;
-    enc_frame *buf[RING];
+    enc_frame *buf[RING_MAX];
+    int nbuf;             /* frames in the ring, 2 to RING_MAX */
     int head, tail;       /* frames produced / consumed (monotonic) */
     int total, done;      /* done: frames encoded */
     int stop;             /* producer failed: consumer quits */
@@ -650,7 +659,7 @@ static void *encode_main(void *arg)
         while (q->tail == q->head && !q->stop && q->tail < q->total)
             pthread_cond_wait(&q->cv, &q->mu);
         if (q->stop || q->tail >= q->total) { pthread_mutex_unlock(&q->mu); break; }
-        enc_frame *b = q->buf[q->tail % RING];
+        enc_frame *b = q->buf[q->tail % q->nbuf];
         pthread_mutex_unlock(&q->mu);
 
         int r = enc_write_frame(q->e, b, &q->err);
@@ -689,7 +698,9 @@ int video_render(const video_desc *d, mr_err *err)
         goto fail;
     size_t fsz = (size_t)r->W * (size_t)r->H * 4;
     if (!(b = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
-    for (int i = 0; i < RING; i++)
+    size_t yuv = fsz / 4 * 3 / 2;   /* a yuv420p frame's size */
+    q.nbuf = RING_BYTES / yuv < 2 ? 2 : RING_BYTES / yuv > RING_MAX ? RING_MAX : (int)(RING_BYTES / yuv);
+    for (int i = 0; i < q.nbuf; i++)
         if ((ret = enc_frame_alloc(q.e, &q.buf[i], err)) < 0) goto fail;
     q.total = r->nout;
     if (pthread_mutex_init(&q.mu, NULL) != 0) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: mutex"); goto fail; }
@@ -712,7 +723,7 @@ int video_render(const video_desc *d, mr_err *err)
             goto fail;
         }
         pthread_mutex_lock(&q.mu);
-        while (q.head - q.tail >= RING && !q.failed) pthread_cond_wait(&q.cv, &q.mu);
+        while (q.head - q.tail >= q.nbuf && !q.failed) pthread_cond_wait(&q.cv, &q.mu);
         int failed = q.failed, done = q.done;
         pthread_mutex_unlock(&q.mu);
         if (failed) break;
@@ -732,7 +743,7 @@ int video_render(const video_desc *d, mr_err *err)
          * this thread, off the encoder's: the encode thread's time per
          * frame then is x264's alone, and this thread, which finishes a
          * frame in a third of the encoder's time, absorbs it. */
-        if ((ret = enc_convert(q.e, b, q.buf[k % RING], err)) < 0) goto fail;
+        if ((ret = enc_convert(q.e, b, q.buf[k % q.nbuf], err)) < 0) goto fail;
         pthread_mutex_lock(&q.mu);
         q.head++;
         pthread_cond_broadcast(&q.cv);
@@ -770,7 +781,7 @@ fail:
         pthread_cond_destroy(&q.cv);
     }
     enc_close(&q.e);   /* removes the temporary unless finished */
-    for (int i = 0; i < RING; i++) enc_frame_free(&q.buf[i]);
+    for (int i = 0; i < RING_MAX; i++) enc_frame_free(&q.buf[i]);
     free(b);
     video_renderer_destroy(r);
     return ret;
