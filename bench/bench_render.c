@@ -23,11 +23,12 @@
  * without moving them; the jumps made the automatic framing back off to
  * 2.3x the distance and the figures a fifth of the area, and rendering
  * looked 3-5x cheaper than in the default example.) AA-off figures are printed
- * for reference. Three rounds of all five runs, back to back; the ratios
+ * for reference. Five rounds of all five runs, back to back; the ratios
  * are taken within each round and the median round is judged (until
  * 2026-12-13 each figure was the best of two runs, taken independently,
  * which let the machine's drift of 10-20 % between runs decide a ratio
- * near its target). Run from the
+ * near its target; then three rounds, whose median still moved by 5-8
+ * points from run to run). Run from the
  * repository root (make bench); scratch files go to $MR_BENCH_TMP (default
  * out/bench-tmp). */
 #include <math.h>
@@ -106,13 +107,16 @@ static double encode_alone(const char *path, const unsigned char *frames, int no
     return nout / (now() - t0);
 }
 
-/* The median of three. */
-static double median3(const double v[3])
+/* The median of n (odd, at most 15) values. */
+static double median(const double *v, int n)
 {
-    double a = v[0], b = v[1], c = v[2];
-    if (a > b) { double t = a; a = b; b = t; }
-    if (b > c) b = c;
-    return a > b ? a : b;
+    double s[15];
+    for (int i = 0; i < n; i++) {
+        int j = i;
+        for (; j > 0 && s[j - 1] > v[i]; j--) s[j] = s[j - 1];
+        s[j] = v[i];
+    }
+    return s[n / 2];
 }
 
 static double whole(const video_desc *d, int nout, double *cpu_ms)
@@ -215,7 +219,7 @@ int main(void)
      * back to back. The ratios are taken within a round, whose runs share
      * the machine's state of those ~20 s (its speed drifts by 10-20 % from
      * minute to minute here), and the median of the rounds is judged. */
-    enum { ROUNDS = 3 };
+    enum { ROUNDS = 5 };
     double rn[ROUNDS], rnc[ROUNDS], ra[ROUNDS], rac[ROUNDS], en[ROUNDS], enc_[ROUNDS];
     double wa[ROUNDS], wac[ROUNDS], wn[ROUNDS], wnc[ROUNDS];
     for (int k = 0; k < ROUNDS; k++) {
@@ -245,7 +249,7 @@ int main(void)
     printf("  (AA off:");
     for (int k = 0; k < ROUNDS; k++) printf(" %.1f %%", 100 * q3[k]);
     printf(")\n");
-    double m1 = median3(q1), m2 = median3(q2);
+    double m1 = median(q1, ROUNDS), m2 = median(q2, ROUNDS);
     printf("  whole / encode alone  = %5.1f %% (median of the rounds)   target >= 90 %%   %s\n", 100 * m1,
            m1 >= 0.90 ? "PASS" : "MISS");
     printf("  render / encode alone = %5.2f x (median of the rounds)   target >  1 x    %s\n", m2,
