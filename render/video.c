@@ -26,9 +26,9 @@
  * within RING_BYTES of converted frames, at least 2. x264 (veryfast, slice
  * threads) spends 20-30 ms on every fourth frame it is handed and 4-10 ms
  * on the others (the default example); a ring of 8 lets the render thread
- * run on through the long ones instead of waiting with a core idle (bench_render, four interleaved
- * pairs against a ring of 3: whole / encode alone, medians of the rounds,
- * 93.7-102.2 % against 91.9-94.3 %). */
+ * run on through the long ones instead of waiting with a core idle
+ * (bench_render, four interleaved pairs against a ring of 3: whole /
+ * encode alone, medians of the rounds, 93.7-102.2 % against 91.9-94.3 %). */
 #define RING_MAX 8
 #define RING_BYTES ((size_t)64 << 20)
 
@@ -741,8 +741,8 @@ int video_render(const video_desc *d, mr_err *err)
         }
         /* The colour conversion (swscale, ~2.5 ms a frame at 1280x720) on
          * this thread, off the encoder's: the encode thread's time per
-         * frame then is x264's alone, and this thread, which finishes a
-         * frame in a third of the encoder's time, absorbs it. */
+         * frame then is x264's alone, and this thread, which draws a frame
+         * in under half the encoder's time, absorbs it. */
         if ((ret = enc_convert(q.e, b, q.buf[k % q.nbuf], err)) < 0) goto fail;
         pthread_mutex_lock(&q.mu);
         q.head++;
