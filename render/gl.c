@@ -60,19 +60,33 @@ static int make_fbo(GLuint *fbo, GLuint *color, GLuint *depth, int samples,
     return 0;
 }
 
+void gl_preinit(void)
+{
+    static int done;
+    if (done) return;
+    done = 1;
+    /* llvmpipe allocates and frees megabytes per frame; without this,
+     * glibc returns them to the kernel each time (2-3.6x slower). */
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    /* llvmpipe hands each frame's triangles to rasteriser threads of its
+     * own (one per core by default). The video's frames are a few hundred
+     * small quads in an atlas of a few tiles, and the handing over and back
+     * cost more CPU than the threads saved: on the drawing thread, rendering
+     * alone took 3.7-4.3 ms of CPU a frame against 4.4-4.8 at the same
+     * speed, and in the video pipeline, where x264's threads and the two of
+     * ours already keep both cores busy, whole against encoding alone went
+     * from 93.4, 94.6, 99.7 % to 104.7, 102.9, 99.8 % (bench_render, three
+     * interleaved pairs, medians of five rounds). A user's setting stays. */
+    setenv("LP_NUM_THREADS", "0", 0);
+}
+
 int gl_begin(const gl_target *t, mr_err *err)
 {
     int ret = 0;
     if (!t || t->width < 1 || t->height < 1)
         return mr_err_set(err, MR_EARG, NULL, 0, "gl_begin: invalid target size");
     if (!g.ctx) {
-        static int trimmed;
-        if (!trimmed) {
-            /* llvmpipe allocates and frees megabytes per frame; without this,
-             * glibc returns them to the kernel each time (2-3.6x slower). */
-            mallopt(M_TRIM_THRESHOLD, 256 << 20);
-            trimmed = 1;
-        }
+        gl_preinit();
         const int attrs[] = { OSMESA_FORMAT, OSMESA_BGRA, OSMESA_DEPTH_BITS, 0,
                               OSMESA_STENCIL_BITS, 0, OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0 };
         g.ctx = OSMesaCreateContextAttribs(attrs, NULL);

@@ -39,11 +39,18 @@ typedef struct gl_target {
     int samples;         /* MSAA samples; ≤ 1 → none; clamped to GL_MAX_SAMPLES */
 } gl_target;
 
-/* Makes the context current (creating it on first use, and once per process
- * sets glibc's heap trim threshold, see TOOLCHAIN.md), makes sure the
- * framebuffers have the requested size and sample count (re-created only
- * when they change) and binds the single-sample one for drawing.
- * Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
+/* The process-wide settings made before the first context, once: glibc's
+ * heap trim threshold (see TOOLCHAIN.md), and llvmpipe rasterising on the
+ * thread that draws (LP_NUM_THREADS=0) unless the environment already sets
+ * LP_NUM_THREADS (gl.c says why). It sets an environment variable, so call
+ * it before starting threads that may read the environment or create the
+ * context (video_prepare does); gl_begin calls it too. */
+void gl_preinit(void);
+
+/* Makes the context current (creating it on first use, after gl_preinit),
+ * makes sure the framebuffers have the requested size and sample count
+ * (re-created only when they change) and binds the single-sample one for
+ * drawing. Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
 int gl_begin(const gl_target *t, mr_err *err);
 
 /* The sample count of the multisample target (1 when there is none). */

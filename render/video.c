@@ -120,6 +120,7 @@ int video_prepare(int width, int height)
     if (width == 0) width = DEFAULT_W;
     if (height == 0) height = DEFAULT_H;
     if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
+    gl_preinit();   /* sets the environment: before the thread starts */
     if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
     prep.running = 1;
     return 0;

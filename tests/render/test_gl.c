@@ -8,7 +8,10 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "render/gl.h"
 #include <GL/gl.h>
+#include <dirent.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static void draw_and_read(int samples)
 {
@@ -70,6 +73,42 @@ static void test_plain_and_msaa(void **state)
     gl_shutdown();   /* twice: no-op */
 }
 
+/* Threads of this process whose name starts with "llvmpipe" (its
+ * rasteriser threads). */
+static int llvmpipe_threads(void)
+{
+    DIR *d = opendir("/proc/self/task");
+    assert_non_null(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.') continue;
+        char path[300], name[64] = "";
+        snprintf(path, sizeof path, "/proc/self/task/%s/comm", e->d_name);
+        FILE *f = fopen(path, "r");
+        if (!f) continue;
+        if (fgets(name, sizeof name, f) && !strncmp(name, "llvmpipe", 8)) n++;
+        fclose(f);
+    }
+    closedir(d);
+    return n;
+}
+
+/* By default the context rasterises on the drawing thread: llvmpipe starts
+ * no threads of its own (it starts one per core when LP_NUM_THREADS is
+ * unset). Runs first, before any context exists in this process. */
+static void test_no_rasteriser_threads(void **state)
+{
+    (void)state;
+    unsetenv("LP_NUM_THREADS");
+    mr_err err = {0};
+    assert_int_equal(gl_begin(&(gl_target){ .width = 8, .height = 8 }, &err), 0);
+    assert_non_null(getenv("LP_NUM_THREADS"));
+    assert_string_equal(getenv("LP_NUM_THREADS"), "0");
+    assert_int_equal(llvmpipe_threads(), 0);
+    gl_shutdown();
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -83,6 +122,7 @@ static void test_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_no_rasteriser_threads),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_plain_and_msaa),
     };
