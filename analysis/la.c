@@ -133,6 +133,27 @@ int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
     return 0;
 }
 
+int la_svd_right(int m, int n, double *A, int lda, double *s, double *VT, int ldvt, mr_err *err)
+{
+    int p = m < n ? m : n;
+    if (m <= 0 || n <= 0 || lda < m || !VT || ldvt < p)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_svd_right: bad size %d x %d (lda %d, ldvt %d)",
+                          m, n, lda, ldvt);
+    double *superb = malloc(sizeof *superb * (size_t)(p > 1 ? p - 1 : 1));
+    if (!superb)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_svd_right: out of memory");
+    double dummy = 0.0;
+    lapack_int info = LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'S', m, n, A, lda, s, &dummy, 1, VT, ldvt,
+                                     superb);
+    free(superb);
+    if (info == -1010)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_svd_right: out of memory");
+    if (info != 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dgesvd failed (info %d) on %d x %d",
+                          (int)info, m, n);
+    return 0;
+}
+
 /* Reverses eigenvalue order (ascending -> descending) and the matching
  * columns. */
 static void reverse_pairs(int n, int k, double *w, double *V, int ldv)

@@ -55,6 +55,13 @@ int la_sqdist(const double *A, int lda, int na, const double *B, int ldb, int nb
 /* Row norms squared of A (n x d) into out[0..n-1]. */
 void la_row_sqnorms(const double *A, int lda, int n, int d, double *out);
 
+/* Singular values (s, descending, p = min(m, n)) and right singular
+ * vectors (VT: p x n, ldvt >= p) of A (m x n, destroyed), without U:
+ * dgesvd with jobu 'N', which for PCA's tall matrices costs about half of
+ * dgesdd with U (4,106 x 60: 3.6 against 6.2 ms). Rows of VT agree with
+ * la_svd_thin's up to sign. */
+int la_svd_right(int m, int n, double *A, int lda, double *s, double *VT, int ldvt, mr_err *err);
+
 /* Thin SVD of A (m x n, destroyed): A = U diag(s) VT with p = min(m, n)
  * singular values in s (descending), U: m x p (ldu >= m), VT: p x n
  * (ldvt >= p). U and/or VT may be NULL when not wanted (then both are

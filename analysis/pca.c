@@ -18,7 +18,7 @@ int pca_fit(const double *X, int ldx, int n, int dim, int r, double var_fraction
 {
     int ret = 0;
     pca_model *m = NULL;
-    double *A = NULL, *s = NULL, *U = NULL, *VT = NULL;
+    double *A = NULL, *s = NULL, *VT = NULL;
     if (out)
         *out = NULL;
     if (!X || !out || n <= 0 || dim <= 0 || ldx < n || r < 0)
@@ -31,13 +31,12 @@ int pca_fit(const double *X, int ldx, int n, int dim, int r, double var_fraction
     m = calloc(1, sizeof *m);
     A = malloc((size_t)n * dim * sizeof *A);
     s = malloc((size_t)p * sizeof *s);
-    U = malloc((size_t)n * p * sizeof *U);
     VT = malloc((size_t)p * dim * sizeof *VT);
     if (m) {
         m->mean = calloc((size_t)dim, sizeof *m->mean);
         m->s2 = malloc((size_t)p * sizeof *m->s2);
     }
-    if (!m || !A || !s || !U || !VT || !m->mean || !m->s2) {
+    if (!m || !A || !s || !VT || !m->mean || !m->s2) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "pca_fit: out of memory (%d x %d)", n, dim);
         goto fail;
     }
@@ -56,7 +55,7 @@ int pca_fit(const double *X, int ldx, int n, int dim, int r, double var_fraction
         for (int i = 0; i < n; i++)
             a[i] = c[i] - mu;
     }
-    if ((ret = la_svd_thin(n, dim, A, n, s, U, n, VT, p, err)) < 0)
+    if ((ret = la_svd_right(n, dim, A, n, s, VT, p, err)) < 0)
         goto fail;
     m->s2sum = 0.0;
     for (int i = 0; i < p; i++) {
@@ -92,7 +91,6 @@ fail:
     pca_destroy(m);
     free(A);
     free(s);
-    free(U);
     free(VT);
     return ret;
 }

@@ -1,7 +1,7 @@
 /* pca: principal component analysis of a pose matrix (Safonova et al. 2004).
  *
- * Thin SVD of the mean-centred n x dim matrix X - 1 mu^T = U S V^T; the
- * reduced coordinates of a pose p are y = V_r^T (p - mu) and its
+ * Thin SVD of the mean-centred n x dim matrix X - 1 mu^T = U S V^T (S and V
+ * only: la_svd_right, U is never formed); the reduced coordinates of a pose p are y = V_r^T (p - mu) and its
  * reconstruction p^ = mu + V_r y. With `uncentered` the mean is taken as 0:
  * SVD of X itself, y = V^T p, p^ = V y (the original study's formula).
  * Matrices are column-major with explicit leading dimensions (see

@@ -203,6 +203,41 @@ static void test_svd_known(void **state)
     assert_true(fabs(fabs(U[4 + 3]) - 1.0) < 1e-14);
 }
 
+/* la_svd_right gives la_svd_thin's singular values and, up to sign, its
+ * right vectors, on a tall matrix (and on a wide one). */
+static void test_svd_right(void **state)
+{
+    (void)state;
+    for (int shape = 0; shape < 2; shape++) {
+        int m = shape ? 7 : 300, n = shape ? 19 : 12, p = m < n ? m : n;
+        double *A = malloc(sizeof *A * (size_t)m * n), *B = malloc(sizeof *B * (size_t)m * n);
+        double *U = malloc(sizeof *U * (size_t)m * p), *V1 = malloc(sizeof *V1 * (size_t)p * n);
+        double *V2 = malloc(sizeof *V2 * (size_t)p * n), s1[20], s2[20];
+        unsigned r = 12345;
+        for (int i = 0; i < m * n; i++) {
+            r = r * 1103515245u + 12345u;
+            A[i] = B[i] = (double)(r >> 8) / (1 << 24) - 0.5 + (i % m == i / m ? 2.0 : 0.0);
+        }
+        assert_int_equal(la_svd_thin(m, n, A, m, s1, U, m, V1, p, NULL), 0);
+        assert_int_equal(la_svd_right(m, n, B, m, s2, V2, p, NULL), 0);
+        for (int k = 0; k < p; k++) {
+            assert_true(fabs(s1[k] - s2[k]) < 1e-12 * s1[0]);
+            double dot = 0;
+            for (int j = 0; j < n; j++) dot += V1[k + (size_t)j * p] * V2[k + (size_t)j * p];
+            assert_true(fabs(fabs(dot) - 1.0) < 1e-10);
+        }
+        free(A);
+        free(B);
+        free(U);
+        free(V1);
+        free(V2);
+    }
+    mr_err err = {0};
+    double a[4] = {1, 2, 3, 4}, s[2], vt[4];
+    assert_int_equal(la_svd_right(2, 2, a, 1, s, vt, 2, &err), MR_EARG);
+    assert_non_null(strstr(err.msg, "la_svd_right"));
+}
+
 static void test_solve_spd_and_dist(void **state)
 {
     (void)state;
@@ -270,6 +305,7 @@ static void test_select(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_svd_right),
         cmocka_unit_test(test_eig_planted_decay),
         cmocka_unit_test(test_eig_random_spd),
         cmocka_unit_test(test_eig_indefinite_and_small),
