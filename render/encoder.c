@@ -232,18 +232,22 @@ int enc_convert(enc *e, const uint8_t *bgra, enc_frame *f, mr_err *err)
     return convert(e, bgra, f->f, err);
 }
 
+/* Encodes f as the next frame and writes what x264 hands back. */
+static int write_next(enc *e, AVFrame *f, mr_err *err)
+{
+    f->pts = e->nframes++;
+    return drain(e, f, err);
+}
+
 int enc_write_frame(enc *e, enc_frame *f, mr_err *err)
 {
-    f->f->pts = e->nframes++;
-    return drain(e, f->f, err);
+    return write_next(e, f->f, err);
 }
 
 int enc_write_bgra(enc *e, const uint8_t *bgra, mr_err *err)
 {
     int r = convert(e, bgra, e->frame, err);
-    if (r < 0) return r;
-    e->frame->pts = e->nframes++;
-    return drain(e, e->frame, err);
+    return r < 0 ? r : write_next(e, e->frame, err);
 }
 
 int enc_finish(enc *e, mr_err *err)
