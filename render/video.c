@@ -79,8 +79,8 @@ static struct {
 } prep;
 
 /* Creates the context and draws one small panel with every layer the
- * renderer uses (shadow, figure, ghost), so llvmpipe compiles those shader
- * variants now; then leaves the context current nowhere. Errors are left
+ * renderer draws in GL (figure and ghost; its shadows are on the CPU), so
+ * llvmpipe compiles those shader variants now; then leaves the context current nowhere. Errors are left
  * for video_render to meet and report. */
 static void *prepare_main(void *arg)
 {
@@ -492,8 +492,9 @@ static int figure_rect(scene_panel *sp, int rect[4])
  * largest rectangle around that video's figures in any panel and frame.
  * Each frame clears the whole atlas, which llvmpipe does tile by tile at
  * memory speed, where a scissored clear of the rectangles of a frame-sized
- * target runs a quad through the fragment pipeline (measured at 1280x720, 6 panels, figures as in
- * configs/walk_study.ini: ~4 ms per frame for 0.8 M samples). */
+ * target runs a quad through the fragment pipeline (measured at 1280x720,
+ * 6 panels, figures as in configs/walk_study.ini: ~4 ms per frame for 0.8 M
+ * samples). */
 static void atlas_plan(video_renderer *r)
 {
     const video_desc *d = &r->d;
@@ -699,8 +700,8 @@ int video_render(const video_desc *d, mr_err *err)
         goto fail;
     size_t fsz = (size_t)r->W * (size_t)r->H * 4;
     if (!(b = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
-    size_t yuv = fsz / 4 * 3 / 2;   /* a yuv420p frame's size */
-    q.nbuf = RING_BYTES / yuv < 2 ? 2 : RING_BYTES / yuv > RING_MAX ? RING_MAX : (int)(RING_BYTES / yuv);
+    size_t fit = RING_BYTES / (fsz / 4 * 3 / 2);   /* yuv420p frames within RING_BYTES */
+    q.nbuf = fit < 2 ? 2 : fit > RING_MAX ? RING_MAX : (int)fit;
     for (int i = 0; i < q.nbuf; i++)
         if ((ret = enc_frame_alloc(q.e, &q.buf[i], err)) < 0) goto fail;
     q.total = r->nout;
