@@ -29,9 +29,10 @@ ifneq ($(CI),)
 WARN += -Werror
 endif
 
-# pkg-config names, per wing. The flags are read once into $(O)/pkg.mk, after
-# tools/deps.sh has made sure the packages are installed.
-PKG_SRC      := inih libcjson
+# pkg-config names, per wing (core/ and model/ need libc only). The flags are
+# read once into $(O)/pkg.mk, after tools/deps.sh has made sure the packages
+# are installed.
+PKG_APP      := inih libcjson
 PKG_ANALYSIS := openblas lapacke
 PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
 PKG_TEST     := cmocka
@@ -45,36 +46,38 @@ endif
 $(O)/pkg.mk: Makefile tools/deps.sh
 	@sh tools/deps.sh
 	@mkdir -p $(@D)
-	@{ for w in SRC ANALYSIS RENDER TEST; do \
-	     case $$w in SRC) p="$(PKG_SRC)";; ANALYSIS) p="$(PKG_ANALYSIS)";; \
+	@{ for w in APP ANALYSIS RENDER TEST; do \
+	     case $$w in APP) p="$(PKG_APP)";; ANALYSIS) p="$(PKG_ANALYSIS)";; \
 	                 RENDER) p="$(PKG_RENDER)";; TEST) p="$(PKG_TEST)";; esac; \
 	     echo "PC_CFLAGS_$$w := $$(pkg-config --cflags $$p)"; \
 	     echo "PC_LIBS_$$w := $$(pkg-config --libs $$p)"; \
 	   done; } > $@.tmp && mv $@.tmp $@
 
 CFLAGS_ALL = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(SAN) -I. -MMD -MP \
-             $(PC_CFLAGS_SRC) $(PC_CFLAGS_ANALYSIS) $(PC_CFLAGS_RENDER) $(PC_CFLAGS_TEST)
+             $(PC_CFLAGS_APP) $(PC_CFLAGS_ANALYSIS) $(PC_CFLAGS_RENDER) $(PC_CFLAGS_TEST)
 LDFLAGS_ALL = $(SAN)
 
 # ---- sources, per wing ----------------------------------------------------
-CORE_C     := src/err.c
-PIPE_C     := $(wildcard src/pipeline*.c)
-SRC_C      := $(filter-out $(CORE_C) $(PIPE_C) src/main.c,$(wildcard src/*.c))
+# core/ below everything; model/, analysis/ and render/ beside each other,
+# each seeing only core/; app/ above them all (see the README's Architecture).
+CORE_C     := $(wildcard core/*.c)
+MODEL_C    := $(wildcard model/*.c)
 ANALYSIS_C := $(wildcard analysis/*.c)
 RENDER_C   := $(wildcard render/*.c)
+APP_C      := $(filter-out app/main.c,$(wildcard app/*.c))
 
 obj = $(patsubst %.c,$(O)/obj/%.o,$(1))
 
 LIB_CORE     := $(O)/lib/libmr_core.a
-LIB_SRC      := $(O)/lib/libmr_src.a
+LIB_MODEL    := $(O)/lib/libmr_model.a
 LIB_ANALYSIS := $(O)/lib/libmr_analysis.a
 LIB_RENDER   := $(O)/lib/libmr_render.a
-LIB_PIPE     := $(O)/lib/libmr_pipe.a
+LIB_APP      := $(O)/lib/libmr_app.a
 
-LIBS_SRC      = $(PC_LIBS_SRC) -lm
+LIBS_MODEL    = -lm
 LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -lm
 LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
-LIBS_ALL      = $(LIBS_SRC) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
+LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
 
 BIN := $(O)/bin/mocaprender
 # The same program linked with tests/fault/fault_hooks.c, whose wrappers
@@ -91,50 +94,54 @@ $(O)/obj/%.o: %.c $(O)/pkg.mk
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 $(LIB_CORE): $(call obj,$(CORE_C))
-$(LIB_SRC): $(call obj,$(SRC_C))
+$(LIB_MODEL): $(call obj,$(MODEL_C))
 $(LIB_ANALYSIS): $(call obj,$(ANALYSIS_C))
 $(LIB_RENDER): $(call obj,$(RENDER_C))
-$(LIB_PIPE): $(call obj,$(PIPE_C))
+$(LIB_APP): $(call obj,$(APP_C))
 $(O)/lib/%.a:
 	@mkdir -p $(@D)
 	@rm -f $@
 	ar rcs $@ $^
 
-ALL_LIBS = $(LIB_PIPE) $(LIB_SRC) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
+ALL_LIBS = $(LIB_APP) $(LIB_MODEL) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
 
-$(BIN): $(call obj,src/main.c) $(ALL_LIBS)
+$(BIN): $(call obj,app/main.c) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
 
-$(FAULT_BIN): $(call obj,src/main.c) $(call obj,tests/fault/fault_hooks.c) $(ALL_LIBS)
+$(FAULT_BIN): $(call obj,app/main.c) $(call obj,tests/fault/fault_hooks.c) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) $(FAULT_WRAP) -o $@ $^ $(LIBS_ALL)
 
 # ---- tests: tests/<wing>/test_*.c, one binary per module -----------------
-# A test of one wing links that wing only (plus err), so the wings stay
-# independent; tests/pipeline/ links everything.
-TESTS_SRC      := $(patsubst %.c,$(O)/%,$(wildcard tests/src/test_*.c))
+# A test of one wing links that wing and core/ only, so the wings stay
+# independent; tests/app/ links everything.
+TESTS_CORE     := $(patsubst %.c,$(O)/%,$(wildcard tests/core/test_*.c))
+TESTS_MODEL    := $(patsubst %.c,$(O)/%,$(wildcard tests/model/test_*.c))
 TESTS_ANALYSIS := $(patsubst %.c,$(O)/%,$(wildcard tests/analysis/test_*.c))
 TESTS_RENDER   := $(patsubst %.c,$(O)/%,$(wildcard tests/render/test_*.c))
-TESTS_PIPE     := $(patsubst %.c,$(O)/%,$(wildcard tests/pipeline/test_*.c))
-TESTS := $(TESTS_SRC) $(TESTS_ANALYSIS) $(TESTS_RENDER) $(TESTS_PIPE)
+TESTS_APP      := $(patsubst %.c,$(O)/%,$(wildcard tests/app/test_*.c))
+TESTS := $(TESTS_CORE) $(TESTS_MODEL) $(TESTS_ANALYSIS) $(TESTS_RENDER) $(TESTS_APP)
 TEST_HELPERS_C := $(wildcard tests/common/*.c)
 
-$(TESTS_SRC): $(O)/tests/src/%: $(O)/obj/tests/src/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_SRC) $(LIB_CORE)
+$(TESTS_CORE): $(O)/tests/core/%: $(O)/obj/tests/core/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_CORE)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_SRC) $(PC_LIBS_TEST)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ -lpthread -lm $(PC_LIBS_TEST)
+$(TESTS_MODEL): $(O)/tests/model/%: $(O)/obj/tests/model/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_MODEL) $(LIB_CORE)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_MODEL) $(PC_LIBS_TEST)
 $(TESTS_ANALYSIS): $(O)/tests/analysis/%: $(O)/obj/tests/analysis/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_ANALYSIS) $(LIB_CORE)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ANALYSIS) $(PC_LIBS_TEST)
 $(TESTS_RENDER): $(O)/tests/render/%: $(O)/obj/tests/render/%.o $(call obj,$(TEST_HELPERS_C)) $(LIB_RENDER) $(LIB_CORE)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_RENDER) $(PC_LIBS_TEST)
-$(TESTS_PIPE): $(O)/tests/pipeline/%: $(O)/obj/tests/pipeline/%.o $(call obj,$(TEST_HELPERS_C)) $(ALL_LIBS) | $(BIN)
+$(TESTS_APP): $(O)/tests/app/%: $(O)/obj/tests/app/%.o $(call obj,$(TEST_HELPERS_C)) $(ALL_LIBS) | $(BIN)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL) $(PC_LIBS_TEST)
 
 # Every public header compiles on its own.
-HEADERS := $(wildcard src/*.h analysis/*.h render/*.h)
+HEADERS := $(wildcard core/*.h model/*.h analysis/*.h render/*.h app/*.h)
 HEADER_STAMPS := $(patsubst %.h,$(O)/hdr/%.ok,$(HEADERS))
 $(O)/hdr/%.ok: %.h $(O)/pkg.mk
 	@mkdir -p $(@D)
@@ -184,7 +191,7 @@ fuzz: $(O)/pkg.mk
 	@mkdir -p $(O)/fuzz
 	@for f in $(FUZZ_C); do n=$$(basename $$f .c); \
 	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-	     $(PC_CFLAGS_SRC) -o $(O)/fuzz/$$n $$f $(SRC_C) $(CORE_C) $(PC_LIBS_SRC) -lm || exit 1; \
+	     $(PC_CFLAGS_APP) -o $(O)/fuzz/$$n $$f $(MODEL_C) $(CORE_C) app/cfg.c $(PC_LIBS_APP) -lpthread -lm || exit 1; \
 	   mkdir -p $(O)/fuzz/$$n.corpus; \
 	   case $$n in fuzz_cfg) seeds=configs;; *) seeds=tests/fuzz/seeds;; esac; \
 	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus $$seeds || exit 1; \

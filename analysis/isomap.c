@@ -10,6 +10,7 @@
 #include "analysis/knn.h"
 #include "analysis/la.h"
 #include "analysis/preimage.h"
+#include "core/clock.h"
 
 struct iso_model {
     int n, dim, rank, k;
@@ -22,13 +23,6 @@ struct iso_model {
     double *Ytr;  /* n x rank */
     double build_s, eig_s;
 };
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Sparse symmetric graph, CSR; each edge stored once per direction. */
 typedef struct edge {
@@ -329,7 +323,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     double *dist = NULL, *B = NULL, *U = NULL, *w = NULL;
     graph g = {0};
     iso_desc dd = d ? *d : (iso_desc){0};
-    double t0 = now_s();
+    double t0 = mr_now_s();
     if (out)
         *out = NULL;
     if (!X || !out || n < 3 || dim < 1 || ldx < n || dd.r < 0 || dd.neighbors < 0)
@@ -400,7 +394,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
         for (int i = 0; i <= j; i++)
             bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
     }
-    double t1 = now_s();
+    double t1 = mr_now_s();
     m->build_s = t1 - t0;
     U = malloc((size_t)n * r * sizeof *U);
     w = malloc((size_t)r * sizeof *w);
@@ -432,7 +426,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
             m->Ytr[i + (size_t)q * n] = U[i + (size_t)q * n] * sq;
         }
     }
-    m->eig_s = now_s() - t1;
+    m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
     goto fail;

@@ -25,7 +25,7 @@
 #define MR_ISOMAP_H
 
 #include "analysis/reducer.h"
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct iso_model iso_model; /* opaque */
 

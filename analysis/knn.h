@@ -11,7 +11,7 @@
 #ifndef MR_KNN_H
 #define MR_KNN_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 /* Exact Euclidean distance between row i of A and row j of B (dim values). */
 double knn_dist(const double *A, int lda, int i, const double *B, int ldb, int j, int dim);

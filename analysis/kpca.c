@@ -8,6 +8,7 @@
 
 #include "analysis/la.h"
 #include "analysis/preimage.h"
+#include "core/clock.h"
 
 struct kpca_model {
     int n, dim, rank;
@@ -26,13 +27,6 @@ struct kpca_model {
     double *Vin;     /* dim x rank: input-space components (linear kernel) */
     double build_s, eig_s;
 };
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* One thread's share of the upper triangle: columns [j0, j1). mode 0:
  * squared distances from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
@@ -100,7 +94,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
     kpca_model *m = NULL;
     double *K = NULL, *U = NULL, *w = NULL, *buf = NULL;
     kpca_desc dd = d ? *d : (kpca_desc){0};
-    double t0 = now_s();
+    double t0 = mr_now_s();
     if (out)
         *out = NULL;
     if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
@@ -213,7 +207,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->kcdiag[j] = c[j];
         m->trace += c[j];
     }
-    double t1 = now_s();
+    double t1 = mr_now_s();
     m->build_s = t1 - t0;
 
     U = malloc((size_t)n * r * sizeof *U);
@@ -263,7 +257,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         la_gemm('T', 'N', dim, rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
         free(Xc);
     }
-    m->eig_s = now_s() - t1;
+    m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
     goto fail;

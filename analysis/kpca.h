@@ -21,7 +21,7 @@
 #define MR_KPCA_H
 
 #include "analysis/reducer.h"
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct kpca_model kpca_model; /* opaque */
 

@@ -17,7 +17,7 @@
 
 #include <stddef.h>
 
-#include "src/err.h"
+#include "core/err.h"
 
 /* C = alpha * op(A) op(B) + beta * C, op(X) = X or X^T (transa/transb 'N'
  * or 'T'); C is m x n, the inner dimension k. */

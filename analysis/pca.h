@@ -11,7 +11,7 @@
 #ifndef MR_PCA_H
 #define MR_PCA_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct pca_model pca_model; /* opaque */
 

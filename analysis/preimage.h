@@ -11,7 +11,7 @@
 #ifndef MR_PREIMAGE_H
 #define MR_PREIMAGE_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 /* Kwok-Tsang: the point x of the affine span of the k training rows nb[] of X
  * (n x dim, ldx) whose squared distances to them best match d2[0..k-1]:

@@ -6,6 +6,7 @@
 #include "analysis/isomap.h"
 #include "analysis/kpca.h"
 #include "analysis/pca.h"
+#include "core/clock.h"
 
 struct reducer {
     reducer_desc d; /* defaults filled in */
@@ -15,13 +16,6 @@ struct reducer {
     iso_model *iso;
     reducer_stats st;
 };
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 const char *reducer_method_name(reducer_method m)
 {
@@ -49,7 +43,7 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
                 reducer **out, mr_err *err)
 {
     int ret = 0;
-    double t0 = now_s();
+    double t0 = mr_now_s();
     if (out)
         *out = NULL;
     if (!d || !X || !out || n <= 0 || dim <= 0 || ldx < n)
@@ -117,7 +111,7 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         reducer_destroy(r);
         return ret;
     }
-    r->st.total_fit_s = now_s() - t0;
+    r->st.total_fit_s = mr_now_s() - t0;
     if (dd->method == REDUCER_PCA)
         r->st.eig_s = r->st.total_fit_s;
     *out = r;

@@ -31,7 +31,7 @@
 #ifndef MR_REDUCER_H
 #define MR_REDUCER_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 typedef enum reducer_method { REDUCER_PCA, REDUCER_KPCA, REDUCER_ISOMAP } reducer_method;
 

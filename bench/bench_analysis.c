@@ -1,6 +1,6 @@
 /* bench_analysis: the analysis wing on the eleven subject-07 walks at 120 fps.
  *
- * Loads data/cmu/subjects/07/07.asf and 07_01..07_11.amc through the src API,
+ * Loads data/cmu/subjects/07/07.asf and 07_01..07_11.amc through the model API,
  * builds the motion matrix (every DOF except root TX and TZ; frames in rows),
  * and times each stage, printing the figure, its target and PASS/MISS:
  *   PCA fit + reconstruction (r = 20)          < 20 ms
@@ -24,10 +24,10 @@
 #include "analysis/la.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
-#include "src/amc.h"
-#include "src/asf.h"
-#include "src/motion.h"
-#include "src/skel.h"
+#include "model/amc.h"
+#include "model/asf.h"
+#include "model/motion.h"
+#include "model/skel.h"
 
 static double now_s(void)
 {

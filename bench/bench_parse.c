@@ -8,11 +8,11 @@
 #include <string.h>
 #include <time.h>
 
-#include "src/amc.h"
+#include "model/amc.h"
 #include "tests/cmu_sample.h"
-#include "src/asf.h"
-#include "src/bvh.h"
-#include "src/output.h"
+#include "model/asf.h"
+#include "model/bvh.h"
+#include "core/fileio.h"
 
 static double now(void)
 {
@@ -39,7 +39,7 @@ int main(void)
             return 1;
         }
         snprintf(p, sizeof p, "data/cmu/subjects/%s", cmu_sample[i].amc);
-        if (out_read_file(p, &buf[i], &len[i], &err) < 0) {
+        if (fio_read_file(p, &buf[i], &len[i], &err) < 0) {
             fprintf(stderr, "%s\n", err.msg);
             return 1;
         }
@@ -114,7 +114,7 @@ int main(void)
     {
         char *b = NULL;
         size_t bl = 0;
-        if (out_read_file("data/cmu/bvh/131_03.bvh", &b, &bl, &err) < 0)
+        if (fio_read_file("data/cmu/bvh/131_03.bvh", &b, &bl, &err) < 0)
             return 1;
         long n = 0;
         double a = now(), e;

@@ -41,9 +41,9 @@
 #include "render/encoder.h"
 #include "render/gl.h"
 #include "render/video.h"
-#include "src/amc.h"
-#include "src/asf.h"
-#include "src/skel.h"
+#include "model/amc.h"
+#include "model/asf.h"
+#include "model/skel.h"
 
 #define W 1280
 #define H 720

@@ -24,7 +24,7 @@
 #ifndef MR_RENDER_CAMERA_H
 #define MR_RENDER_CAMERA_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct cam_track_desc {
     const double *joints;   /* nframes × njoints × 3, world cm (as video_panel.joints) */

@@ -1,5 +1,6 @@
 /* encoder: see encoder.h. */
 #include "render/encoder.h"
+#include "core/fileio.h"
 
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -22,15 +23,6 @@ struct enc {
     int width, height, nframes, finished, opened_io, header;
     char *path, *tmp;
 };
-
-int enc_temp_name(const char *path, char *buf, size_t n)
-{
-    const char *slash = strrchr(path, '/');
-    int dirlen = slash ? (int)(slash - path + 1) : 0;
-    const char *base = slash ? slash + 1 : path;
-    int w = snprintf(buf, n, "%.*s.%s.part-%ld", dirlen, path, base, (long)getpid());
-    return (w < 0 || (size_t)w >= n) ? -1 : 0;
-}
 
 static int av_fail(mr_err *err, int code, int averr, const char *what, const char *path)
 {
@@ -58,7 +50,7 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
     e->tmp = malloc(plen + 64);
     if (!e->path || !e->tmp) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory"); goto fail; }
     memcpy(e->path, d->path, plen + 1);
-    if (enc_temp_name(d->path, e->tmp, plen + 64) < 0) {
+    if (fio_temp_name(d->path, e->tmp, plen + 64) < 0) {
         ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name");
         goto fail;
     }

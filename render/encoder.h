@@ -17,8 +17,8 @@
  * threads, whose output varied from run to run) so the same input gives the
  * same bytes.
  *
- * Atomic output: the file is written as ".<name>.part-<pid>" in the target's
- * folder and renamed to the final path by enc_finish. Ownership: enc_open
+ * Atomic output: the file is written under fio_temp_name(path) (core/fileio.h)
+ * and renamed to the final path by enc_finish. Ownership: enc_open
  * copies the path; the caller keeps the frame buffers.
  */
 #ifndef MR_RENDER_ENCODER_H
@@ -26,7 +26,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct enc_desc {
     const char *path;     /* final MP4 path */
@@ -76,9 +76,5 @@ int enc_frames(const enc *e);
 /* Frees everything and nulls *e; if enc_finish did not succeed, the
  * temporary file is removed. NULL or *e NULL is a no-op. */
 void enc_close(enc **e);
-
-/* Builds the temporary name for path into buf (size n): same folder,
- * ".<base>.part-<pid>". Returns 0, or -1 when it does not fit. */
-int enc_temp_name(const char *path, char *buf, size_t n);
 
 #endif

@@ -32,7 +32,7 @@
 #define MR_RENDER_GL_H
 
 #include <stdint.h>
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct gl_target {
     int width, height;   /* pixels, ≥ 1 */

@@ -15,7 +15,7 @@
 #ifndef MR_RENDER_LAYOUT_H
 #define MR_RENDER_LAYOUT_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 /* The API's panel limit (video_desc.npanels is 1..12). */
 #define LAYOUT_MAX_PANELS 12

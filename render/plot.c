@@ -1,6 +1,7 @@
 /* plot: see plot.h. */
 #include "render/plot.h"
 #include "render/encoder.h"
+#include "core/fileio.h"
 
 #include <cairo.h>
 #include <math.h>
@@ -272,7 +273,7 @@ int plot_png(const plot_desc *d, mr_err *err)
     size_t tn = strlen(d->path) + 64;
     tmp = malloc(tn);
     if (!tmp) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "plot: out of memory"); goto fail; }
-    if (enc_temp_name(d->path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name"); goto fail; }
+    if (fio_temp_name(d->path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name"); goto fail; }
     cairo_status_t st = cairo_surface_write_to_png(sf, tmp);
     if (st != CAIRO_STATUS_SUCCESS) {
         remove(tmp);

@@ -15,7 +15,7 @@
 #ifndef MR_RENDER_PLOT_H
 #define MR_RENDER_PLOT_H
 
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct plot_series {
     const char *name;          /* legend entry (UTF-8); NULL → "series N" */

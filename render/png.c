@@ -1,6 +1,7 @@
 /* png: see png.h. */
 #include "render/png.h"
 #include "render/encoder.h"
+#include "core/fileio.h"
 
 #include <png.h>
 #include <stdio.h>
@@ -56,7 +57,7 @@ int png_write_bgra(const char *path, const uint8_t *pixels, int width, int heigh
     tmp = malloc(tn);
     w.rows = malloc(sizeof *w.rows * (size_t)height);
     if (!tmp || !w.rows) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "png: out of memory"); goto fail; }
-    if (enc_temp_name(path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, path, 0, "cannot form a temporary name"); goto fail; }
+    if (fio_temp_name(path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, path, 0, "cannot form a temporary name"); goto fail; }
     w.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
     w.info = w.png ? png_create_info_struct(w.png) : NULL;
     if (!w.png || !w.info) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "png: out of memory"); goto fail; }

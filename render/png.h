@@ -3,14 +3,14 @@
  *     png_write_bgra("out/x/still_0010.png", pixels, 1280, 720, 1, &err);
  *
  * The file is written under a temporary name in the same folder (see
- * enc_temp_name) and renamed when complete; on failure it is removed.
+ * fio_temp_name) and renamed when complete; on failure it is removed.
  * Ownership: only reads pixels.
  */
 #ifndef MR_RENDER_PNG_H
 #define MR_RENDER_PNG_H
 
 #include <stdint.h>
-#include "src/err.h"
+#include "core/err.h"
 
 /* pixels: width*height*4 bytes B,G,R,A (alpha ignored: the PNG is opaque
  * RGB), rows bottom-up when bottom_up is 1, top-down when 0.

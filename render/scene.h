@@ -33,7 +33,7 @@
 #define MR_RENDER_SCENE_H
 
 #include "render/camera.h"
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct scene scene;
 

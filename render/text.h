@@ -22,7 +22,7 @@
 
 #include <stdint.h>
 #include "render/layout.h"
-#include "src/err.h"
+#include "core/err.h"
 
 typedef struct text_overlay text_overlay;
 

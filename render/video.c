@@ -9,6 +9,7 @@
 #include "render/png.h"
 #include "render/scene.h"
 #include "render/text.h"
+#include "core/clock.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -676,13 +677,6 @@ static void *encode_main(void *arg)
     return NULL;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 int video_render(const video_desc *d, mr_err *err)
 {
     int ret;
@@ -718,7 +712,7 @@ int video_render(const video_desc *d, mr_err *err)
     }
     thread_up = 1;
 
-    double t0 = now_s();
+    double t0 = mr_now_s();
     for (int k = 0; k < r->nout; k++) {
         if (d->cancel && *d->cancel) {
             ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted: '%s' not written", d->path);
@@ -751,7 +745,7 @@ int video_render(const video_desc *d, mr_err *err)
         pthread_cond_broadcast(&q.cv);
         pthread_mutex_unlock(&q.mu);
         if (d->progress && (k % 8 == 0)) {
-            double el = now_s() - t0, fps = el > 0 ? done / el : 0;
+            double el = mr_now_s() - t0, fps = el > 0 ? done / el : 0;
             d->progress(&(video_progress){ .done = done, .total = r->nout, .fps = fps,
                                            .eta_s = fps > 0 ? (r->nout - done) / fps : 0 }, d->progress_ud);
         }
@@ -765,7 +759,7 @@ int video_render(const video_desc *d, mr_err *err)
     }
     if ((ret = enc_finish(q.e, err)) < 0) goto fail;
     if (d->progress) {
-        double el = now_s() - t0;
+        double el = mr_now_s() - t0;
         d->progress(&(video_progress){ .done = r->nout, .total = r->nout,
                                        .fps = el > 0 ? r->nout / el : 0, .eta_s = 0 }, d->progress_ud);
     }

@@ -46,7 +46,7 @@
 
 #include <signal.h>
 
-#include "src/err.h"
+#include "core/err.h"
 
 /* Which figure colour a panel uses: the original in slate blue, a
  * reconstruction in orange. */

@@ -6,8 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "src/amc.h"
-#include "src/asf.h"
+#include "model/amc.h"
+#include "model/asf.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

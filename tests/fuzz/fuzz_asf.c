@@ -4,7 +4,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "src/asf.h"
+#include "model/asf.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -3,7 +3,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include "src/bvh.h"
+#include "model/bvh.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

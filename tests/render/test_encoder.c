@@ -8,6 +8,7 @@
 
 #include "render/encoder.h"
 #include "tests/render/helpers.h"
+#include "core/fileio.h"
 
 #include <unistd.h>
 
@@ -38,7 +39,7 @@ static void roundtrip(int W)
     mr_err err = {0};
     assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 25 }, &e, &err), 0);
     char tmp[600];
-    assert_int_equal(enc_temp_name(path, tmp, sizeof tmp), 0);
+    assert_int_equal(fio_temp_name(path, tmp, sizeof tmp), 0);
     assert_true(file_exists(tmp));
     assert_false(file_exists(path));
     for (int k = 0; k < 10; k++) {
@@ -136,7 +137,7 @@ static void test_close_without_finish_removes_temp(void **state)
     uint8_t b[32 * 32 * 4] = {0};
     assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32 }, &e, &err), 0);
     assert_int_equal(enc_write_bgra(e, b, &err), 0);
-    enc_temp_name(path, tmp, sizeof tmp);
+    fio_temp_name(path, tmp, sizeof tmp);
     assert_true(file_exists(tmp));
     enc_close(&e);
     assert_false(file_exists(tmp));
@@ -164,18 +165,6 @@ static void test_errors(void **state)
     assert_false(file_exists(path));
 }
 
-static void test_temp_name(void **state)
-{
-    (void)state;
-    char buf[128], want[128];
-    assert_int_equal(enc_temp_name("out/a/b.mp4", buf, sizeof buf), 0);
-    snprintf(want, sizeof want, "out/a/.b.mp4.part-%ld", (long)getpid());
-    assert_string_equal(buf, want);
-    assert_int_equal(enc_temp_name("b.mp4", buf, sizeof buf), 0);
-    snprintf(want, sizeof want, ".b.mp4.part-%ld", (long)getpid());
-    assert_string_equal(buf, want);
-    assert_int_equal(enc_temp_name("out/a/b.mp4", buf, 8), -1);
-}
 
 int main(void)
 {
@@ -184,7 +173,6 @@ int main(void)
         cmocka_unit_test(test_convert_then_write),
         cmocka_unit_test(test_close_without_finish_removes_temp),
         cmocka_unit_test(test_errors),
-        cmocka_unit_test(test_temp_name),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -9,6 +9,7 @@
 #include "render/plot.h"
 #include "render/encoder.h"
 #include "tests/render/helpers.h"
+#include "core/fileio.h"
 
 #include <cairo.h>
 
@@ -45,7 +46,7 @@ static void test_plot_written(void **state)
     assert_int_equal(plot_png(&(plot_desc){ .path = path, .title = "held-out error",
                                             .xlabel = "components r", .ylabel = "position RMS (cm)",
                                             .series = s, .nseries = 2 }, &err), 0);
-    enc_temp_name(path, tmp, sizeof tmp);
+    fio_temp_name(path, tmp, sizeof tmp);
     assert_false(file_exists(tmp));
     cairo_surface_t *img = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);

@@ -11,6 +11,7 @@
 #include "render/encoder.h"
 #include "render/gl.h"
 #include "tests/render/helpers.h"
+#include "core/fileio.h"
 
 #include <cairo.h>
 
@@ -145,7 +146,7 @@ static void render_and_check(fixture *f, const char *name, int W, int H, int npa
     if (ret) fail_msg("video_render: %s", err.msg);
     assert_true(file_exists(path));
     char tmp[600];
-    enc_temp_name(path, tmp, sizeof tmp);
+    fio_temp_name(path, tmp, sizeof tmp);
     assert_false(file_exists(tmp));
 
     int nout = video_output_frames(f->n, 120, 30);
@@ -331,7 +332,7 @@ static void test_failure_midway_leaves_nothing(void **state)
     d.stills_pattern = still;
     assert_int_equal(video_render(&d, &err), MR_EIO);
     assert_false(file_exists(p));
-    enc_temp_name(p, tmp, sizeof tmp);
+    fio_temp_name(p, tmp, sizeof tmp);
     assert_false(file_exists(tmp));
 
     FILE *o = fopen(p, "wb");

@@ -1,0 +1,137 @@
+/* cli: argument parsing for mocaprender. See cli.h. */
+#include "app/cli.h"
+
+#include <string.h>
+
+#include <cJSON.h>
+#include <ini.h>
+
+#define PROG "mocaprender"
+#define HINT "\ntry '" PROG " --help'"
+
+static int usage_err(mr_err *err, const char *what, const char *arg)
+{
+    if (arg)
+        return mr_err_set(err, MR_EUSAGE, PROG, 0, "%s '%s'" HINT, what, arg);
+    return mr_err_set(err, MR_EUSAGE, PROG, 0, "%s" HINT, what);
+}
+
+static int add_config(cli_opts *o, const char *path, mr_err *err)
+{
+    if (o->config)
+        return mr_err_set(err, MR_EUSAGE, PROG, 0,
+                          "more than one config file ('%s' and '%s')" HINT, o->config, path);
+    o->config = path;
+    return 0;
+}
+
+int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
+{
+    memset(o, 0, sizeof *o);
+    /* help and version first: they win over any other mistake on the line */
+    for (int i = 1; i < argc && argv[i]; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--"))
+            break;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            o->action = CLI_HELP;
+            return 0;
+        }
+        if (!strcmp(a, "--version")) {
+            o->action = CLI_VERSION;
+            return 0;
+        }
+        if (!strcmp(a, "-o") || !strcmp(a, "--output"))
+            i++; /* its value is not an option */
+    }
+
+    int only_files = 0;
+    for (int i = 1; i < argc && argv[i]; i++) {
+        const char *a = argv[i];
+        if (only_files || a[0] != '-' || !a[1]) {
+            if (add_config(o, a, err))
+                return err ? err->code : MR_EUSAGE;
+            continue;
+        }
+        if (!strcmp(a, "--")) {
+            only_files = 1;
+            continue;
+        }
+        if (a[1] == '-') {
+            const char *name = a + 2;
+            if (!strcmp(name, "dry-run"))
+                o->dry_run = 1;
+            else if (!strcmp(name, "quiet"))
+                o->verbosity = -1;
+            else if (!strcmp(name, "verbose"))
+                o->verbosity = 1;
+            else if (!strcmp(name, "output")) {
+                if (i + 1 >= argc || !argv[i + 1] || !*argv[i + 1])
+                    return usage_err(err, "option '--output' needs a folder", NULL);
+                o->out_dir = argv[++i];
+            } else if (!strncmp(name, "output=", 7)) {
+                if (!name[7])
+                    return usage_err(err, "option '--output' needs a folder", NULL);
+                o->out_dir = name + 7;
+            } else {
+                return usage_err(err, "unknown option", a);
+            }
+            continue;
+        }
+        /* a bundle of short options: -nq, -vo DIR, -oDIR */
+        for (const char *c = a + 1; *c; c++) {
+            if (*c == 'n')
+                o->dry_run = 1;
+            else if (*c == 'q')
+                o->verbosity = -1;
+            else if (*c == 'v')
+                o->verbosity = 1;
+            else if (*c == 'o') {
+                if (c[1]) {
+                    o->out_dir = c + 1;
+                } else {
+                    if (i + 1 >= argc || !argv[i + 1] || !*argv[i + 1])
+                        return usage_err(err, "option '-o' needs a folder", NULL);
+                    o->out_dir = argv[++i];
+                }
+                break;
+            } else {
+                char opt[3] = { '-', *c, 0 };
+                return usage_err(err, "unknown option", opt);
+            }
+        }
+    }
+    if (!o->config)
+        return usage_err(err, "no config file given (usage: " PROG " [options] config.ini)",
+                         NULL);
+    o->action = CLI_RUN;
+    return 0;
+}
+
+void cli_usage(FILE *f)
+{
+    fputs("usage: " PROG " [options] config.ini\n"
+          "\n"
+          "Learns a pose space from motion capture (CMU ASF/AMC or BVH), reconstructs\n"
+          "motions through PCA, kernel PCA and Isomap, and writes the error tables, a\n"
+          "plot, reconstructed AMC files and a side-by-side comparison video, as the\n"
+          "config file says (see the README's configuration reference).\n"
+          "\n"
+          "options:\n"
+          "  -h, --help          show this help and exit\n"
+          "      --version       show the version and exit\n"
+          "  -n, --dry-run       load and check everything, print what would be\n"
+          "                      produced, write nothing\n"
+          "  -o, --output DIR    write the outputs to DIR (overrides [output] dir)\n"
+          "  -q, --quiet         print errors only\n"
+          "  -v, --verbose       print more detail\n"
+          "\n"
+          "exit status: 0 success, 1 runtime failure, 2 bad usage, config or input\n", f);
+}
+
+void cli_version(FILE *f)
+{
+    fprintf(f, PROG " " MR_VERSION "\n");
+    fprintf(f, "libraries: cJSON %s, inih (line buffer %d characters)\n", cJSON_Version(),
+            ini_max_line);
+}

@@ -1,0 +1,56 @@
+/* cli: the command line of the mocaprender program.
+ *
+ *     cli_opts o;
+ *     mr_err err = {0};
+ *     if (cli_parse(argc, argv, &o, &err) < 0) {
+ *         fprintf(stderr, "%s\n", err.msg);   // mocaprender: error: ...\ntry 'mocaprender --help'
+ *         return mr_err_exit_status(err.code); // 2
+ *     }
+ *     if (o.action == CLI_HELP) cli_usage(stdout);
+ *
+ * Usage: mocaprender [options] config.ini
+ *   -h, --help          usage, then exit 0
+ *       --version       version (and the src-wing library versions), exit 0
+ *   -n, --dry-run       load and validate everything, print the plan, write nothing
+ *   -o, --output DIR    output folder (overrides [output] dir); also -oDIR, --output=DIR
+ *   -q, --quiet         only errors
+ *   -v, --verbose       more detail
+ * Short flags bundle (-nq); "--" ends the options. -q and -v: the last wins.
+ *
+ * cli_parse never prints and never exits, so it can be unit-tested; the
+ * strings in cli_opts point into argv. Bad usage is MR_EUSAGE (exit status
+ * 2) with a message that starts "mocaprender: error: " and ends with the
+ * hint line "try 'mocaprender --help'".
+ */
+#ifndef MR_CLI_H
+#define MR_CLI_H
+
+#include <stdio.h>
+
+#include "core/err.h"
+
+#define MR_VERSION "0.1.0"
+
+typedef enum cli_action { CLI_RUN = 0, CLI_HELP, CLI_VERSION } cli_action;
+
+typedef struct cli_opts {
+    cli_action action;   /* CLI_RUN unless -h or --version was given */
+    const char *config;  /* the config path (in argv); NULL for HELP/VERSION */
+    const char *out_dir; /* -o DIR, or NULL */
+    int dry_run;         /* -n */
+    int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
+} cli_opts;
+
+/* Parses argv[1..argc-1] into *o (zeroed first). Returns 0, or MR_EUSAGE
+ * with *err filled: unknown option, -o without a value, no config file,
+ * more than one config file. -h / --help and --version succeed whatever
+ * else is on the line (the first of them wins). */
+int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err);
+
+/* Writes the usage text (every option) to f. */
+void cli_usage(FILE *f);
+
+/* Writes "mocaprender 0.1.0" and a line of library versions to f. */
+void cli_version(FILE *f);
+
+#endif

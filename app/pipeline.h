@@ -1,0 +1,37 @@
+/* pipeline: the driver, the driver above every wing: model/, analysis/ and render/.
+ *
+ * Takes a validated configuration (app/cfg.h), loads the motions, builds the
+ * motion matrices, fits every configured reducer, reconstructs the test
+ * motions, measures the errors, writes AMC files, the CSV/JSON table, the
+ * error plot and the comparison video. All outputs are written under a
+ * temporary name and renamed into place when complete.
+ *
+ *     pipeline_opts o = { .log = stderr, .progress = isatty(2) };
+ *     if (pipeline_run(&cfg, &o, &err) < 0) { ... err.msg ... }
+ */
+#ifndef MR_PIPELINE_H
+#define MR_PIPELINE_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "core/err.h"
+
+struct cfg;
+
+typedef struct pipeline_opts {
+    const char *out_dir; /* overrides the config's output folder; NULL keeps it */
+    int dry_run;         /* 1: load and validate everything, print the plan, write nothing */
+    int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
+    int progress;        /* 1: progress line on `log` (the caller checks isatty) */
+    FILE *log;           /* where the summary and progress go; NULL: nowhere */
+    const volatile sig_atomic_t *cancel; /* non-NULL: once non-zero (a signal handler), the run
+                                            stops with MR_EINTR between steps and mid-video,
+                                            leaving no partial output */
+} pipeline_opts;
+
+/* Runs the whole job described by c. Returns 0 or a negative MR_E* code with
+ * *err filled; on failure no output file is left under its final name. */
+int pipeline_run(const struct cfg *c, const pipeline_opts *o, mr_err *err);
+
+#endif

@@ -1,0 +1,41 @@
+/* fileio: whole-file reads, atomic writes, mkdir -p.
+ *
+ *     char *buf; size_t len;
+ *     if (fio_read_file(path, &buf, &len, &err) < 0) ...   // caller frees buf
+ *     fio_write_atomic("out/a.amc", text, n, &err);         // temp + rename
+ *
+ * Every output of the program is written under a temporary name in the same
+ * folder (fio_temp_name: ".<name>.tmp-<pid>") and renamed over its final
+ * name when complete, so a failed run never leaves a half-written file under
+ * its final name. Nothing here prints or exits.
+ */
+#ifndef MR_FILEIO_H
+#define MR_FILEIO_H
+
+#include <stddef.h>
+
+#include "core/err.h"
+
+/* Reads the whole file into a new buffer (*buf, *len bytes; one extra NUL is
+ * appended but not counted). Caller frees *buf. Returns 0, MR_ENOENT if the
+ * file is missing or unreadable, MR_EIO on a read error, MR_ENOMEM. On
+ * failure *buf is NULL and *len 0. */
+int fio_read_file(const char *path, char **buf, size_t *len, mr_err *err);
+
+/* The temporary name of path, the one rule for every output: the same
+ * folder, a hidden name ".<base>.tmp-<pid>" ("out/a/b.mp4" ->
+ * "out/a/.b.mp4.tmp-1234"), so that the final rename never crosses a file
+ * system and a listing of the folder does not show it. Writes it into buf
+ * (n bytes); returns 0, or -1 when it does not fit. */
+int fio_temp_name(const char *path, char *buf, size_t n);
+
+/* Writes buf to fio_temp_name(path) (no fsync) and renames it over path. On
+ * failure the temporary file is removed and path is left untouched.
+ * Returns 0 or MR_EIO (message names the path and strerror). */
+int fio_write_atomic(const char *path, const void *buf, size_t len, mr_err *err);
+
+/* mkdir -p: creates dir and its missing parents (mode 0777 & ~umask). An
+ * existing directory is fine. Returns 0 or MR_EIO. */
+int fio_mkdirs(const char *dir, mr_err *err);
+
+#endif

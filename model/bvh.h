@@ -1,0 +1,48 @@
+/* bvh: Biovision hierarchy (.bvh) reader into the same skeleton/motion model.
+ *
+ *     mr_skel *s = NULL; mr_motion m = {0};
+ *     if (bvh_load("data/cmu/bvh/131_01.bvh", &s, &m, &err) < 0) ...
+ *     ... skel_fk(s, m.data + f * s->ndof, pos) ...
+ *     motion_free(&m); skel_destroy(s);
+ *
+ * HIERARCHY with ROOT/JOINT/End Site, OFFSET, CHANNELS in any order (the six
+ * Xposition.. Zrotation names), then MOTION, Frames:, Frame Time: (fps =
+ * 1 / frame time) and one line of values per frame. LF/CRLF/mixed endings.
+ * The skeleton has skel->bvh = 1 (BVH FK semantics: a joint's rotation moves
+ * its children's offsets; see skel.h). Each joint is one bone whose dof list
+ * is its CHANNELS (Xposition -> MR_TX, Zrotation -> MR_RZ, ...); each End
+ * Site is a bone with no DOF named "<parent joint>_End".
+ *
+ * Units: the cgspeed CMU conversions keep the ASF length units (offsets equal
+ * ASF direction x length), so cm_per_unit defaults to 2.54/0.45 (the cgspeed
+ * convention); bvh_parse_ex can set another scale.
+ */
+#ifndef MR_BVH_H
+#define MR_BVH_H
+
+#include <stddef.h>
+
+#include "core/err.h"
+#include "model/motion.h"
+#include "model/skel.h"
+
+#define BVH_CGSPEED_CM_PER_UNIT (2.54 / 0.45)
+
+/* Parses len bytes of BVH text. name: file name in errors; its stem names
+ * the skeleton and the motion (NULL -> "<bvh>"). On success *skel is a new
+ * skeleton (skel_destroy) and *out a motion pointing at it (motion_free); on
+ * failure *skel is NULL, *out zeroed. Codes: MR_EEMPTY, MR_EBINARY,
+ * MR_ESYNTAX, MR_ENUMBER, MR_ENONFINITE, MR_ECOUNT (a line with too few or
+ * too many values, or Frames: not matching the lines), MR_ETRUNC, MR_ENOMEM. */
+int bvh_parse(const char *buf, size_t len, const char *name, mr_skel **skel,
+              mr_motion *out, mr_err *err);
+
+/* bvh_parse with an explicit scale: cm_per_unit > 0 overrides the cgspeed
+ * default (e.g. 1.0 for a file in centimetres). */
+int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_unit,
+                 mr_skel **skel, mr_motion *out, mr_err *err);
+
+/* Reads and parses a file; the name in errors is path as given. */
+int bvh_load(const char *path, mr_skel **skel, mr_motion *out, mr_err *err);
+
+#endif

@@ -1,0 +1,563 @@
+/* Faults and numerical trouble through the real binary: whatever goes
+ * wrong, the run reports it, exits with its status and leaves nothing behind
+ * (no output, no temporary file) while earlier outputs stay untouched.
+ *
+ *   - numerical trouble: a kernel with no usable spectrum, an unusable
+ *     sigma, a fixed-point pre-image that does not converge, a disconnected
+ *     Isomap graph, NaN in a reconstruction or an error (injected by the
+ *     test-only mocaprender-fault binary): each names its config section and
+ *     says what to change;
+ *   - disk full: a 256 KiB tmpfs mounted for the test (root only; skipped
+ *     with the reason otherwise);
+ *   - the output folder removed while the video is written;
+ *   - SIGINT and SIGTERM while the video is written: exit 130 / 143;
+ *   - allocation failure: mocaprender-fault fails the n-th allocation of
+ *     mocaprender's own code, for every n along a small run without video
+ *     and along the video part of a tiny video. Under `make check` the
+ *     binaries carry ASan + LSan, so a crash, invalid access or leak on any
+ *     of those paths fails the test.
+ *
+ * $MR_TEST_BIN, $MR_TEST_FAULT_BIN: the binaries; scratch files under
+ * $MR_TEST_TMP/faults. Runs from the repository root. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/fileio.h"
+
+static char root[512];
+static char tmp[sizeof root + 200];
+static char bin[sizeof root + 200];
+static char fbin[sizeof root + 200];
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static char *slurp(const char *path)
+{
+    char *b = NULL;
+    size_t n;
+    if (fio_read_file(path, &b, &n, NULL) < 0)
+        return NULL;
+    return b;
+}
+
+static void write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* Starts prog with args (NULL-terminated) and the environment variable
+ * env ("NAME=value" or NULL); stdout and stderr go to log. */
+static pid_t spawn2(const char *prog, const char *const *args, const char *env,
+                    const char *env2, const char *log)
+{
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (!freopen(log, "w", stderr) || dup2(2, 1) < 0)
+            _exit(99);
+        if (env)
+            putenv((char *)env);
+        if (env2)
+            putenv((char *)env2);
+        const char *argv[16];
+        int n = 0;
+        argv[n++] = prog;
+        for (int i = 0; args[i] && n < 15; i++)
+            argv[n++] = args[i];
+        argv[n] = NULL;
+        execv(prog, (char *const *)argv);
+        _exit(98);
+    }
+    return pid;
+}
+
+static pid_t spawn(const char *prog, const char *const *args, const char *env, const char *log)
+{
+    return spawn2(prog, args, env, NULL, log);
+}
+
+/* Runs to the end: the exit status, or 128 + the signal when killed (so a
+ * crash shows as 134, 139, ...). */
+static int wait_status(pid_t pid)
+{
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st) + 1000;
+}
+
+static int run(const char *prog, const char *const *args, const char *env, const char *log)
+{
+    return wait_status(spawn(prog, args, env, log));
+}
+
+/* A config of the 07 walks: train 07_02, test 07_01 at fps, the method
+ * sections given, output into out_dir (plus `output` keys, may be ""),
+ * video settings given (NULL: no video). */
+static void write_config_out(const char *path, int fps, const char *methods, const char *out_dir,
+                             const char *output, const char *video)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[data]\nskeleton = %s/data/cmu/subjects/07/07.asf\n"
+             "train = %s/data/cmu/subjects/07/07_02.amc\n"
+             "test = %s/data/cmu/subjects/07/07_01.amc\nfps = %d\n%s\n"
+             "[output]\ndir = %s\n%s\n[video]\n%s\n",
+             root, root, root, fps, methods, out_dir, output, video ? video : "enabled = false");
+    write_file(path, text);
+}
+
+static void write_config(const char *path, int fps, const char *methods, const char *out_dir,
+                         const char *video)
+{
+    write_config_out(path, fps, methods, out_dir, "", video);
+}
+
+/* The names in dir (sorted, joined by '/'); "" when dir does not exist. */
+static char *listing(const char *dir)
+{
+    struct dirent **ents;
+    int n = scandir(dir, &ents, NULL, alphasort);
+    char *s = calloc(1, 4096);
+    assert_non_null(s);
+    for (int i = 0; i < n; i++) {
+        if (strlen(s) + strlen(ents[i]->d_name) + 2 < 4096) {
+            strcat(s, ents[i]->d_name);
+            strcat(s, "/");
+        }
+        free(ents[i]);
+    }
+    if (n >= 0)
+        free(ents);
+    return s;
+}
+
+/* The staging folder of a running process, if it exists yet. */
+static int staging_exists(const char *out_dir, pid_t pid)
+{
+    char p[sizeof tmp + 300];
+    snprintf(p, sizeof p, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
+    return exists(p);
+}
+
+/* Waits (up to 60 s) until the video's temporary file appears in the
+ * staging folder: the run is then in the middle of its video. */
+static int wait_for_video_part(const char *out_dir, pid_t pid)
+{
+    char d[sizeof tmp + 300];
+    snprintf(d, sizeof d, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
+    for (int i = 0; i < 6000; i++) {
+        char *l = listing(d);
+        int found = strstr(l, ".mp4.tmp-") != NULL;
+        free(l);
+        if (found)
+            return 1;
+        usleep(10 * 1000);
+    }
+    return 0;
+}
+
+/* ---- numerical trouble ---------------------------------------------------- */
+
+typedef struct numcase {
+    const char *name;
+    const char *methods;  /* method sections (lines 6 ff. of the config) */
+    int status;
+    int line;             /* config line of the method's section */
+    const char *want;     /* part of the message: the problem and the advice */
+    const char *env;      /* MR_FAULT_NAN=... for the fault binary, or NULL */
+} numcase;
+
+static const numcase numcases[] = {
+    {"no_usable_spectrum", "[kpca]\ndims = 5\nsigma = 0.5", 1, 6,
+     "[kpca] kpca_fit: the kernel has no usable spectrum: with sigma = 0.5", NULL},
+    {"no_usable_spectrum_advice", "[kpca]\ndims = 5\nsigma = 0.5", 1, 6,
+     "use sigma = median or a larger sigma", NULL},
+    {"sigma_unusable", "[kpca]\ndims = 5\nsigma = 1e-200", 1, 6,
+     "sigma = 1e-200 cannot be used (1/(2 sigma^2) is inf); use sigma = median", NULL},
+    {"sigma_too_large", "[kpca]\ndims = 5\nsigma = 1e150", 1, 6,
+     "the centred kernel has no positive eigenvalue", NULL},
+    {"fixed_point_no_convergence", "[pca]\ndims = 2\n[kpca.fp]\ndims = 5\npreimage = fixed_point\nmax_iter = 2",
+     1, 8, "[kpca.fp] kpca: the fixed-point pre-image did not converge in max_iter = 2 "
+           "iterations (tol = 1e-06); raise max_iter or tol, or use preimage = kwok_tsang", NULL},
+    {"isomap_disconnected", "[isomap]\ndims = 2\nneighbors = 1", 2, 6,
+     "[isomap] isomap: the 1-nearest-neighbour graph of the 28 training poses has", NULL},
+    {"isomap_disconnected_advice", "[isomap]\ndims = 2\nneighbors = 1", 2, 6,
+     "would connect it", NULL},
+    {"nan_reconstruction", "[pca]\ndims = 2", 1, 6,
+     "[pca] the reconstruction at r = 2 is not finite (NaN or infinite); check the input motions",
+     "MR_FAULT_NAN=recon"},
+    {"nan_reconstruction_kpca", "[kpca]\ndims = 2", 1, 6,
+     "[kpca] the reconstruction at r = 2 is not finite (NaN or infinite); try sigma = median, "
+     "a smaller r, or preimage = kwok_tsang", "MR_FAULT_NAN=recon"},
+    {"nan_error", "[isomap]\ndims = 2\nneighbors = 8", 1, 6,
+     "[isomap] the error of '07_01' at r = 2 is not finite (NaN or infinite); try more neighbors "
+     "or a smaller r", "MR_FAULT_NAN=error"},
+};
+
+static void test_numerical_trouble(void **state)
+{
+    (void)state;
+    int failed = 0;
+    for (size_t i = 0; i < sizeof numcases / sizeof numcases[0]; i++) {
+        const numcase *nc = &numcases[i];
+        char cfgp[sizeof tmp + 100], outd[sizeof tmp + 100], log[sizeof tmp + 100];
+        snprintf(cfgp, sizeof cfgp, "%s/num_%s.ini", tmp, nc->name);
+        snprintf(outd, sizeof outd, "%s/num_%s_out", tmp, nc->name);
+        snprintf(log, sizeof log, "%s/num_%s.log", tmp, nc->name);
+        write_config(cfgp, 10, nc->methods, outd, NULL);
+        const char *args[] = {"-q", cfgp, NULL};
+        int st = run(nc->env ? fbin : bin, args, nc->env, log);
+        char *out = slurp(log);
+        char want[sizeof cfgp + 64];
+        snprintf(want, sizeof want, "%s:%d: error: ", cfgp, nc->line);
+        int ok = st == nc->status && out && strstr(out, want) && strstr(out, nc->want) &&
+                 !exists(outd);
+        if (!ok) {
+            fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'; "
+                    "got:\n%s\n", nc->name, st, nc->status, exists(outd) ? "exists" : "absent",
+                    want, nc->want, out ? out : "(none)");
+            failed++;
+        }
+        free(out);
+    }
+    assert_int_equal(failed, 0);
+}
+
+/* ---- disk full ---------------------------------------------------------- */
+
+static void test_disk_full(void **state)
+{
+    (void)state;
+    char mnt[sizeof tmp + 32], cfg1[sizeof tmp + 32], cfg2[sizeof tmp + 32], log[sizeof tmp + 32];
+    snprintf(mnt, sizeof mnt, "%s/full", tmp);
+    snprintf(cfg1, sizeof cfg1, "%s/full1.ini", tmp);
+    snprintf(cfg2, sizeof cfg2, "%s/full2.ini", tmp);
+    snprintf(log, sizeof log, "%s/full.log", tmp);
+    mkdir(mnt, 0777);
+    if (mount("tmpfs", mnt, "tmpfs", 0, "size=256k") != 0) {
+        print_message("SKIPPED test_disk_full: cannot mount a tmpfs (%s; needs root and "
+                      "CAP_SYS_ADMIN)\n", strerror(errno));
+        skip();
+    }
+    /* run 1: the table and the plot fit */
+    write_config_out(cfg1, 30, "[pca]\ndims = 2 5", mnt, "amc = false", NULL);
+    const char *a1[] = {"-q", cfg1, NULL};
+    int st = run(bin, a1, NULL, log);
+    char csv[sizeof mnt + 32];
+    snprintf(csv, sizeof csv, "%s/errors.csv", mnt);
+    char *before = slurp(csv);
+    char *list_before = listing(mnt);
+    /* run 2: nine reconstructed motions (about 80 KB each) do not */
+    write_config(cfg2, 30, "[pca]\ndims = 1 2 3\n[kpca]\ndims = 2 3 4\n[isomap]\ndims = 2 3 4",
+                 mnt, NULL);
+    const char *a2[] = {"-q", cfg2, NULL};
+    int st2 = run(bin, a2, NULL, log);
+    char *out = slurp(log);
+    char *after = slurp(csv);
+    char *list_after = listing(mnt);
+    umount2(mnt, MNT_DETACH);
+    assert_int_equal(st, 0);
+    assert_non_null(before);
+    if (st2 != 1 || !strstr(out, "No space left on device"))
+        fprintf(stderr, "disk full run: status %d, output:\n%s\n", st2, out);
+    assert_int_equal(st2, 1);
+    assert_non_null(strstr(out, "error: "));
+    assert_non_null(strstr(out, "No space left on device"));
+    /* earlier outputs untouched, nothing new, no temporary file */
+    assert_non_null(after);
+    assert_string_equal(before, after);
+    assert_string_equal(list_before, list_after);
+    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/");
+    free(before);
+    free(after);
+    free(out);
+    free(list_before);
+    free(list_after);
+}
+
+/* ---- the output folder disappears; signals ------------------------------ */
+
+/* A run whose video takes seconds: 1280x720, 2 panels, 79 frames. */
+static void write_long_config(const char *path, const char *out_dir)
+{
+    write_config(path, 30, "[pca]\ndims = 2", out_dir,
+                 "enabled = true\npanels = original pca:2\nwidth = 1280\nheight = 720\n");
+}
+
+static void test_folder_disappears(void **state)
+{
+    (void)state;
+    char cfgp[sizeof tmp + 32], outd[sizeof tmp + 32], log[sizeof tmp + 32], cmd[3 * sizeof tmp];
+    snprintf(cfgp, sizeof cfgp, "%s/gone.ini", tmp);
+    snprintf(outd, sizeof outd, "%s/gone_out", tmp);
+    snprintf(log, sizeof log, "%s/gone.log", tmp);
+    write_long_config(cfgp, outd);
+    const char *args[] = {"-q", cfgp, NULL};
+    pid_t pid = spawn(bin, args, NULL, log);
+    int mid = wait_for_video_part(outd, pid);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", outd);
+    assert_int_equal(system(cmd), 0);
+    int st = wait_status(pid);
+    char *out = slurp(log);
+    if (!mid || st != 1)
+        fprintf(stderr, "folder removed mid-run (%s): status %d, output:\n%s\n",
+                mid ? "during the video" : "never saw the video start", st, out);
+    assert_true(mid);
+    assert_int_equal(st, 1);
+    assert_non_null(strstr(out, "error: "));
+    assert_non_null(strstr(out, "No such file or directory"));
+    assert_false(exists(outd)); /* not recreated, nothing left */
+    free(out);
+}
+
+/* An interrupted run: exit 128 + sig, the message says so, earlier outputs
+ * untouched, no temporary file or half-written video. */
+static void interrupt_case(int sig, int want_status)
+{
+    char cfgp[sizeof tmp + 32], outd[sizeof tmp + 32], log[sizeof tmp + 32];
+    snprintf(cfgp, sizeof cfgp, "%s/sig%d.ini", tmp, sig);
+    snprintf(outd, sizeof outd, "%s/sig%d_out", tmp, sig);
+    snprintf(log, sizeof log, "%s/sig%d.log", tmp, sig);
+    /* an earlier output in the folder */
+    mkdir(outd, 0777);
+    char keep[sizeof outd + 32];
+    snprintf(keep, sizeof keep, "%s/errors.csv", outd);
+    write_file(keep, "an earlier run's table\n");
+    write_long_config(cfgp, outd);
+    const char *args[] = {"-q", cfgp, NULL};
+    pid_t pid = spawn(bin, args, NULL, log);
+    int mid = wait_for_video_part(outd, pid);
+    kill(pid, sig);
+    int st = wait_status(pid);
+    char *out = slurp(log);
+    char *list = listing(outd);
+    char *kept = slurp(keep);
+    if (!mid || st != want_status)
+        fprintf(stderr, "signal %d: status %d (want %d), output:\n%s\n", sig, st, want_status, out);
+    assert_true(mid);
+    assert_int_equal(st, want_status);
+    assert_non_null(strstr(out, "error: interrupted"));
+    assert_string_equal(list, "./../errors.csv/");
+    assert_string_equal(kept, "an earlier run's table\n");
+    assert_false(staging_exists(outd, pid));
+    free(out);
+    free(list);
+    free(kept);
+}
+
+static void test_sigint(void **state)
+{
+    (void)state;
+    interrupt_case(SIGINT, 130);
+}
+
+static void test_sigterm(void **state)
+{
+    (void)state;
+    interrupt_case(SIGTERM, 143);
+}
+
+/* ---- allocation failure ------------------------------------------------- */
+
+/* The files of an output folder: "<top>|<amc/>|<stills/>". */
+static void out_listing(const char *od, char *buf, size_t cap)
+{
+    char amc[sizeof tmp + 200], stills[sizeof tmp + 200];
+    snprintf(amc, sizeof amc, "%s/amc", od);
+    snprintf(stills, sizeof stills, "%s/stills", od);
+    char *l = listing(od), *la = listing(amc), *ls = listing(stills);
+    snprintf(buf, cap, "%s|%s|%s", l, la, ls);
+    free(l);
+    free(la);
+    free(ls);
+}
+
+/* One sweep of the fault binary over MR_FAULT_ALLOC = lo .. hi on cfg (see
+ * tests/fault/fault_hooks.c: one forked run per n, each in dir/n with
+ * `-o out`). Every run must end cleanly: exit 1 or 2 with an error message
+ * (out of memory, or the error the failure caused) and no output folder;
+ * or exit 0 with the full outputs when the failure was harmless (a
+ * shrinking realloc keeps the larger block) or never met (the video's
+ * threads make the count vary by a few); never a crash or a sanitizer
+ * report. Returns the number of runs that said "out of memory". */
+static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, long stride,
+                       const char *ref_list, int *nfail, int *nok)
+{
+    char dir[sizeof tmp + 64], env[sizeof dir + 64], log[sizeof dir + 16], cmd[2 * sizeof dir + 32];
+    snprintf(dir, sizeof dir, "%s/%s", tmp, name);
+    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(env, sizeof env, "MR_FAULT_SWEEP=%ld:%ld:%ld:%s", lo, hi, stride, dir);
+    snprintf(log, sizeof log, "%s.log", dir);
+    const char *a[] = {"-q", "-o", "out", cfgp, NULL};
+    assert_int_equal(run(fbin, a, env, log), 0);
+    char res[sizeof dir + 16];
+    snprintf(res, sizeof res, "%s/sweep.txt", dir);
+    FILE *f = fopen(res, "r");
+    assert_non_null(f);
+    int oom = 0, nres = 0;
+    long n;
+    int st;
+    while (fscanf(f, "%ld %d", &n, &st) == 2) {
+        nres++;
+        char p[sizeof dir + 64], od[sizeof dir + 64];
+        snprintf(p, sizeof p, "%s/%ld/log", dir, n);
+        char *out = slurp(p);
+        snprintf(p, sizeof p, "%s/%ld/count", dir, n);
+        char *c = slurp(p);
+        long made = c ? atol(c) : -1;
+        free(c);
+        snprintf(od, sizeof od, "%s/%ld/out", dir, n);
+        int sane = out && !strstr(out, "Sanitizer") && !strstr(out, "runtime error");
+        int ok = sane && (st == 1 || st == 2) && strstr(out, "error: ") && !exists(od);
+        if (ok && strstr(out, "out of memory"))
+            oom++;
+        if (sane && st == 0) {
+            char both[8192];
+            out_listing(od, both, sizeof both);
+            ok = !strcmp(both, ref_list);
+            if (ok)
+                (*nok)++;
+        }
+        if (!ok) {
+            fprintf(stderr, "MR_FAULT_ALLOC=%ld: status %d (%ld allocations), output folder %s, "
+                    "output:\n%.3000s\n", n, st, made, exists(od) ? "exists" : "absent",
+                    out ? out : "(none)");
+            (*nfail)++;
+        }
+        free(out);
+    }
+    fclose(f);
+    assert_int_equal(nres, (hi - lo) / stride + 1);
+    return oom;
+}
+
+/* The number of allocations of one run of cfg, and its output listing
+ * ("<files>|<amc files>") in *ref. */
+static long alloc_count(const char *cfgp, const char *name, char *ref, size_t refcap)
+{
+    char dir[sizeof tmp + 64], cnt[sizeof dir + 16], env[sizeof cnt + 32], log[sizeof dir + 16];
+    char cmd[2 * sizeof dir + 32];
+    snprintf(dir, sizeof dir, "%s/%s_count", tmp, name);
+    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cnt, sizeof cnt, "%s/count", dir);
+    snprintf(env, sizeof env, "MR_FAULT_COUNT=%s", cnt);
+    snprintf(log, sizeof log, "%s/log", dir);
+    char od[sizeof dir + 8];
+    snprintf(od, sizeof od, "%s/out", dir);
+    const char *a[] = {"-q", "-o", od, cfgp, NULL};
+    int st = run(fbin, a, env, log);
+    if (st != 0) {
+        char *out = slurp(log);
+        fprintf(stderr, "the counting run failed (%d):\n%s\n", st, out);
+        free(out);
+    }
+    assert_int_equal(st, 0);
+    char *c = slurp(cnt);
+    assert_non_null(c);
+    long n = atol(c);
+    free(c);
+    out_listing(od, ref, refcap);
+    return n;
+}
+
+static void test_alloc_failure(void **state)
+{
+    (void)state;
+    char cfgp[sizeof tmp + 32], cfgv[sizeof tmp + 32];
+    snprintf(cfgp, sizeof cfgp, "%s/alloc.ini", tmp);
+    snprintf(cfgv, sizeof cfgv, "%s/allocv.ini", tmp);
+    /* all three methods, the table, the plot and the AMC files; then the
+     * same with a tiny video of 14 frames and a still */
+    const char *methods = "[pca]\ndims = 2\n[kpca]\ndims = 2\n[isomap]\ndims = 2\nneighbors = 8";
+    write_config(cfgp, 10, methods, "unused", NULL);
+    write_config(cfgv, 10, methods, "unused",
+                 "enabled = true\npanels = original pca:2\nwidth = 128\nheight = 64\nfps = 5\n"
+                 "stills = 2\n");
+    char ref[8192], refv[8192];
+    long n_plain = alloc_count(cfgp, "alloc", ref, sizeof ref);
+    long n_video = alloc_count(cfgv, "allocv", refv, sizeof refv);
+    assert_true(n_plain > 100);
+    assert_true(n_video > n_plain);
+    int nfail = 0, nok = 0;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    /* MR_TEST_ALLOC_VIDEO_ONLY=1: the part without video is left to the
+     * sanitizer run that follows (CI=1 make test runs make check next,
+     * which sweeps it under LeakSanitizer) */
+    const char *vo = getenv("MR_TEST_ALLOC_VIDEO_ONLY");
+    int video_only = vo && *vo == '1';
+    int oom1 = video_only ? 0 : alloc_sweep(cfgp, "alloc", 1, n_plain, 1, ref, &nfail, &nok);
+    /* the video run makes the same allocations up to the video, then the
+     * video's own: sweep those (and a few more: the count varies). Each
+     * of these runs starts a renderer and an encoder; under the sanitizers
+     * (slow) `make check` asks for every 4th n only (MR_TEST_VIDEO_STRIDE) */
+    const char *vs = getenv("MR_TEST_VIDEO_STRIDE");
+    long stride = vs && atol(vs) > 0 ? atol(vs) : 1;
+    int oom2 = alloc_sweep(cfgv, "allocv", n_plain + 1, n_video + 8, stride, refv, &nfail, &nok);
+    long nruns = (video_only ? 0 : n_plain) + (n_video + 8 - n_plain - 1) / stride + 1;
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    print_message("allocation failure: %s the %ld allocations without video, every %ld. n of "
+                  "the %ld the tiny video adds (+8): %ld runs, %d said 'out of memory', %d "
+                  "succeeded with complete outputs (failure harmless or not reached), %d bad "
+                  "(%.1f s)\n", video_only ? "none of (left to make check)" : "every n of",
+                  n_plain, stride, n_video - n_plain, nruns, oom1 + oom2, nok, nfail,
+                  (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    assert_int_equal(nfail, 0);
+    /* nearly every failure is reported as such (a few surface as the
+     * error they caused) */
+    assert_true(oom1 + oom2 > 9 * (nruns - nok) / 10);
+}
+
+int main(void)
+{
+    const char *t = getenv("MR_TEST_TMP");
+    const char *b = getenv("MR_TEST_BIN");
+    const char *fb = getenv("MR_TEST_FAULT_BIN");
+    if (!getcwd(root, sizeof root))
+        return 1;
+    if (t && t[0] == '/')
+        snprintf(tmp, sizeof tmp, "%s/faults", t);
+    else
+        snprintf(tmp, sizeof tmp, "%s/%s/faults", root, t ? t : "out/test-tmp");
+    snprintf(bin, sizeof bin, "%s%s%s", b && b[0] == '/' ? "" : root, b && b[0] == '/' ? "" : "/",
+             b ? b : "out/bin/mocaprender");
+    snprintf(fbin, sizeof fbin, "%s%s%s", fb && fb[0] == '/' ? "" : root,
+             fb && fb[0] == '/' ? "" : "/", fb ? fb : "out/bin/mocaprender-fault");
+    char cmd[3 * sizeof tmp + 64];
+    snprintf(cmd, sizeof cmd, "umount %s/full 2>/dev/null; rm -rf %s && mkdir -p %s", tmp, tmp, tmp);
+    if (system(cmd) != 0)
+        return 1;
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_numerical_trouble),
+        cmocka_unit_test(test_disk_full),
+        cmocka_unit_test(test_folder_disappears),
+        cmocka_unit_test(test_sigint),
+        cmocka_unit_test(test_sigterm),
+        cmocka_unit_test(test_alloc_failure),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
