@@ -8,6 +8,7 @@
  * sections). The first error wins; inih keeps going, we keep the first.
  */
 #include "app/cfg.h"
+#include "render/encoder.h"
 #include "core/path.h"
 
 #include <ctype.h>
@@ -22,11 +23,6 @@
 #include <ini.h>
 
 #define CFG_MAX_PANELS 12
-
-static const char *const k_presets[] = {
-    "ultrafast", "superfast", "veryfast", "faster", "fast",
-    "medium", "slow", "slower", "veryslow", NULL
-};
 
 /* ---- parser state ------------------------------------------------------ */
 
@@ -772,9 +768,9 @@ static int h_features(pstate *p, const char *key, const char *val)
     if (!strcmp(key, "root_y"))
         return get_bool(p, "features", key, val, &c->root_y);
     if (!strcmp(key, "encoding")) {
-        static const char *const enc[] = { "euler", "sincos", NULL };
+        static const char *const encodings[] = { "euler", "sincos", NULL };
         int e;
-        if (get_choice(p, "features", key, val, enc, &e))
+        if (get_choice(p, "features", key, val, encodings, &e))
             return -1;
         c->encoding = e ? CFG_ENC_SINCOS : CFG_ENC_EULER;
         return 0;
@@ -995,10 +991,10 @@ static int h_video(pstate *p, const char *key, const char *val)
         return get_int(p, S, key, val, 1, 51, &c->video.crf);
     if (!strcmp(key, "preset")) {
         int v;
-        if (get_choice(p, S, key, val, k_presets, &v))
+        if (get_choice(p, S, key, val, enc_presets, &v))
             return -1;
         free(c->video.preset);
-        c->video.preset = strdup(k_presets[v]);
+        c->video.preset = strdup(enc_presets[v]);
         return c->video.preset ? 0 : oom(p);
     }
     if (!strcmp(key, "threads"))

@@ -24,6 +24,11 @@ struct enc {
     char *path, *tmp;
 };
 
+const char *const enc_presets[] = {
+    "ultrafast", "superfast", "veryfast", "faster", "fast",
+    "medium", "slow", "slower", "veryslow", "placebo", NULL
+};
+
 static int av_fail(mr_err *err, int code, int averr, const char *what, const char *path)
 {
     return mr_err_set(err, code, path, 0, "%s: %s", what, av_err2str(averr));
@@ -95,11 +100,9 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
     snprintf(crf, sizeof crf, "%d", d->crf > 0 ? d->crf : 23);
     /* x264 reports an unknown preset on stderr by itself before libavcodec
      * hooks its logger, so check the name here. */
-    static const char *const presets[] = { "ultrafast", "superfast", "veryfast", "faster", "fast",
-                                           "medium", "slow", "slower", "veryslow", "placebo" };
     const char *preset = d->preset ? d->preset : "veryfast";
     int known = 0;
-    for (size_t i = 0; i < sizeof presets / sizeof presets[0]; i++) known |= !strcmp(preset, presets[i]);
+    for (int i = 0; enc_presets[i]; i++) known |= !strcmp(preset, enc_presets[i]);
     if (!known) {
         ret = mr_err_set(err, MR_ECONFIG, NULL, 0,
                          "x264 preset '%s' is unknown (ultrafast, superfast, veryfast, faster, fast, "

@@ -39,6 +39,10 @@ typedef struct enc_desc {
 
 typedef struct enc enc;
 
+/* x264's presets, fastest first, NULL-terminated: the names enc_desc.preset
+ * (and the config's [video] preset) may take. */
+extern const char *const enc_presets[];
+
 /* Opens the encoder and the temporary output. Returns 0, MR_ERANGE for odd or
  * too small sizes, MR_EARG for a NULL path, MR_EIO when the temporary file
  * cannot be created, MR_EAV for libav failures (message via av_err2str). */
