@@ -1,4 +1,5 @@
 #include "analysis/metrics.h"
+#include "core/angle.h"
 
 #include <math.h>
 
@@ -14,17 +15,6 @@ double metrics_rms(const double *a, const double *b, size_t n)
     return sqrt(s / (double)n);
 }
 
-double metrics_wrap_deg(double d)
-{
-    if (!isfinite(d))
-        return d;
-    d = fmod(d, 360.0);          /* (-360, 360) */
-    if (d > 180.0)
-        d -= 360.0;
-    else if (d <= -180.0)
-        d += 360.0;
-    return d;
-}
 
 double metrics_angle_rms_deg(const double *a, const double *b, size_t n)
 {
@@ -32,7 +22,7 @@ double metrics_angle_rms_deg(const double *a, const double *b, size_t n)
         return 0.0;
     double s = 0.0;
     for (size_t i = 0; i < n; i++) {
-        double d = metrics_wrap_deg(a[i] - b[i]);
+        double d = angle_wrap_deg(a[i] - b[i]);
         s += d * d;
     }
     return sqrt(s / (double)n);

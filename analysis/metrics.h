@@ -22,9 +22,6 @@ double metrics_rms(const double *a, const double *b, size_t n);
  * (-180, 180] first: 179 vs -179 is 2 degrees apart, not 358. */
 double metrics_angle_rms_deg(const double *a, const double *b, size_t n);
 
-/* Wraps an angle difference in degrees to (-180, 180]. */
-double metrics_wrap_deg(double d);
-
 /* P, Q: nframes x njoints x 3 (frame-major, xyz interleaved).
  * *rms = sqrt(mean over frames and joints of |p-q|^2);
  * *mean = mean over frames and joints of |p-q| (MPJPE).

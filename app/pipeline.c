@@ -207,54 +207,8 @@ static void free_set(loaded *s, int n)
 /* FK of every frame of m into a new nframes x nbones x 3 array (cm). When
  * path is non-NULL, its root TX/TZ (the original floor-plane path) replace
  * m's before FK, so the error scores the pose, not the path. */
-double *pipeline_fk_motion(const mr_motion *m, const mr_motion *path)
-{
-    const mr_skel *s = m->skel;
-    double *pos = malloc(sizeof(double) * 3 * (size_t)s->nbones * (size_t)m->nframes);
-    double *frame = malloc(sizeof(double) * (size_t)s->ndof);
-    if (!pos || !frame) {
-        free(pos);
-        free(frame);
-        return NULL;
-    }
-    int tx = skel_dof_index(s, 0, MR_TX), tz = skel_dof_index(s, 0, MR_TZ);
-    for (int f = 0; f < m->nframes; f++) {
-        memcpy(frame, m->data + (size_t)f * s->ndof, sizeof(double) * (size_t)s->ndof);
-        if (path) {
-            const double *pf = path->data + (size_t)f * s->ndof;
-            if (tx >= 0)
-                frame[tx] = pf[tx];
-            if (tz >= 0)
-                frame[tz] = pf[tz];
-        }
-        skel_fk(s, frame, pos + (size_t)f * 3 * s->nbones);
-    }
-    free(frame);
-    return pos;
-}
 
 /* RMS over every rotational DOF value, differences wrapped to +-180. */
-double pipeline_angle_rms(const mr_motion *a, const mr_motion *b)
-{
-    const mr_skel *s = a->skel;
-    double sum = 0;
-    size_t n = 0;
-    for (int i = 0; i < s->nbones; i++) {
-        const mr_bone *bn = &s->bones[i];
-        for (int k = 0; k < bn->ndof; k++) {
-            if (!skel_dof_is_rotation(bn->dof[k]))
-                continue;
-            int j = bn->dof_offset + k;
-            for (int f = 0; f < a->nframes; f++) {
-                double d = metrics_wrap_deg(a->data[(size_t)f * s->ndof + j] -
-                                            b->data[(size_t)f * s->ndof + j]);
-                sum += d * d;
-                n++;
-            }
-        }
-    }
-    return n ? sqrt(sum / (double)n) : 0;
-}
 
 static int add_result(run *R, const result *r, mr_err *err)
 {
@@ -439,14 +393,14 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                 if ((ret = mmat_decode(&mte, k, Xhat + mte.start[k], mte.n, name, &rec, err)) < 0) {
                     goto fail;
                 }
-                pos_o = pipeline_fk_motion(te[k], NULL);
-                pos_r = pipeline_fk_motion(&rec, te[k]);
+                pos_o = motion_fk(te[k], NULL);
+                pos_r = motion_fk(&rec, te[k]);
                 if (!pos_o || !pos_r) {
                     ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
                     goto fail;
                 }
                 result r = { .method = mi, .dim = dim, .fold = fold, .motion = te[k]->name,
-                             .angle_rms = pipeline_angle_rms(te[k], &rec), .fit_s = fit_s,
+                             .angle_rms = motion_angle_rms(te[k], &rec), .fit_s = fit_s,
                              .evr = dim <= rank ? evr[dim - 1] : NAN };
                 metrics_positions(pos_o, pos_r, rec.nframes, rec.skel->nbones,
                                   &r.pos_rms, &r.mpjpe);
@@ -664,14 +618,14 @@ static int load_amc_panel(const run *R, const cfg_panel *cp, int p, char *label,
         motion_free(&m);
         return ret;
     }
-    double *pos = pipeline_fk_motion(&m, S->motion);
+    double *pos = motion_fk(&m, S->motion);
     if (!pos) {
         motion_free(&m);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
     double rms, mean;
     metrics_positions(S->orig, pos, S->nframes, S->njoints, &rms, &mean);
-    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, pipeline_angle_rms(S->motion, &m));
+    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, motion_angle_rms(S->motion, &m));
     S->panel[p] = pos;
     motion_free(&m);
     return 0;
@@ -905,7 +859,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         R.show.panel_err = calloc((size_t)c->video.npanels, sizeof *R.show.panel_err);
         R.show.panel_ang = calloc((size_t)c->video.npanels, sizeof *R.show.panel_ang);
         R.show.panel_dim = calloc((size_t)c->video.npanels, sizeof *R.show.panel_dim);
-        R.show.orig = pipeline_fk_motion(shown_m, NULL);
+        R.show.orig = motion_fk(shown_m, NULL);
         if (!R.show.panel || !R.show.panel_err || !R.show.panel_ang || !R.show.panel_dim || !R.show.orig) {
             ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
             goto fail;

@@ -13,15 +13,6 @@
 struct cfg;
 struct mr_motion;
 
-/* FK of every frame of m into a new nframes x nbones x 3 array (cm, the
- * caller frees). With path non-NULL, its root TX/TZ replace m's first, so the
- * error scores the pose, not the path. NULL when out of memory. */
-double *pipeline_fk_motion(const struct mr_motion *m, const struct mr_motion *path);
-
-/* RMS over every rotational DOF value of a and b (same skeleton and frame
- * count), differences wrapped to +-180 degrees. */
-double pipeline_angle_rms(const struct mr_motion *a, const struct mr_motion *b);
-
 /* The motion matrix options the config asks for, in the given encoding
  * (cfg.encoding for a plain run, each [study] encoding in turn). */
 mmat_desc pipeline_matrix_desc(const struct cfg *c, int encoding);

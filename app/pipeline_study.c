@@ -109,14 +109,14 @@ static int measure(const study *S, const mmat *mte, int t, const double *Xhat, i
     int ret = mmat_decode(mte, t, Xhat + mte->start[t], ldx, NULL, &rec, err);
     if (ret < 0)
         return ret;
-    double *pos_r = pipeline_fk_motion(&rec, te);
+    double *pos_r = motion_fk(&rec, te);
     if (!pos_r) {
         motion_free(&rec);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
     metrics_positions_from(pos_o, pos_r, rec.nframes, rec.skel->nbones, S->skip_root, &out->pos,
                            &out->mpjpe);
-    out->ang = pipeline_angle_rms(te, &rec);
+    out->ang = motion_angle_rms(te, &rec);
     free(pos_r);
     motion_free(&rec);
     return 0;
@@ -140,7 +140,7 @@ static double **fk_all(const mr_motion *const *m, int n)
     if (!p)
         return NULL;
     for (int i = 0; i < n; i++)
-        if (!(p[i] = pipeline_fk_motion(m[i], NULL))) {
+        if (!(p[i] = motion_fk(m[i], NULL))) {
             for (int j = 0; j < i; j++)
                 free(p[j]);
             free(p);

@@ -1,5 +1,6 @@
 /* motion: frame storage and resampling. */
 #include "model/motion.h"
+#include "core/angle.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -105,4 +106,52 @@ int motion_resample(const mr_motion *in, double fps, mr_motion *out, mr_err *err
     }
     free(isrot);
     return 0;
+}
+
+double *motion_fk(const mr_motion *m, const mr_motion *path)
+{
+    const mr_skel *s = m->skel;
+    double *pos = malloc(sizeof(double) * 3 * (size_t)s->nbones * (size_t)m->nframes);
+    double *frame = malloc(sizeof(double) * (size_t)s->ndof);
+    if (!pos || !frame) {
+        free(pos);
+        free(frame);
+        return NULL;
+    }
+    int tx = skel_dof_index(s, 0, MR_TX), tz = skel_dof_index(s, 0, MR_TZ);
+    for (int f = 0; f < m->nframes; f++) {
+        memcpy(frame, m->data + (size_t)f * s->ndof, sizeof(double) * (size_t)s->ndof);
+        if (path) {
+            const double *pf = path->data + (size_t)f * s->ndof;
+            if (tx >= 0)
+                frame[tx] = pf[tx];
+            if (tz >= 0)
+                frame[tz] = pf[tz];
+        }
+        skel_fk(s, frame, pos + (size_t)f * 3 * s->nbones);
+    }
+    free(frame);
+    return pos;
+}
+
+double motion_angle_rms(const mr_motion *a, const mr_motion *b)
+{
+    const mr_skel *s = a->skel;
+    double sum = 0;
+    size_t n = 0;
+    for (int i = 0; i < s->nbones; i++) {
+        const mr_bone *bn = &s->bones[i];
+        for (int k = 0; k < bn->ndof; k++) {
+            if (!skel_dof_is_rotation(bn->dof[k]))
+                continue;
+            int j = bn->dof_offset + k;
+            for (int f = 0; f < a->nframes; f++) {
+                double d = angle_wrap_deg(a->data[(size_t)f * s->ndof + j] -
+                                            b->data[(size_t)f * s->ndof + j]);
+                sum += d * d;
+                n++;
+            }
+        }
+    }
+    return n ? sqrt(sum / (double)n) : 0;
 }

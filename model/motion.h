@@ -47,4 +47,16 @@ int motion_alloc(mr_motion *m, const mr_skel *s, const char *name, int nframes,
  * MR_ENOMEM; on failure *out is zeroed. */
 int motion_resample(const mr_motion *in, double fps, mr_motion *out, mr_err *err);
 
+/* Forward kinematics of every frame of m into a new nframes x nbones x 3
+ * array (frame-major, cm, Y up, as skel_fk; the caller frees). With path
+ * non-NULL (same skeleton and frame count), path's root TX/TZ replace m's
+ * first, so that an error against the original scores the pose, not the
+ * path. NULL when out of memory. */
+double *motion_fk(const mr_motion *m, const mr_motion *path);
+
+/* RMS in degrees over every rotational DOF value of a and b (same skeleton
+ * and frame count), each difference wrapped to (-180, 180]; 0 when there
+ * are none. */
+double motion_angle_rms(const mr_motion *a, const mr_motion *b);
+
 #endif

@@ -8,6 +8,7 @@
 #include <math.h>
 
 #include "analysis/metrics.h"
+#include "core/angle.h"
 
 static void test_rms(void **state)
 {
@@ -24,11 +25,11 @@ static void test_angle_wrap(void **state)
     (void)state;
     double a[1] = {179}, b[1] = {-179};
     assert_true(fabs(metrics_angle_rms_deg(a, b, 1) - 2.0) < 1e-12);
-    assert_true(fabs(metrics_wrap_deg(358.0) - (-2.0)) < 1e-12);
-    assert_true(fabs(metrics_wrap_deg(-180.0) - 180.0) < 1e-12); /* (-180, 180] */
-    assert_true(fabs(metrics_wrap_deg(180.0) - 180.0) < 1e-12);
-    assert_true(fabs(metrics_wrap_deg(725.0) - 5.0) < 1e-12);
-    assert_true(fabs(metrics_wrap_deg(-190.0) - 170.0) < 1e-12);
+    assert_true(fabs(angle_wrap_deg(358.0) - (-2.0)) < 1e-12);
+    assert_true(fabs(angle_wrap_deg(-180.0) - 180.0) < 1e-12); /* (-180, 180] */
+    assert_true(fabs(angle_wrap_deg(180.0) - 180.0) < 1e-12);
+    assert_true(fabs(angle_wrap_deg(725.0) - 5.0) < 1e-12);
+    assert_true(fabs(angle_wrap_deg(-190.0) - 170.0) < 1e-12);
     double c[3] = {10, 170, -90}, d[3] = {-10, -170, 270};
     /* wrapped diffs 20, -20 (340), 0 (-360) -> sqrt(800 / 3) */
     assert_true(fabs(metrics_angle_rms_deg(c, d, 3) - sqrt(800.0 / 3.0)) < 1e-12);

@@ -29,6 +29,7 @@
 #include "core/fileio.h"
 #include "app/pipeline.h"
 #include "model/skel.h"
+#include "core/angle.h"
 
 static char tmp[400];
 
@@ -295,7 +296,7 @@ static void test_baselines(void **state)
                 for (int j = 0; j < nd && same; j++) {
                     if (j == tx || j == ty || j == tz)
                         continue;
-                    same = fabs(metrics_wrap_deg(dec[j] - src[j])) < 1e-9;
+                    same = fabs(angle_wrap_deg(dec[j] - src[j])) < 1e-9;
                 }
                 found = same;
             }
