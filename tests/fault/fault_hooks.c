@@ -38,26 +38,20 @@
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
 
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t n, size_t m);
-void *__real_realloc(void *p, size_t n);
-char *__real_strdup(const char *s);
-char *__real_strndup(const char *s, size_t n);
-void *__real_aligned_alloc(size_t a, size_t n);
-void *__wrap_malloc(size_t n);
-void *__wrap_calloc(size_t n, size_t m);
-void *__wrap_realloc(void *p, size_t n);
-char *__wrap_strdup(const char *s);
-char *__wrap_strndup(const char *s, size_t n);
-void *__wrap_aligned_alloc(size_t a, size_t n);
-void __real_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
-                              double *rms, double *mean);
-void __wrap_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
-                              double *rms, double *mean);
-int __real_reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
-                               double *Xhat, int ldxh, mr_err *err);
-int __wrap_reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int n,
-                               double *Xhat, int ldxh, mr_err *err);
+/* The linker's names for each wrapped function: __real_x is the original,
+ * __wrap_x (below) what the program calls instead. */
+#define DECLARE_WRAP(ret, name, params) ret __real_##name params; ret __wrap_##name params;
+DECLARE_WRAP(void *, malloc, (size_t n))
+DECLARE_WRAP(void *, calloc, (size_t n, size_t m))
+DECLARE_WRAP(void *, realloc, (void *p, size_t n))
+DECLARE_WRAP(char *, strdup, (const char *s))
+DECLARE_WRAP(char *, strndup, (const char *s, size_t n))
+DECLARE_WRAP(void *, aligned_alloc, (size_t a, size_t n))
+DECLARE_WRAP(void, metrics_positions, (const double *P, const double *Q, int nframes, int njoints,
+                                       double *rms, double *mean))
+DECLARE_WRAP(int, reducer_reconstruct, (const reducer *r, int rr, const double *Y, int ldy, int n,
+                                        double *Xhat, int ldxh, mr_err *err))
+#undef DECLARE_WRAP
 
 static long fail_at = -1;
 static long count;
