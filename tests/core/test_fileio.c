@@ -17,12 +17,7 @@
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
-
-static const char *tmpdir(void)
-{
-    const char *t = getenv("MR_TEST_TMP");
-    return t && *t ? t : "out/test-tmp";
-}
+#include "tests/common/testutil.h"
 
 static void test_read_missing(void **state)
 {

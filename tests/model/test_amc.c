@@ -20,12 +20,7 @@
 #include "model/bvh.h"
 #include "core/fileio.h"
 #include "core/lex.h"
-
-static const char *tmpdir(void)
-{
-    const char *t = getenv("MR_TEST_TMP");
-    return t && *t ? t : "out/test-tmp";
-}
+#include "tests/common/testutil.h"
 
 /* ---- a text as an editable array of lines -------------------------------- */
 typedef struct lines {

@@ -12,7 +12,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
+
+#include "tests/common/testutil.h"
 
 #define WALK_NJ 31
 #define WALK_PI 3.14159265358979323846
@@ -147,33 +148,6 @@ out:
     av_frame_free(&fr);
     av_packet_free(&pkt);
     return ret;
-}
-
-static inline int file_exists(const char *p)
-{
-    struct stat sb;
-    return stat(p, &sb) == 0;
-}
-
-static inline const char *tmpdir(void)
-{
-    const char *t = getenv("MR_TEST_TMP");
-    return t && t[0] ? t : "out/test-tmp";
-}
-
-/* Reads a whole file; caller frees. */
-static inline unsigned char *slurp(const char *p, size_t *n)
-{
-    FILE *f = fopen(p, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long sz = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc(sz > 0 ? (size_t)sz : 1);
-    if (b && fread(b, 1, (size_t)sz, f) != (size_t)sz) { free(b); b = NULL; }
-    fclose(f);
-    *n = (size_t)sz;
-    return b;
 }
 
 /* The size of files a and b when both are readable and hold the same
