@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include "app/cfg.h"
+#include "tests/common/testutil.h"
 
 #define MINIMAL \
     "[data]\n" \
@@ -25,16 +26,6 @@
 static int parse(const char *text, cfg *c, mr_err *err)
 {
     return cfg_parse(text, strlen(text), "t.ini", "cfgdir", c, err);
-}
-
-static const char *tmpdir(void)
-{
-    const char *t = getenv("MR_TEST_TMP");
-    if (!t || !*t)
-        t = "out/test-tmp";
-    mkdir("out", 0777);
-    mkdir(t, 0777);
-    return t;
 }
 
 /* ---- the example configs ------------------------------------------------ */
@@ -601,14 +592,6 @@ static void test_line_too_long(void **state)
     assert_int_equal(rc, MR_ECONFIG);
     assert_int_equal(err.line, 7);
     assert_non_null(strstr(err.msg, "line too long: 300 characters"));
-}
-
-static void write_file(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
 }
 
 static void test_load_files(void **state)

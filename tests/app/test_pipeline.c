@@ -17,8 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -29,23 +27,22 @@
 #include "model/motion.h"
 #include "core/fileio.h"
 #include "model/skel.h"
+#include "tests/common/testutil.h"
 
 static char tmp[400];
 static char bin[512];
 static char repo_root[512]; /* the repository root (cwd), for the generated configs */
 
-/* Runs the binary with args, stdout+stderr captured into *out (caller
- * frees); returns the exit status. */
+/* Runs the binary with args (split at spaces), stdout+stderr captured into
+ * *out (caller frees); returns the exit status. */
 static int run_bin(const char *args, char **out)
 {
-    char cmd[2048], log[600];
+    char log[600];
     snprintf(log, sizeof log, "%s/last.log", tmp);
-    snprintf(cmd, sizeof cmd, "%s %s > %s 2>&1", bin, args, log);
-    int st = system(cmd);
-    size_t len;
-    if (out && fio_read_file(log, out, &len, NULL) < 0)
-        *out = NULL;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    int st = spawn_wait(&(spawn_desc){ .prog = bin, .argline = args, .out = log, .err = log }, 0);
+    if (out)
+        *out = slurp(log, NULL);
+    return st;
 }
 
 /* Writes text to path, with every "@/" replaced by the repository root, so
@@ -61,12 +58,6 @@ static void write_text(const char *path, const char *text)
             fputc(*p, f);
     }
     fclose(f);
-}
-
-static int exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
 }
 
 /* A small real study: two training walks, one held-out walk, PCA at two
@@ -171,7 +162,7 @@ static void test_bad_motion_reports_amc_line(void **state)
     snprintf(want, sizeof want, "%s:38: error: bone 'thorax' has 2 values, its dof line declares 3", amc);
     assert_non_null(strstr(out, want));
     free(out);
-    assert_false(exists(outd));
+    assert_false(file_exists(outd));
 }
 
 static void test_dry_run_writes_nothing(void **state)
@@ -186,7 +177,7 @@ static void test_dry_run_writes_nothing(void **state)
     assert_non_null(strstr(out, "would write"));
     assert_non_null(strstr(out, "comparison.mp4"));
     free(out);
-    assert_false(exists(outd));
+    assert_false(file_exists(outd));
 
     /* dims larger than the feature count are found by a dry run too */
     write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
@@ -234,7 +225,7 @@ static void test_full_run_outputs(void **state)
                             "amc/07_01_pca_r10.amc", "amc/07_01_isomap_r4.amc" };
     for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
         snprintf(path, sizeof path, "%s/%s", outd, files[i]);
-        if (!exists(path))
+        if (!file_exists(path))
             fail_msg("missing output %s", path);
     }
     /* no temporary file left anywhere in the output folder */
@@ -352,7 +343,7 @@ static void test_amc_panel(void **state)
     assert_int_equal(run_bin(args, &out), 0);
     free(out);
     snprintf(path, sizeof path, "%s/amcpanel_out/stills/comparison_5.png", tmp);
-    assert_true(exists(path));
+    assert_true(file_exists(path));
 
     /* the 120 fps capture itself has 316 frames, the shown motion 79 */
     write_small_config(cfgp, "amcpanel_out",
@@ -376,13 +367,13 @@ static void test_still_out_of_range(void **state)
     assert_int_equal(run_bin(args, &out), 2);
     assert_non_null(strstr(out, "stills: frame 80 is past the video's last frame (79)"));
     free(out);
-    assert_false(exists(outd));
+    assert_false(file_exists(outd));
 }
 
 /* SIGINT mid-run: exit status 130 (128 + SIGINT), the message says so, and neither the MP4
  * nor any temporary file is left in the output folder. The signal comes
- * half a second in, after start-up and long before a 1280x720 video of
- * 79 frames is done. */
+ * once the run's staging folder <out>/.mocaprender.tmp-<pid> exists: after
+ * start-up and long before a 1280x720 video of 79 frames is done. */
 static void test_interrupt_leaves_nothing(void **state)
 {
     (void)state;
@@ -398,32 +389,23 @@ static void test_interrupt_leaves_nothing(void **state)
     char *w = strstr(text, "width = 320\nheight = 180\n");
     assert_non_null(w);
     memmove(w, w + 25, strlen(w + 25) + 1);
-    FILE *f = fopen(cfgp, "wb");
-    fputs(text, f);
-    fclose(f);
+    write_file(cfgp, text);
     free(text);
 
-    pid_t pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        if (!freopen(logp, "w", stderr))
-            _exit(99);
-        execl(bin, bin, "-q", cfgp, (char *)NULL);
-        _exit(98);
-    }
-    usleep(500 * 1000);
+    const char *args[] = {"-q", cfgp, NULL};
+    pid_t pid = spawn(&(spawn_desc){ .prog = bin, .args = args, .err = logp });
+    char staging[800];
+    snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld", outd, (long)pid);
+    assert_true(wait_for_path(staging, 60));
     kill(pid, SIGINT);
-    int st;
-    assert_int_equal(waitpid(pid, &st, 0), pid);
-    assert_true(WIFEXITED(st));
-    assert_int_equal(WEXITSTATUS(st), 130);
+    assert_int_equal(wait_exit(pid, 60), 130);
     char *log;
     assert_int_equal(fio_read_file(logp, &log, &len, NULL), 0);
     assert_non_null(strstr(log, "error: interrupted"));
     free(log);
     char mp4[700];
     snprintf(mp4, sizeof mp4, "%s/comparison.mp4", outd);
-    assert_false(exists(mp4));
+    assert_false(file_exists(mp4));
     DIR *d = opendir(outd);
     if (d) {
         for (struct dirent *e; (e = readdir(d));) {
@@ -452,15 +434,8 @@ static void test_unwritable_output(void **state)
 
 int main(void)
 {
-    const char *t = getenv("MR_TEST_TMP");
-    const char *b = getenv("MR_TEST_BIN");
-    snprintf(tmp, sizeof tmp, "%s/pipeline", t ? t : "out/test-tmp");
-    snprintf(bin, sizeof bin, "%s", b ? b : "out/bin/mocaprender");
-    if (!getcwd(repo_root, sizeof repo_root))
-        return 1;
-    char cmd[2 * sizeof tmp + 32];
-    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", tmp, tmp);
-    if (system(cmd) != 0)
+    if (!getcwd(repo_root, sizeof repo_root) || !scratch_dir("pipeline", tmp, sizeof tmp) ||
+        !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin))
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_version_usage),
