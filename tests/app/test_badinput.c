@@ -23,15 +23,14 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/fileio.h"
+#include "tests/common/testutil.h"
 
 static char root[512];
 static char tmp[sizeof root + 400];
@@ -378,14 +377,6 @@ static void write_mutation(const bad *bc, lines *L, const char *path)
     fclose(f);
 }
 
-static void write_file(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
 /* The base config expanded: {ASF}, {TRAIN}, {TEST}, {METHODS}. */
 static char *expand_base(const char *asf, const char *train, const char *test, const char *methods)
 {
@@ -414,34 +405,9 @@ static char *expand_base(const char *asf, const char *train, const char *test, c
 
 /* ---- running ------------------------------------------------------------ */
 
-/* The sorted names in dir, joined by '/'. */
-static char *listing(const char *dir)
-{
-    struct dirent **ents;
-    int n = scandir(dir, &ents, NULL, alphasort);
-    assert_true(n >= 0);
-    size_t cap = 64, len = 0;
-    char *s = calloc(1, cap);
-    for (int i = 0; i < n; i++) {
-        size_t l = strlen(ents[i]->d_name);
-        if (len + l + 2 > cap) {
-            cap = 2 * (len + l + 2);
-            s = realloc(s, cap);
-        }
-        memcpy(s + len, ents[i]->d_name, l);
-        len += l;
-        s[len++] = '/';
-        s[len] = 0;
-        free(ents[i]);
-    }
-    free(ents);
-    return s;
-}
-
 static int run_case(const bad *bc)
 {
     char dir[sizeof tmp + 100], path[sizeof dir + 100], cfgp[sizeof dir + 100], args[3000], logp[sizeof dir + 8];
-    char cmd[sizeof dir + sizeof bin + sizeof args + sizeof logp + 32];
     snprintf(dir, sizeof dir, "%s/%s", tmp, bc->name);
     mkdir(dir, 0777);
     /* helpers every case may name: a folder where a file is expected, and a
@@ -506,15 +472,13 @@ static int run_case(const bad *bc)
         snprintf(args, sizeof args, "%s", cfgp);
     }
 
-    char *before = listing(dir);
+    char *before = list_dir(dir);
     snprintf(logp, sizeof logp, "%s.log", dir);
-    snprintf(cmd, sizeof cmd, "cd %s && %s %s > %s 2>&1", dir, bin, args, logp);
-    int st = system(cmd);
-    int code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    char *out = NULL;
-    size_t len;
-    assert_int_equal(fio_read_file(logp, &out, &len, NULL), 0);
-    char *after = listing(dir);
+    int code = spawn_wait(&(spawn_desc){ .prog = bin, .argline = args, .cwd = dir, .out = logp,
+                                         .err = logp }, 0);
+    char *out = slurp(logp, NULL);
+    assert_non_null(out);
+    char *after = list_dir(dir);
 
     /* the location: the bad file (the case's file, or for the INI kind the
      * config; for CLI cases the program) */
@@ -569,22 +533,9 @@ static void test_table(void **state)
 
 int main(void)
 {
-    const char *t = getenv("MR_TEST_TMP");
-    const char *b = getenv("MR_TEST_BIN");
-    if (!getcwd(root, sizeof root))
-        return 1;
     /* absolute: each case runs in its own folder */
-    if (t && t[0] == '/')
-        snprintf(tmp, sizeof tmp, "%s/badinput", t);
-    else
-        snprintf(tmp, sizeof tmp, "%s/%s/badinput", root, t ? t : "out/test-tmp");
-    if (b && b[0] == '/')
-        snprintf(bin, sizeof bin, "%s", b);
-    else
-        snprintf(bin, sizeof bin, "%s/%s", root, b ? b : "out/bin/mocaprender");
-    char cmd[2 * sizeof tmp + 32];
-    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", tmp, tmp);
-    if (system(cmd) != 0)
+    if (!getcwd(root, sizeof root) || !scratch_dir("badinput", tmp, sizeof tmp) ||
+        !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin))
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_table),

@@ -25,7 +25,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -33,83 +32,31 @@
 #include <string.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
-#include "core/fileio.h"
+#include "tests/common/testutil.h"
 
 static char root[512];
 static char tmp[sizeof root + 200];
 static char bin[sizeof root + 200];
 static char fbin[sizeof root + 200];
 
-static int exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
-static char *slurp(const char *path)
-{
-    char *b = NULL;
-    size_t n;
-    if (fio_read_file(path, &b, &n, NULL) < 0)
-        return NULL;
-    return b;
-}
-
-static void write_file(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
-/* Starts prog with args (NULL-terminated) and the environment variable
- * env ("NAME=value" or NULL); stdout and stderr go to log. */
-static pid_t spawn2(const char *prog, const char *const *args, const char *env,
-                    const char *env2, const char *log)
-{
-    pid_t pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        if (!freopen(log, "w", stderr) || dup2(2, 1) < 0)
-            _exit(99);
-        if (env)
-            putenv((char *)env);
-        if (env2)
-            putenv((char *)env2);
-        const char *argv[16];
-        int n = 0;
-        argv[n++] = prog;
-        for (int i = 0; args[i] && n < 15; i++)
-            argv[n++] = args[i];
-        argv[n] = NULL;
-        execv(prog, (char *const *)argv);
-        _exit(98);
-    }
-    return pid;
-}
-
-static pid_t spawn(const char *prog, const char *const *args, const char *env, const char *log)
-{
-    return spawn2(prog, args, env, NULL, log);
-}
-
-/* Runs to the end: the exit status, or 128 + the signal when killed (so a
- * crash shows as 134, 139, ...). */
-static int wait_status(pid_t pid)
-{
-    int st;
-    assert_int_equal(waitpid(pid, &st, 0), pid);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st) + 1000;
-}
-
+/* Runs prog with args (NULL-terminated) and the environment variable env
+ * ("NAME=value" or NULL) to the end, stdout and stderr into log: the exit
+ * status, or WAIT_SIGNALED + the signal when killed (a crash shows as
+ * 1134, 1139, ...). */
 static int run(const char *prog, const char *const *args, const char *env, const char *log)
 {
-    return wait_status(spawn(prog, args, env, log));
+    const char *envv[] = {env, NULL};
+    return spawn_wait(&(spawn_desc){ .prog = prog, .args = args, .env = envv, .out = log,
+                                     .err = log }, 0);
+}
+
+/* Starts bin with args, stdout and stderr into log, without waiting. */
+static pid_t start(const char *const *args, const char *log)
+{
+    return spawn(&(spawn_desc){ .prog = bin, .args = args, .out = log, .err = log });
 }
 
 /* A config of the 07 walks: train 07_02, test 07_01 at fps, the method
@@ -134,31 +81,21 @@ static void write_config(const char *path, int fps, const char *methods, const c
     write_config_out(path, fps, methods, out_dir, "", video);
 }
 
-/* The names in dir (sorted, joined by '/'); "" when dir does not exist. */
-static char *listing(const char *dir)
-{
-    struct dirent **ents;
-    int n = scandir(dir, &ents, NULL, alphasort);
-    char *s = calloc(1, 4096);
-    assert_non_null(s);
-    for (int i = 0; i < n; i++) {
-        if (strlen(s) + strlen(ents[i]->d_name) + 2 < 4096) {
-            strcat(s, ents[i]->d_name);
-            strcat(s, "/");
-        }
-        free(ents[i]);
-    }
-    if (n >= 0)
-        free(ents);
-    return s;
-}
-
 /* The staging folder of a running process, if it exists yet. */
 static int staging_exists(const char *out_dir, pid_t pid)
 {
     char p[sizeof tmp + 300];
     snprintf(p, sizeof p, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
-    return exists(p);
+    return file_exists(p);
+}
+
+/* Whether the folder dir holds the video's temporary file. */
+static int has_video_part(void *dir)
+{
+    char *l = list_dir(dir);
+    int found = strstr(l, ".mp4.tmp-") != NULL;
+    free(l);
+    return found;
 }
 
 /* Waits (up to 60 s) until the video's temporary file appears in the
@@ -167,15 +104,7 @@ static int wait_for_video_part(const char *out_dir, pid_t pid)
 {
     char d[sizeof tmp + 300];
     snprintf(d, sizeof d, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
-    for (int i = 0; i < 6000; i++) {
-        char *l = listing(d);
-        int found = strstr(l, ".mp4.tmp-") != NULL;
-        free(l);
-        if (found)
-            return 1;
-        usleep(10 * 1000);
-    }
-    return 0;
+    return wait_until(has_video_part, d, 60);
 }
 
 /* ---- numerical trouble ---------------------------------------------------- */
@@ -229,14 +158,14 @@ static void test_numerical_trouble(void **state)
         write_config(cfgp, 10, nc->methods, outd, NULL);
         const char *args[] = {"-q", cfgp, NULL};
         int st = run(nc->env ? fbin : bin, args, nc->env, log);
-        char *out = slurp(log);
+        char *out = slurp(log, NULL);
         char want[sizeof cfgp + 64];
         snprintf(want, sizeof want, "%s:%d: error: ", cfgp, nc->line);
         int ok = st == nc->status && out && strstr(out, want) && strstr(out, nc->want) &&
-                 !exists(outd);
+                 !file_exists(outd);
         if (!ok) {
             fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'; "
-                    "got:\n%s\n", nc->name, st, nc->status, exists(outd) ? "exists" : "absent",
+                    "got:\n%s\n", nc->name, st, nc->status, file_exists(outd) ? "exists" : "absent",
                     want, nc->want, out ? out : "(none)");
             failed++;
         }
@@ -267,16 +196,16 @@ static void test_disk_full(void **state)
     int st = run(bin, a1, NULL, log);
     char csv[sizeof mnt + 32];
     snprintf(csv, sizeof csv, "%s/errors.csv", mnt);
-    char *before = slurp(csv);
-    char *list_before = listing(mnt);
+    char *before = slurp(csv, NULL);
+    char *list_before = list_dir(mnt);
     /* run 2: nine reconstructed motions (about 80 KB each) do not */
     write_config(cfg2, 30, "[pca]\ndims = 1 2 3\n[kpca]\ndims = 2 3 4\n[isomap]\ndims = 2 3 4",
                  mnt, NULL);
     const char *a2[] = {"-q", cfg2, NULL};
     int st2 = run(bin, a2, NULL, log);
-    char *out = slurp(log);
-    char *after = slurp(csv);
-    char *list_after = listing(mnt);
+    char *out = slurp(log, NULL);
+    char *after = slurp(csv, NULL);
+    char *list_after = list_dir(mnt);
     umount2(mnt, MNT_DETACH);
     assert_int_equal(st, 0);
     assert_non_null(before);
@@ -309,18 +238,17 @@ static void write_long_config(const char *path, const char *out_dir)
 static void test_folder_disappears(void **state)
 {
     (void)state;
-    char cfgp[sizeof tmp + 32], outd[sizeof tmp + 32], log[sizeof tmp + 32], cmd[3 * sizeof tmp];
+    char cfgp[sizeof tmp + 32], outd[sizeof tmp + 32], log[sizeof tmp + 32];
     snprintf(cfgp, sizeof cfgp, "%s/gone.ini", tmp);
     snprintf(outd, sizeof outd, "%s/gone_out", tmp);
     snprintf(log, sizeof log, "%s/gone.log", tmp);
     write_long_config(cfgp, outd);
     const char *args[] = {"-q", cfgp, NULL};
-    pid_t pid = spawn(bin, args, NULL, log);
+    pid_t pid = start(args, log);
     int mid = wait_for_video_part(outd, pid);
-    snprintf(cmd, sizeof cmd, "rm -rf %s", outd);
-    assert_int_equal(system(cmd), 0);
-    int st = wait_status(pid);
-    char *out = slurp(log);
+    assert_int_equal(remove_tree(outd), 0);
+    int st = wait_exit(pid, 60);
+    char *out = slurp(log, NULL);
     if (!mid || st != 1)
         fprintf(stderr, "folder removed mid-run (%s): status %d, output:\n%s\n",
                 mid ? "during the video" : "never saw the video start", st, out);
@@ -328,7 +256,7 @@ static void test_folder_disappears(void **state)
     assert_int_equal(st, 1);
     assert_non_null(strstr(out, "error: "));
     assert_non_null(strstr(out, "No such file or directory"));
-    assert_false(exists(outd)); /* not recreated, nothing left */
+    assert_false(file_exists(outd)); /* not recreated, nothing left */
     free(out);
 }
 
@@ -347,13 +275,13 @@ static void interrupt_case(int sig, int want_status)
     write_file(keep, "an earlier run's table\n");
     write_long_config(cfgp, outd);
     const char *args[] = {"-q", cfgp, NULL};
-    pid_t pid = spawn(bin, args, NULL, log);
+    pid_t pid = start(args, log);
     int mid = wait_for_video_part(outd, pid);
     kill(pid, sig);
-    int st = wait_status(pid);
-    char *out = slurp(log);
-    char *list = listing(outd);
-    char *kept = slurp(keep);
+    int st = wait_exit(pid, 60);
+    char *out = slurp(log, NULL);
+    char *list = list_dir(outd);
+    char *kept = slurp(keep, NULL);
     if (!mid || st != want_status)
         fprintf(stderr, "signal %d: status %d (want %d), output:\n%s\n", sig, st, want_status, out);
     assert_true(mid);
@@ -387,7 +315,7 @@ static void out_listing(const char *od, char *buf, size_t cap)
     char amc[sizeof tmp + 200], stills[sizeof tmp + 200];
     snprintf(amc, sizeof amc, "%s/amc", od);
     snprintf(stills, sizeof stills, "%s/stills", od);
-    char *l = listing(od), *la = listing(amc), *ls = listing(stills);
+    char *l = list_dir(od), *la = list_dir(amc), *ls = list_dir(stills);
     snprintf(buf, cap, "%s|%s|%s", l, la, ls);
     free(l);
     free(la);
@@ -405,10 +333,10 @@ static void out_listing(const char *od, char *buf, size_t cap)
 static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, long stride,
                        const char *ref_list, int *nfail, int *nok)
 {
-    char dir[sizeof tmp + 64], env[sizeof dir + 64], log[sizeof dir + 16], cmd[2 * sizeof dir + 32];
+    char dir[sizeof tmp + 64], env[sizeof dir + 64], log[sizeof dir + 16];
     snprintf(dir, sizeof dir, "%s/%s", tmp, name);
-    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(remove_tree(dir), 0);
+    assert_int_equal(make_dirs(dir), 0);
     snprintf(env, sizeof env, "MR_FAULT_SWEEP=%ld:%ld:%ld:%s", lo, hi, stride, dir);
     snprintf(log, sizeof log, "%s.log", dir);
     const char *a[] = {"-q", "-o", "out", cfgp, NULL};
@@ -424,14 +352,14 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, lon
         nres++;
         char p[sizeof dir + 64], od[sizeof dir + 64];
         snprintf(p, sizeof p, "%s/%ld/log", dir, n);
-        char *out = slurp(p);
+        char *out = slurp(p, NULL);
         snprintf(p, sizeof p, "%s/%ld/count", dir, n);
-        char *c = slurp(p);
+        char *c = slurp(p, NULL);
         long made = c ? atol(c) : -1;
         free(c);
         snprintf(od, sizeof od, "%s/%ld/out", dir, n);
         int sane = out && !strstr(out, "Sanitizer") && !strstr(out, "runtime error");
-        int ok = sane && (st == 1 || st == 2) && strstr(out, "error: ") && !exists(od);
+        int ok = sane && (st == 1 || st == 2) && strstr(out, "error: ") && !file_exists(od);
         if (ok && strstr(out, "out of memory"))
             oom++;
         if (sane && st == 0) {
@@ -443,7 +371,7 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, lon
         }
         if (!ok) {
             fprintf(stderr, "MR_FAULT_ALLOC=%ld: status %d (%ld allocations), output folder %s, "
-                    "output:\n%.3000s\n", n, st, made, exists(od) ? "exists" : "absent",
+                    "output:\n%.3000s\n", n, st, made, file_exists(od) ? "exists" : "absent",
                     out ? out : "(none)");
             (*nfail)++;
         }
@@ -459,10 +387,9 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, lon
 static long alloc_count(const char *cfgp, const char *name, char *ref, size_t refcap)
 {
     char dir[sizeof tmp + 64], cnt[sizeof dir + 16], env[sizeof cnt + 32], log[sizeof dir + 16];
-    char cmd[2 * sizeof dir + 32];
     snprintf(dir, sizeof dir, "%s/%s_count", tmp, name);
-    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(remove_tree(dir), 0);
+    assert_int_equal(make_dirs(dir), 0);
     snprintf(cnt, sizeof cnt, "%s/count", dir);
     snprintf(env, sizeof env, "MR_FAULT_COUNT=%s", cnt);
     snprintf(log, sizeof log, "%s/log", dir);
@@ -471,12 +398,12 @@ static long alloc_count(const char *cfgp, const char *name, char *ref, size_t re
     const char *a[] = {"-q", "-o", od, cfgp, NULL};
     int st = run(fbin, a, env, log);
     if (st != 0) {
-        char *out = slurp(log);
+        char *out = slurp(log, NULL);
         fprintf(stderr, "the counting run failed (%d):\n%s\n", st, out);
         free(out);
     }
     assert_int_equal(st, 0);
-    char *c = slurp(cnt);
+    char *c = slurp(cnt, NULL);
     assert_non_null(c);
     long n = atol(c);
     free(c);
@@ -534,22 +461,15 @@ static void test_alloc_failure(void **state)
 
 int main(void)
 {
-    const char *t = getenv("MR_TEST_TMP");
-    const char *b = getenv("MR_TEST_BIN");
-    const char *fb = getenv("MR_TEST_FAULT_BIN");
-    if (!getcwd(root, sizeof root))
+    if (!getcwd(root, sizeof root) ||
+        !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin) ||
+        !env_path("MR_TEST_FAULT_BIN", "out/bin/mocaprender-fault", fbin, sizeof fbin))
         return 1;
-    if (t && t[0] == '/')
-        snprintf(tmp, sizeof tmp, "%s/faults", t);
-    else
-        snprintf(tmp, sizeof tmp, "%s/%s/faults", root, t ? t : "out/test-tmp");
-    snprintf(bin, sizeof bin, "%s%s%s", b && b[0] == '/' ? "" : root, b && b[0] == '/' ? "" : "/",
-             b ? b : "out/bin/mocaprender");
-    snprintf(fbin, sizeof fbin, "%s%s%s", fb && fb[0] == '/' ? "" : root,
-             fb && fb[0] == '/' ? "" : "/", fb ? fb : "out/bin/mocaprender-fault");
-    char cmd[3 * sizeof tmp + 64];
-    snprintf(cmd, sizeof cmd, "umount %s/full 2>/dev/null; rm -rf %s && mkdir -p %s", tmp, tmp, tmp);
-    if (system(cmd) != 0)
+    /* a tmpfs an interrupted earlier run left mounted */
+    char full[sizeof tmp + 64];
+    snprintf(full, sizeof full, "%s/faults/full", tmpdir());
+    umount2(full, MNT_DETACH);
+    if (!scratch_dir("faults", tmp, sizeof tmp))
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_numerical_trouble),

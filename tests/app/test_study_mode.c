@@ -30,6 +30,7 @@
 #include "app/pipeline.h"
 #include "model/skel.h"
 #include "core/angle.h"
+#include "tests/common/testutil.h"
 
 static char tmp[400];
 
@@ -114,11 +115,7 @@ static cJSON *g_first; /* the unperturbed run, shared by the tests */
 static int setup(void **state)
 {
     (void)state;
-    const char *t = getenv("MR_TEST_TMP");
-    snprintf(tmp, sizeof tmp, "%s/study", t && *t ? t : "out/test-tmp");
-    char cmd[512];
-    snprintf(cmd, sizeof cmd, "mkdir -p %s", tmp);
-    if (system(cmd) != 0)
+    if (!scratch_dir("study", tmp, sizeof tmp))
         return -1;
     char out[500];
     snprintf(out, sizeof out, "%s/a", tmp);
@@ -352,9 +349,7 @@ static void test_inner_cv_blind_to_held_out(void **state)
     (void)state;
     char dir[500], amc[600], out[500];
     snprintf(dir, sizeof dir, "%s/perturbed", tmp);
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(make_dirs(dir), 0);
     snprintf(amc, sizeof amc, "%s/07_01.amc", dir);
     write_perturbed(amc);
     snprintf(out, sizeof out, "%s/b", tmp);
