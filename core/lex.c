@@ -1,7 +1,8 @@
-/* lex: the text scanning the ASF, AMC and BVH parsers share. */
+/* lex: the text scanning the ASF, AMC and BVH parsers share (see lex.h). */
 #include "core/lex.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,7 +19,8 @@ static int lower(int c)
     return (c >= 'A' && c <= 'Z') ? c + 32 : c;
 }
 
-static int match_word(const char *p, const char *end, const char *w)
+/* 1 if [p, end) starts with the lower-case word w, ignoring case. */
+static int starts_with_word(const char *p, const char *end, const char *w)
 {
     size_t n = strlen(w);
     if ((size_t)(end - p) < n)
@@ -27,6 +29,63 @@ static int match_word(const char *p, const char *end, const char *w)
         if (lower((unsigned char)p[i]) != w[i])
             return 0;
     return 1;
+}
+
+/* "inf", "infinity" or "nan" at p (after the sign): the end, or NULL. */
+static const char *scan_special(const char *p, const char *end, int neg, double *out)
+{
+    if (starts_with_word(p, end, "infinity")) {
+        *out = neg ? -HUGE_VAL : HUGE_VAL;
+        return p + 8;
+    }
+    if (starts_with_word(p, end, "inf")) {
+        *out = neg ? -HUGE_VAL : HUGE_VAL;
+        return p + 3;
+    }
+    if (starts_with_word(p, end, "nan")) {
+        *out = NAN;
+        return p + 3;
+    }
+    return NULL;
+}
+
+/* The exponent at p (*p is 'e' or 'E'): adds it to *exp10 and returns its
+ * end; returns p itself when no digits follow (the 'e' is not taken). */
+static const char *scan_exponent(const char *p, const char *end, int *exp10)
+{
+    const char *q = p + 1;
+    int eneg = 0;
+    long ev = 0;
+    if (q < end && (*q == '+' || *q == '-')) {
+        eneg = *q == '-';
+        q++;
+    }
+    if (q >= end || (unsigned)(*q - '0') >= 10)
+        return p;
+    while (q < end && (unsigned)(*q - '0') < 10) {
+        if (ev < 100000)
+            ev = ev * 10 + (*q - '0');
+        q++;
+    }
+    *exp10 += (int)(eneg ? -ev : ev);
+    return q;
+}
+
+/* The slow path: strtod on a NUL-terminated copy of exactly [s, e). */
+static void scan_strtod(const char *s, const char *e, double *out)
+{
+    size_t n = (size_t)(e - s);
+    char small[64];
+    char *copy = n < sizeof small ? small : malloc(n + 1);
+    if (!copy) {
+        *out = NAN; /* cannot happen in practice; keep the token consumed */
+        return;
+    }
+    memcpy(copy, s, n);
+    copy[n] = 0;
+    *out = strtod(copy, NULL);
+    if (copy != small)
+        free(copy);
 }
 
 const char *lex_scan_double(const char *p, const char *end, double *out)
@@ -45,21 +104,8 @@ const char *lex_scan_double(const char *p, const char *end, double *out)
         neg = *p == '-';
         p++;
     }
-    if (p < end && (*p == 'i' || *p == 'I' || *p == 'n' || *p == 'N')) {
-        if (match_word(p, end, "infinity")) {
-            *out = neg ? -HUGE_VAL : HUGE_VAL;
-            return p + 8;
-        }
-        if (match_word(p, end, "inf")) {
-            *out = neg ? -HUGE_VAL : HUGE_VAL;
-            return p + 3;
-        }
-        if (match_word(p, end, "nan")) {
-            *out = NAN;
-            return p + 3;
-        }
-        return NULL;
-    }
+    if (p < end && (*p == 'i' || *p == 'I' || *p == 'n' || *p == 'N'))
+        return scan_special(p, end, neg, out);
     while (p < end && (unsigned)(*p - '0') < 10) {
         unsigned d = (unsigned)(*p - '0');
         if (nsig < 19) {
@@ -95,24 +141,8 @@ const char *lex_scan_double(const char *p, const char *end, double *out)
     }
     if (ndig == 0)
         return NULL;
-    if (p < end && (*p == 'e' || *p == 'E')) {
-        const char *q = p + 1;
-        int eneg = 0;
-        long ev = 0;
-        if (q < end && (*q == '+' || *q == '-')) {
-            eneg = *q == '-';
-            q++;
-        }
-        if (q < end && (unsigned)(*q - '0') < 10) {
-            while (q < end && (unsigned)(*q - '0') < 10) {
-                if (ev < 100000)
-                    ev = ev * 10 + (*q - '0');
-                q++;
-            }
-            exp10 += (int)(eneg ? -ev : ev);
-            p = q;
-        }
-    }
+    if (p < end && (*p == 'e' || *p == 'E'))
+        p = scan_exponent(p, end, &exp10);
     if (!dropped && mant < (UINT64_C(1) << 53) && exp10 >= -22 && exp10 <= 22) {
         double v = (double)mant;
         if (exp10 < 0)
@@ -120,28 +150,93 @@ const char *lex_scan_double(const char *p, const char *end, double *out)
         else
             v *= pow10_tab[exp10];
         *out = neg ? -v : v;
-        return p;
-    }
-    if (mant == 0 && !dropped) {
+    } else if (mant == 0 && !dropped) {
         *out = neg ? -0.0 : 0.0;
-        return p;
-    }
-    {
-        /* Slow path: strtod on a NUL-terminated copy of exactly this token. */
-        size_t n = (size_t)(p - s);
-        char small[64];
-        char *copy = n < sizeof small ? small : malloc(n + 1);
-        if (!copy) {
-            *out = NAN; /* cannot happen in practice; keep the token consumed */
-            return p;
-        }
-        memcpy(copy, s, n);
-        copy[n] = 0;
-        *out = strtod(copy, NULL);
-        if (copy != small)
-            free(copy);
+    } else {
+        scan_strtod(s, p, out);
     }
     return p;
+}
+
+int lex_word_double(const char *ws, const char *we, double *v)
+{
+    const char *e = lex_scan_double(ws, we, v);
+    return e && e == we ? 0 : -1;
+}
+
+int lex_number(const char **p, const char *end, double *v, const char **ns)
+{
+    const char *s = lex_skip_blanks(*p, end);
+    if (s == end || lex_is_eol(*s)) {
+        *p = s;
+        return 0;
+    }
+    *ns = s;
+    const char *e = lex_scan_double(s, end, v);
+    if (!e || (e < end && !lex_is_blank(*e) && !lex_is_eol(*e)))
+        return -1;
+    *p = e;
+    return 1;
+}
+
+int lex_err_number(mr_err *err, const char *name, int line, const char *ws, const char *we,
+                   const char *fmt, ...)
+{
+    char what[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    return mr_err_set(err, MR_ENUMBER, name, line, "%s: '%.*s' is not a number", what,
+                      LEX_TOKF(ws, we));
+}
+
+int lex_word(const char **p, const char *end, const char **ws, const char **we)
+{
+    const char *s = lex_skip_blanks(*p, end);
+    if (s >= end || lex_is_eol(*s)) {
+        *p = s;
+        return 0;
+    }
+    *ws = s;
+    *we = *p = lex_word_end(s, end);
+    return 1;
+}
+
+int lex_eq(const char *ws, const char *we, const char *w)
+{
+    size_t n = strlen(w);
+    return (size_t)(we - ws) == n && memcmp(ws, w, n) == 0;
+}
+
+int lex_ieq(const char *ws, const char *we, const char *w)
+{
+    size_t n = strlen(w);
+    if ((size_t)(we - ws) != n)
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        if (lower((unsigned char)ws[i]) != lower((unsigned char)w[i]))
+            return 0;
+    return 1;
+}
+
+int lex_find(const char *ws, const char *we, const char *const *words, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (lex_ieq(ws, we, words[i]))
+            return i;
+    return -1;
+}
+
+char *lex_dup(const char *ws, const char *we)
+{
+    size_t n = (size_t)(we - ws);
+    char *s = malloc(n + 1);
+    if (s) {
+        memcpy(s, ws, n);
+        s[n] = 0;
+    }
+    return s;
 }
 
 int lex_format_double(char *dst, size_t cap, double value, int digits)
@@ -179,6 +274,54 @@ int lex_next_line(const char **p, const char *end, const char **ls, const char *
     }
     *p = q;
     return 1;
+}
+
+int lex_cursor_line(lex_cursor *c, const char **ls, const char **le)
+{
+    int line = c->line;
+    if (!lex_next_line(&c->p, c->end, ls, le))
+        return 0;
+    if (*le < c->end)
+        c->line++; /* the line had a terminator */
+    return line;
+}
+
+/* Moves past the line end at p (LF, CRLF or CR). */
+static const char *skip_eol(const char *p, const char *end)
+{
+    if (*p == '\r' && p + 1 < end && p[1] == '\n')
+        return p + 2;
+    return p + 1;
+}
+
+static int is_punct(const char *punct, char c)
+{
+    return punct && c && strchr(punct, c);
+}
+
+int lex_cursor_token(lex_cursor *c, const char *punct, const char **ts, const char **te)
+{
+    const char *p = c->p, *end = c->end;
+    for (;;) {
+        p = lex_skip_blanks(p, end);
+        if (p >= end) {
+            c->p = p;
+            return 0;
+        }
+        if (!lex_is_eol(*p))
+            break;
+        p = skip_eol(p, end);
+        c->line++;
+    }
+    *ts = p;
+    if (is_punct(punct, *p)) {
+        p++;
+    } else {
+        while (p < end && !lex_is_blank(*p) && !lex_is_eol(*p) && !is_punct(punct, *p))
+            p++;
+    }
+    *te = c->p = p;
+    return c->line;
 }
 
 int lex_is_text(const char *buf, size_t len, size_t *bad_off)

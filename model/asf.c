@@ -1,116 +1,113 @@
-/* asf: Acclaim skeleton file parser (line based, from memory). */
+/* asf: Acclaim skeleton file parser, line by line from memory: a driver
+ * (asf_parse) feeds each line to the reader of the current section
+ * (:version, :name, :units, :documentation, :root, :bonedata, :hierarchy),
+ * then orders the bones parents first and finishes the skeleton. */
 #include "model/asf.h"
 
+#include <limits.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
+#include "core/vec.h"
 
 #define RAD2DEG (180.0 / 3.14159265358979323846)
+
+enum { SEC_NONE, SEC_UNITS, SEC_DOC, SEC_ROOT, SEC_BONEDATA, SEC_HIER, SEC_OTHER };
 
 typedef struct asf_state {
     const char *name;   /* for messages */
     mr_err *err;
     int line;           /* current 1-based line */
-    mr_bone *bones;     /* bones[0] is the root */
+    mr_skel *s;         /* the skeleton being filled; its bones come at the end */
+    mr_bone *bones;     /* bones[0] is the root, then :bonedata order */
     int *bone_line;     /* line where each bone began */
-    int nbones, cap;
+    int nbones, cap, line_cap;
+    char *doc;          /* :documentation lines joined with '\n' (NUL-terminated) */
+    int doc_len, doc_cap;
+    int sec;            /* SEC_* of the section being read */
+    int in_bone;        /* inside a bonedata begin ... end block */
+    int in_limits;      /* the last bone key was limits: "(min max)" lines may follow */
+    int in_hier, hier_done;
+    int saw_root, saw_bonedata, radians;
 } asf_state;
 
-static int is_ws(char c)
+/* One line, its '#' comment cut, with a read position and the current word. */
+typedef struct asf_line {
+    const char *ls, *le;
+    const char *q;
+    const char *ts, *te;
+} asf_line;
+
+static int next_word(asf_line *l)
 {
-    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+    return lex_word(&l->q, l->le, &l->ts, &l->te);
 }
 
-/* Next whitespace-separated token in [*q, le). */
-static int next_tok(const char **q, const char *le, const char **ts, const char **te)
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(asf_state *st, int code, const char *fmt, ...)
 {
-    const char *p = *q;
-    while (p < le && is_ws(*p))
-        p++;
-    if (p >= le) {
-        *q = p;
-        return 0;
-    }
-    *ts = p;
-    while (p < le && !is_ws(*p))
-        p++;
-    *te = p;
-    *q = p;
-    return 1;
+    va_list ap;
+    va_start(ap, fmt);
+    int r = mr_err_setv(st->err, code, st->name, st->line, fmt, ap);
+    va_end(ap);
+    return r;
 }
 
-static int tok_eq(const char *ts, const char *te, const char *w)
+static int nomem(asf_state *st)
 {
-    size_t n = strlen(w);
-    if ((size_t)(te - ts) != n)
-        return 0;
-    for (size_t i = 0; i < n; i++) {
-        char a = ts[i], b = w[i];
-        if (a >= 'A' && a <= 'Z')
-            a = (char)(a + 32);
-        if (a != b)
-            return 0;
-    }
-    return 1;
+    return fail(st, MR_ENOMEM, "out of memory");
 }
 
-static char *tok_dup(const char *ts, const char *te)
+static const char *bname(const mr_bone *b)
 {
-    size_t n = (size_t)(te - ts);
-    char *s = malloc(n + 1);
-    if (s) {
-        memcpy(s, ts, n);
-        s[n] = 0;
-    }
-    return s;
+    return b->name ? b->name : "?";
 }
 
-/* Parses a whole token as a finite number. */
-static int tok_num(asf_state *st, const char *ts, const char *te, double *v, const char *what)
+/* ---- values ------------------------------------------------------------- */
+
+/* Parses the current word as a finite number, bounded by LEX_MAX_ABS except
+ * for an id (which has its own check). */
+static int word_num(asf_state *st, const asf_line *l, double *v, const char *what)
 {
-    const char *e = lex_scan_double(ts, te, v);
-    if (!e || e != te)
-        return mr_err_set(st->err, MR_ENUMBER, st->name, st->line, "%s: '%.*s' is not a number",
-                          what, (int)(te - ts > 40 ? 40 : te - ts), ts);
+    if (lex_word_double(l->ts, l->te, v) < 0)
+        return lex_err_number(st->err, st->name, st->line, l->ts, l->te, "%s", what);
     if (!isfinite(*v))
-        return mr_err_set(st->err, MR_ENONFINITE, st->name, st->line, "%s: value '%.*s' is not finite",
-                          what, (int)(te - ts > 40 ? 40 : te - ts), ts);
-    if (fabs(*v) > LEX_MAX_ABS && strcmp(what, "id") != 0) /* ids have their own check */
-        return mr_err_set(st->err, MR_ERANGE, st->name, st->line,
-                          "%s: value '%.*s' has an absurd magnitude (more than %g)", what,
-                          (int)(te - ts > 40 ? 40 : te - ts), ts, LEX_MAX_ABS);
+        return fail(st, MR_ENONFINITE, "%s: value '%.*s' is not finite", what,
+                    LEX_TOKF(l->ts, l->te));
+    if (fabs(*v) > LEX_MAX_ABS && strcmp(what, "id") != 0)
+        return fail(st, MR_ERANGE, "%s: value '%.*s' has an absurd magnitude (more than %g)", what,
+                    LEX_TOKF(l->ts, l->te), LEX_MAX_ABS);
     return 0;
 }
 
 /* Reads exactly n numbers from the rest of the line. */
-static int read_nums(asf_state *st, const char **q, const char *le, double *v, int n,
-                     const char *what)
+static int read_nums(asf_state *st, asf_line *l, double *v, int n, const char *what)
 {
-    const char *ts, *te;
     for (int i = 0; i < n; i++) {
-        if (!next_tok(q, le, &ts, &te))
-            return mr_err_set(st->err, MR_ECOUNT, st->name, st->line,
-                              "%s needs %d values, found %d", what, n, i);
-        int r = tok_num(st, ts, te, &v[i], what);
+        if (!next_word(l))
+            return fail(st, MR_ECOUNT, "%s needs %d values, found %d", what, n, i);
+        int r = word_num(st, l, &v[i], what);
         if (r < 0)
             return r;
     }
     return 0;
 }
 
-static int no_more(asf_state *st, const char **q, const char *le, const char *what)
+static int no_more(asf_state *st, asf_line *l, const char *what)
 {
-    const char *ts, *te;
-    if (next_tok(q, le, &ts, &te))
-        return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
-                          "unexpected '%.*s' after %s", (int)(te - ts > 40 ? 40 : te - ts), ts, what);
+    if (next_word(l))
+        return fail(st, MR_ESYNTAX, "unexpected '%.*s' after %s", LEX_TOKF(l->ts, l->te), what);
     return 0;
 }
 
+/* An axis order word such as XYZ or zyx into order[0..2] (0=x 1=y 2=z). */
 static int parse_order(asf_state *st, const char *ts, const char *te, int order[3])
 {
     if (te - ts != 3)
@@ -129,522 +126,411 @@ static int parse_order(asf_state *st, const char *ts, const char *te, int order[
     }
     return 0;
 bad:
-    return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
-                      "rotation order '%.*s' is not a permutation of XYZ",
-                      (int)(te - ts > 40 ? 40 : te - ts), ts);
+    return fail(st, MR_ESYNTAX, "rotation order '%.*s' is not a permutation of XYZ",
+                LEX_TOKF(ts, te));
 }
 
-static int parse_dof(asf_state *st, const char *ts, const char *te, mr_dof *d)
+/* Reads a dof list (rx ry rz tx ty tz l, no repeats) into b. */
+static int read_dofs(asf_state *st, asf_line *l, mr_bone *b)
 {
-    static const char *const names[] = {"rx", "ry", "rz", "tx", "ty", "tz", "l"};
-    for (int i = 0; i < 7; i++)
-        if (tok_eq(ts, te, names[i])) {
-            *d = (mr_dof)i;
-            return 0;
-        }
-    return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line, "unknown dof '%.*s'",
-                      (int)(te - ts > 40 ? 40 : te - ts), ts);
-}
-
-/* Reads a dof list into b (no repeats, at most 7). */
-static int read_dofs(asf_state *st, const char **q, const char *le, mr_bone *b)
-{
-    const char *ts, *te;
     b->ndof = 0;
-    while (next_tok(q, le, &ts, &te)) {
-        mr_dof d = MR_RX;
-        int r = parse_dof(st, ts, te, &d);
-        if (r < 0)
-            return r;
+    while (next_word(l)) {
+        int d = skel_dof_parse(l->ts, l->te);
+        if (d < 0)
+            return fail(st, MR_ESYNTAX, "unknown dof '%.*s'", LEX_TOKF(l->ts, l->te));
         for (int k = 0; k < b->ndof; k++)
-            if (b->dof[k] == d)
-                return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
-                                  "dof '%s' listed twice for bone '%s'", skel_dof_name(d),
-                                  b->name ? b->name : "?");
+            if (b->dof[k] == (mr_dof)d)
+                return fail(st, MR_ESYNTAX, "dof '%s' listed twice for bone '%s'",
+                            skel_dof_name((mr_dof)d), bname(b));
         if (b->ndof >= 7)
-            return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line, "more than 7 dofs");
-        b->dof[b->ndof++] = d;
+            return fail(st, MR_ESYNTAX, "more than 7 dofs");
+        b->dof[b->ndof++] = (mr_dof)d;
     }
     return 0;
 }
 
+/* One number of a limit pair at *q, ending at a blank, ')' or the line end. */
+static int limit_value(asf_state *st, const char **q, const char *le, const mr_bone *b, double *v)
+{
+    const char *p = lex_skip_blanks(*q, le);
+    const char *e = lex_scan_double(p, le, v);
+    if (!e || (e < le && !lex_is_blank(*e) && *e != ')'))
+        return fail(st, MR_ENUMBER, "limits of bone '%s': not a number", bname(b));
+    if (isnan(*v))
+        return fail(st, MR_ENONFINITE, "limits of bone '%s': NaN", bname(b));
+    *q = e;
+    return 0;
+}
+
 /* Limits: "(min max)" pairs, any spacing, possibly several per line. Reads
- * the pairs on [*q, le) into b. */
+ * the pairs on [q, le) into b. */
 static int read_limit_pairs(asf_state *st, const char *q, const char *le, mr_bone *b)
 {
     for (;;) {
-        while (q < le && is_ws(*q))
-            q++;
+        q = lex_skip_blanks(q, le);
         if (q >= le)
             return 0;
         if (*q != '(')
-            return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
-                              "expected '(' in limits of bone '%s'", b->name ? b->name : "?");
+            return fail(st, MR_ESYNTAX, "expected '(' in limits of bone '%s'", bname(b));
         q++;
         double v[2];
-        for (int i = 0; i < 2; i++) {
-            while (q < le && is_ws(*q))
-                q++;
-            const char *e = lex_scan_double(q, le, &v[i]);
-            if (!e || (e < le && !is_ws(*e) && *e != ')'))
-                return mr_err_set(st->err, MR_ENUMBER, st->name, st->line,
-                                  "limits of bone '%s': not a number", b->name ? b->name : "?");
-            if (isnan(v[i]))
-                return mr_err_set(st->err, MR_ENONFINITE, st->name, st->line,
-                                  "limits of bone '%s': NaN", b->name ? b->name : "?");
-            q = e;
-        }
-        while (q < le && is_ws(*q))
-            q++;
+        int r;
+        if ((r = limit_value(st, &q, le, b, &v[0])) < 0 || (r = limit_value(st, &q, le, b, &v[1])) < 0)
+            return r;
+        q = lex_skip_blanks(q, le);
         if (q >= le || *q != ')')
-            return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
-                              "expected ')' in limits of bone '%s'", b->name ? b->name : "?");
+            return fail(st, MR_ESYNTAX, "expected ')' in limits of bone '%s'", bname(b));
         q++;
         if (b->nlimits >= 7)
-            return mr_err_set(st->err, MR_ECOUNT, st->name, st->line,
-                              "bone '%s' has more than 7 limit pairs", b->name ? b->name : "?");
+            return fail(st, MR_ECOUNT, "bone '%s' has more than 7 limit pairs", bname(b));
         b->limits[b->nlimits][0] = v[0];
         b->limits[b->nlimits][1] = v[1];
         b->nlimits++;
     }
 }
 
+/* ---- bones -------------------------------------------------------------- */
+
+/* A new bone begun on the current line. */
 static int add_bone(asf_state *st)
 {
-    if (st->nbones == st->cap) {
-        int ncap = st->cap ? st->cap * 2 : 32;
-        mr_bone *nb = realloc(st->bones, sizeof(mr_bone) * (size_t)ncap);
-        if (!nb)
-            return mr_err_set(st->err, MR_ENOMEM, st->name, st->line, "out of memory");
-        st->bones = nb;
-        int *nl = realloc(st->bone_line, sizeof(int) * (size_t)ncap);
-        if (!nl)
-            return mr_err_set(st->err, MR_ENOMEM, st->name, st->line, "out of memory");
-        st->bone_line = nl;
-        st->cap = ncap;
-    }
-    mr_bone *b = &st->bones[st->nbones];
-    memset(b, 0, sizeof *b);
-    b->parent = -1;
-    b->axis_order[0] = 0;
-    b->axis_order[1] = 1;
-    b->axis_order[2] = 2;
-    st->bone_line[st->nbones] = st->line;
-    st->nbones++;
+    int n = st->nbones;
+    if (skel_bone_push(&st->bones, &st->nbones, &st->cap) < 0 ||
+        vec_reserve(&st->bone_line, &st->line_cap, st->nbones, sizeof *st->bone_line) < 0)
+        return nomem(st);
+    st->bone_line[n] = st->line;
     return 0;
 }
 
 static int find_in(const asf_state *st, const char *ts, const char *te)
 {
-    size_t n = (size_t)(te - ts);
-    for (int i = 0; i < st->nbones; i++)
-        if (st->bones[i].name && strlen(st->bones[i].name) == n && memcmp(st->bones[i].name, ts, n) == 0)
-            return i;
-    return -1;
+    return skel_bone_lookup(st->bones, st->nbones, ts, (size_t)(te - ts));
 }
 
-enum { SEC_NONE, SEC_UNITS, SEC_DOC, SEC_ROOT, SEC_BONEDATA, SEC_HIER, SEC_OTHER };
+/* ---- :documentation ----------------------------------------------------- */
 
-static int append_doc(char **doc, size_t *dlen, const char *ls, const char *le)
+/* Appends [ls, le), trimmed, as one more line of the documentation. */
+static int append_doc(asf_state *st, const char *ls, const char *le)
 {
-    while (ls < le && is_ws(*ls))
-        ls++;
-    while (le > ls && is_ws(le[-1]))
+    ls = lex_skip_blanks(ls, le);
+    while (le > ls && lex_is_blank(le[-1]))
         le--;
-    size_t n = (size_t)(le - ls);
-    char *nd = realloc(*doc, *dlen + n + 2);
-    if (!nd)
-        return -1;
-    if (*dlen)
-        nd[(*dlen)++] = '\n';
-    memcpy(nd + *dlen, ls, n);
-    *dlen += n;
-    nd[*dlen] = 0;
-    *doc = nd;
+    if ((size_t)(le - ls) > (size_t)(INT_MAX - 2 - st->doc_len))
+        return nomem(st);
+    int n = (int)(le - ls);
+    if (vec_reserve(&st->doc, &st->doc_cap, st->doc_len + n + 2, 1) < 0)
+        return nomem(st);
+    if (st->doc_len)
+        st->doc[st->doc_len++] = '\n';
+    memcpy(st->doc + st->doc_len, ls, (size_t)n);
+    st->doc_len += n;
+    st->doc[st->doc_len] = 0;
     return 0;
 }
 
-int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_err *err)
+/* ---- :units and :root --------------------------------------------------- */
+
+/* "mass m", "length l" and "angle deg|rad" pairs; other keys are ignored. */
+static int sec_units(asf_state *st, asf_line *l)
 {
+    do {
+        const char *ks = l->ts, *ke = l->te;
+        double v;
+        int r;
+        if (!next_word(l))
+            return fail(st, MR_ESYNTAX, "units '%.*s' has no value", LEX_TOKF(ks, ke));
+        if (lex_ieq(ks, ke, "angle")) {
+            if (lex_ieq(l->ts, l->te, "deg"))
+                st->radians = 0;
+            else if (lex_ieq(l->ts, l->te, "rad"))
+                st->radians = 1;
+            else
+                return fail(st, MR_ESYNTAX, "angle unit '%.*s' is neither deg nor rad",
+                            LEX_TOKF(l->ts, l->te));
+        } else if (lex_ieq(ks, ke, "mass") || lex_ieq(ks, ke, "length")) {
+            if ((r = word_num(st, l, &v, "units")) < 0)
+                return r;
+            if (lex_ieq(ks, ke, "length")) {
+                if (!(v > 0))
+                    return fail(st, MR_ERANGE, "units length must be positive, got %g", v);
+                st->s->length_unit = v;
+            } else {
+                st->s->mass = v;
+            }
+        }
+    } while (next_word(l));
+    return 0;
+}
+
+/* "order <dofs>", "axis <XYZ>", "position x y z", "orientation x y z". */
+static int sec_root(asf_state *st, asf_line *l)
+{
+    mr_bone *r = &st->bones[0];
     int ret = 0;
-    asf_state st = {0};
-    mr_skel *s = NULL;
-    char *doc = NULL;
-    size_t dlen = 0;
-    int sec = SEC_NONE, in_bone = 0, in_hier = 0, hier_done = 0, in_limits = 0;
-    int saw_root = 0, saw_bonedata = 0, radians = 0;
-    int *order = NULL, *emitted = NULL, *newidx = NULL;
-    const char *p, *end, *ls, *le;
+    do {
+        if (lex_ieq(l->ts, l->te, "order")) {
+            r->ndof = 0;
+            ret = read_dofs(st, l, r);
+        } else if (lex_ieq(l->ts, l->te, "axis")) {
+            if (!next_word(l))
+                return fail(st, MR_ESYNTAX, "root axis has no order");
+            ret = parse_order(st, l->ts, l->te, r->axis_order);
+        } else if (lex_ieq(l->ts, l->te, "position")) {
+            ret = read_nums(st, l, st->s->root_position, 3, "root position");
+        } else if (lex_ieq(l->ts, l->te, "orientation")) {
+            ret = read_nums(st, l, st->s->root_orientation, 3, "root orientation");
+        } else {
+            return fail(st, MR_ESYNTAX, "unknown :root key '%.*s'", LEX_TOKF(l->ts, l->te));
+        }
+        if (ret < 0)
+            return ret;
+    } while (next_word(l));
+    return 0;
+}
 
-    if (out)
-        *out = NULL;
-    if (!name)
-        name = "<asf>";
-    st.name = name;
-    st.err = err;
-    if (!out || (!buf && len))
-        return mr_err_set(err, MR_EARG, name, 0, "asf_parse: NULL argument");
-    if ((ret = lex_check_text(buf, len, name, "an ASF", err)) < 0)
-        return ret;
-    s = calloc(1, sizeof *s);
-    if (!s)
-        return mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
-    s->mass = 1;
-    s->length_unit = 1;
-    if ((ret = add_bone(&st)) < 0)
-        goto fail;
-    st.bones[0].name = strdup("root");
-    if (!st.bones[0].name) {
-        ret = mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
-        goto fail;
-    }
+/* ---- :bonedata: one key of a bone block per line ------------------------ */
 
-    p = buf;
-    end = buf + len;
-    while (lex_next_line(&p, end, &ls, &le)) {
-        const char *q, *ts, *te;
-        st.line++;
-        /* '#' starts a comment everywhere except inside :documentation */
-        if (sec != SEC_DOC || (ls < le && *ls == '#')) {
-            const char *h = memchr(ls, '#', (size_t)(le - ls));
-            if (h)
-                le = h;
-        }
-        q = ls;
-        if (!next_tok(&q, le, &ts, &te))
-            continue;
-        if (*ts == ':') {
-            if (in_bone) {
-                ret = mr_err_set(err, MR_ETRUNC, name, st.line,
-                                 "section '%.*s' starts inside a bone block (missing 'end')",
-                                 (int)(te - ts > 40 ? 40 : te - ts), ts);
-                goto fail;
-            }
-            in_limits = 0;
-            if (tok_eq(ts, te, ":version")) {
-                sec = SEC_NONE;
-                if (next_tok(&q, le, &ts, &te)) {
-                    free(s->version);
-                    if (!(s->version = tok_dup(ts, te)))
-                        goto nomem;
-                }
-            } else if (tok_eq(ts, te, ":name")) {
-                sec = SEC_NONE;
-                if (next_tok(&q, le, &ts, &te)) {
-                    free(s->asf_name);
-                    if (!(s->asf_name = tok_dup(ts, te)))
-                        goto nomem;
-                }
-            } else if (tok_eq(ts, te, ":units")) {
-                sec = SEC_UNITS;
-            } else if (tok_eq(ts, te, ":documentation")) {
-                sec = SEC_DOC;
-                if (next_tok(&q, le, &ts, &te) && append_doc(&doc, &dlen, ts, le) < 0)
-                    goto nomem;
-                continue;
-            } else if (tok_eq(ts, te, ":root")) {
-                sec = SEC_ROOT;
-                saw_root = 1;
-            } else if (tok_eq(ts, te, ":bonedata")) {
-                sec = SEC_BONEDATA;
-                saw_bonedata = 1;
-            } else if (tok_eq(ts, te, ":hierarchy")) {
-                sec = SEC_HIER;
-            } else {
-                sec = SEC_OTHER; /* e.g. :skin: ignored */
-                continue;
-            }
-            /* keys may follow the section keyword on the same line */
-            if (sec != SEC_UNITS && sec != SEC_ROOT)
-                continue;
-            if (!next_tok(&q, le, &ts, &te))
-                continue;
-        }
-        switch (sec) {
-        case SEC_NONE:
-            ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "'%.*s' outside any section",
-                             (int)(te - ts > 40 ? 40 : te - ts), ts);
-            goto fail;
-        case SEC_OTHER:
-            break;
-        case SEC_DOC:
-            if (append_doc(&doc, &dlen, ls, le) < 0)
-                goto nomem;
-            break;
-        case SEC_UNITS:
-            do {
-                double v;
-                const char *ks = ts, *ke = te;
-                if (!next_tok(&q, le, &ts, &te)) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "units '%.*s' has no value",
-                                     (int)(ke - ks > 40 ? 40 : ke - ks), ks);
-                    goto fail;
-                }
-                if (tok_eq(ks, ke, "angle")) {
-                    if (tok_eq(ts, te, "deg"))
-                        radians = 0;
-                    else if (tok_eq(ts, te, "rad"))
-                        radians = 1;
-                    else {
-                        ret = mr_err_set(err, MR_ESYNTAX, name, st.line,
-                                         "angle unit '%.*s' is neither deg nor rad",
-                                         (int)(te - ts > 40 ? 40 : te - ts), ts);
-                        goto fail;
-                    }
-                } else if (tok_eq(ks, ke, "mass") || tok_eq(ks, ke, "length")) {
-                    if ((ret = tok_num(&st, ts, te, &v, "units")) < 0)
-                        goto fail;
-                    if (tok_eq(ks, ke, "length")) {
-                        if (!(v > 0)) {
-                            ret = mr_err_set(err, MR_ERANGE, name, st.line,
-                                             "units length must be positive, got %g", v);
-                            goto fail;
-                        }
-                        s->length_unit = v;
-                    } else {
-                        s->mass = v;
-                    }
-                } /* other unit keys are ignored */
-            } while (next_tok(&q, le, &ts, &te));
-            break;
-        case SEC_ROOT: {
-            mr_bone *r = &st.bones[0];
-            do {
-                if (tok_eq(ts, te, "order")) {
-                    r->ndof = 0;
-                    if ((ret = read_dofs(&st, &q, le, r)) < 0)
-                        goto fail;
-                } else if (tok_eq(ts, te, "axis")) {
-                    if (!next_tok(&q, le, &ts, &te)) {
-                        ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "root axis has no order");
-                        goto fail;
-                    }
-                    if ((ret = parse_order(&st, ts, te, r->axis_order)) < 0)
-                        goto fail;
-                } else if (tok_eq(ts, te, "position")) {
-                    if ((ret = read_nums(&st, &q, le, s->root_position, 3, "root position")) < 0)
-                        goto fail;
-                } else if (tok_eq(ts, te, "orientation")) {
-                    if ((ret = read_nums(&st, &q, le, s->root_orientation, 3, "root orientation")) < 0)
-                        goto fail;
-                } else {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "unknown :root key '%.*s'",
-                                     (int)(te - ts > 40 ? 40 : te - ts), ts);
-                    goto fail;
-                }
-            } while (next_tok(&q, le, &ts, &te));
-            break;
-        }
-        case SEC_BONEDATA: {
-            if (!in_bone) {
-                if (!tok_eq(ts, te, "begin")) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line,
-                                     "expected 'begin' in :bonedata, found '%.*s'",
-                                     (int)(te - ts > 40 ? 40 : te - ts), ts);
-                    goto fail;
-                }
-                if ((ret = add_bone(&st)) < 0)
-                    goto fail;
-                in_bone = 1;
-                in_limits = 0;
-                if ((ret = no_more(&st, &q, le, "begin")) < 0)
-                    goto fail;
-                break;
-            }
-            mr_bone *b = &st.bones[st.nbones - 1];
-            if (in_limits && *ts == '(') {
-                if ((ret = read_limit_pairs(&st, ts, le, b)) < 0)
-                    goto fail;
-                break;
-            }
-            in_limits = 0;
-            if (tok_eq(ts, te, "end")) {
-                if (!b->name) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "bone block without a name");
-                    goto fail;
-                }
-                in_bone = 0;
-            } else if (tok_eq(ts, te, "id")) {
-                double v;
-                if ((ret = read_nums(&st, &q, le, &v, 1, "id")) < 0)
-                    goto fail;
-                if (v != floor(v) || v < -2147483647.0 || v > 2147483647.0) {
-                    ret = mr_err_set(err, MR_ERANGE, name, st.line, "bone id %g is not an integer id", v);
-                    goto fail;
-                }
-                b->id = (int)v;
-            } else if (tok_eq(ts, te, "name")) {
-                if (!next_tok(&q, le, &ts, &te)) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "name without a value");
-                    goto fail;
-                }
-                if (find_in(&st, ts, te) >= 0) {
-                    ret = mr_err_set(err, MR_EDUPBONE, name, st.line, "bone '%.*s' defined twice",
-                                     (int)(te - ts > 60 ? 60 : te - ts), ts);
-                    goto fail;
-                }
-                free(b->name);
-                b->name = tok_dup(ts, te);
-                if (!b->name)
-                    goto nomem;
-            } else if (tok_eq(ts, te, "direction")) {
-                if ((ret = read_nums(&st, &q, le, b->dir, 3, "direction")) < 0)
-                    goto fail;
-            } else if (tok_eq(ts, te, "length")) {
-                if ((ret = read_nums(&st, &q, le, &b->length, 1, "length")) < 0)
-                    goto fail;
-            } else if (tok_eq(ts, te, "axis")) {
-                if ((ret = read_nums(&st, &q, le, b->axis, 3, "axis")) < 0)
-                    goto fail;
-                if (next_tok(&q, le, &ts, &te) && (ret = parse_order(&st, ts, te, b->axis_order)) < 0)
-                    goto fail;
-            } else if (tok_eq(ts, te, "dof")) {
-                if ((ret = read_dofs(&st, &q, le, b)) < 0)
-                    goto fail;
-            } else if (tok_eq(ts, te, "limits")) {
-                in_limits = 1;
-                b->nlimits = 0;
-                if ((ret = read_limit_pairs(&st, q, le, b)) < 0)
-                    goto fail;
-            } else if (tok_eq(ts, te, "bodymass") || tok_eq(ts, te, "cofmass")) {
-                /* not used */
-            } else {
-                ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "unknown bone key '%.*s'",
-                                 (int)(te - ts > 40 ? 40 : te - ts), ts);
-                goto fail;
-            }
-            if (!in_limits && !tok_eq(ts, te, "axis") && (ret = no_more(&st, &q, le, "bone key")) < 0)
-                goto fail;
-            break;
-        }
-        case SEC_HIER: {
-            if (!in_hier) {
-                if (hier_done || !tok_eq(ts, te, "begin")) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, st.line,
-                                     "expected 'begin' in :hierarchy, found '%.*s'",
-                                     (int)(te - ts > 40 ? 40 : te - ts), ts);
-                    goto fail;
-                }
-                in_hier = 1;
-                break;
-            }
-            if (tok_eq(ts, te, "end")) {
-                in_hier = 0;
-                hier_done = 1;
-                break;
-            }
-            int par = find_in(&st, ts, te);
-            if (par < 0) {
-                ret = mr_err_set(err, MR_EUNKBONE, name, st.line,
-                                 "hierarchy names unknown bone '%.*s'",
-                                 (int)(te - ts > 60 ? 60 : te - ts), ts);
-                goto fail;
-            }
-            int nchild = 0;
-            while (next_tok(&q, le, &ts, &te)) {
-                int c = find_in(&st, ts, te);
-                if (c < 0) {
-                    ret = mr_err_set(err, MR_EUNKBONE, name, st.line,
-                                     "hierarchy names unknown bone '%.*s'",
-                                     (int)(te - ts > 60 ? 60 : te - ts), ts);
-                    goto fail;
-                }
-                if (c == 0 || c == par) {
-                    ret = mr_err_set(err, MR_ESKEL, name, st.line,
-                                     "bone '%s' cannot be a child of '%s'", st.bones[c].name,
-                                     st.bones[par].name);
-                    goto fail;
-                }
-                if (st.bones[c].parent >= 0) {
-                    ret = mr_err_set(err, MR_EDUPBONE, name, st.line,
-                                     "bone '%s' is given a second parent", st.bones[c].name);
-                    goto fail;
-                }
-                st.bones[c].parent = par;
-                nchild++;
-            }
-            if (!nchild) {
-                ret = mr_err_set(err, MR_ESYNTAX, name, st.line, "hierarchy line without children");
-                goto fail;
-            }
-            break;
-        }
-        }
-    }
-    if (in_bone) {
-        ret = mr_err_set(err, MR_ETRUNC, name, st.line, "input ends inside a bone block");
-        goto fail;
-    }
-    if (in_hier) {
-        ret = mr_err_set(err, MR_ETRUNC, name, st.line, "input ends inside :hierarchy");
-        goto fail;
-    }
-    if (!saw_root && !saw_bonedata) {
-        ret = mr_err_set(err, MR_ESYNTAX, name, st.line ? 1 : 0,
-                         "no :root or :bonedata section: not an ASF file");
-        goto fail;
-    }
-    if (st.nbones < 2) {
-        ret = mr_err_set(err, MR_ETRUNC, name, st.line,
-                         "no bones: the :bonedata section is %s (truncated file?)",
-                         saw_bonedata ? "empty" : "missing");
-        goto fail;
-    }
+static int bone_id(asf_state *st, asf_line *l, mr_bone *b)
+{
+    double v;
+    int r = read_nums(st, l, &v, 1, "id");
+    if (r < 0)
+        return r;
+    if (v != floor(v) || v < -2147483647.0 || v > 2147483647.0)
+        return fail(st, MR_ERANGE, "bone id %g is not an integer id", v);
+    b->id = (int)v;
+    return 0;
+}
 
-    /* Order bones so parents come first (stable: :bonedata order kept). */
-    order = malloc(sizeof(int) * (size_t)st.nbones);
-    emitted = calloc((size_t)st.nbones, sizeof(int));
-    newidx = malloc(sizeof(int) * (size_t)st.nbones);
-    if (!order || !emitted || !newidx)
-        goto nomem;
-    for (int i = 1; i < st.nbones; i++)
-        if (st.bones[i].parent < 0) {
-            ret = mr_err_set(err, MR_ESKEL, name, st.bone_line[i],
-                             "bone '%s' has no parent in :hierarchy", st.bones[i].name);
-            goto fail;
-        }
-    {
-        int n = 0;
-        order[n++] = 0;
-        emitted[0] = 1;
-        newidx[0] = 0;
-        while (n < st.nbones) {
-            int progress = 0;
-            for (int i = 1; i < st.nbones; i++)
-                if (!emitted[i] && emitted[st.bones[i].parent]) {
-                    emitted[i] = 1;
-                    newidx[i] = n;
-                    order[n++] = i;
-                    progress = 1;
-                }
-            if (!progress) {
-                for (int i = 1; i < st.nbones; i++)
-                    if (!emitted[i]) {
-                        ret = mr_err_set(err, MR_ESKEL, name, st.bone_line[i],
-                                         "bone '%s' is in a parent cycle", st.bones[i].name);
-                        goto fail;
-                    }
-            }
-        }
-    }
-    s->bones = malloc(sizeof(mr_bone) * (size_t)st.nbones);
-    if (!s->bones)
-        goto nomem;
-    for (int k = 0; k < st.nbones; k++) {
-        s->bones[k] = st.bones[order[k]];
-        if (k > 0)
-            s->bones[k].parent = newidx[s->bones[k].parent];
-    }
-    s->nbones = st.nbones;
-    free(st.bones);
-    st.bones = NULL;
-    st.nbones = 0;
+static int bone_name(asf_state *st, asf_line *l, mr_bone *b)
+{
+    if (!next_word(l))
+        return fail(st, MR_ESYNTAX, "name without a value");
+    if (find_in(st, l->ts, l->te) >= 0)
+        return fail(st, MR_EDUPBONE, "bone '%.*s' defined twice", LEX_TOKF_N(l->ts, l->te, 60));
+    free(b->name);
+    b->name = lex_dup(l->ts, l->te);
+    return b->name ? 0 : nomem(st);
+}
 
-    /* Root axis: C from orientation in the root axis order. */
+/* One key line of a bone block (the key is the current word). Nothing may
+ * follow a key's values, except after limits: "limits (min max) ..." takes
+ * pairs to the end of the line, and on the lines that follow while they
+ * start with '('. */
+static int bone_key(asf_state *st, asf_line *l, mr_bone *b)
+{
+    const char *ts = l->ts, *te = l->te;
+    int r = 0;
+    if (lex_ieq(ts, te, "end")) {
+        if (!b->name)
+            return fail(st, MR_ESYNTAX, "bone block without a name");
+        st->in_bone = 0;
+    } else if (lex_ieq(ts, te, "id")) {
+        r = bone_id(st, l, b);
+    } else if (lex_ieq(ts, te, "name")) {
+        r = bone_name(st, l, b);
+    } else if (lex_ieq(ts, te, "direction")) {
+        r = read_nums(st, l, b->dir, 3, "direction");
+    } else if (lex_ieq(ts, te, "length")) {
+        r = read_nums(st, l, &b->length, 1, "length");
+    } else if (lex_ieq(ts, te, "axis")) { /* "axis x y z [XYZ]" */
+        if ((r = read_nums(st, l, b->axis, 3, "axis")) == 0 && next_word(l))
+            r = parse_order(st, l->ts, l->te, b->axis_order);
+    } else if (lex_ieq(ts, te, "dof")) {
+        r = read_dofs(st, l, b);
+    } else if (lex_ieq(ts, te, "limits")) {
+        st->in_limits = 1;
+        b->nlimits = 0;
+        return read_limit_pairs(st, l->q, l->le, b);
+    } else if (!lex_ieq(ts, te, "bodymass") && !lex_ieq(ts, te, "cofmass")) { /* those: unused */
+        return fail(st, MR_ESYNTAX, "unknown bone key '%.*s'", LEX_TOKF(ts, te));
+    }
+    return r < 0 ? r : no_more(st, l, "bone key");
+}
+
+/* "begin" opens a bone block; inside it, one key per line or limit pairs. */
+static int sec_bonedata(asf_state *st, asf_line *l)
+{
+    int r;
+    if (!st->in_bone) {
+        if (!lex_ieq(l->ts, l->te, "begin"))
+            return fail(st, MR_ESYNTAX, "expected 'begin' in :bonedata, found '%.*s'",
+                        LEX_TOKF(l->ts, l->te));
+        if ((r = add_bone(st)) < 0)
+            return r;
+        st->in_bone = 1;
+        st->in_limits = 0;
+        return no_more(st, l, "begin");
+    }
+    mr_bone *b = &st->bones[st->nbones - 1];
+    if (st->in_limits && *l->ts == '(')
+        return read_limit_pairs(st, l->ts, l->le, b);
+    st->in_limits = 0;
+    return bone_key(st, l, b);
+}
+
+/* ---- :hierarchy --------------------------------------------------------- */
+
+/* A known bone named by the current word, or the MR_EUNKBONE error. */
+static int hier_bone(asf_state *st, const asf_line *l)
+{
+    int i = find_in(st, l->ts, l->te);
+    if (i < 0)
+        return fail(st, MR_EUNKBONE, "hierarchy names unknown bone '%.*s'",
+                    LEX_TOKF_N(l->ts, l->te, 60));
+    return i;
+}
+
+/* "begin", "end", or "parent child child ...". */
+static int sec_hierarchy(asf_state *st, asf_line *l)
+{
+    if (!st->in_hier) {
+        if (st->hier_done || !lex_ieq(l->ts, l->te, "begin"))
+            return fail(st, MR_ESYNTAX, "expected 'begin' in :hierarchy, found '%.*s'",
+                        LEX_TOKF(l->ts, l->te));
+        st->in_hier = 1;
+        return 0;
+    }
+    if (lex_ieq(l->ts, l->te, "end")) {
+        st->in_hier = 0;
+        st->hier_done = 1;
+        return 0;
+    }
+    int par = hier_bone(st, l), nchild = 0;
+    if (par < 0)
+        return par;
+    while (next_word(l)) {
+        int c = hier_bone(st, l);
+        if (c < 0)
+            return c;
+        if (c == 0 || c == par)
+            return fail(st, MR_ESKEL, "bone '%s' cannot be a child of '%s'", st->bones[c].name,
+                        st->bones[par].name);
+        if (st->bones[c].parent >= 0)
+            return fail(st, MR_EDUPBONE, "bone '%s' is given a second parent", st->bones[c].name);
+        st->bones[c].parent = par;
+        nchild++;
+    }
+    if (!nchild)
+        return fail(st, MR_ESYNTAX, "hierarchy line without children");
+    return 0;
+}
+
+/* ---- section keywords and the line driver ------------------------------- */
+
+/* A line starting with ':' (the current word): switches section. Returns 1
+ * when keys may follow on the same line (:units, :root), 0 when the line is
+ * done, or an error. */
+static int section_start(asf_state *st, asf_line *l)
+{
+    static const char *const kw[] = {":version", ":name",      ":units",    ":documentation",
+                                     ":root",    ":bonedata", ":hierarchy"};
+    static const int sec[] = {SEC_NONE, SEC_NONE, SEC_UNITS, SEC_DOC, SEC_ROOT, SEC_BONEDATA, SEC_HIER};
+    if (st->in_bone)
+        return fail(st, MR_ETRUNC, "section '%.*s' starts inside a bone block (missing 'end')",
+                    LEX_TOKF(l->ts, l->te));
+    st->in_limits = 0;
+    int k = lex_find(l->ts, l->te, kw, 7);
+    st->sec = k < 0 ? SEC_OTHER : sec[k]; /* SEC_OTHER: e.g. :skin, ignored */
+    if (k == 0 || k == 1) {
+        char **dst = k == 0 ? &st->s->version : &st->s->asf_name;
+        if (next_word(l)) {
+            free(*dst);
+            if (!(*dst = lex_dup(l->ts, l->te)))
+                return nomem(st);
+        }
+    } else if (k == 2 || k == 4) {
+        st->saw_root |= k == 4;
+        return 1;
+    } else if (k == 3) {
+        if (next_word(l))
+            return append_doc(st, l->ts, l->le);
+    }
+    st->saw_bonedata |= k == 5;
+    return 0;
+}
+
+/* One line: '#' comments cut, then a section keyword or the section's line. */
+static int asf_line_read(asf_state *st, const char *ls, const char *le)
+{
+    /* '#' starts a comment everywhere except inside :documentation */
+    if (st->sec != SEC_DOC || (ls < le && *ls == '#')) {
+        const char *h = memchr(ls, '#', (size_t)(le - ls));
+        if (h)
+            le = h;
+    }
+    asf_line l = {.ls = ls, .le = le, .q = ls};
+    if (!next_word(&l))
+        return 0;
+    if (*l.ts == ':') {
+        int r = section_start(st, &l);
+        if (r <= 0 || !next_word(&l))
+            return r < 0 ? r : 0;
+    }
+    switch (st->sec) {
+    case SEC_NONE:
+        return fail(st, MR_ESYNTAX, "'%.*s' outside any section", LEX_TOKF(l.ts, l.te));
+    case SEC_DOC:
+        return append_doc(st, l.ls, l.le);
+    case SEC_UNITS:
+        return sec_units(st, &l);
+    case SEC_ROOT:
+        return sec_root(st, &l);
+    case SEC_BONEDATA:
+        return sec_bonedata(st, &l);
+    case SEC_HIER:
+        return sec_hierarchy(st, &l);
+    default:
+        return 0;
+    }
+}
+
+/* ---- after the last line ------------------------------------------------ */
+
+/* The file is complete: no open block, a root or bonedata, some bones. */
+static int check_complete(asf_state *st)
+{
+    if (st->in_bone)
+        return fail(st, MR_ETRUNC, "input ends inside a bone block");
+    if (st->in_hier)
+        return fail(st, MR_ETRUNC, "input ends inside :hierarchy");
+    if (!st->saw_root && !st->saw_bonedata)
+        return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line ? 1 : 0,
+                          "no :root or :bonedata section: not an ASF file");
+    if (st->nbones < 2)
+        return fail(st, MR_ETRUNC, "no bones: the :bonedata section is %s (truncated file?)",
+                    st->saw_bonedata ? "empty" : "missing");
+    for (int i = 1; i < st->nbones; i++)
+        if (st->bones[i].parent < 0)
+            return mr_err_set(st->err, MR_ESKEL, st->name, st->bone_line[i],
+                              "bone '%s' has no parent in :hierarchy", st->bones[i].name);
+    return 0;
+}
+
+/* Moves the bones into the skeleton, parents first. */
+static int move_bones(asf_state *st)
+{
+    int bad = 0, r = skel_sort_bones(st->bones, st->nbones, &bad);
+    if (r == MR_ENOMEM)
+        return nomem(st);
+    if (r < 0)
+        return mr_err_set(st->err, MR_ESKEL, st->name, st->bone_line[bad],
+                          "bone '%s' is in a parent cycle", st->bones[bad].name);
+    st->s->bones = st->bones;
+    st->s->nbones = st->nbones;
+    st->bones = NULL;
+    st->nbones = 0;
+    return 0;
+}
+
+/* Root axis from :root orientation, angles to degrees, units, name. */
+static int finish_skel(asf_state *st)
+{
+    mr_skel *s = st->s;
     memcpy(s->bones[0].axis, s->root_orientation, sizeof s->root_orientation);
     s->bones[0].id = 0;
     s->bones[0].length = 0;
-    if (radians) {
+    if (st->radians) {
         s->file_radians = 1;
         for (int i = 0; i < s->nbones; i++) {
             mr_bone *b = &s->bones[i];
@@ -660,31 +546,56 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
             s->root_orientation[a] *= RAD2DEG;
     }
     s->cm_per_unit = 2.54 / s->length_unit;
-    s->documentation = doc;
-    doc = NULL;
-    s->name = path_stem(name);
+    s->documentation = st->doc;
+    st->doc = NULL;
+    s->name = path_stem(st->name);
     if (!s->name)
-        goto nomem;
-    if ((ret = skel_finalize(s, name, err)) < 0)
+        return nomem(st);
+    return skel_finalize(s, st->name, st->err);
+}
+
+int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_err *err)
+{
+    int ret = 0, n;
+    asf_state st = {0};
+    const char *ls, *le;
+
+    if (out)
+        *out = NULL;
+    if (!name)
+        name = "<asf>";
+    st.name = name;
+    st.err = err;
+    if (!out || (!buf && len))
+        return mr_err_set(err, MR_EARG, name, 0, "asf_parse: NULL argument");
+    if ((ret = lex_check_text(buf, len, name, "an ASF", err)) < 0)
+        return ret;
+    if (!(st.s = calloc(1, sizeof *st.s)) || add_bone(&st) < 0 ||
+        !(st.bones[0].name = strdup("root"))) {
+        ret = nomem(&st);
         goto fail;
-    free(order);
-    free(emitted);
-    free(newidx);
+    }
+    st.s->mass = 1;
+    st.s->length_unit = 1;
+    lex_cursor c = {buf, buf + len, 1};
+    while ((n = lex_cursor_line(&c, &ls, &le)) > 0) {
+        st.line = n;
+        if ((ret = asf_line_read(&st, ls, le)) < 0)
+            goto fail;
+    }
+    if ((ret = check_complete(&st)) < 0 || (ret = move_bones(&st)) < 0 ||
+        (ret = finish_skel(&st)) < 0)
+        goto fail;
     free(st.bone_line);
-    *out = s;
+    *out = st.s;
     return 0;
-nomem:
-    ret = mr_err_set(err, MR_ENOMEM, name, st.line, "out of memory");
 fail:
     for (int i = 0; i < st.nbones; i++)
         free(st.bones[i].name);
     free(st.bones);
     free(st.bone_line);
-    free(order);
-    free(emitted);
-    free(newidx);
-    free(doc);
-    skel_destroy(s);
+    free(st.doc);
+    skel_destroy(st.s);
     return ret;
 }
 

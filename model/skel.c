@@ -7,6 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/lex.h"
+#include "core/vec.h"
+
 #define DEG2RAD (3.14159265358979323846 / 180.0)
 
 static void mat_identity(double m[9])
@@ -78,12 +81,18 @@ int skel_dof_is_rotation(mr_dof d)
     return d == MR_RX || d == MR_RY || d == MR_RZ;
 }
 
+static const char *const dof_names[] = {"rx", "ry", "rz", "tx", "ty", "tz", "l"};
+
 const char *skel_dof_name(mr_dof d)
 {
-    static const char *const names[] = {"rx", "ry", "rz", "tx", "ty", "tz", "l"};
     if ((int)d < 0 || (int)d > 6)
         return "?";
-    return names[d];
+    return dof_names[d];
+}
+
+int skel_dof_parse(const char *ws, const char *we)
+{
+    return lex_find(ws, we, dof_names, 7);
 }
 
 int skel_find_bone(const mr_skel *s, const char *name)
@@ -105,6 +114,70 @@ int skel_dof_index(const mr_skel *s, int b, mr_dof d)
         if (bn->dof[k] == d)
             return bn->dof_offset + k;
     return -1;
+}
+
+int skel_bone_push(mr_bone **bones, int *n, int *cap)
+{
+    if (vec_reserve(bones, cap, *n + 1, sizeof **bones) < 0)
+        return MR_ENOMEM;
+    mr_bone *b = &(*bones)[*n];
+    memset(b, 0, sizeof *b);
+    b->parent = -1;
+    b->axis_order[0] = 0;
+    b->axis_order[1] = 1;
+    b->axis_order[2] = 2;
+    return (*n)++;
+}
+
+int skel_bone_lookup(const mr_bone *bones, int n, const char *name, size_t len)
+{
+    for (int i = 0; i < n; i++)
+        if (bones[i].name && strlen(bones[i].name) == len && memcmp(bones[i].name, name, len) == 0)
+            return i;
+    return -1;
+}
+
+int skel_sort_bones(mr_bone *bones, int n, int *bad)
+{
+    int ret = 0, k = 0;
+    int *order = malloc(sizeof(int) * (size_t)n);
+    int *newidx = malloc(sizeof(int) * (size_t)n);
+    mr_bone *tmp = malloc(sizeof(mr_bone) * (size_t)n);
+    if (!order || !newidx || !tmp) {
+        ret = MR_ENOMEM;
+        goto done;
+    }
+    for (int i = 0; i < n; i++)
+        newidx[i] = i == 0 ? 0 : -1;
+    order[k++] = 0;
+    while (k < n) {
+        int placed = k;
+        for (int i = 1; i < n; i++)
+            if (newidx[i] < 0 && newidx[bones[i].parent] >= 0) {
+                newidx[i] = k;
+                order[k++] = i;
+            }
+        if (k > placed)
+            continue;
+        for (int i = 1; i < n; i++)
+            if (newidx[i] < 0) {
+                *bad = i;
+                break;
+            }
+        ret = MR_ESKEL;
+        goto done;
+    }
+    for (int j = 0; j < n; j++) {
+        tmp[j] = bones[order[j]];
+        if (j > 0)
+            tmp[j].parent = newidx[tmp[j].parent];
+    }
+    memcpy(bones, tmp, sizeof(mr_bone) * (size_t)n);
+done:
+    free(order);
+    free(newidx);
+    free(tmp);
+    return ret;
 }
 
 int skel_finalize(mr_skel *s, const char *name, mr_err *err)

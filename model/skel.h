@@ -44,6 +44,8 @@
 #ifndef MR_SKEL_H
 #define MR_SKEL_H
 
+#include <stddef.h>
+
 #include "core/err.h"
 
 typedef enum mr_dof { MR_RX, MR_RY, MR_RZ, MR_TX, MR_TY, MR_TZ, MR_L } mr_dof;
@@ -111,9 +113,33 @@ int skel_dof_is_rotation(mr_dof d);
 /* Short lower-case name of a DOF ("rx" ... "l"). */
 const char *skel_dof_name(mr_dof d);
 
+/* The DOF named by [ws, we) in any case ("rx" ... "l", as skel_dof_name
+ * writes them), or -1. */
+int skel_dof_parse(const char *ws, const char *we);
+
 /* Rotation matrix (row-major 3x3) of Euler angles deg[0..2] (degrees) about
  * axes order[0..2] (0=x 1=y 2=z), order[0] applied first: R = R(o2)R(o1)R(o0). */
 void skel_euler(const double deg[3], const int order[3], double R[9]);
+
+/* For parsers building a bone array: appends a blank bone (zeroed, parent
+ * -1, axis order x y z) to the growable array *bones of *n bones and
+ * capacity *cap (see core/vec.h). Returns its index, or MR_ENOMEM with the
+ * array unchanged. */
+int skel_bone_push(mr_bone **bones, int *n, int *cap);
+
+/* The index of the bone in bones[0..n) named exactly [name, name + len)
+ * (bones without a name are skipped), or -1. */
+int skel_bone_lookup(const mr_bone *bones, int n, const char *name, size_t len);
+
+/* Reorders bones[0..n) in place so that parents come before children,
+ * rewriting the parent indices: bones[0] (the root) stays first, then every
+ * bone whose parent is already placed, in input order, pass after pass (so
+ * an order that already satisfies the rule is kept). Every bone but bones[0]
+ * must have a parent in 0..n-1. Returns 0; MR_ESKEL when some bones form a
+ * parent cycle, with *bad the input index of the first of them and bones
+ * unchanged; MR_ENOMEM. Nothing is reported through mr_err: the caller
+ * knows where the bones came from. */
+int skel_sort_bones(mr_bone *bones, int n, int *bad);
 
 /* Finishes a skeleton built by a parser: checks parents come before their
  * children, assigns dof_offset and ndof, and computes C and Cinv from axis
