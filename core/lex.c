@@ -164,21 +164,6 @@ int lex_word_double(const char *ws, const char *we, double *v)
     return e && e == we ? 0 : -1;
 }
 
-int lex_number(const char **p, const char *end, double *v, const char **ns)
-{
-    const char *s = lex_skip_blanks(*p, end);
-    if (s == end || lex_is_eol(*s)) {
-        *p = s;
-        return 0;
-    }
-    *ns = s;
-    const char *e = lex_scan_double(s, end, v);
-    if (!e || (e < end && !lex_is_blank(*e) && !lex_is_eol(*e)))
-        return -1;
-    *p = e;
-    return 1;
-}
-
 int lex_err_number(mr_err *err, const char *name, int line, const char *ws, const char *we,
                    const char *fmt, ...)
 {
@@ -297,6 +282,18 @@ static const char *skip_eol(const char *p, const char *end)
 static int is_punct(const char *punct, char c)
 {
     return punct && c && strchr(punct, c);
+}
+
+void lex_cursor_end_line(lex_cursor *c)
+{
+    const char *p = c->p;
+    while (p < c->end && !lex_is_eol(*p))
+        p++;
+    if (p < c->end) {
+        p = skip_eol(p, c->end);
+        c->line++;
+    }
+    c->p = p;
 }
 
 int lex_cursor_token(lex_cursor *c, const char *punct, const char **ts, const char **te)

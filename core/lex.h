@@ -91,15 +91,30 @@ char *lex_dup(const char *ws, const char *we);
  * strtod's result. */
 const char *lex_scan_double(const char *p, const char *end, double *out);
 
+/* Next number on the line [*p, end): skips blanks; returns 1 with the value
+ * in *v (possibly inf or nan), *ns at the number and *p just past it; 0 at
+ * the line end (*p then at the LF/CR or at end); -1 when the word at *ns is
+ * not a number (*p unchanged). A number must end its word. Inline: it is
+ * the loop of the AMC and BVH frame readers. */
+static inline int lex_number(const char **p, const char *end, double *v, const char **ns)
+{
+    const char *s = lex_skip_blanks(*p, end);
+    if (s == end || lex_is_eol(*s)) {
+        *p = s;
+        return 0;
+    }
+    *ns = s;
+    const char *e = lex_scan_double(s, end, v);
+    if (!e || (e < end && !lex_is_blank(*e) && !lex_is_eol(*e)))
+        return -1;
+    *p = e;
+    return 1;
+}
+
 /* 0 when the whole word [ws, we) is one number (which may be inf or nan; the
  * caller checks), with the value in *v; -1 otherwise. */
 int lex_word_double(const char *ws, const char *we, double *v);
 
-/* Next number on the line [*p, end): skips blanks; returns 1 with the value
- * in *v (possibly inf or nan), *ns at the number and *p just past it; 0 at
- * the line end (*p then at the LF/CR or at end); -1 when the word at *ns is
- * not a number (*p unchanged). A number must end its word. */
-int lex_number(const char **p, const char *end, double *v, const char **ns);
 
 /* Reports MR_ENUMBER "<what>: '<word>' is not a number" at name:line, where
  * <what> is formatted from fmt and <word> is [ws, we) (shown up to 40
@@ -142,6 +157,11 @@ typedef struct lex_cursor {
  * moves past the terminator. Returns the line's number, or 0 at the end of
  * input. */
 int lex_cursor_line(lex_cursor *c, const char **ls, const char **le);
+
+/* Ends the current line, whose text has been read up to c->p: moves past
+ * the rest of the line and its terminator (counting the line). For parsers
+ * that read a line word by word without finding its end first. */
+void lex_cursor_end_line(lex_cursor *c);
 
 /* The next token across lines: skips blanks and line ends; a token is one
  * character of punct (e.g. "{}"; NULL for none) or a run of characters that

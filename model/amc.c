@@ -1,7 +1,8 @@
-/* amc: Acclaim motion reader (one pass over memory, hand-written scanner)
- * and writer. */
+/* amc: Acclaim motion reader (line by line from memory over the shared
+ * lexer: header, frame-number and bone lines) and writer. */
 #include "model/amc.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -11,6 +12,7 @@
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
+#include "core/vec.h"
 
 #define RAD2DEG (180.0 / 3.14159265358979323846)
 
@@ -59,34 +61,204 @@ static int tab_find(const name_tab *t, const mr_skel *s, const char *nm, size_t 
     return -1;
 }
 
-static int is_sp(char c)
+typedef struct amc_state {
+    const char *name;   /* for messages */
+    mr_err *err;
+    const mr_skel *s;
+    name_tab tab;
+    int *stamp;         /* frame index in which bone i was last seen, -1 never */
+    double *data;       /* nframes x s->ndof values read so far */
+    int cap_frames;
+    int nframes, first_num, prev_num, frame_line;
+    int radians;        /* :RADIANS seen */
+    int nreq, seen_req; /* bones with DOFs; how many of them the current frame has */
+    int line;           /* current 1-based line */
+} amc_state;
+
+/* The first bone with DOFs that the current frame has no line for, or -1. */
+static int missing_bone(const amc_state *st)
 {
-    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+    if (st->seen_req == st->nreq)
+        return -1;
+    for (int b = 0; b < st->s->nbones; b++)
+        if (st->s->bones[b].ndof > 0 && st->stamp[b] != st->nframes - 1)
+            return b;
+    return -1;
 }
 
-static int is_eol(char c)
+/* A frame-number line (the digits [ts, te)): closes the previous frame,
+ * which must be complete, and opens a new one. */
+static int frame_start(amc_state *st, const char *ts, const char *te)
 {
-    return c == '\n' || c == '\r';
+    const mr_skel *s = st->s;
+    long num = 0;
+    if (te - ts > 9)
+        return mr_err_set(st->err, MR_ERANGE, st->name, st->line,
+                          "frame number '%.*s' is too large", LEX_TOKF(ts, te));
+    for (const char *d = ts; d < te; d++)
+        num = num * 10 + (*d - '0');
+    if (st->nframes > 0) {
+        int b = missing_bone(st);
+        if (b >= 0 && st->nframes == 1)
+            return mr_err_set(st->err, MR_ESKEL, st->name, st->frame_line,
+                              "frame %d has no line for bone '%s' of skeleton '%s': "
+                              "the motion does not fit this skeleton",
+                              st->prev_num, s->bones[b].name, s->name);
+        if (b >= 0)
+            return mr_err_set(st->err, MR_EMISSBONE, st->name, st->frame_line,
+                              "frame %d has no line for bone '%s'", st->prev_num, s->bones[b].name);
+        if (num != (long)st->prev_num + 1)
+            return mr_err_set(st->err, MR_EFRAME, st->name, st->line,
+                              "frame %ld follows frame %d (expected %d)", num, st->prev_num,
+                              st->prev_num + 1);
+    } else {
+        st->first_num = (int)num;
+    }
+    size_t fsize = sizeof(double) * (size_t)(s->ndof ? s->ndof : 1);
+    if (vec_reserve(&st->data, &st->cap_frames, st->nframes + 1, fsize) < 0)
+        return mr_err_set(st->err, MR_ENOMEM, st->name, st->line, "out of memory");
+    memset(st->data + (size_t)st->nframes * s->ndof, 0, sizeof(double) * (size_t)s->ndof);
+    st->nframes++;
+    st->prev_num = (int)num;
+    st->frame_line = st->line;
+    st->seen_req = 0;
+    return 0;
 }
 
-/* Shortened token for messages. */
-#define TOKF(ts, te) (int)((te) - (ts) > 40 ? 40 : (te) - (ts)), (ts)
+/* The values of bone bn from *pp to the line end into dst, in degrees or
+ * length units. */
+static int bone_values(amc_state *st, const mr_bone *bn, const char **pp, const char *end,
+                       double *dst)
+{
+    const char *ns, *p = *pp;
+    double v;
+    int cnt = 0, r;
+    while ((r = lex_number(&p, end, &v, &ns)) > 0) {
+        if (!isfinite(v))
+            return mr_err_set(st->err, MR_ENONFINITE, st->name, st->line,
+                              "bone '%s': value %d ('%.*s') is not finite", bn->name, cnt + 1,
+                              LEX_TOKF(ns, p));
+        /* the bound holds for the stored value: degrees (an angle given in
+         * radians is converted at the end) or length units */
+        double scale = st->radians && cnt < bn->ndof && skel_dof_is_rotation(bn->dof[cnt])
+                           ? RAD2DEG : 1.0;
+        if (fabs(v) * scale > LEX_MAX_ABS)
+            return mr_err_set(st->err, MR_ERANGE, st->name, st->line,
+                              "bone '%s': value %d ('%.*s'%s) has an absurd magnitude "
+                              "(more than %g%s)", bn->name, cnt + 1, LEX_TOKF(ns, p),
+                              scale != 1.0 ? " radians" : "", LEX_MAX_ABS,
+                              scale != 1.0 ? " degrees" : "");
+        if (cnt < bn->ndof)
+            dst[cnt] = v;
+        cnt++;
+    }
+    if (r < 0)
+        return lex_err_number(st->err, st->name, st->line, ns, lex_word_end(ns, end), "bone '%s'",
+                              bn->name);
+    *pp = p;
+    if (cnt == bn->ndof)
+        return 0;
+    if (p == end && cnt < bn->ndof)
+        return mr_err_set(st->err, MR_ETRUNC, st->name, st->line,
+                          "input ends inside frame %d: bone '%s' has %d values, its dof "
+                          "line declares %d", st->prev_num, bn->name, cnt, bn->ndof);
+    if (st->nframes == 1)
+        return mr_err_set(st->err, MR_ESKEL, st->name, st->line,
+                          "bone '%s' has %d values, its dof line in skeleton '%s' "
+                          "declares %d: the motion does not fit this skeleton",
+                          bn->name, cnt, st->s->name, bn->ndof);
+    return mr_err_set(st->err, MR_ECOUNT, st->name, st->line,
+                      "bone '%s' has %d values, its dof line declares %d", bn->name, cnt,
+                      bn->ndof);
+}
+
+/* A bone line: the bone named [ts, te), then its values from *pp on. */
+static int bone_line(amc_state *st, const char *ts, const char *te, const char **pp,
+                     const char *end)
+{
+    const mr_skel *s = st->s;
+    if (st->nframes == 0)
+        return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
+                          "'%.*s' before the first frame number", LEX_TOKF(ts, te));
+    int b = tab_find(&st->tab, s, ts, (size_t)(te - ts));
+    if (b < 0 && st->nframes == 1)
+        return mr_err_set(st->err, MR_ESKEL, st->name, st->line,
+                          "bone '%.*s' is not in skeleton '%s': the motion does not "
+                          "fit this skeleton", LEX_TOKF(ts, te), s->name);
+    if (b < 0)
+        return mr_err_set(st->err, MR_EUNKBONE, st->name, st->line, "unknown bone '%.*s'",
+                          LEX_TOKF(ts, te));
+    const mr_bone *bn = &s->bones[b];
+    if (st->stamp[b] == st->nframes - 1)
+        return mr_err_set(st->err, MR_EDUPBONE, st->name, st->line,
+                          "bone '%s' appears twice in frame %d", bn->name, st->prev_num);
+    st->stamp[b] = st->nframes - 1;
+    if (bn->ndof > 0)
+        st->seen_req++;
+    double *dst = st->data + (size_t)(st->nframes - 1) * s->ndof + bn->dof_offset;
+    return bone_values(st, bn, pp, end, dst);
+}
+
+/* The line at *pp (read up to where *pp is left; the caller skips the
+ * rest): blank, '#' comment, ':' header, frame number or bone. */
+static int amc_line(amc_state *st, const char **pp, const char *end)
+{
+    const char *ts, *te;
+    if (!lex_word(pp, end, &ts, &te) || *ts == '#')
+        return 0;
+    if (*ts == ':') {
+        if (st->nframes > 0)
+            return mr_err_set(st->err, MR_ESYNTAX, st->name, st->line,
+                              "header '%.*s' after the first frame", LEX_TOKF(ts, te));
+        if (lex_eq(ts, te, ":RADIANS"))
+            st->radians = 1;
+        else if (lex_eq(ts, te, ":DEGREES"))
+            st->radians = 0;
+        /* :FULLY-SPECIFIED and other header keywords carry nothing we need */
+        return 0;
+    }
+    int alldig = 1;
+    for (const char *d = ts; d < te && alldig; d++)
+        alldig = (unsigned)(*d - '0') <= 9;
+    const char *q = lex_skip_blanks(te, end);
+    if (alldig && (q == end || lex_is_eol(*q)))
+        return frame_start(st, ts, te);
+    return bone_line(st, ts, te, pp, end);
+}
+
+/* After the last line: some frames, the last one complete; radians to
+ * degrees. */
+static int amc_finish(amc_state *st)
+{
+    const mr_skel *s = st->s;
+    if (st->nframes == 0)
+        return mr_err_set(st->err, MR_EEMPTY, st->name, 0, "no frames");
+    int b = missing_bone(st);
+    if (b >= 0)
+        return mr_err_set(st->err, MR_ETRUNC, st->name, st->line,
+                          "input ends inside frame %d (line %d): no line for bone '%s'",
+                          st->prev_num, st->frame_line, s->bones[b].name);
+    if (!st->radians)
+        return 0;
+    for (int i = 0; i < s->nbones; i++) {
+        const mr_bone *bn = &s->bones[i];
+        for (int k = 0; k < bn->ndof; k++)
+            if (skel_dof_is_rotation(bn->dof[k]))
+                for (int f = 0; f < st->nframes; f++)
+                    st->data[(size_t)f * s->ndof + bn->dof_offset + k] *= RAD2DEG;
+    }
+    return 0;
+}
 
 int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
               double fps, mr_motion *out, mr_err *err)
 {
     int ret = 0;
-    name_tab tab = {0};
-    int *stamp = NULL;      /* frame index in which bone i was last seen, -1 never */
-    double *data = NULL;
-    size_t cap_frames = 0;
-    int nframes = 0, first_num = 0, prev_num = 0, frame_line = 0;
-    int radians = 0, nreq = 0, seen_req = 0;
-    int line = 1;
-    const char *p = buf, *end = buf + len;
+    amc_state st = {.err = err, .s = s, .line = 1};
 
     if (!name)
         name = "<amc>";
+    st.name = name;
     if (out)
         memset(out, 0, sizeof *out);
     if (!out || !s || (!buf && len))
@@ -99,251 +271,43 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
         return mr_err_set(err, MR_ESKEL, name, 0,
                           "skeleton '%s' comes from a BVH file; an AMC motion needs its ASF skeleton",
                           s->name ? s->name : "?");
-    const int nd = s->ndof;
-    if (tab_build(&tab, s) < 0)
+    if (tab_build(&st.tab, s) < 0)
         return mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
-    stamp = malloc(sizeof(int) * (size_t)s->nbones);
-    if (!stamp)
+    if (!(st.stamp = malloc(sizeof(int) * (size_t)s->nbones)))
         goto nomem;
     for (int i = 0; i < s->nbones; i++) {
-        stamp[i] = -1;
-        if (s->bones[i].ndof > 0)
-            nreq++;
+        st.stamp[i] = -1;
+        st.nreq += s->bones[i].ndof > 0;
     }
-
-    while (p < end) {
-        const char *ls = p;
-        while (p < end && is_sp(*p))
-            p++;
-        if (p == end)
-            break;
-        char c = *p;
-        if (is_eol(c)) {
-            /* blank line */
-        } else if (c == '#') {
-            while (p < end && !is_eol(*p))
-                p++;
-        } else if (c == ':') {
-            const char *ts = p;
-            while (p < end && !is_eol(*p) && !is_sp(*p))
-                p++;
-            const char *te = p;
-            if (nframes > 0) {
-                ret = mr_err_set(err, MR_ESYNTAX, name, line, "header '%.*s' after the first frame",
-                                 TOKF(ts, te));
-                goto fail;
-            }
-            if (te - ts == 8 && memcmp(ts, ":RADIANS", 8) == 0)
-                radians = 1;
-            else if (te - ts == 8 && memcmp(ts, ":DEGREES", 8) == 0)
-                radians = 0;
-            /* :FULLY-SPECIFIED and other header keywords carry nothing we need */
-            while (p < end && !is_eol(*p))
-                p++;
-        } else {
-            const char *ts = p;
-            int alldig = 1;
-            while (p < end && !is_eol(*p) && !is_sp(*p)) {
-                if ((unsigned)(*p - '0') > 9)
-                    alldig = 0;
-                p++;
-            }
-            const char *te = p;
-            const char *q = p;
-            while (q < end && is_sp(*q))
-                q++;
-            if (alldig && (q == end || is_eol(*q))) {
-                /* frame number line */
-                p = q;
-                long num = 0;
-                if (te - ts > 9) {
-                    ret = mr_err_set(err, MR_ERANGE, name, line, "frame number '%.*s' is too large",
-                                     TOKF(ts, te));
-                    goto fail;
-                }
-                for (const char *d = ts; d < te; d++)
-                    num = num * 10 + (*d - '0');
-                if (nframes > 0) {
-                    if (seen_req != nreq) {
-                        for (int b = 0; b < s->nbones; b++)
-                            if (s->bones[b].ndof > 0 && stamp[b] != nframes - 1) {
-                                if (nframes == 1)
-                                    ret = mr_err_set(err, MR_ESKEL, name, frame_line,
-                                                     "frame %d has no line for bone '%s' of skeleton '%s': "
-                                                     "the motion does not fit this skeleton",
-                                                     prev_num, s->bones[b].name, s->name);
-                                else
-                                    ret = mr_err_set(err, MR_EMISSBONE, name, frame_line,
-                                                     "frame %d has no line for bone '%s'", prev_num,
-                                                     s->bones[b].name);
-                                goto fail;
-                            }
-                    }
-                    if (num != (long)prev_num + 1) {
-                        ret = mr_err_set(err, MR_EFRAME, name, line,
-                                         "frame %ld follows frame %d (expected %d)", num, prev_num,
-                                         prev_num + 1);
-                        goto fail;
-                    }
-                } else {
-                    first_num = (int)num;
-                }
-                if ((size_t)nframes == cap_frames) {
-                    size_t ncap = cap_frames ? cap_frames * 2 : 256;
-                    double *nd2 = realloc(data, sizeof(double) * ncap * (size_t)(nd ? nd : 1));
-                    if (!nd2)
-                        goto nomem;
-                    data = nd2;
-                    cap_frames = ncap;
-                }
-                memset(data + (size_t)nframes * nd, 0, sizeof(double) * (size_t)nd);
-                nframes++;
-                prev_num = (int)num;
-                frame_line = line;
-                seen_req = 0;
-            } else {
-                /* bone line */
-                if (nframes == 0) {
-                    ret = mr_err_set(err, MR_ESYNTAX, name, line,
-                                     "'%.*s' before the first frame number", TOKF(ts, te));
-                    goto fail;
-                }
-                int b = tab_find(&tab, s, ts, (size_t)(te - ts));
-                if (b < 0) {
-                    if (nframes == 1)
-                        ret = mr_err_set(err, MR_ESKEL, name, line,
-                                         "bone '%.*s' is not in skeleton '%s': the motion does not "
-                                         "fit this skeleton", TOKF(ts, te), s->name);
-                    else
-                        ret = mr_err_set(err, MR_EUNKBONE, name, line, "unknown bone '%.*s'",
-                                         TOKF(ts, te));
-                    goto fail;
-                }
-                const mr_bone *bn = &s->bones[b];
-                if (stamp[b] == nframes - 1) {
-                    ret = mr_err_set(err, MR_EDUPBONE, name, line,
-                                     "bone '%s' appears twice in frame %d", bn->name, prev_num);
-                    goto fail;
-                }
-                stamp[b] = nframes - 1;
-                if (bn->ndof > 0)
-                    seen_req++;
-                double *dst = data + (size_t)(nframes - 1) * nd + bn->dof_offset;
-                int cnt = 0;
-                p = te;
-                for (;;) {
-                    while (p < end && is_sp(*p))
-                        p++;
-                    if (p == end || is_eol(*p))
-                        break;
-                    double v;
-                    const char *e = lex_scan_double(p, end, &v);
-                    if (!e || (e < end && !is_sp(*e) && !is_eol(*e))) {
-                        const char *we = p;
-                        while (we < end && !is_sp(*we) && !is_eol(*we))
-                            we++;
-                        ret = mr_err_set(err, MR_ENUMBER, name, line,
-                                         "bone '%s': '%.*s' is not a number", bn->name, TOKF(p, we));
-                        goto fail;
-                    }
-                    if (!isfinite(v)) {
-                        ret = mr_err_set(err, MR_ENONFINITE, name, line,
-                                         "bone '%s': value %d ('%.*s') is not finite", bn->name,
-                                         cnt + 1, TOKF(p, e));
-                        goto fail;
-                    }
-                    /* the bound holds for the stored value: degrees (an angle
-                     * given in radians is converted below) or length units */
-                    double scale = radians && cnt < bn->ndof && skel_dof_is_rotation(bn->dof[cnt])
-                                       ? RAD2DEG : 1.0;
-                    if (fabs(v) * scale > LEX_MAX_ABS) {
-                        ret = mr_err_set(err, MR_ERANGE, name, line,
-                                         "bone '%s': value %d ('%.*s'%s) has an absurd magnitude "
-                                         "(more than %g%s)", bn->name, cnt + 1, TOKF(p, e),
-                                         scale != 1.0 ? " radians" : "", LEX_MAX_ABS,
-                                         scale != 1.0 ? " degrees" : "");
-                        goto fail;
-                    }
-                    if (cnt < bn->ndof)
-                        dst[cnt] = v;
-                    cnt++;
-                    p = e;
-                }
-                if (cnt != bn->ndof) {
-                    if (p == end && cnt < bn->ndof)
-                        ret = mr_err_set(err, MR_ETRUNC, name, line,
-                                         "input ends inside frame %d: bone '%s' has %d values, its dof "
-                                         "line declares %d", prev_num, bn->name, cnt, bn->ndof);
-                    else if (nframes == 1)
-                        ret = mr_err_set(err, MR_ESKEL, name, line,
-                                         "bone '%s' has %d values, its dof line in skeleton '%s' "
-                                         "declares %d: the motion does not fit this skeleton",
-                                         bn->name, cnt, s->name, bn->ndof);
-                    else
-                        ret = mr_err_set(err, MR_ECOUNT, name, line,
-                                         "bone '%s' has %d values, its dof line declares %d",
-                                         bn->name, cnt, bn->ndof);
-                    goto fail;
-                }
-            }
-        }
-        /* consume the line terminator */
-        (void)ls;
-        if (p < end) {
-            if (*p == '\r') {
-                p++;
-                if (p < end && *p == '\n')
-                    p++;
-            } else if (*p == '\n') {
-                p++;
-            }
-            if (p < end)
-                line++;
-        }
+    lex_cursor c = {buf, buf + len, 1};
+    while (c.p < c.end) {
+        st.line = c.line;
+        if ((ret = amc_line(&st, &c.p, c.end)) < 0)
+            goto fail;
+        lex_cursor_end_line(&c);
     }
-    if (nframes == 0) {
-        ret = mr_err_set(err, MR_EEMPTY, name, 0, "no frames");
+    if ((ret = amc_finish(&st)) < 0)
         goto fail;
-    }
-    if (seen_req != nreq) {
-        for (int b = 0; b < s->nbones; b++)
-            if (s->bones[b].ndof > 0 && stamp[b] != nframes - 1) {
-                ret = mr_err_set(err, MR_ETRUNC, name, line,
-                                 "input ends inside frame %d (line %d): no line for bone '%s'",
-                                 prev_num, frame_line, s->bones[b].name);
-                goto fail;
-            }
-    }
-    if (radians) {
-        for (int b = 0; b < s->nbones; b++) {
-            const mr_bone *bn = &s->bones[b];
-            for (int k = 0; k < bn->ndof; k++)
-                if (skel_dof_is_rotation(bn->dof[k]))
-                    for (int f = 0; f < nframes; f++)
-                        data[(size_t)f * nd + bn->dof_offset + k] *= RAD2DEG;
-        }
-    }
-    out->name = path_stem(name);
-    if (!out->name)
+    if (!(out->name = path_stem(name)))
         goto nomem;
     out->skel = s;
-    out->nframes = nframes;
+    out->nframes = st.nframes;
     out->fps = fps;
-    out->first_frame = first_num;
+    out->first_frame = st.first_num;
     {
-        double *shrunk = realloc(data, sizeof(double) * (size_t)nframes * (size_t)(nd ? nd : 1));
-        out->data = shrunk ? shrunk : data;
+        size_t fsize = sizeof(double) * (size_t)(s->ndof ? s->ndof : 1);
+        double *shrunk = realloc(st.data, fsize * (size_t)st.nframes);
+        out->data = shrunk ? shrunk : st.data;
     }
-    data = NULL;
-    free(stamp);
-    free(tab.slot);
+    free(st.stamp);
+    free(st.tab.slot);
     return 0;
 nomem:
-    ret = mr_err_set(err, MR_ENOMEM, name, line, "out of memory");
+    ret = mr_err_set(err, MR_ENOMEM, name, st.line, "out of memory");
 fail:
-    free(data);
-    free(stamp);
-    free(tab.slot);
+    free(st.data);
+    free(st.stamp);
+    free(st.tab.slot);
     if (out) {
         free(out->name);
         memset(out, 0, sizeof *out);
@@ -365,32 +329,18 @@ int amc_load(const char *path, const mr_skel *s, double fps, mr_motion *out, mr_
     return ret;
 }
 
+/* The text being written: n bytes (NUL-terminated) in b of capacity cap. */
 typedef struct sbuf {
     char *b;
-    size_t n, cap;
+    int n, cap;
 } sbuf;
-
-static int sb_reserve(sbuf *sb, size_t extra)
-{
-    if (sb->n + extra + 1 <= sb->cap)
-        return 0;
-    size_t ncap = sb->cap ? sb->cap : 4096;
-    while (ncap < sb->n + extra + 1)
-        ncap *= 2;
-    char *nb = realloc(sb->b, ncap);
-    if (!nb)
-        return -1;
-    sb->b = nb;
-    sb->cap = ncap;
-    return 0;
-}
 
 static int sb_put(sbuf *sb, const char *s, size_t n)
 {
-    if (sb_reserve(sb, n) < 0)
+    if (n > (size_t)(INT_MAX - 1 - sb->n) || vec_reserve(&sb->b, &sb->cap, sb->n + (int)n + 1, 1) < 0)
         return -1;
     memcpy(sb->b + sb->n, s, n);
-    sb->n += n;
+    sb->n += (int)n;
     sb->b[sb->n] = 0;
     return 0;
 }
@@ -481,7 +431,7 @@ int amc_format(const mr_motion *m, char **buf, size_t *len, mr_err *err)
     }
     free(ord);
     *buf = sb.b;
-    *len = sb.n;
+    *len = (size_t)sb.n;
     return 0;
 nomem:
     ret = mr_err_set(err, MR_ENOMEM, m->name, 0, "out of memory formatting AMC");
