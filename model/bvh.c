@@ -1,4 +1,6 @@
-/* bvh: Biovision hierarchy reader (from memory) into mr_skel/mr_motion. */
+/* bvh: Biovision hierarchy reader (from memory) into mr_skel/mr_motion: a
+ * token reader over the shared lexer for the hierarchy (header, joints,
+ * End Sites), then the motion header and one line of values per frame. */
 #include "model/bvh.h"
 
 #include <math.h>
@@ -8,89 +10,52 @@
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
+#include "core/vec.h"
 
 typedef struct bvh_lex {
-    const char *p, *end;
-    const char *name;
+    lex_cursor c;        /* read position and its line */
+    const char *name;    /* for messages */
     mr_err *err;
-    int line;
     const char *ts, *te; /* current token */
     int tline;           /* line of the current token */
 } bvh_lex;
 
-#define TOKF(ts, te) (int)((te) - (ts) > 40 ? 40 : (te) - (ts)), (ts)
-
-static int is_sp(char c)
+/* Advances to the next token across lines ('{' and '}' are tokens of their
+ * own). Returns 0 at end of input. */
+static int next_tok(bvh_lex *lx)
 {
-    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
-}
-
-/* Advance to the next token across lines; '{' and '}' are tokens of their
- * own. Returns 0 at end of input. */
-static int lex_next(bvh_lex *lx)
-{
-    const char *p = lx->p;
-    for (;;) {
-        while (p < lx->end && is_sp(*p))
-            p++;
-        if (p >= lx->end) {
-            lx->p = p;
-            return 0;
-        }
-        if (*p == '\r') {
-            p++;
-            if (p < lx->end && *p == '\n')
-                p++;
-            lx->line++;
-            continue;
-        }
-        if (*p == '\n') {
-            p++;
-            lx->line++;
-            continue;
-        }
-        break;
-    }
-    lx->ts = p;
-    lx->tline = lx->line;
-    if (*p == '{' || *p == '}') {
-        p++;
-    } else {
-        while (p < lx->end && !is_sp(*p) && *p != '\n' && *p != '\r' && *p != '{' && *p != '}')
-            p++;
-    }
-    lx->te = p;
-    lx->p = p;
-    return 1;
+    int line = lex_cursor_token(&lx->c, "{}", &lx->ts, &lx->te);
+    if (line)
+        lx->tline = line;
+    return line != 0;
 }
 
 static int tok_is(const bvh_lex *lx, const char *w)
 {
-    size_t n = strlen(w);
-    return (size_t)(lx->te - lx->ts) == n && memcmp(lx->ts, w, n) == 0;
+    return lex_eq(lx->ts, lx->te, w);
 }
 
 static int expect_tok(bvh_lex *lx, const char *w)
 {
-    if (!lex_next(lx))
-        return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->line, "input ends where '%s' was expected", w);
+    if (!next_tok(lx))
+        return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->c.line,
+                          "input ends where '%s' was expected", w);
     if (!tok_is(lx, w))
         return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "expected '%s', found '%.*s'", w,
-                          TOKF(lx->ts, lx->te));
+                          LEX_TOKF(lx->ts, lx->te));
     return 0;
 }
 
+/* The next token as a finite number. */
 static int lex_num(bvh_lex *lx, double *v, const char *what)
 {
-    if (!lex_next(lx))
-        return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->line, "input ends inside %s", what);
-    const char *e = lex_scan_double(lx->ts, lx->te, v);
-    if (!e || e != lx->te)
-        return mr_err_set(lx->err, MR_ENUMBER, lx->name, lx->tline, "%s: '%.*s' is not a number", what,
-                          TOKF(lx->ts, lx->te));
+    if (!next_tok(lx))
+        return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->c.line, "input ends inside %s", what);
+    if (lex_word_double(lx->ts, lx->te, v) < 0)
+        return lex_err_number(lx->err, lx->name, lx->tline, lx->ts, lx->te, "%s", what);
     if (!isfinite(*v))
-        return mr_err_set(lx->err, MR_ENONFINITE, lx->name, lx->tline, "%s: '%.*s' is not finite", what,
-                          TOKF(lx->ts, lx->te));
+        return mr_err_set(lx->err, MR_ENONFINITE, lx->name, lx->tline, "%s: '%.*s' is not finite",
+                          what, LEX_TOKF(lx->ts, lx->te));
     return 0;
 }
 
@@ -99,38 +64,33 @@ typedef struct bone_vec {
     int n, cap;
 } bone_vec;
 
+/* A new bone named [nm, nm + nlen) under parent; returns its index. */
 static int add_bone(bone_vec *v, bvh_lex *lx, int parent, const char *nm, size_t nlen)
 {
-    for (int i = 0; i < v->n; i++)
-        if (strlen(v->b[i].name) == nlen && !memcmp(v->b[i].name, nm, nlen))
-            return mr_err_set(lx->err, MR_EDUPBONE, lx->name, lx->tline, "joint '%.*s' appears twice",
-                              (int)(nlen > 60 ? 60 : nlen), nm);
-    if (v->n == v->cap) {
-        int ncap = v->cap ? v->cap * 2 : 32;
-        mr_bone *nb = realloc(v->b, sizeof(mr_bone) * (size_t)ncap);
-        if (!nb)
-            return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->line, "out of memory");
-        v->b = nb;
-        v->cap = ncap;
-    }
-    mr_bone *b = &v->b[v->n];
-    memset(b, 0, sizeof *b);
-    b->name = malloc(nlen + 1);
-    if (!b->name)
-        return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->line, "out of memory");
-    memcpy(b->name, nm, nlen);
-    b->name[nlen] = 0;
-    b->parent = parent;
-    b->id = v->n;
-    b->axis_order[0] = 0;
-    b->axis_order[1] = 1;
-    b->axis_order[2] = 2;
-    v->n++;
-    return v->n - 1;
+    if (skel_bone_lookup(v->b, v->n, nm, nlen) >= 0)
+        return mr_err_set(lx->err, MR_EDUPBONE, lx->name, lx->tline, "joint '%.*s' appears twice",
+                          LEX_TOKF_N(nm, nm + nlen, 60));
+    int i = skel_bone_push(&v->b, &v->n, &v->cap);
+    if (i < 0 || !(v->b[i].name = lex_dup(nm, nm + nlen)))
+        return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->c.line, "out of memory");
+    v->b[i].parent = parent;
+    v->b[i].id = i;
+    return i;
 }
 
-static int set_offset(mr_bone *b, const double o[3])
+/* "OFFSET x y z": the bone's direction and length. */
+static int read_offset(bvh_lex *lx, mr_bone *b)
 {
+    double o[3];
+    for (int a = 0; a < 3; a++) {
+        int ret = lex_num(lx, &o[a], "OFFSET");
+        if (ret < 0)
+            return ret;
+        if (fabs(o[a]) > LEX_MAX_ABS)
+            return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline,
+                              "OFFSET: '%.*s' has an absurd magnitude (more than %g)",
+                              LEX_TOKF(lx->ts, lx->te), LEX_MAX_ABS);
+    }
     double l = sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
     b->length = l;
     for (int a = 0; a < 3; a++)
@@ -138,33 +98,69 @@ static int set_offset(mr_bone *b, const double o[3])
     return 0;
 }
 
-static int parse_channel(bvh_lex *lx, mr_dof *d)
+/* "CHANNELS n name..." (n 0..6, no repeats): the bone's DOF list. */
+static int read_channels(bvh_lex *lx, mr_bone *b)
 {
+    /* in mr_dof order: MR_RX..MR_RZ = 0..2, MR_TX..MR_TZ = 3..5 */
     static const char *const names[] = {"Xrotation", "Yrotation", "Zrotation",
                                         "Xposition", "Yposition", "Zposition"};
-    for (int i = 0; i < 6; i++) {
-        size_t n = strlen(names[i]);
-        if ((size_t)(lx->te - lx->ts) == n) {
-            int ok = 1;
-            for (size_t k = 0; k < n && ok; k++) {
-                char a = lx->ts[k], b = names[i][k];
-                if (a >= 'A' && a <= 'Z')
-                    a = (char)(a + 32);
-                if (b >= 'A' && b <= 'Z')
-                    b = (char)(b + 32);
-                ok = a == b;
-            }
-            if (ok) {
-                *d = (mr_dof)i; /* MR_RX..MR_RZ = 0..2, MR_TX..MR_TZ = 3..5 */
-                return 0;
-            }
-        }
+    double n;
+    int ret = lex_num(lx, &n, "CHANNELS count");
+    if (ret < 0)
+        return ret;
+    if (n < 0 || n > 6 || n != floor(n))
+        return mr_err_set(lx->err, MR_ECOUNT, lx->name, lx->tline, "CHANNELS count %g is not 0..6", n);
+    b->ndof = 0;
+    for (int k = 0; k < (int)n; k++) {
+        if (!next_tok(lx))
+            return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->c.line, "input ends inside CHANNELS");
+        int d = lex_find(lx->ts, lx->te, names, 6);
+        if (d < 0)
+            return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "unknown channel '%.*s'",
+                              LEX_TOKF(lx->ts, lx->te));
+        for (int j = 0; j < b->ndof; j++)
+            if (b->dof[j] == (mr_dof)d)
+                return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline,
+                                  "channel '%.*s' listed twice", LEX_TOKF(lx->ts, lx->te));
+        b->dof[b->ndof++] = (mr_dof)d;
     }
-    return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "unknown channel '%.*s'",
-                      TOKF(lx->ts, lx->te));
+    return 0;
 }
 
-/* Parses "{ OFFSET .. CHANNELS .. JOINT .. End Site .. }" for bone `self`
+/* "JOINT name {" under cur: returns the new joint's index. */
+static int open_joint(bvh_lex *lx, bone_vec *v, int cur)
+{
+    if (!next_tok(lx) || tok_is(lx, "{") || tok_is(lx, "}"))
+        return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "JOINT without a name");
+    int nb = add_bone(v, lx, cur, lx->ts, (size_t)(lx->te - lx->ts));
+    if (nb < 0)
+        return nb;
+    int ret = expect_tok(lx, "{");
+    return ret < 0 ? ret : nb;
+}
+
+/* "End Site {" under cur: a bone "<cur>_End" without DOFs; returns its index. */
+static int open_end_site(bvh_lex *lx, bone_vec *v, int cur)
+{
+    int ret = expect_tok(lx, "Site");
+    if (ret < 0)
+        return ret;
+    const char *pn = v->b[cur].name;
+    size_t pl = strlen(pn);
+    char *nm = malloc(pl + 5);
+    if (!nm)
+        return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->c.line, "out of memory");
+    memcpy(nm, pn, pl);
+    memcpy(nm + pl, "_End", 5);
+    int nb = add_bone(v, lx, cur, nm, pl + 4);
+    free(nm);
+    if (nb < 0)
+        return nb;
+    ret = expect_tok(lx, "{");
+    return ret < 0 ? ret : nb;
+}
+
+/* Parses "{ OFFSET .. CHANNELS .. JOINT .. End Site .. }" for bone `root`
  * (the opening brace has not been read). Iterative over a parent chain
  * (no recursion, so no depth cap and no stack overflow on deep input). */
 static int parse_hierarchy(bvh_lex *lx, bone_vec *v, int root)
@@ -175,8 +171,9 @@ static int parse_hierarchy(bvh_lex *lx, bone_vec *v, int root)
     if ((ret = expect_tok(lx, "{")) < 0)
         return ret;
     for (;;) {
-        if (!lex_next(lx))
-            return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->line, "input ends inside the hierarchy");
+        if (!next_tok(lx))
+            return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->c.line,
+                              "input ends inside the hierarchy");
         if (tok_is(lx, "}")) {
             if (cur == root)
                 return 0;
@@ -184,87 +181,169 @@ static int parse_hierarchy(bvh_lex *lx, bone_vec *v, int root)
             end_site = 0;
             continue;
         }
+        int is_end = tok_is(lx, "End");
         if (tok_is(lx, "OFFSET")) {
-            double o[3];
-            for (int a = 0; a < 3; a++) {
-                if ((ret = lex_num(lx, &o[a], "OFFSET")) < 0)
-                    return ret;
-                if (fabs(o[a]) > LEX_MAX_ABS)
-                    return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline,
-                                      "OFFSET: '%.*s' has an absurd magnitude (more than %g)",
-                                      TOKF(lx->ts, lx->te), LEX_MAX_ABS);
-            }
-            set_offset(&v->b[cur], o);
+            ret = read_offset(lx, &v->b[cur]);
+        } else if (!is_end && !tok_is(lx, "CHANNELS") && !tok_is(lx, "JOINT")) {
+            return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline,
+                              "unexpected '%.*s' in the hierarchy", LEX_TOKF(lx->ts, lx->te));
+        } else if (end_site) {
+            return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "%s inside an End Site",
+                              is_end ? "End Site" : tok_is(lx, "JOINT") ? "JOINT" : "CHANNELS");
         } else if (tok_is(lx, "CHANNELS")) {
-            double n;
-            if (end_site)
-                return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "CHANNELS inside an End Site");
-            if ((ret = lex_num(lx, &n, "CHANNELS count")) < 0)
-                return ret;
-            if (n < 0 || n > 6 || n != floor(n))
-                return mr_err_set(lx->err, MR_ECOUNT, lx->name, lx->tline,
-                                  "CHANNELS count %g is not 0..6", n);
-            mr_bone *b = &v->b[cur];
-            b->ndof = 0;
-            for (int k = 0; k < (int)n; k++) {
-                mr_dof d = MR_RX;
-                if (!lex_next(lx))
-                    return mr_err_set(lx->err, MR_ETRUNC, lx->name, lx->line, "input ends inside CHANNELS");
-                if ((ret = parse_channel(lx, &d)) < 0)
-                    return ret;
-                for (int j = 0; j < b->ndof; j++)
-                    if (b->dof[j] == d)
-                        return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline,
-                                          "channel '%.*s' listed twice", TOKF(lx->ts, lx->te));
-                b->dof[b->ndof++] = d;
-            }
-        } else if (tok_is(lx, "JOINT")) {
-            if (end_site)
-                return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "JOINT inside an End Site");
-            if (!lex_next(lx) || tok_is(lx, "{") || tok_is(lx, "}"))
-                return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "JOINT without a name");
-            int nb = add_bone(v, lx, cur, lx->ts, (size_t)(lx->te - lx->ts));
-            if (nb < 0)
-                return nb;
-            cur = nb;
-            if ((ret = expect_tok(lx, "{")) < 0)
-                return ret;
-        } else if (tok_is(lx, "End")) {
-            if (end_site)
-                return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "End Site inside an End Site");
-            if ((ret = expect_tok(lx, "Site")) < 0)
-                return ret;
-            const char *pn = v->b[cur].name;
-            size_t pl = strlen(pn);
-            char *nm = malloc(pl + 5);
-            if (!nm)
-                return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->line, "out of memory");
-            memcpy(nm, pn, pl);
-            memcpy(nm + pl, "_End", 5);
-            int nb = add_bone(v, lx, cur, nm, pl + 4);
-            free(nm);
-            if (nb < 0)
-                return nb;
-            cur = nb;
-            end_site = 1;
-            if ((ret = expect_tok(lx, "{")) < 0)
-                return ret;
+            ret = read_channels(lx, &v->b[cur]);
         } else {
-            return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline, "unexpected '%.*s' in the hierarchy",
-                              TOKF(lx->ts, lx->te));
+            ret = is_end ? open_end_site(lx, v, cur) : open_joint(lx, v, cur);
+            if (ret >= 0) {
+                cur = ret;
+                end_site = is_end;
+            }
         }
+        if (ret < 0)
+            return ret;
     }
+}
+
+/* "HIERARCHY ROOT name { ... }" into v. */
+static int read_header(bvh_lex *lx, bone_vec *v)
+{
+    int ret;
+    if (!next_tok(lx))
+        return mr_err_set(lx->err, MR_EEMPTY, lx->name, 0, "no content");
+    if (!tok_is(lx, "HIERARCHY"))
+        return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->tline,
+                          "expected 'HIERARCHY', found '%.*s'", LEX_TOKF(lx->ts, lx->te));
+    if ((ret = expect_tok(lx, "ROOT")) < 0)
+        return ret;
+    if (!next_tok(lx) || tok_is(lx, "{"))
+        return mr_err_set(lx->err, MR_ESYNTAX, lx->name, lx->c.line, "ROOT without a name");
+    if ((ret = add_bone(v, lx, -1, lx->ts, (size_t)(lx->te - lx->ts))) < 0)
+        return ret;
+    return parse_hierarchy(lx, v, 0);
+}
+
+/* "MOTION Frames: n Frame Time: t". */
+static int read_motion_header(bvh_lex *lx, int *nfr, double *ft)
+{
+    double n;
+    int ret;
+    if ((ret = expect_tok(lx, "MOTION")) < 0 || (ret = expect_tok(lx, "Frames:")) < 0 ||
+        (ret = lex_num(lx, &n, "Frames")) < 0)
+        return ret;
+    if (n < 0 || n != floor(n) || n > 1e8)
+        return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline,
+                          "Frames: %g is not a frame count", n);
+    *nfr = (int)n;
+    if ((ret = expect_tok(lx, "Frame")) < 0 || (ret = expect_tok(lx, "Time:")) < 0 ||
+        (ret = lex_num(lx, ft, "Frame Time")) < 0)
+        return ret;
+    if (!(*ft > 0))
+        return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline, "Frame Time %g is not positive",
+                          *ft);
+    return 0;
+}
+
+/* The skeleton of the bones in v (which it takes over). */
+static int make_skel(bone_vec *v, const char *name, double cm_per_unit, mr_skel **out,
+                     mr_err *err)
+{
+    mr_skel *s = *out = calloc(1, sizeof *s);
+    if (!s)
+        return mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
+    s->bones = v->b;
+    s->nbones = v->n;
+    v->b = NULL;
+    v->n = 0;
+    s->bvh = 1;
+    s->cm_per_unit = cm_per_unit;
+    s->mass = 1;
+    s->length_unit = 1;
+    if (!(s->name = path_stem(name)))
+        return mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
+    return skel_finalize(s, name, err);
+}
+
+/* One frame line from *pp (at its first value) into dst (nd values). */
+static int read_frame(bvh_lex *lx, const char **pp, int f, int nd, double *dst)
+{
+    const char *p = *pp, *end = lx->c.end, *ns;
+    int line = lx->c.line, cnt = 0, r;
+    double val;
+    while ((r = lex_number(&p, end, &val, &ns)) > 0) {
+        if (!isfinite(val))
+            return mr_err_set(lx->err, MR_ENONFINITE, lx->name, line,
+                              "frame %d: value %d is not finite", f + 1, cnt + 1);
+        if (fabs(val) > LEX_MAX_ABS)
+            return mr_err_set(lx->err, MR_ERANGE, lx->name, line,
+                              "frame %d: value %d has an absurd magnitude (more than %g)", f + 1,
+                              cnt + 1, LEX_MAX_ABS);
+        if (cnt < nd)
+            dst[cnt] = val;
+        cnt++;
+    }
+    if (r < 0)
+        return lex_err_number(lx->err, lx->name, line, ns, lex_word_end(ns, end), "frame %d", f + 1);
+    *pp = p;
+    if (cnt == nd)
+        return 0;
+    if (p == end && cnt < nd)
+        return mr_err_set(lx->err, MR_ETRUNC, lx->name, line,
+                          "input ends inside frame %d (%d of %d values)", f + 1, cnt, nd);
+    return mr_err_set(lx->err, MR_ECOUNT, lx->name, line,
+                      "frame %d has %d values, the hierarchy declares %d channels", f + 1, cnt, nd);
+}
+
+/* The motion block after "Frame Time: t": exactly nfr lines of nd values
+ * (blank lines skipped) into *data (nfr x nd, allocated here). */
+static int read_frames(bvh_lex *lx, int nfr, int nd, double **data)
+{
+    lex_cursor *c = &lx->c;
+    size_t fsize = sizeof(double) * (size_t)(nd > 0 ? nd : 1);
+    /* Reserve by what the remaining bytes can hold (a frame needs at least
+     * two bytes per value), so a lying Frames: count cannot make us
+     * allocate gigabytes; grow if needed. */
+    size_t room = (size_t)(c->end - c->p) / (size_t)(nd > 0 ? 2 * nd : 1) + 1;
+    int cap = 0, f = 0;
+    if (vec_reserve(data, &cap, (size_t)nfr < room ? nfr : (int)room, fsize) < 0)
+        return mr_err_set(lx->err, MR_ENOMEM, lx->name, c->line, "out of memory for %d frames", nfr);
+    /* rest of the Frame Time line must be empty */
+    const char *p = lex_skip_blanks(c->p, c->end);
+    if (p < c->end && !lex_is_eol(*p))
+        return mr_err_set(lx->err, MR_ESYNTAX, lx->name, c->line, "unexpected text after Frame Time");
+    c->p = p;
+    lex_cursor_end_line(c);
+    while (c->p < c->end) {
+        p = lex_skip_blanks(c->p, c->end);
+        if (p < c->end && !lex_is_eol(*p)) { /* not a blank line */
+            if (f >= nfr)
+                return mr_err_set(lx->err, MR_ECOUNT, lx->name, c->line,
+                                  "more motion lines than the %d frames declared", nfr);
+            if (vec_reserve(data, &cap, f + 1, fsize) < 0)
+                return mr_err_set(lx->err, MR_ENOMEM, lx->name, c->line,
+                                  "out of memory for %d frames", nfr);
+            int ret = read_frame(lx, &p, f, nd, *data + (size_t)f * nd);
+            if (ret < 0)
+                return ret;
+            f++;
+        }
+        c->p = p;
+        lex_cursor_end_line(c);
+    }
+    if (f < nfr)
+        return mr_err_set(lx->err, MR_ETRUNC, lx->name, c->line,
+                          "Frames: declares %d frames, the file has %d", nfr, f);
+    if (nfr == 0)
+        return mr_err_set(lx->err, MR_EEMPTY, lx->name, c->line, "no frames");
+    return 0;
 }
 
 int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_unit,
                  mr_skel **skel, mr_motion *out, mr_err *err)
 {
-    int ret = 0;
-    bvh_lex lx = {0};
+    int ret = 0, nfr = 0;
     bone_vec v = {0};
     mr_skel *s = NULL;
-    double *data = NULL;
-    double nfr_d = 0, ft = 0;
+    double *data = NULL, ft = 0;
 
     if (!name)
         name = "<bvh>";
@@ -278,195 +357,24 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
         return ret;
     if (!(cm_per_unit > 0) || !isfinite(cm_per_unit))
         cm_per_unit = BVH_CGSPEED_CM_PER_UNIT;
-    lx.p = buf;
-    lx.end = buf + len;
-    lx.name = name;
-    lx.err = err;
-    lx.line = 1;
-
-    if (!lex_next(&lx)) {
-        ret = mr_err_set(err, MR_EEMPTY, name, 0, "no content");
+    bvh_lex lx = {.c = {buf, buf + len, 1}, .name = name, .err = err};
+    if ((ret = read_header(&lx, &v)) < 0 || (ret = read_motion_header(&lx, &nfr, &ft)) < 0 ||
+        (ret = make_skel(&v, name, cm_per_unit, &s, err)) < 0 ||
+        (ret = read_frames(&lx, nfr, s->ndof, &data)) < 0)
         goto fail;
-    }
-    if (!tok_is(&lx, "HIERARCHY")) {
-        ret = mr_err_set(err, MR_ESYNTAX, name, lx.tline, "expected 'HIERARCHY', found '%.*s'",
-                         TOKF(lx.ts, lx.te));
-        goto fail;
-    }
-    if ((ret = expect_tok(&lx, "ROOT")) < 0)
-        goto fail;
-    if (!lex_next(&lx) || tok_is(&lx, "{")) {
-        ret = mr_err_set(err, MR_ESYNTAX, name, lx.line, "ROOT without a name");
-        goto fail;
-    }
-    if ((ret = add_bone(&v, &lx, -1, lx.ts, (size_t)(lx.te - lx.ts))) < 0)
-        goto fail;
-    if ((ret = parse_hierarchy(&lx, &v, 0)) < 0)
-        goto fail;
-    if ((ret = expect_tok(&lx, "MOTION")) < 0)
-        goto fail;
-    if ((ret = expect_tok(&lx, "Frames:")) < 0)
-        goto fail;
-    if ((ret = lex_num(&lx, &nfr_d, "Frames")) < 0)
-        goto fail;
-    if (nfr_d < 0 || nfr_d != floor(nfr_d) || nfr_d > 1e8) {
-        ret = mr_err_set(err, MR_ERANGE, name, lx.tline, "Frames: %g is not a frame count", nfr_d);
-        goto fail;
-    }
-    if ((ret = expect_tok(&lx, "Frame")) < 0 || (ret = expect_tok(&lx, "Time:")) < 0)
-        goto fail;
-    if ((ret = lex_num(&lx, &ft, "Frame Time")) < 0)
-        goto fail;
-    if (!(ft > 0)) {
-        ret = mr_err_set(err, MR_ERANGE, name, lx.tline, "Frame Time %g is not positive", ft);
-        goto fail;
-    }
-
-    s = calloc(1, sizeof *s);
-    if (!s) {
+    double fps = 1.0 / ft, r = floor(fps + 0.5);
+    /* "Frame Time: .0083333" is 1/120 rounded: snap to the integer rate */
+    if (r > 0 && fabs(ft * r - 1.0) < 1e-4)
+        fps = r;
+    if (!(out->name = path_stem(name))) {
         ret = mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
         goto fail;
     }
-    s->bones = v.b;
-    s->nbones = v.n;
-    v.b = NULL;
-    v.n = 0;
-    s->bvh = 1;
-    s->cm_per_unit = cm_per_unit;
-    s->mass = 1;
-    s->length_unit = 1;
-    s->name = path_stem(name);
-    if (!s->name) {
-        ret = mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
-        goto fail;
-    }
-    if ((ret = skel_finalize(s, name, err)) < 0)
-        goto fail;
-
-    {
-        int nfr = (int)nfr_d, nd = s->ndof, f = 0;
-        const char *p = lx.p, *end = lx.end;
-        int line = lx.line;
-        /* Reserve by what the remaining bytes can hold (a frame needs at
-         * least two bytes per value), so a lying Frames: count cannot make
-         * us allocate gigabytes; grow if needed. */
-        size_t room = (size_t)(end - p) / (size_t)(nd > 0 ? 2 * nd : 1) + 1;
-        size_t cap = (size_t)nfr < room ? (size_t)nfr : room;
-        data = malloc(sizeof(double) * (cap * (size_t)nd + 1));
-        if (!data) {
-            ret = mr_err_set(err, MR_ENOMEM, name, line, "out of memory for %d frames", nfr);
-            goto fail;
-        }
-        /* rest of the Frame Time line must be empty */
-        while (p < end && is_sp(*p))
-            p++;
-        if (p < end && *p != '\n' && *p != '\r') {
-            ret = mr_err_set(err, MR_ESYNTAX, name, line, "unexpected text after Frame Time");
-            goto fail;
-        }
-        while (p < end) {
-            /* p at a line terminator or start of a line */
-            if (*p == '\r') {
-                p++;
-                if (p < end && *p == '\n')
-                    p++;
-                line++;
-                continue;
-            }
-            if (*p == '\n') {
-                p++;
-                line++;
-                continue;
-            }
-            while (p < end && is_sp(*p))
-                p++;
-            if (p == end || *p == '\n' || *p == '\r')
-                continue;
-            if (f >= nfr) {
-                ret = mr_err_set(err, MR_ECOUNT, name, line,
-                                 "more motion lines than the %d frames declared", nfr);
-                goto fail;
-            }
-            if ((size_t)f == cap) {
-                size_t ncap = cap * 2 > (size_t)nfr ? (size_t)nfr : cap * 2;
-                double *nd2 = realloc(data, sizeof(double) * (ncap * (size_t)nd + 1));
-                if (!nd2) {
-                    ret = mr_err_set(err, MR_ENOMEM, name, line, "out of memory for %d frames", nfr);
-                    goto fail;
-                }
-                data = nd2;
-                cap = ncap;
-            }
-            double *dst = data + (size_t)f * nd;
-            int cnt = 0;
-            for (;;) {
-                while (p < end && is_sp(*p))
-                    p++;
-                if (p == end || *p == '\n' || *p == '\r')
-                    break;
-                double val;
-                const char *e = lex_scan_double(p, end, &val);
-                if (!e || (e < end && !is_sp(*e) && *e != '\n' && *e != '\r')) {
-                    const char *we = p;
-                    while (we < end && !is_sp(*we) && *we != '\n' && *we != '\r')
-                        we++;
-                    ret = mr_err_set(err, MR_ENUMBER, name, line, "frame %d: '%.*s' is not a number",
-                                     f + 1, TOKF(p, we));
-                    goto fail;
-                }
-                if (!isfinite(val)) {
-                    ret = mr_err_set(err, MR_ENONFINITE, name, line, "frame %d: value %d is not finite",
-                                     f + 1, cnt + 1);
-                    goto fail;
-                }
-                if (fabs(val) > LEX_MAX_ABS) {
-                    ret = mr_err_set(err, MR_ERANGE, name, line,
-                                     "frame %d: value %d has an absurd magnitude (more than %g)",
-                                     f + 1, cnt + 1, LEX_MAX_ABS);
-                    goto fail;
-                }
-                if (cnt < nd)
-                    dst[cnt] = val;
-                cnt++;
-                p = e;
-            }
-            if (cnt != nd) {
-                if (p == end && cnt < nd)
-                    ret = mr_err_set(err, MR_ETRUNC, name, line,
-                                     "input ends inside frame %d (%d of %d values)", f + 1, cnt, nd);
-                else
-                    ret = mr_err_set(err, MR_ECOUNT, name, line,
-                                     "frame %d has %d values, the hierarchy declares %d channels",
-                                     f + 1, cnt, nd);
-                goto fail;
-            }
-            f++;
-        }
-        if (f < nfr) {
-            ret = mr_err_set(err, MR_ETRUNC, name, line, "Frames: declares %d frames, the file has %d",
-                             nfr, f);
-            goto fail;
-        }
-        if (nfr == 0) {
-            ret = mr_err_set(err, MR_EEMPTY, name, line, "no frames");
-            goto fail;
-        }
-        double fps = 1.0 / ft, r = floor(fps + 0.5);
-        /* "Frame Time: .0083333" is 1/120 rounded: snap to the integer rate */
-        if (r > 0 && fabs(ft * r - 1.0) < 1e-4)
-            fps = r;
-        out->name = path_stem(name);
-        if (!out->name) {
-            ret = mr_err_set(err, MR_ENOMEM, name, 0, "out of memory");
-            goto fail;
-        }
-        out->skel = s;
-        out->nframes = nfr;
-        out->fps = fps;
-        out->data = data;
-        out->first_frame = 1;
-        data = NULL;
-    }
+    out->skel = s;
+    out->nframes = nfr;
+    out->fps = fps;
+    out->data = data;
+    out->first_frame = 1;
     *skel = s;
     return 0;
 fail:
