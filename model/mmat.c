@@ -1,4 +1,6 @@
-/* mmat: motion matrix build / decode. See mmat.h. */
+/* mmat: the motion matrix: building it (argument checks, row bookkeeping,
+ * channel map, each motion's columns encoded) and decoding rows back into a
+ * motion. See mmat.h. */
 #include "model/mmat.h"
 
 #include <math.h>
@@ -131,15 +133,12 @@ static int copy_channels(mmat *o, const mmat *ref, mr_err *err)
     return 0;
 }
 
-int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *desc,
-               const mmat *ref, mmat *out, mr_err *err)
+/* The arguments of mmat_build are usable: motions present, one frame rate,
+ * skeletons equal (or, with allow_mixed, of the same DOF layout) to base. */
+static int check_motions(const mr_motion *const *motions, int nmotions, const mmat_desc *desc,
+                         const mmat *ref, mr_err *err)
 {
-    static const mmat_desc zero_desc = { 0 };
-    int ret = 0;
     char b1[32], b2[32];
-    memset(out, 0, sizeof *out);
-    if (!desc)
-        desc = &zero_desc;
     if (!motions || nmotions < 1)
         return mr_err_set(err, MR_EARG, NULL, 0, "mmat_build: no motions");
     for (int k = 0; k < nmotions; k++)
@@ -179,22 +178,20 @@ int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *d
                               mname(m, k, b2, sizeof b2), sb, base_name, sa, bn);
         }
     }
+    return 0;
+}
 
-    out->skel = motions[0]->skel;
-    out->ndof = base->ndof;
-    out->fps = fps;
-    out->nmotions = nmotions;
-    out->encoding = ref ? ref->encoding : desc->encoding;
-    out->root_xz = ref ? ref->root_xz : (desc->root_xz != 0);
-    out->carry_ty = ref ? ref->carry_ty : (desc->carry_ty != 0);
+/* The row bookkeeping: each motion's first row, count, name and skeleton,
+ * and the total n. */
+static int make_rows(mmat *out, const mr_motion *const *motions, int nmotions, mr_err *err)
+{
+    char b2[32];
     out->start = malloc((size_t)nmotions * sizeof *out->start);
     out->count = malloc((size_t)nmotions * sizeof *out->count);
     out->names = calloc((size_t)nmotions, sizeof *out->names);
     out->mskel = malloc((size_t)nmotions * sizeof *out->mskel);
-    if (!out->start || !out->count || !out->names || !out->mskel) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        goto fail;
-    }
+    if (!out->start || !out->count || !out->names || !out->mskel)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     long long n = 0;
     for (int k = 0; k < nmotions; k++) {
         out->start[k] = (int)n;
@@ -202,22 +199,95 @@ int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *d
         out->mskel[k] = motions[k]->skel;
         n += motions[k]->nframes;
         const char *nm = mname(motions[k], k, b2, sizeof b2);
-        if (!(out->names[k] = strdup(nm))) {
-            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-            goto fail;
+        if (!(out->names[k] = strdup(nm)))
+            return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    }
+    if (n > 0x7fffffff)
+        return mr_err_set(err, MR_EARG, NULL, 0, "mmat_build: %lld poses are too many", n);
+    out->n = (int)n;
+    return 0;
+}
+
+/* Euler column j of motion k (cnt values from src, stride nd) into dst:
+ * unwrapped over time, then shifted by the multiple of 360 that brings its
+ * mean nearest wrap_ref[j] (which the first training motion sets). */
+static void euler_column(mmat *out, int j, int set_ref, const double *src, size_t nd, int cnt,
+                         double *dst)
+{
+    /* each value is the raw angle plus the multiple of 360 nearest the
+     * previous unwrapped value */
+    dst[0] = src[0];
+    double sum = dst[0];
+    for (int f = 1; f < cnt; f++) {
+        double v = src[(size_t)f * nd];
+        dst[f] = v + 360.0 * nearbyint((dst[f - 1] - v) / 360.0);
+        sum += dst[f];
+    }
+    double mean = sum / cnt;
+    if (set_ref) {
+        out->wrap_ref[j] = mean;
+        return;
+    }
+    double shift = 360.0 * nearbyint((out->wrap_ref[j] - mean) / 360.0);
+    if (shift != 0)
+        for (int f = 0; f < cnt; f++)
+            dst[f] += shift;
+}
+
+/* Motion k's rows: its carried DOFs and its feature columns. */
+static void fill_motion(mmat *out, const mr_motion *m, int k, int set_ref)
+{
+    size_t nn = (size_t)out->n, nd = (size_t)out->ndof;
+    int s0 = out->start[k], cnt = out->count[k];
+    for (int c = 0; c < out->ncarry; c++) {
+        double *dst = out->carry + (size_t)c * nn + (size_t)s0;
+        int fv = out->carry_dof[c];
+        for (int f = 0; f < cnt; f++)
+            dst[f] = m->data[(size_t)f * nd + (size_t)fv];
+    }
+    for (int j = 0; j < out->d; j++) {
+        const mmat_chan *ch = &out->chan[j];
+        double *dst = out->X + (size_t)j * nn + (size_t)s0;
+        const double *src = m->data + ch->fv;
+        int rot = skel_dof_is_rotation((mr_dof)ch->kind);
+        if (out->encoding == MMAT_SINCOS && rot) {
+            for (int f = 0; f < cnt; f++) {
+                double a = src[(size_t)f * nd] * DEG2RAD;
+                dst[f] = ch->part ? cos(a) : sin(a);
+            }
+        } else if (rot) {
+            euler_column(out, j, set_ref, src, nd, cnt, dst);
+        } else {
+            for (int f = 0; f < cnt; f++)
+                dst[f] = src[(size_t)f * nd];
         }
     }
-    if (n > 0x7fffffff) {
-        ret = mr_err_set(err, MR_EARG, NULL, 0, "mmat_build: %lld poses are too many", n);
-        goto fail;
-    }
-    out->n = (int)n;
+}
 
+int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *desc,
+               const mmat *ref, mmat *out, mr_err *err)
+{
+    static const mmat_desc zero_desc = { 0 };
+    int ret = 0;
+    memset(out, 0, sizeof *out);
+    if (!desc)
+        desc = &zero_desc;
+    if ((ret = check_motions(motions, nmotions, desc, ref, err)) < 0)
+        return ret;
+    const mr_skel *base = ref ? ref->skel : motions[0]->skel;
+    out->skel = motions[0]->skel;
+    out->ndof = base->ndof;
+    out->fps = ref ? ref->fps : motions[0]->fps;
+    out->nmotions = nmotions;
+    out->encoding = ref ? ref->encoding : desc->encoding;
+    out->root_xz = ref ? ref->root_xz : (desc->root_xz != 0);
+    out->carry_ty = ref ? ref->carry_ty : (desc->carry_ty != 0);
+    if ((ret = make_rows(out, motions, nmotions, err)) < 0)
+        goto fail;
     ret = ref ? copy_channels(out, ref, err)
               : make_channels(out, base, out->encoding, out->root_xz, out->carry_ty, err);
     if (ret < 0)
         goto fail;
-
     size_t nn = (size_t)out->n;
     out->X = malloc(nn * (size_t)(out->d ? out->d : 1) * sizeof *out->X);
     out->carry = malloc(nn * (size_t)(out->ncarry ? out->ncarry : 1) * sizeof *out->carry);
@@ -226,52 +296,8 @@ int mmat_build(const mr_motion *const *motions, int nmotions, const mmat_desc *d
                          out->n, out->d);
         goto fail;
     }
-
-    int nd = out->ndof;
-    for (int k = 0; k < nmotions; k++) {
-        const mr_motion *m = motions[k];
-        int s0 = out->start[k], cnt = out->count[k];
-        for (int c = 0; c < out->ncarry; c++) {
-            double *dst = out->carry + (size_t)c * nn + (size_t)s0;
-            int fv = out->carry_dof[c];
-            for (int f = 0; f < cnt; f++)
-                dst[f] = m->data[(size_t)f * (size_t)nd + (size_t)fv];
-        }
-        for (int j = 0; j < out->d; j++) {
-            const mmat_chan *ch = &out->chan[j];
-            double *dst = out->X + (size_t)j * nn + (size_t)s0;
-            const double *src = m->data + ch->fv;
-            int rot = skel_dof_is_rotation((mr_dof)ch->kind);
-            if (out->encoding == MMAT_SINCOS && rot) {
-                for (int f = 0; f < cnt; f++) {
-                    double a = src[(size_t)f * (size_t)nd] * DEG2RAD;
-                    dst[f] = ch->part ? cos(a) : sin(a);
-                }
-            } else if (rot) {
-                /* unwrap over time: each value is the raw angle plus the
-                 * multiple of 360 nearest the previous unwrapped value */
-                dst[0] = src[0];
-                double sum = dst[0];
-                for (int f = 1; f < cnt; f++) {
-                    double v = src[(size_t)f * (size_t)nd];
-                    dst[f] = v + 360.0 * nearbyint((dst[f - 1] - v) / 360.0);
-                    sum += dst[f];
-                }
-                double mean = sum / cnt;
-                if (!ref && k == 0) {
-                    out->wrap_ref[j] = mean;
-                } else {
-                    double shift = 360.0 * nearbyint((out->wrap_ref[j] - mean) / 360.0);
-                    if (shift != 0)
-                        for (int f = 0; f < cnt; f++)
-                            dst[f] += shift;
-                }
-            } else {
-                for (int f = 0; f < cnt; f++)
-                    dst[f] = src[(size_t)f * (size_t)nd];
-            }
-        }
-    }
+    for (int k = 0; k < nmotions; k++)
+        fill_motion(out, motions[k], k, !ref && k == 0);
     return 0;
 fail:
     mmat_free(out);

@@ -209,6 +209,101 @@ int skel_finalize(mr_skel *s, const char *name, mr_err *err)
     return 0;
 }
 
+/* A bone's motion from its DOF values v: the rotation M (Acclaim: first
+ * listed applied first; BVH: last listed applied first), the translation t
+ * (has_t: which components have a channel) and the extra length of an `l`
+ * DOF. */
+typedef struct bone_motion {
+    double M[9], t[3], extra_len;
+    int has_t[3];
+} bone_motion;
+
+static void motion_of(const mr_bone *b, const double *v, int bvh, bone_motion *bm)
+{
+    mat_identity(bm->M);
+    bm->extra_len = 0;
+    for (int a = 0; a < 3; a++) {
+        bm->t[a] = 0;
+        bm->has_t[a] = 0;
+    }
+    for (int k = 0; k < b->ndof; k++) {
+        mr_dof d = b->dof[k];
+        if (d <= MR_RZ) {
+            if (bvh)
+                mat_postmul_axis((int)d, v[k], bm->M);
+            else
+                mat_premul_axis((int)d, v[k], bm->M);
+        } else if (d == MR_L) {
+            bm->extra_len += v[k];
+        } else {
+            bm->t[d - MR_TX] = v[k];
+            bm->has_t[d - MR_TX] = 1;
+        }
+    }
+}
+
+/* BVH joint i: W_i = W_parent * M, pos_i = pos_parent + W_parent * (offset + t). */
+static void fk_bvh_bone(const mr_skel *s, int i, const bone_motion *bm, double *W, double *pos)
+{
+    const mr_bone *b = &s->bones[i];
+    double *Wi = W + 9 * i, *pi = pos + 3 * i, off[3], o[3];
+    for (int a = 0; a < 3; a++)
+        off[a] = b->dir[a] * b->length + bm->t[a];
+    if (b->parent < 0) {
+        memcpy(Wi, bm->M, sizeof bm->M);
+        memcpy(o, off, sizeof o);
+        for (int a = 0; a < 3; a++)
+            pi[a] = o[a];
+        return;
+    }
+    const double *Wp = W + 9 * b->parent, *pp = pos + 3 * b->parent;
+    mat_mul(Wp, bm->M, Wi);
+    mat_vec(Wp, off, o);
+    for (int a = 0; a < 3; a++)
+        pi[a] = pp[a] + o[a];
+}
+
+/* Acclaim bone i: W_i = W_parent * C M C^-1; its end point is its start
+ * plus W_i * dir * (length + l), the start being the parent's end moved by
+ * W_parent * C * t (the root: its position channels, else :root position). */
+static void fk_acclaim_bone(const mr_skel *s, int i, const bone_motion *bm, double *W, double *pos)
+{
+    const mr_bone *b = &s->bones[i];
+    double *Wi = W + 9 * i, *pi = pos + 3 * i;
+    double CM[9], L[9], bv[3], o[3], start[3];
+    double len = b->length + bm->extra_len;
+    mat_mul(b->C, bm->M, CM);
+    mat_mul(CM, b->Cinv, L);
+    if (b->parent < 0) {
+        memcpy(Wi, L, sizeof L);
+        for (int a = 0; a < 3; a++)
+            pi[a] = bm->has_t[a] ? bm->t[a] : s->root_position[a];
+        if (len != 0) {
+            for (int a = 0; a < 3; a++)
+                bv[a] = b->dir[a] * len;
+            mat_vec(Wi, bv, o);
+            for (int a = 0; a < 3; a++)
+                pi[a] += o[a];
+        }
+        return;
+    }
+    const double *Wp = W + 9 * b->parent, *pp = pos + 3 * b->parent;
+    mat_mul(Wp, L, Wi);
+    memcpy(start, pp, sizeof start);
+    if (bm->has_t[0] || bm->has_t[1] || bm->has_t[2]) {
+        double ct[3], wt[3];
+        mat_vec(b->C, bm->t, ct);
+        mat_vec(Wp, ct, wt);
+        for (int a = 0; a < 3; a++)
+            start[a] += wt[a];
+    }
+    for (int a = 0; a < 3; a++)
+        bv[a] = b->dir[a] * len;
+    mat_vec(Wi, bv, o);
+    for (int a = 0; a < 3; a++)
+        pi[a] = start[a] + o[a];
+}
+
 int skel_fk_rot(const mr_skel *s, const double *frame, double *pos, double *rot)
 {
     if (!s || !frame || !pos)
@@ -229,79 +324,12 @@ int skel_fk_rot(const mr_skel *s, const double *frame, double *pos, double *rot)
         }
     }
     for (int i = 0; i < s->nbones; i++) {
-        const mr_bone *b = &s->bones[i];
-        const double *v = frame + b->dof_offset;
-        double M[9], t[3] = {0, 0, 0}, extra_len = 0;
-        double *Wi = W + 9 * i, *pi = pos + 3 * i;
-        int has_t[3] = {0, 0, 0};
-
-        mat_identity(M);
-        for (int k = 0; k < b->ndof; k++) {
-            mr_dof d = b->dof[k];
-            if (d <= MR_RZ) {
-                if (s->bvh)
-                    mat_postmul_axis((int)d, v[k], M);
-                else
-                    mat_premul_axis((int)d, v[k], M);
-            } else if (d == MR_L) {
-                extra_len += v[k];
-            } else {
-                t[d - MR_TX] = v[k];
-                has_t[d - MR_TX] = 1;
-            }
-        }
-        if (s->bvh) {
-            double off[3], o[3];
-            for (int a = 0; a < 3; a++)
-                off[a] = b->dir[a] * b->length + t[a];
-            if (b->parent < 0) {
-                memcpy(Wi, M, sizeof M);
-                memcpy(o, off, sizeof o);
-                for (int a = 0; a < 3; a++)
-                    pi[a] = o[a];
-            } else {
-                const double *Wp = W + 9 * b->parent, *pp = pos + 3 * b->parent;
-                mat_mul(Wp, M, Wi);
-                mat_vec(Wp, off, o);
-                for (int a = 0; a < 3; a++)
-                    pi[a] = pp[a] + o[a];
-            }
-        } else {
-            double CM[9], L[9];
-            mat_mul(b->C, M, CM);
-            mat_mul(CM, b->Cinv, L);
-            if (b->parent < 0) {
-                memcpy(Wi, L, sizeof L);
-                for (int a = 0; a < 3; a++)
-                    pi[a] = has_t[a] ? t[a] : s->root_position[a];
-                double len = b->length + extra_len, bv[3], o[3];
-                if (len != 0) {
-                    for (int a = 0; a < 3; a++)
-                        bv[a] = b->dir[a] * len;
-                    mat_vec(Wi, bv, o);
-                    for (int a = 0; a < 3; a++)
-                        pi[a] += o[a];
-                }
-            } else {
-                const double *Wp = W + 9 * b->parent, *pp = pos + 3 * b->parent;
-                double bv[3], o[3], start[3];
-                mat_mul(Wp, L, Wi);
-                memcpy(start, pp, sizeof start);
-                if (has_t[0] || has_t[1] || has_t[2]) {
-                    double ct[3], wt[3];
-                    mat_vec(b->C, t, ct);
-                    mat_vec(Wp, ct, wt);
-                    for (int a = 0; a < 3; a++)
-                        start[a] += wt[a];
-                }
-                double len = b->length + extra_len;
-                for (int a = 0; a < 3; a++)
-                    bv[a] = b->dir[a] * len;
-                mat_vec(Wi, bv, o);
-                for (int a = 0; a < 3; a++)
-                    pi[a] = start[a] + o[a];
-            }
-        }
+        bone_motion bm;
+        motion_of(&s->bones[i], frame + s->bones[i].dof_offset, s->bvh, &bm);
+        if (s->bvh)
+            fk_bvh_bone(s, i, &bm, W, pos);
+        else
+            fk_acclaim_bone(s, i, &bm, W, pos);
     }
     /* Scale to centimetres at the end: parents' positions are used in
      * length units above. */
