@@ -107,27 +107,13 @@ static int no_more(asf_state *st, asf_line *l, const char *what)
     return 0;
 }
 
-/* An axis order word such as XYZ or zyx into order[0..2] (0=x 1=y 2=z). */
+/* An axis order word such as XYZ or zyx into order[0..2]. */
 static int parse_order(asf_state *st, const char *ts, const char *te, int order[3])
 {
-    if (te - ts != 3)
-        goto bad;
-    int seen = 0;
-    for (int i = 0; i < 3; i++) {
-        char c = ts[i];
-        if (c >= 'a' && c <= 'z')
-            c = (char)(c - 32);
-        if (c < 'X' || c > 'Z')
-            goto bad;
-        order[i] = c - 'X';
-        if (seen & (1 << order[i]))
-            goto bad;
-        seen |= 1 << order[i];
-    }
+    if (skel_order_parse(ts, te, order) < 0)
+        return fail(st, MR_ESYNTAX, "rotation order '%.*s' is not a permutation of XYZ",
+                    LEX_TOKF(ts, te));
     return 0;
-bad:
-    return fail(st, MR_ESYNTAX, "rotation order '%.*s' is not a permutation of XYZ",
-                LEX_TOKF(ts, te));
 }
 
 /* Reads a dof list (rx ry rz tx ty tz l, no repeats) into b. */
@@ -329,6 +315,8 @@ static int bone_key(asf_state *st, asf_line *l, mr_bone *b)
         r = bone_id(st, l, b);
     } else if (lex_ieq(ts, te, "name")) {
         r = bone_name(st, l, b);
+        if (r == 0 && lex_ieq(l->ts, l->te, "axis"))
+            return 0; /* the rest of a "name axis" line is not checked (kept as it was) */
     } else if (lex_ieq(ts, te, "direction")) {
         r = read_nums(st, l, b->dir, 3, "direction");
     } else if (lex_ieq(ts, te, "length")) {

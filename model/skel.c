@@ -95,6 +95,25 @@ int skel_dof_parse(const char *ws, const char *we)
     return lex_find(ws, we, dof_names, 7);
 }
 
+int skel_order_parse(const char *ws, const char *we, int order[3])
+{
+    int seen = 0;
+    if (we - ws != 3)
+        return -1;
+    for (int i = 0; i < 3; i++) {
+        char c = ws[i];
+        if (c >= 'a' && c <= 'z')
+            c = (char)(c - 32);
+        if (c < 'X' || c > 'Z')
+            return -1;
+        order[i] = c - 'X';
+        if (seen & (1 << order[i]))
+            return -1;
+        seen |= 1 << order[i];
+    }
+    return 0;
+}
+
 int skel_find_bone(const mr_skel *s, const char *name)
 {
     if (!s || !name)

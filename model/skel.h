@@ -117,6 +117,11 @@ const char *skel_dof_name(mr_dof d);
  * writes them), or -1. */
 int skel_dof_parse(const char *ws, const char *we);
 
+/* An axis order such as "XYZ" or "zyx" (a permutation of x, y, z in any
+ * case, first applied first) into order[0..2] (0=x 1=y 2=z, as axis_order
+ * and skel_euler take it). Returns 0, or -1 when [ws, we) is not one. */
+int skel_order_parse(const char *ws, const char *we, int order[3]);
+
 /* Rotation matrix (row-major 3x3) of Euler angles deg[0..2] (degrees) about
  * axes order[0..2] (0=x 1=y 2=z), order[0] applied first: R = R(o2)R(o1)R(o0). */
 void skel_euler(const double deg[3], const int order[3], double R[9]);
