@@ -1,4 +1,5 @@
-/* motion: frame storage and resampling. */
+/* motion: frame storage, resampling, the FK of every frame of a motion and
+ * the angle RMS between two motions. */
 #include "model/motion.h"
 #include "core/angle.h"
 

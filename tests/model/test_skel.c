@@ -1,7 +1,8 @@
 /* Tests for model/skel: FK conventions on hand-made skeletons with answers
  * worked out by hand, the zero pose of every vendored ASF against its
  * direction x length chain, and constant bone lengths over every frame of
- * every vendored motion (16 AMC + 2 BVH). */
+ * every vendored motion (16 AMC + 2 BVH); the helpers the parsers build
+ * skeletons with. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -299,6 +300,57 @@ static void test_lookup_helpers(void **state)
     skel_destroy(NULL);
 }
 
+/* The parsers' helpers: DOF and axis-order words, a growable bone array
+ * with name lookup, and the parents-first sort. */
+static void test_parser_helpers(void **state)
+{
+    (void)state;
+    const char *w = "RZ", *l = "l", *t = "tw";
+    assert_int_equal(skel_dof_parse(w, w + 2), MR_RZ);
+    assert_int_equal(skel_dof_parse(l, l + 1), MR_L);
+    assert_int_equal(skel_dof_parse(t, t + 2), -1);
+    int o[3];
+    const char *zyx = "zYx", *xxy = "XXY", *xy = "XY";
+    assert_int_equal(skel_order_parse(zyx, zyx + 3, o), 0);
+    assert_true(o[0] == 2 && o[1] == 1 && o[2] == 0);
+    assert_int_equal(skel_order_parse(xxy, xxy + 3, o), -1);
+    assert_int_equal(skel_order_parse(xy, xy + 2, o), -1);
+
+    /* root, then c (parent b), b (parent a), a (parent root): sorted to
+     * root, a, b, c with the parents renumbered */
+    mr_bone *bones = NULL;
+    int n = 0, cap = 0;
+    const char *names[] = {"root", "c", "b", "a"};
+    const int parent[] = {-1, 2, 3, 0};
+    for (int i = 0; i < 4; i++) {
+        assert_int_equal(skel_bone_push(&bones, &n, &cap), i);
+        assert_int_equal(bones[i].parent, -1);
+        assert_true(bones[i].axis_order[0] == 0 && bones[i].axis_order[2] == 2);
+        assert_int_equal(bones[i].ndof, 0);
+        bones[i].name = strdup(names[i]);
+        bones[i].parent = parent[i];
+    }
+    assert_true(cap >= 4);
+    assert_int_equal(skel_bone_lookup(bones, n, "b", 1), 2);
+    assert_int_equal(skel_bone_lookup(bones, n, "bx", 1), 2);
+    assert_int_equal(skel_bone_lookup(bones, n, "ro", 2), -1);
+    int bad = -1;
+    assert_int_equal(skel_sort_bones(bones, n, &bad), 0);
+    const char *sorted[] = {"root", "a", "b", "c"};
+    for (int i = 0; i < 4; i++) {
+        assert_string_equal(bones[i].name, sorted[i]);
+        assert_int_equal(bones[i].parent, i - 1);
+    }
+    /* a and b each other's parent: a cycle, reported by its first bone */
+    bones[1].parent = 2;
+    assert_int_equal(skel_sort_bones(bones, n, &bad), MR_ESKEL);
+    assert_int_equal(bad, 1);
+    assert_string_equal(bones[1].name, "a"); /* unchanged */
+    for (int i = 0; i < n; i++)
+        free(bones[i].name);
+    free(bones);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +362,7 @@ int main(void)
         cmocka_unit_test(test_bone_lengths_constant),
         cmocka_unit_test(test_walk_feet_on_floor),
         cmocka_unit_test(test_lookup_helpers),
+        cmocka_unit_test(test_parser_helpers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
