@@ -1,5 +1,5 @@
 /* cfg: the study configuration, an INI file read through inih into one plain
- * struct with every default filled in (in one place: cfg.c's cfg_defaults).
+ * struct with every default filled in.
  *
  *     cfg c;
  *     mr_err err = {0};
@@ -11,8 +11,11 @@
  *     cfg_free(&c);
  *
  * The schema (sections [data], [features], one section per method named
- * pca / kpca / isomap with an optional ".suffix", [output], [video]) is
- * documented key by key in README.md ("Configuration reference").
+ * pca / kpca / isomap with an optional ".suffix", [study], [output],
+ * [video]) is one table, app/cfg_table.c: every key's type, range, default
+ * and meaning. The parser, the defaults, the messages and the reference
+ * (cfg_write_reference, `mocaprender --config-reference`, README.md's
+ * "Configuration reference") all come from it.
  *
  * Paths: every file path in the INI is relative to the config file's folder
  * (absolute paths are kept); cfg stores them joined with that folder and
@@ -35,6 +38,7 @@
 #define MR_CFG_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "core/err.h"
 
@@ -64,7 +68,8 @@ typedef struct cfg_file {
 } cfg_file;
 
 /* One [pca], [kpca], [isomap] or [<type>.<suffix>] section. Fields that do
- * not apply to the type keep their defaults and are to be ignored. */
+ * not apply to the type keep their defaults and are to be ignored. The
+ * defaults of every field are in the table (app/cfg_table.c). */
 typedef struct cfg_method {
     char *id;              /* the section name: "pca", "kpca.fixed" (unique) */
     cfg_method_type type;  /* from the name before the '.' */
@@ -74,16 +79,16 @@ typedef struct cfg_method {
     double var_fraction;   /* pca: 0, or in (0, 1]: pick the smallest dimension
                               explaining this fraction of the variance (dims absent) */
     int uncentered;        /* pca: 1 = `center = false` (uncentred PCA) */
-    int kernel_linear;     /* kpca: 1 = linear kernel, 0 = Gaussian (default) */
+    int kernel_linear;     /* kpca: 1 = linear kernel, 0 = Gaussian */
     double sigma;          /* kpca Gaussian width in feature units; 0 = median-based:
                               sigma_scale x the median pairwise training distance */
-    double sigma_scale;    /* kpca: multiple of the median (default 1); used when sigma == 0 */
+    double sigma_scale;    /* kpca: multiple of the median; used when sigma == 0 */
     cfg_preimage preimage; /* see cfg_preimage */
-    int preimage_k;        /* kpca/isomap: neighbours used by the pre-image (default 10) */
-    int max_iter;          /* kpca fixed_point: iteration cap (default 100) */
-    double tol;            /* kpca fixed_point: relative step tolerance (default 1e-6) */
-    double ridge;          /* pre-image regulariser; 0 (default) = the method default (analysis/reducer.h) */
-    int neighbors;         /* isomap: k of the k-nearest-neighbour graph (default 10) */
+    int preimage_k;        /* kpca/isomap: neighbours used by the pre-image */
+    int max_iter;          /* kpca fixed_point: iteration cap */
+    double tol;            /* kpca fixed_point: relative step tolerance */
+    double ridge;          /* pre-image regulariser; 0 = the method default (analysis/reducer.h) */
+    int neighbors;         /* isomap: k of the k-nearest-neighbour graph */
     /* `auto` values (study mode only): chosen per fold and dimension by inner
      * cross-validation over the [study] grids; the plain field is then unused */
     int auto_sigma;        /* kpca: sigma = auto (a multiple of the median, sigma_grid) */
@@ -119,7 +124,7 @@ typedef struct cfg {
 
     /* [features] */
     int root_xz;                  /* 1: root TX, TZ are features too */
-    int root_y;                   /* 1 (default): root TY is a feature; 0: carried like TX, TZ
+    int root_y;                   /* 1: root TY is a feature; 0: carried like TX, TZ
                                      (ignored with root_xz) */
     cfg_encoding encoding;
 
@@ -136,15 +141,16 @@ typedef struct cfg {
         int enabled;              /* 1: a [study] section is present (needs leave_one_out) */
         int line;                 /* its header line */
         cfg_encoding encodings[2]; int nencodings; /* default: the [features] encoding */
-        int inner_folds;          /* inner CV folds over the training motions (default 3) */
-        int inner_stride;         /* inner CV scores every inner_stride-th frame (default 1) */
+        int inner_folds;          /* inner CV folds over the training motions */
+        int inner_stride;         /* inner CV scores every inner_stride-th frame */
+        /* the grids hold their defaults unless given (with or without [study]) */
         double *sigma_grid; int nsigma;    /* multiples of the median distance */
         int *neighbors_grid; int nneighbors;
         int *k_grid; int nk;               /* pre-image neighbours */
         double *ridge_grid; int nridge;    /* pre-image regularisers */
-        int root_joint;           /* 1 (default): the root counts as a joint in position errors */
-        int baselines;            /* 1 (default): mean pose, nearest training poses */
-        int threads;              /* folds run at once on their own threads (default 2; BLAS
+        int root_joint;           /* 1: the root counts as a joint in position errors */
+        int baselines;            /* 1: mean pose, nearest training poses */
+        int threads;              /* folds run at once on their own threads (BLAS
                                      and the analysis then use one thread each) */
     } study;
 
@@ -191,6 +197,12 @@ int cfg_load(const char *path, cfg *out, mr_err *err);
 
 /* Frees everything *c owns and zeroes it. NULL is a no-op. */
 void cfg_free(cfg *c);
+
+/* Writes the configuration reference, every section and key with its
+ * type, default, range and meaning, as Markdown (what README.md holds
+ * between its config-reference markers). Returns 0, or MR_EIO when writing
+ * or the final fflush fails (errno says why). */
+int cfg_write_reference(FILE *f);
 
 /* The method id's type name ("pca", "kpca", "isomap"). */
 const char *cfg_method_type_name(cfg_method_type t);

@@ -1,0 +1,309 @@
+/* cfg_check: the rules between keys, checked once the whole file is read,
+ * and the defaults that follow from other keys (the video's panels and
+ * motion, the study's encodings, the output folder). See cfg_int.h. */
+#include "app/cfg_int.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/path.h"
+
+/* ---- [data] ------------------------------------------------------------ */
+
+static int check_skeleton_needed(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    for (int s = 0; s < 2; s++) {
+        cfg_file *f = s ? c->test : c->train;
+        int n = s ? c->ntest : c->ntrain;
+        for (int i = 0; i < n; i++)
+            if (!f[i].is_bvh && !c->skeleton)
+                return cfg_perr(p, MR_ECONFIG, f[i].line, "[data] %s: '%s' is an AMC motion; "
+                                "give [data] skeleton = <file.asf>", s ? "test" : "train",
+                                f[i].path);
+    }
+    return 0;
+}
+
+/* The motion name (stem) names outputs: two different files may not share
+ * it, and a file may appear only once within train or within test. */
+static int check_stems(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    for (int s = 0; s < 2; s++) {
+        cfg_file *f = s ? c->test : c->train;
+        int n = s ? c->ntest : c->ntrain;
+        for (int i = 0; i < n; i++) {
+            for (int t = 0; t <= s; t++) {
+                cfg_file *g = t ? c->test : c->train;
+                int m = (t == s) ? i : c->ntrain;
+                for (int j = 0; j < m; j++) {
+                    if (strcmp(f[i].stem, g[j].stem))
+                        continue;
+                    if (strcmp(f[i].path, g[j].path))
+                        return cfg_perr(p, MR_ECONFIG, f[i].line,
+                                        "[data] motions '%s' and '%s' (line %d) have the same "
+                                        "name '%s'", f[i].path, g[j].path, g[j].line, f[i].stem);
+                    if (t == s)
+                        return cfg_perr(p, MR_ECONFIG, f[i].line,
+                                        "[data] %s: '%s' is listed twice (first on line %d)",
+                                        s ? "test" : "train", f[i].path, g[j].line);
+                }
+            }
+        }
+    }
+    return 0;
+}
+
+static int check_files(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (c->ntrain < 1)
+        return cfg_perr(p, MR_ECONFIG, 0, "no training motions: give [data] train = <files>");
+    if (c->leave_one_out && c->ntrain < 2)
+        return cfg_perr(p, MR_ECONFIG, c->train[0].line,
+                        "[data] leave_one_out needs at least 2 training motions (%d given)",
+                        c->ntrain);
+    return check_skeleton_needed(p) || check_stems(p) ? p->code : 0;
+}
+
+/* ---- methods ----------------------------------------------------------- */
+
+static int check_methods(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (c->nmethods < 1)
+        return cfg_perr(p, MR_ECONFIG, 0,
+                        "no method sections: add [pca], [kpca] or [isomap] with dims = ...");
+    for (int i = 0; i < c->nmethods; i++) {
+        cfg_method *m = &c->methods[i];
+        if (m->type == CFG_PCA && m->var_fraction > 0 && m->ndims > 0)
+            return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, m->id, "var_fraction"),
+                            "[%s] give either dims (line %d) or var_fraction, not both",
+                            m->id, cfg_seen_line(p, m->id, "dims"));
+        if (m->ndims < 1 && !(m->type == CFG_PCA && m->var_fraction > 0))
+            return cfg_perr(p, MR_ECONFIG, m->line, "[%s] needs dims = <one or more "
+                            "dimensions>%s", m->id,
+                            m->type == CFG_PCA ? " (or var_fraction > 0)" : "");
+    }
+    return 0;
+}
+
+/* ---- [study] ----------------------------------------------------------- */
+
+/* `auto` values need [study]; the study needs fixed dims. */
+static int check_auto(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    for (int i = 0; i < c->nmethods; i++) {
+        cfg_method *m = &c->methods[i];
+        if (!c->study.enabled && (m->auto_sigma || m->auto_neighbors || m->auto_k || m->auto_ridge))
+            return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: 'auto' values are chosen by the "
+                            "study's inner cross-validation; add a [study] section", m->id);
+        if (m->auto_sigma && m->kernel_linear)
+            return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: sigma = auto needs the Gaussian "
+                            "kernel", m->id);
+        if (m->type == CFG_PCA && m->var_fraction > 0 && c->study.enabled)
+            return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, m->id, "var_fraction"),
+                            "[%s] var_fraction: the study needs fixed dims", m->id);
+    }
+    return 0;
+}
+
+/* [study] needs leave_one_out, three motions, no video, no AMC. */
+static int check_study(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (check_auto(p))
+        return p->code;
+    if (!c->study.enabled)
+        return 0;
+    if (!c->leave_one_out)
+        return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] runs leave-one-motion-out over "
+                        "the training motions: set [data] leave_one_out = true");
+    if (c->ntrain < 3)
+        return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] needs at least 3 training "
+                        "motions (%d given): each fold's inner cross-validation holds out "
+                        "motions of the remaining ones", c->ntrain);
+    if (c->video.enabled)
+        return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] writes tables and plots, no "
+                        "video: set [video] enabled = false (render a fold with a plain "
+                        "leave_one_out config)");
+    if (c->write_amc)
+        return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] writes tables and plots, no AMC "
+                        "files: set [output] amc = false");
+    if (!c->study.nencodings) { /* derived default: the [features] encoding */
+        c->study.encodings[0] = c->encoding;
+        c->study.nencodings = 1;
+    }
+    return 0;
+}
+
+/* ---- [video] ----------------------------------------------------------- */
+
+/* A method's panel without a dim: its largest (0 for a var_fraction PCA). */
+static int largest_dim(const cfg_method *m)
+{
+    return m->ndims ? m->dims[m->ndims - 1] : 0;
+}
+
+/* "<id>:<dim>" or "<id>" (tok is cut at its last ':' and mended). */
+static int method_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
+{
+    cfg *c = p->c;
+    char *colon = strrchr(tok, ':');
+    if (colon)
+        *colon = 0;
+    int mi = cfg_find_method(c, tok);
+    if (mi < 0) {
+        if (colon)
+            *colon = ':';
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s' names no configured method "
+                        "(expected 'original' or '<method id>:<dim>')", tok);
+    }
+    cfg_method *m = &c->methods[mi];
+    pn->method = mi;
+    if (!colon) {
+        pn->dim = largest_dim(m);
+        return 0;
+    }
+    int dim, found = 0;
+    if (cfg_parse_int(colon + 1, &dim))
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s:%s': '%s' is not a whole "
+                        "number", tok, colon + 1, colon + 1);
+    for (int j = 0; j < m->ndims; j++)
+        found |= m->dims[j] == dim;
+    if (!found)
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s:%d': %d is not one of [%s] "
+                        "dims", tok, dim, dim, m->id);
+    pn->dim = dim;
+    return 0;
+}
+
+/* One `panels` entry: "original", "amc:<file>.amc" or a method's. */
+static int resolve_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
+{
+    pn->line = line;
+    if (!strcmp(tok, "original")) {
+        pn->method = -1;
+        pn->dim = 0;
+        return 0;
+    }
+    if (strncmp(tok, "amc:", 4))
+        return method_panel(p, tok, line, pn);
+    /* a motion read back from an AMC file (e.g. an earlier run's
+     * reconstruction), relative to the config */
+    if (!cfg_ends_with_ci(tok + 4, ".amc"))
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s': expected "
+                        "'amc:<file>.amc'", tok);
+    if (!p->c->skeleton)
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s' needs [data] skeleton = "
+                        "<file.asf> to be read", tok);
+    pn->method = CFG_PANEL_AMC;
+    pn->dim = 0;
+    if (!(pn->amc_path = path_join_norm(p->base, tok + 4)))
+        return cfg_oom(p);
+    return 0;
+}
+
+/* The panels given, or by default the original, then each method at its
+ * largest dimension (at most CFG_MAX_PANELS). */
+static int make_panels(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    int n = p->npanels ? p->npanels : 1 + c->nmethods;
+    if (n > CFG_MAX_PANELS)
+        n = CFG_MAX_PANELS;
+    c->video.panels = calloc((size_t)n, sizeof *c->video.panels);
+    if (!c->video.panels)
+        return cfg_oom(p);
+    if (!p->npanels) {
+        c->video.panels[0].method = -1;
+        for (int i = 1; i < n; i++) {
+            c->video.panels[i].method = i - 1;
+            c->video.panels[i].dim = largest_dim(&c->methods[i - 1]);
+        }
+        c->video.npanels = n;
+        return 0;
+    }
+    for (int i = 0; i < n; i++) {
+        c->video.npanels = i + 1;
+        if (resolve_panel(p, p->panels[i].tok, p->panels[i].line, &c->video.panels[i]))
+            return p->code;
+    }
+    return 0;
+}
+
+/* Which motion is shown: one the pipeline reconstructs. With leave_one_out
+ * those are the training motions (each held out in turn); otherwise the
+ * test motions, or without any, the training motions (in-sample). */
+static int pick_motion(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    int from_train = c->leave_one_out || c->ntest == 0;
+    const cfg_file *f = from_train ? c->train : c->test;
+    int n = from_train ? c->ntrain : c->ntest, *idx;
+    idx = from_train ? &c->video.motion_train : &c->video.motion_test;
+    if (!c->video.motion) { /* derived default: the first of them */
+        *idx = 0;
+        return (c->video.motion = strdup(f[0].stem)) ? 0 : cfg_oom(p);
+    }
+    for (int i = 0; i < n && *idx < 0; i++)
+        if (!strcmp(f[i].stem, c->video.motion))
+            *idx = i;
+    if (*idx >= 0)
+        return 0;
+    return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, "video", "motion"),
+                    "[video] motion: '%s' is not %s (give a file stem such as '%s')",
+                    c->video.motion,
+                    c->leave_one_out ? "a training motion (with leave_one_out the held-out "
+                                       "training motions are the ones reconstructed)"
+                    : from_train ? "a training motion"
+                                 : "a test motion",
+                    f[0].stem);
+}
+
+static int check_video(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (make_panels(p))
+        return p->code;
+    if (c->video.rows > 0 && c->video.cols > 0 && c->video.rows * c->video.cols < c->video.npanels) {
+        int line = cfg_seen_line(p, "video", "rows");
+        return cfg_perr(p, MR_ERANGE, line ? line : cfg_seen_line(p, "video", "cols"),
+                        "[video] rows x cols = %d x %d holds fewer than the %d panels",
+                        c->video.rows, c->video.cols, c->video.npanels);
+    }
+    return pick_motion(p);
+}
+
+/* ---- [output] ---------------------------------------------------------- */
+
+/* Derived default: out/<config stem> ("out/config" for a name without one). */
+static int default_out_dir(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (c->out_dir)
+        return 0;
+    char *stem = path_stem(c->path);
+    if (!stem)
+        return cfg_oom(p);
+    size_t n = strlen(stem) + 5;
+    c->out_dir = malloc(n);
+    if (c->out_dir)
+        snprintf(c->out_dir, n, "out/%s", *stem ? stem : "config");
+    free(stem);
+    return c->out_dir ? 0 : cfg_oom(p);
+}
+
+int cfg_check(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    c->skeleton_line = cfg_seen_line(p, "data", "skeleton");
+    c->out_dir_line = cfg_seen_line(p, "output", "dir");
+    if (check_files(p) || check_methods(p) || check_study(p) || check_video(p) ||
+        default_out_dir(p))
+        return p->code;
+    return 0;
+}
