@@ -41,6 +41,10 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
             o->action = CLI_VERSION;
             return 0;
         }
+        if (!strcmp(a, "--config-reference")) {
+            o->action = CLI_CONFIG_REFERENCE;
+            return 0;
+        }
         if (!strcmp(a, "-o") || !strcmp(a, "--output"))
             i++; /* its value is not an option */
     }
@@ -115,11 +119,14 @@ void cli_usage(FILE *f)
           "Learns a pose space from motion capture (CMU ASF/AMC or BVH), reconstructs\n"
           "motions through PCA, kernel PCA and Isomap, and writes the error tables, a\n"
           "plot, reconstructed AMC files and a side-by-side comparison video, as the\n"
-          "config file says (see the README's configuration reference).\n"
+          "config file says (every key: --config-reference, or the README).\n"
           "\n"
           "options:\n"
           "  -h, --help          show this help and exit\n"
           "      --version       show the version and exit\n"
+          "      --config-reference\n"
+          "                      print every config section and key (type, default,\n"
+          "                      range, meaning) as Markdown and exit\n"
           "  -n, --dry-run       load and check everything, print what would be\n"
           "                      produced, write nothing\n"
           "  -o, --output DIR    write the outputs to DIR (overrides [output] dir)\n"

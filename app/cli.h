@@ -11,6 +11,7 @@
  * Usage: mocaprender [options] config.ini
  *   -h, --help          usage, then exit 0
  *       --version       version (and the src-wing library versions), exit 0
+ *       --config-reference  every config key as Markdown (README's reference), exit 0
  *   -n, --dry-run       load and validate everything, print the plan, write nothing
  *   -o, --output DIR    output folder (overrides [output] dir); also -oDIR, --output=DIR
  *   -q, --quiet         only errors
@@ -31,11 +32,11 @@
 
 #define MR_VERSION "0.1.0"
 
-typedef enum cli_action { CLI_RUN = 0, CLI_HELP, CLI_VERSION } cli_action;
+typedef enum cli_action { CLI_RUN = 0, CLI_HELP, CLI_VERSION, CLI_CONFIG_REFERENCE } cli_action;
 
 typedef struct cli_opts {
-    cli_action action;   /* CLI_RUN unless -h or --version was given */
-    const char *config;  /* the config path (in argv); NULL for HELP/VERSION */
+    cli_action action;   /* CLI_RUN unless -h, --version or --config-reference was given */
+    const char *config;  /* the config path (in argv); NULL unless CLI_RUN */
     const char *out_dir; /* -o DIR, or NULL */
     int dry_run;         /* -n */
     int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
@@ -43,8 +44,8 @@ typedef struct cli_opts {
 
 /* Parses argv[1..argc-1] into *o (zeroed first). Returns 0, or MR_EUSAGE
  * with *err filled: unknown option, -o without a value, no config file,
- * more than one config file. -h / --help and --version succeed whatever
- * else is on the line (the first of them wins). */
+ * more than one config file. -h / --help, --version and --config-reference
+ * succeed whatever else is on the line (the first of them wins). */
 int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err);
 
 /* Writes the usage text (every option) to f. */

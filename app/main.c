@@ -2,6 +2,7 @@
  * hands both to the pipeline; decides the exit status (0 success, 1 runtime
  * failure, 2 bad usage, config or input, 128 + signal number when stopped by
  * SIGINT (130) or SIGTERM (143)). */
+#include <errno.h>
 #include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
@@ -51,6 +52,15 @@ int main(int argc, char **argv)
     }
     if (o.action == CLI_VERSION) {
         cli_version(stdout);
+        return 0;
+    }
+    if (o.action == CLI_CONFIG_REFERENCE) {
+        if (cfg_write_reference(stdout) < 0) {
+            mr_err_set(&err, MR_EIO, "mocaprender", 0,
+                       "cannot write the configuration reference: %s", strerror(errno));
+            fprintf(stderr, "%s\n", err.msg);
+            return mr_err_exit_status(err.code);
+        }
         return 0;
     }
 

@@ -71,6 +71,16 @@ static void test_help_version(void **state)
     assert_int_equal(PARSE(&o, &err, "--version"), 0);
     assert_int_equal(o.action, CLI_VERSION);
     assert_null(o.config);
+    assert_int_equal(PARSE(&o, &err, "--config-reference"), 0);
+    assert_int_equal(o.action, CLI_CONFIG_REFERENCE);
+    assert_null(o.config);
+    /* like --help, it wins over other mistakes; the first of them wins */
+    assert_int_equal(PARSE(&o, &err, "--bogus", "--config-reference", "a.ini", "b.ini"), 0);
+    assert_int_equal(o.action, CLI_CONFIG_REFERENCE);
+    assert_int_equal(PARSE(&o, &err, "--config-reference", "--help"), 0);
+    assert_int_equal(o.action, CLI_CONFIG_REFERENCE);
+    assert_int_equal(PARSE(&o, &err, "-o", "--config-reference", "a.ini"), 0);
+    assert_int_equal(o.action, CLI_RUN);
     /* "-o -h": -h is the folder's name, not help */
     assert_int_equal(PARSE(&o, &err, "-o", "-h", "a.ini"), 0);
     assert_int_equal(o.action, CLI_RUN);
@@ -82,8 +92,9 @@ static void test_help_version(void **state)
     assert_non_null(f);
     cli_usage(f);
     fclose(f);
-    const char *opts[] = { "-h, --help", "--version", "-n, --dry-run", "-o, --output DIR",
-                           "-q, --quiet", "-v, --verbose", "config.ini", NULL };
+    const char *opts[] = { "-h, --help", "--version", "--config-reference", "-n, --dry-run",
+                           "-o, --output DIR", "-q, --quiet", "-v, --verbose", "config.ini",
+                           NULL };
     for (int i = 0; opts[i]; i++)
         if (!strstr(buf, opts[i]))
             fail_msg("usage lacks '%s'", opts[i]);
