@@ -38,9 +38,12 @@ static void write_prose(FILE *f, const char *text)
     while (*s) {
         size_t col = 0;
         while (*s && !(s[0] == '\n' && s[1] == '\n')) {
+            /* a word, or a `code span` with its spaces: never broken */
             const char *w = s;
             size_t len = 0, chars = 0;
-            while (w[len] && w[len] != ' ' && w[len] != '\n') {
+            int in_code = 0;
+            while (w[len] && w[len] != '\n' && (w[len] != ' ' || in_code)) {
+                in_code ^= w[len] == '`';
                 chars += ((unsigned char)w[len] & 0xC0) != 0x80;
                 len++;
             }
@@ -65,7 +68,7 @@ static void write_prose(FILE *f, const char *text)
     }
 }
 
-/* A table cell: '|' escaped. */
+/* A table cell: '|' escaped; an empty one is "| |". */
 static void write_cell(FILE *f, const char *text)
 {
     fputc(' ', f);
@@ -74,7 +77,7 @@ static void write_cell(FILE *f, const char *text)
             fputc('\\', f);
         fputc(*s, f);
     }
-    fputs(" |", f);
+    fputs(*text ? " |" : "|", f);
 }
 
 static const char *type_name(const cfg_key *k)

@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include "app/cfg.h"
+#include "app/cfg_table.h"
 
 #define MINIMAL \
     "[data]\n" \
@@ -216,21 +217,11 @@ static void test_every_example_loads(void **state)
     globfree(&g);
 }
 
-/* Every key of the schema appears in at least one example config and in
- * the reference. */
+/* Every key of the schema (the table, app/cfg_table.c) appears in at least
+ * one example config and has a row in the reference, README.md. */
 static void test_examples_cover_every_key(void **state)
 {
     (void)state;
-    static const char *const keys[] = {
-        "skeleton", "train", "test", "fps", "leave_one_out", "allow_mixed_skeletons",
-        "root_xz", "encoding", "dims", "var_fraction", "center", "kernel", "sigma",
-        "preimage", "preimage_k", "max_iter", "tol", "ridge", "neighbors", "dir", "amc",
-        "table", "plot", "enabled", "file", "motion", "panels", "rows", "cols", "width",
-        "height", "crf", "preset", "threads", "antialias", "overlay", "camera", "azimuth",
-        "elevation", "distance", "fov", "stills", "root_y", "encodings", "inner_folds", "inner_stride",
-        "sigma_grid", "neighbors_grid", "preimage_k_grid", "ridge_grid", "root_joint",
-        "baselines", NULL
-    };
     static const char *const files[] = { "configs/walk_study.ini", "configs/sweep.ini",
                                          "configs/loo.ini", "configs/hop_sincos.ini",
                                          "configs/bvh.ini", "configs/study.ini" };
@@ -249,26 +240,25 @@ static void test_examples_cover_every_key(void **state)
         }
         fclose(f);
     }
-    for (int k = 0; keys[k]; k++) {
+    for (int k = 0; k < cfg_nkeys; k++) {
         char pat[64];
-        snprintf(pat, sizeof pat, "\n%s ", keys[k]);
+        snprintf(pat, sizeof pat, "\n%s ", cfg_keys[k].name);
         if (!strstr(all, pat))
-            fail_msg("key '%s' appears in no example config", keys[k]);
+            fail_msg("key '%s' appears in no example config", cfg_keys[k].name);
     }
     free(all);
 
-    /* ... and has a row in the reference, README.md */
     FILE *f = fopen("README.md", "rb");
     assert_non_null(f);
     static char doc[262144];
     size_t len = fread(doc, 1, sizeof doc - 1, f);
     fclose(f);
     doc[len] = 0;
-    for (int k = 0; keys[k]; k++) {
+    for (int k = 0; k < cfg_nkeys; k++) {
         char pat[64];
-        snprintf(pat, sizeof pat, "\n| `%s` |", keys[k]);
+        snprintf(pat, sizeof pat, "\n| `%s` |", cfg_keys[k].name);
         if (!strstr(doc, pat))
-            fail_msg("key '%s' has no row in README.md", keys[k]);
+            fail_msg("key '%s' has no row in README.md", cfg_keys[k].name);
     }
 }
 
@@ -439,7 +429,9 @@ static void test_bad_configs(void **state)
     (void)state;
     static const bad_case cases[] = {
         { "unknown section", MINIMAL "[pcaa]\ndims = 2\n", MR_ECONFIG, 7,
-          "t.ini:7: error: unknown section '[pcaa]'" },
+          "t.ini:7: error: unknown section '[pcaa]' (expected [data], [features], [study], "
+          "[output], [video] or a method: [pca], [kpca], [isomap], optionally with a '.name' "
+          "suffix)" },
         { "method suffix missing", MINIMAL "[kpca.]\ndims = 2\n", MR_ECONFIG, 7,
           "unknown section '[kpca.]'" },
         { "unknown key", MINIMAL "[video]\nwidht = 640\n", MR_ECONFIG, 8,
@@ -478,7 +470,8 @@ static void test_bad_configs(void **state)
         { "height too small", MINIMAL "[video]\nheight = 32\n", MR_ERANGE, 8,
           "[video] height = 32 is out of range (64 .. 4320)" },
         { "duplicate scalar key", MINIMAL "[data]\nfps = 30\n\nfps = 60\n", MR_ECONFIG, 10,
-          "t.ini:10: error: [data] fps given twice (first on line 8)" },
+          "t.ini:10: error: [data] fps given twice (first on line 8); only list keys (train, "
+          "test, panels) may repeat" },
         { "duplicate dims", MINIMAL "dims = 3\n", MR_ECONFIG, 7, "[pca] dims given twice" },
         { "indented line continues a scalar key", "[kpca]\ndims = 10 20\n  kernel = linear\n"
           MINIMAL, MR_ECONFIG, 3, "[kpca] dims given twice (first on line 2); an indented line "
