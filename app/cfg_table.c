@@ -12,6 +12,10 @@
 #define C(field) offsetof(cfg, field)
 #define M(field) offsetof(cfg_method, field)
 
+/* CFG_V_WORD rows store an int into these enum fields */
+_Static_assert(sizeof(cfg_encoding) == sizeof(int) && sizeof(cfg_preimage) == sizeof(int),
+               "word keys are stored as int");
+
 static const char *const w_encodings[] = { "euler", "sincos", NULL };
 static const char *const w_kernels[] = { "gaussian", "linear", NULL };
 static const char *const w_kpca_pre[] = { "kwok_tsang", "fixed_point", "learned", NULL };

@@ -23,9 +23,11 @@
  * other keys after parsing (cfg_check.c); `def_doc` then says which.
  *
  * Adding a key: add a row to cfg_keys[] in cfg_table.c (and a field to
- * `cfg` or `cfg_method` if it needs one), then paste the new output of
- * `mocaprender --config-reference` between the markers in README.md (the
- * test tests/app/test_cfg_reference.c fails until they agree).
+ * `cfg` or `cfg_method` if it needs one; a rule between keys goes into
+ * cfg_check.c), then paste the new output of `mocaprender
+ * --config-reference` between the markers in README.md, with one blank line
+ * after the first marker and one before the second (the test
+ * tests/app/test_cfg_reference.c fails until they agree).
  *
  * The tables are constant data: no state, nothing to free.
  */
