@@ -191,7 +191,7 @@ fuzz: $(O)/pkg.mk
 	@mkdir -p $(O)/fuzz
 	@for f in $(FUZZ_C); do n=$$(basename $$f .c); \
 	   clang -std=c11 -D_DEFAULT_SOURCE -g -O1 -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-	     $(PC_CFLAGS_APP) $(PC_CFLAGS_RENDER) -o $(O)/fuzz/$$n $$f $(MODEL_C) $(CORE_C) $(wildcard app/cfg*.c) render/encoder.c $(PC_LIBS_APP) $(PC_LIBS_RENDER) -lpthread -lm || exit 1; \
+	     $(PC_CFLAGS_APP) -o $(O)/fuzz/$$n $$f $(MODEL_C) $(CORE_C) $(wildcard app/cfg*.c) $(PC_LIBS_APP) -lpthread -lm || exit 1; \
 	   mkdir -p $(O)/fuzz/$$n.corpus; \
 	   case $$n in fuzz_cfg) seeds=configs;; *) seeds=tests/fuzz/seeds;; esac; \
 	   ./$(O)/fuzz/$$n -max_total_time=$(FUZZ_SECONDS) $(O)/fuzz/$$n.corpus $$seeds || exit 1; \

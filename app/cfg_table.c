@@ -12,6 +12,8 @@
 #define C(field) offsetof(cfg, field)
 #define M(field) offsetof(cfg_method, field)
 
+static const char *const x264_presets[] = { ENC_PRESET_NAMES, NULL };
+
 /* CFG_V_WORD rows store an int into these enum fields */
 _Static_assert(sizeof(cfg_encoding) == sizeof(int) && sizeof(cfg_preimage) == sizeof(int),
                "word keys are stored as int");
@@ -319,7 +321,7 @@ const cfg_key cfg_keys[] = {
     { .scope = CFG_S_VIDEO, .name = "crf", .type = CFG_V_INT, .lo = 1, .hi = 51,
       .off = C(video.crf), .def = "23",
       .help = "x264 constant rate factor: lower is better quality and bigger." },
-    { .scope = CFG_S_VIDEO, .name = "preset", .type = CFG_V_WORD_STR, .words = enc_presets,
+    { .scope = CFG_S_VIDEO, .name = "preset", .type = CFG_V_WORD_STR, .words = x264_presets,
       .off = C(video.preset), .def = "veryfast",
       .help = "x264 speed/size trade-off, fastest first." },
     { .scope = CFG_S_VIDEO, .name = "threads", .type = CFG_V_INT, .lo = 1, .hi = 16,

@@ -24,10 +24,7 @@ struct enc {
     char *path, *tmp;
 };
 
-const char *const enc_presets[] = {
-    "ultrafast", "superfast", "veryfast", "faster", "fast",
-    "medium", "slow", "slower", "veryslow", "placebo", NULL
-};
+const char *const enc_presets[] = { ENC_PRESET_NAMES, NULL };
 
 static int av_fail(mr_err *err, int code, int averr, const char *what, const char *path)
 {

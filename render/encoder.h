@@ -39,8 +39,12 @@ typedef struct enc_desc {
 
 typedef struct enc enc;
 
-/* x264's presets, fastest first, NULL-terminated: the names enc_desc.preset
- * (and the config's [video] preset) may take. */
+/* x264's presets, fastest first: the names enc_desc.preset (and the config's
+ * [video] preset) may take. A list of string literals, so that the config can
+ * check a name without linking the encoder; enc_presets is the same list,
+ * NULL-terminated. */
+#define ENC_PRESET_NAMES "ultrafast", "superfast", "veryfast", "faster", "fast", \
+                         "medium", "slow", "slower", "veryslow", "placebo"
 extern const char *const enc_presets[];
 
 /* Opens the encoder and the temporary output. Returns 0, MR_ERANGE for odd or
