@@ -24,6 +24,7 @@
 #include "analysis/la.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
+#include "core/angle.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/motion.h"
@@ -168,7 +169,7 @@ int main(void)
         double rms = 0;
         for (int c = 0; c < dim; c++)
             for (int i = 0; i < m; i++) {
-                double d = metrics_wrap_deg(Q[i + (size_t)c * n] - Xh[i + (size_t)c * m]);
+                double d = angle_wrap_deg(Q[i + (size_t)c * n] - Xh[i + (size_t)c * m]);
                 rms += d * d;
             }
         rms = sqrt(rms / ((double)m * dim));
