@@ -24,7 +24,7 @@
 #ifndef MR_ISOMAP_H
 #define MR_ISOMAP_H
 
-#include "analysis/reducer.h"
+#include "analysis/preimage.h"
 #include "core/err.h"
 
 typedef struct iso_model iso_model; /* opaque */

@@ -20,8 +20,12 @@
 #ifndef MR_KPCA_H
 #define MR_KPCA_H
 
-#include "analysis/reducer.h"
+#include "analysis/preimage.h"
 #include "core/err.h"
+
+/* The kernel: Gaussian (the default) or linear, k(x, y) = x . y (then kernel
+ * PCA equals PCA and the pre-image is exact). */
+typedef enum kernel_type { KERNEL_GAUSSIAN = 0, KERNEL_LINEAR } kernel_type;
 
 typedef struct kpca_model kpca_model; /* opaque */
 

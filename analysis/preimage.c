@@ -7,6 +7,18 @@
 #include "analysis/knn.h"
 #include "analysis/la.h"
 
+const char *preimage_method_name(preimage_method p)
+{
+    switch (p) {
+    case PREIMAGE_DEFAULT: return "default";
+    case PREIMAGE_KWOK_TSANG: return "kwok_tsang";
+    case PREIMAGE_FIXED_POINT: return "fixed_point";
+    case PREIMAGE_LEARNED: return "learned";
+    case PREIMAGE_BARYCENTRIC: return "barycentric";
+    }
+    return "?";
+}
+
 int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, const double *d2,
                           int k, double *x, mr_err *err)
 {

@@ -13,6 +13,19 @@
 
 #include "core/err.h"
 
+/* The pre-image methods, as a reducer_desc (analysis/reducer.h) and the
+ * config name them; kpca.c and isomap.c each accept their own subset. */
+typedef enum preimage_method {
+    PREIMAGE_DEFAULT = 0,  /* KWOK_TSANG for KPCA, BARYCENTRIC for Isomap */
+    PREIMAGE_KWOK_TSANG,   /* KPCA: distance-based local linear solve (Kwok & Tsang 2004) */
+    PREIMAGE_FIXED_POINT,  /* KPCA: Mika et al. (1999) iteration from the Kwok-Tsang result */
+    PREIMAGE_LEARNED,      /* KPCA, Isomap: kernel ridge regression reduced -> poses (Bakir et al. 2004) */
+    PREIMAGE_BARYCENTRIC   /* Isomap: LLE-style weights of the k nearest training embeddings */
+} preimage_method;
+
+/* "default", "kwok_tsang", "fixed_point", "learned", "barycentric" ("?" otherwise). */
+const char *preimage_method_name(preimage_method p);
+
 /* Kwok-Tsang: the point x of the affine span of the k training rows nb[] of X
  * (n x dim, ldx) whose squared distances to them best match d2[0..k-1]:
  * SVD of the centred neighbour matrix H = U L V^T, x = mean + U z with

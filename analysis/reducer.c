@@ -27,18 +27,6 @@ const char *reducer_method_name(reducer_method m)
     return "?";
 }
 
-const char *preimage_method_name(preimage_method p)
-{
-    switch (p) {
-    case PREIMAGE_DEFAULT: return "default";
-    case PREIMAGE_KWOK_TSANG: return "kwok_tsang";
-    case PREIMAGE_FIXED_POINT: return "fixed_point";
-    case PREIMAGE_LEARNED: return "learned";
-    case PREIMAGE_BARYCENTRIC: return "barycentric";
-    }
-    return "?";
-}
-
 int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
                 reducer **out, mr_err *err)
 {

@@ -31,19 +31,11 @@
 #ifndef MR_REDUCER_H
 #define MR_REDUCER_H
 
+#include "analysis/kpca.h"     /* kernel_type */
+#include "analysis/preimage.h" /* preimage_method */
 #include "core/err.h"
 
 typedef enum reducer_method { REDUCER_PCA, REDUCER_KPCA, REDUCER_ISOMAP } reducer_method;
-
-typedef enum preimage_method {
-    PREIMAGE_DEFAULT = 0,  /* KWOK_TSANG for KPCA, BARYCENTRIC for Isomap */
-    PREIMAGE_KWOK_TSANG,   /* KPCA: distance-based local linear solve (Kwok & Tsang 2004) */
-    PREIMAGE_FIXED_POINT,  /* KPCA: Mika et al. (1999) iteration from the Kwok-Tsang result */
-    PREIMAGE_LEARNED,      /* KPCA, Isomap: kernel ridge regression reduced -> poses (Bakir et al. 2004) */
-    PREIMAGE_BARYCENTRIC   /* Isomap: LLE-style weights of the k nearest training embeddings */
-} preimage_method;
-
-typedef enum kernel_type { KERNEL_GAUSSIAN = 0, KERNEL_LINEAR } kernel_type;
 
 /* Zero means default for every field. */
 typedef struct reducer_desc {
@@ -123,7 +115,5 @@ void reducer_destroy(reducer *r);
 
 /* "pca", "kpca", "isomap" ("?" for an unknown value). */
 const char *reducer_method_name(reducer_method m);
-/* "default", "kwok_tsang", "fixed_point", "learned", "barycentric" ("?" otherwise). */
-const char *preimage_method_name(preimage_method p);
 
 #endif

@@ -1,4 +1,4 @@
-/* preimage: the building blocks on answers known in advance. */
+/* preimage: the method names, and the building blocks on answers known in advance. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -10,6 +10,17 @@
 
 #include "analysis/la.h"
 #include "analysis/preimage.h"
+
+static void test_names(void **state)
+{
+    (void)state;
+    assert_string_equal(preimage_method_name(PREIMAGE_KWOK_TSANG), "kwok_tsang");
+    assert_string_equal(preimage_method_name(PREIMAGE_FIXED_POINT), "fixed_point");
+    assert_string_equal(preimage_method_name(PREIMAGE_LEARNED), "learned");
+    assert_string_equal(preimage_method_name(PREIMAGE_BARYCENTRIC), "barycentric");
+    assert_string_equal(preimage_method_name(PREIMAGE_DEFAULT), "default");
+    assert_string_equal(preimage_method_name((preimage_method)42), "?");
+}
 
 static void test_local_linear_exact_distances(void **state)
 {
@@ -89,6 +100,7 @@ static void test_learned_interpolates(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_names),
         cmocka_unit_test(test_local_linear_exact_distances),
         cmocka_unit_test(test_fixed_point),
         cmocka_unit_test(test_barycentric_midpoint),

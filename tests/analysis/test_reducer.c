@@ -19,11 +19,6 @@ static void test_names(void **state)
     assert_string_equal(reducer_method_name(REDUCER_KPCA), "kpca");
     assert_string_equal(reducer_method_name(REDUCER_ISOMAP), "isomap");
     assert_string_equal(reducer_method_name((reducer_method)42), "?");
-    assert_string_equal(preimage_method_name(PREIMAGE_KWOK_TSANG), "kwok_tsang");
-    assert_string_equal(preimage_method_name(PREIMAGE_FIXED_POINT), "fixed_point");
-    assert_string_equal(preimage_method_name(PREIMAGE_LEARNED), "learned");
-    assert_string_equal(preimage_method_name(PREIMAGE_BARYCENTRIC), "barycentric");
-    assert_string_equal(preimage_method_name(PREIMAGE_DEFAULT), "default");
 }
 
 static void test_null_and_bad(void **state)
