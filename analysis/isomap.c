@@ -1,7 +1,6 @@
 #include "analysis/isomap.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +10,7 @@
 #include "analysis/la.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
+#include "core/par.h"
 
 struct iso_model {
     int n, dim, rank, k;
@@ -202,77 +202,64 @@ static void bellman_row(const graph *g, int s, double *D)
     row[s] = 0.0;
 }
 
-typedef struct dj_job {
+/* One pass over a list of sources, split dynamically over threads: each
+ * draws chunks of DJ_CHUNK sources from a shared cursor, so a descheduled
+ * thread does not hold up the others. */
+typedef struct dj_pass {
     const graph *g;
     double *D;
     const int *list;   /* sources */
     int cnt;           /* entries in list */
-    atomic_int *next;  /* shared cursor into list: threads take chunks as they go,
-                          so a descheduled thread does not hold up the others */
+    atomic_int next;   /* cursor into list */
     int bellman;       /* 1: rows by the Bellman equation, 0: Dijkstra */
-    int ok;
-} dj_job;
+    atomic_int failed; /* a part could not get its Dijkstra workspace */
+} dj_pass;
 
 #define DJ_CHUNK 8
 
-static void *dj_run(void *p)
+static void dj_part(void *arg, int t, int nt)
 {
-    dj_job *jb = p;
-    int n = jb->g->n;
+    dj_pass *dp = arg;
+    int n = dp->g->n;
     dj_ws ws = {0};
-    if (!jb->bellman) {
+    (void)t;
+    (void)nt;
+    if (!dp->bellman) {
         ws.heap = malloc((size_t)n * sizeof *ws.heap);
         ws.pos = malloc((size_t)n * sizeof *ws.pos);
+        if (!ws.heap || !ws.pos)
+            atomic_store(&dp->failed, 1);
     }
-    jb->ok = jb->bellman || (ws.heap && ws.pos);
-    while (jb->ok) {
-        int i0 = atomic_fetch_add(jb->next, DJ_CHUNK);
-        if (i0 >= jb->cnt)
+    while (dp->bellman || (ws.heap && ws.pos)) {
+        int i0 = atomic_fetch_add(&dp->next, DJ_CHUNK);
+        if (i0 >= dp->cnt)
             break;
-        int i1 = i0 + DJ_CHUNK < jb->cnt ? i0 + DJ_CHUNK : jb->cnt;
+        int i1 = i0 + DJ_CHUNK < dp->cnt ? i0 + DJ_CHUNK : dp->cnt;
         for (int i = i0; i < i1; i++) {
-            int s = jb->list[i];
-            if (jb->bellman)
-                bellman_row(jb->g, s, jb->D);
+            int s = dp->list[i];
+            if (dp->bellman)
+                bellman_row(dp->g, s, dp->D);
             else
-                dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n);
+                dijkstra(dp->g, s, &ws, dp->D + (size_t)s * n);
         }
     }
     free(ws.heap);
     free(ws.pos);
-    return NULL;
 }
 
-static int run_jobs(const graph *g, double *D, const int *list, int cnt, int bellman, int threads)
+/* Rows of D for the cnt sources of list; -1 when out of memory. */
+static int run_pass(const graph *g, double *D, const int *list, int cnt, int bellman, int threads)
 {
-    dj_job jobs[8];
-    pthread_t tid[8];
-    int started[8] = {0};
-    atomic_int next;
-    atomic_init(&next, 0);
-    for (int t = 0; t < threads; t++)
-        jobs[t] = (dj_job){g, D, list, cnt, &next, bellman, 0};
-    for (int t = 1; t < threads; t++)
-        started[t] = pthread_create(&tid[t], NULL, dj_run, &jobs[t]) == 0;
-    dj_run(&jobs[0]); /* returns when the list is exhausted */
-    for (int t = 1; t < threads; t++)
-        if (started[t])
-            pthread_join(tid[t], NULL);
-        else
-            jobs[t].ok = 1; /* never ran: thread 0 did its share */
-    for (int t = 0; t < threads; t++)
-        if (!jobs[t].ok)
-            return -1;
-    return 0;
+    dj_pass dp = {.g = g, .D = D, .list = list, .cnt = cnt, .bellman = bellman};
+    atomic_init(&dp.next, 0);
+    atomic_init(&dp.failed, 0);
+    par_run(threads, dj_part, &dp);
+    return atomic_load(&dp.failed) ? -1 : 0;
 }
 
 static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
 {
     int n = g->n, ret = 0;
-    if (threads < 1)
-        threads = 1;
-    if (threads > 8)
-        threads = 8;
     int *order = malloc((size_t)n * sizeof *order);
     int *cnt = calloc((size_t)n + 2, sizeof *cnt);
     char *indep = calloc((size_t)n, 1);
@@ -303,8 +290,8 @@ static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
     for (int i = 0; i < n; i++)
         if (indep[i])
             list[nd + nb++] = i;
-    if (run_jobs(g, D, list, nd, 0, threads) < 0 ||
-        run_jobs(g, D, list + nd, nb, 1, threads) < 0)
+    if (run_pass(g, D, list, nd, 0, threads) < 0 ||
+        run_pass(g, D, list + nd, nb, 1, threads) < 0)
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in Dijkstra");
 fail:
     free(order);

@@ -1,7 +1,6 @@
 #include "analysis/kpca.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -9,6 +8,7 @@
 #include "analysis/la.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
+#include "core/par.h"
 
 struct kpca_model {
     int n, dim, rank;
@@ -28,63 +28,46 @@ struct kpca_model {
     double build_s, eig_s;
 };
 
-/* One thread's share of the upper triangle: columns [j0, j1). mode 0:
- * squared distances from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
-typedef struct kjob {
+/* A pass over the upper triangle of K, split over threads by columns so
+ * each part holds about the same number of entries: part t of nt has
+ * columns [n sqrt(t / nt), n sqrt((t + 1) / nt)). mode 0: squared distances
+ * from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
+typedef struct kpass {
     double *K;
     const double *xx;
-    int n, j0, j1, mode;
+    int n, mode;
     double inv;
-} kjob;
+} kpass;
 
-static void *kjob_run(void *p)
+static int kpass_col(int n, int t, int nt)
 {
-    kjob *jb = p;
-    int n = jb->n;
-    for (int j = jb->j0; j < jb->j1; j++) {
-        double *c = jb->K + (size_t)j * n;
-        if (jb->mode == 0) {
-            double xj = jb->xx[j];
+    return t == nt ? n : t == 0 ? 0 : (int)(n * sqrt((double)t / nt));
+}
+
+static void kpass_part(void *arg, int t, int nt)
+{
+    const kpass *kp = arg;
+    int n = kp->n;
+    for (int j = kpass_col(n, t, nt); j < kpass_col(n, t + 1, nt); j++) {
+        double *c = kp->K + (size_t)j * n;
+        if (kp->mode == 0) {
+            double xj = kp->xx[j];
             for (int i = 0; i < j; i++) {
-                double v = jb->xx[i] + xj - 2.0 * c[i];
+                double v = kp->xx[i] + xj - 2.0 * c[i];
                 c[i] = v > 0.0 ? v : 0.0;
             }
             c[j] = 0.0;
         } else {
-            double inv = -jb->inv;
+            double inv = -kp->inv;
             for (int i = 0; i <= j; i++)
                 c[i] = exp(c[i] * inv);
         }
     }
-    return NULL;
 }
 
-/* Runs mode over the upper triangle with `threads` threads, columns split so
- * each share holds about the same number of entries. */
 static void upper_pass(double *K, const double *xx, int n, int mode, double inv, int threads)
 {
-    if (threads < 1)
-        threads = 1;
-    if (threads > 8)
-        threads = 8;
-    kjob jobs[8];
-    pthread_t tid[8];
-    int started[8] = {0};
-    int prev = 0;
-    for (int t = 0; t < threads; t++) {
-        int end = t == threads - 1 ? n : (int)(n * sqrt((double)(t + 1) / threads));
-        jobs[t] = (kjob){K, xx, n, prev, end, mode, inv};
-        prev = end;
-    }
-    for (int t = 1; t < threads; t++)
-        started[t] = pthread_create(&tid[t], NULL, kjob_run, &jobs[t]) == 0;
-    kjob_run(&jobs[0]);
-    for (int t = 1; t < threads; t++) {
-        if (started[t])
-            pthread_join(tid[t], NULL);
-        else
-            kjob_run(&jobs[t]); /* could not start a thread: do it here */
-    }
+    par_run(threads, kpass_part, &(kpass){K, xx, n, mode, inv});
 }
 
 int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
