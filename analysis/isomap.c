@@ -301,13 +301,103 @@ fail:
     return ret;
 }
 
+/* Out of memory anywhere in the fit: one message, naming the n x n size. */
+static int fit_nomem(int n, mr_err *err)
+{
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory (n %d: %.0f MB per n x n "
+                      "matrix)", n, (double)n * n * 8 / 1e6);
+}
+
+/* The symmetrised k-NN graph of the training poses into g; MR_EGRAPH, naming
+ * the smallest k that would connect it, when it is disconnected. */
+static int neighbour_graph(const iso_model *m, graph *g, mr_err *err)
+{
+    int n = m->n, k = m->k, ret = 0;
+    int *idx = malloc((size_t)n * k * sizeof *idx);
+    double *dist = malloc((size_t)n * k * sizeof *dist);
+    if (!idx || !dist) {
+        ret = fit_nomem(n, err);
+        goto fail;
+    }
+    if ((ret = knn_graph(m->X, n, n, m->dim, k, idx, dist, err)) < 0)
+        goto fail;
+    int comps = knn_components(n, k, idx, NULL, err);
+    if (comps < 0) {
+        ret = comps;
+        goto fail;
+    }
+    if (comps > 1) {
+        int kmin = 0;
+        if ((ret = knn_min_connecting_k(m->X, n, n, m->dim, &kmin, err)) < 0)
+            goto fail;
+        ret = mr_err_set(err, MR_EGRAPH, NULL, 0,
+                         "isomap: the %d-nearest-neighbour graph of the %d training poses has %d "
+                         "connected components; neighbors = %d would connect it", k, n, comps, kmin);
+        goto fail;
+    }
+    ret = graph_build(n, k, idx, dist, g, err);
+fail:
+    free(idx);
+    free(dist);
+    return ret;
+}
+
+/* The column means c_j of D^2 and their mean (D is symmetric up to
+ * rounding: columns are read). */
+static void geodesic_means(iso_model *m)
+{
+    int n = m->n;
+    double call = 0.0;
+    for (int j = 0; j < n; j++) {
+        const double *col = m->D + (size_t)j * n;
+        double s = 0.0;
+        for (int i = 0; i < n; i++)
+            s += col[i] * col[i];
+        m->c[j] = s / n;
+        call += m->c[j];
+    }
+    m->call = call / n;
+}
+
+/* The MDS matrix B = -1/2 J D^2 J (n x n, upper triangle written) from the
+ * geodesics and their column means. */
+static void mds_matrix(const iso_model *m, double *B)
+{
+    int n = m->n;
+    for (int j = 0; j < n; j++) {
+        const double *col = m->D + (size_t)j * n;
+        double *bc = B + (size_t)j * n;
+        double cj = m->c[j] - m->call;
+        for (int i = 0; i <= j; i++)
+            bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
+    }
+}
+
+/* The top r eigenpairs of the MDS matrix B: the rank, the eigenvalues and
+ * vectors, and the training embedding sqrt(lambda_k) v_k. */
+static int mds_embed(iso_model *m, const double *B, int r, double eig_tol, mr_err *err)
+{
+    int n = m->n;
+    m->V = malloc((size_t)n * r * sizeof *m->V);
+    m->Ytr = malloc((size_t)n * r * sizeof *m->Ytr);
+    m->lam = malloc((size_t)r * sizeof *m->lam);
+    if (!m->V || !m->Ytr || !m->lam)
+        return fit_nomem(n, err);
+    int rank = la_eig_embed(n, B, n, r, eig_tol, m->lam, m->V, n, m->Ytr, n, err);
+    if (rank == 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "isomap: MDS matrix has no positive eigenvalue");
+    if (rank < 0)
+        return rank;
+    m->rank = rank;
+    return 0;
+}
+
 int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_model **out,
             mr_err *err)
 {
     int ret = 0;
     iso_model *m = NULL;
-    int *idx = NULL;
-    double *dist = NULL, *B = NULL, *U = NULL, *w = NULL;
+    double *B = NULL;
     graph g = {0};
     iso_desc dd = d ? *d : (iso_desc){0};
     double t0 = mr_now_s();
@@ -331,102 +421,37 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     m->k = k;
     m->X = malloc((size_t)n * dim * sizeof *m->X);
     m->c = calloc((size_t)n, sizeof *m->c);
-    idx = malloc((size_t)n * k * sizeof *idx);
-    dist = malloc((size_t)n * k * sizeof *dist);
-    if (!m->X || !m->c || !idx || !dist)
+    if (!m->X || !m->c)
         goto nomem;
     for (int j = 0; j < dim; j++)
         memcpy(m->X + (size_t)j * n, X + (size_t)j * ldx, (size_t)n * sizeof *m->X);
-    if ((ret = knn_graph(m->X, n, n, dim, k, idx, dist, err)) < 0)
-        goto fail;
-    int comps = knn_components(n, k, idx, NULL, err);
-    if (comps < 0) {
-        ret = comps;
-        goto fail;
-    }
-    if (comps > 1) {
-        int kmin = 0;
-        if ((ret = knn_min_connecting_k(m->X, n, n, dim, &kmin, err)) < 0)
-            goto fail;
-        ret = mr_err_set(err, MR_EGRAPH, NULL, 0,
-                         "isomap: the %d-nearest-neighbour graph of the %d training poses has %d "
-                         "connected components; neighbors = %d would connect it", k, n, comps, kmin);
-        goto fail;
-    }
-    if ((ret = graph_build(n, k, idx, dist, &g, err)) < 0)
+    if ((ret = neighbour_graph(m, &g, err)) < 0)
         goto fail;
     m->D = la_big_alloc((size_t)n * n * sizeof *m->D);
     if (!m->D)
         goto nomem;
     if ((ret = all_pairs(&g, m->D, dd.threads > 0 ? dd.threads : 2, err)) < 0)
         goto fail;
-    /* Column means of D^2 (D is symmetric up to rounding: use columns). */
-    double call = 0.0;
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double s = 0.0;
-        for (int i = 0; i < n; i++)
-            s += col[i] * col[i];
-        m->c[j] = s / n;
-        call += m->c[j];
-    }
-    m->call = call / n;
+    geodesic_means(m);
     B = la_big_alloc((size_t)n * n * sizeof *B);
     if (!B)
         goto nomem;
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double *bc = B + (size_t)j * n;
-        double cj = m->c[j] - m->call;
-        for (int i = 0; i <= j; i++)
-            bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
-    }
+    mds_matrix(m, B);
     double t1 = mr_now_s();
     m->build_s = t1 - t0;
-    U = malloc((size_t)n * r * sizeof *U);
-    w = malloc((size_t)r * sizeof *w);
-    if (!U || !w)
-        goto nomem;
-    la_eig_opts eo = {.tol = dd.eig_tol};
-    if ((ret = la_eig_top(n, B, n, r, &eo, w, U, n, NULL, err)) < 0)
+    if ((ret = mds_embed(m, B, r, dd.eig_tol, err)) < 0)
         goto fail;
     la_big_free(B);
     B = NULL;
-    int rank = 0;
-    while (rank < r && w[rank] > 0.0 && w[rank] > 1e-10 * w[0])
-        rank++;
-    if (rank == 0) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0, "isomap: MDS matrix has no positive eigenvalue");
-        goto fail;
-    }
-    m->rank = rank;
-    m->V = malloc((size_t)n * rank * sizeof *m->V);
-    m->Ytr = malloc((size_t)n * rank * sizeof *m->Ytr);
-    m->lam = malloc((size_t)rank * sizeof *m->lam);
-    if (!m->V || !m->Ytr || !m->lam)
-        goto nomem;
-    for (int q = 0; q < rank; q++) {
-        double sq = sqrt(w[q]);
-        m->lam[q] = w[q];
-        for (int i = 0; i < n; i++) {
-            m->V[i + (size_t)q * n] = U[i + (size_t)q * n];
-            m->Ytr[i + (size_t)q * n] = U[i + (size_t)q * n] * sq;
-        }
-    }
     m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
     goto fail;
 nomem:
-    ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory (n %d: %.0f MB per n x n "
-                     "matrix)", n, (double)n * n * 8 / 1e6);
+    ret = fit_nomem(n, err);
 fail:
     iso_destroy(m);
-    free(idx);
-    free(dist);
     la_big_free(B);
-    free(U);
-    free(w);
     graph_free(&g);
     return ret;
 }
@@ -544,12 +569,7 @@ int iso_explained_variance(const iso_model *m, double *ratio, int k)
         free(ev);
         return MR_ENOMEM;
     }
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double cj = m->c[j] - m->call;
-        for (int i = 0; i <= j; i++)
-            B[i + (size_t)j * n] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
-    }
+    mds_matrix(m, B);
     ret = la_eigvals_sym(n, B, n, ev, NULL);
     double pos = 0.0;
     if (ret == 0)

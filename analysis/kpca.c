@@ -70,36 +70,33 @@ static void upper_pass(double *K, const double *xx, int n, int mode, double inv,
     par_run(threads, kpass_part, &(kpass){K, xx, n, mode, inv});
 }
 
-int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
-             mr_err *err)
+/* Out of memory anywhere in the fit: one message, naming the kernel's size. */
+static int fit_nomem(int n, mr_err *err)
 {
-    int ret = 0;
-    kpca_model *m = NULL;
-    double *K = NULL, *U = NULL, *w = NULL, *buf = NULL;
-    kpca_desc dd = d ? *d : (kpca_desc){0};
-    double t0 = mr_now_s();
-    if (out)
-        *out = NULL;
-    if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
-        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
-                          n, dim, dd.r);
-    int r = dd.r ? dd.r : 20;
-    if (r > n - 1)
-        r = n - 1;
-    m = calloc(1, sizeof *m);
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_fit: out of memory (n %d: the kernel needs "
+                      "%.0f MB)", n, (double)n * n * 8 / 1e6);
+}
+
+/* A new model holding a copy of the n training poses X, their mean pose and
+ * row norms squared, with room for the kernel's column means and centred
+ * diagonal; NULL when out of memory. */
+static kpca_model *model_new(const double *X, int ldx, int n, int dim, kernel_type kernel)
+{
+    kpca_model *m = calloc(1, sizeof *m);
     if (!m)
-        goto nomem;
+        return NULL;
     m->n = n;
     m->dim = dim;
-    m->kernel = dd.kernel;
+    m->kernel = kernel;
     m->X = malloc((size_t)n * dim * sizeof *m->X);
     m->xx = malloc((size_t)n * sizeof *m->xx);
     m->colmean = calloc((size_t)n, sizeof *m->colmean);
     m->kcdiag = malloc((size_t)n * sizeof *m->kcdiag);
     m->mu = calloc((size_t)dim, sizeof *m->mu);
-    K = la_big_alloc((size_t)n * n * sizeof *K);
-    if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu || !K)
-        goto nomem;
+    if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu) {
+        kpca_destroy(m);
+        return NULL;
+    }
     for (int j = 0; j < dim; j++) {
         memcpy(m->X + (size_t)j * n, X + (size_t)j * ldx, (size_t)n * sizeof *m->X);
         double s = 0.0;
@@ -108,46 +105,64 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->mu[j] = s / n;
     }
     la_row_sqnorms(m->X, n, n, dim, m->xx);
-    int threads = dd.threads > 0 ? dd.threads : 2;
+    return m;
+}
 
-    /* Kernel, upper triangle only. */
-    la_syrk_upper('N', n, dim, 1.0, m->X, n, 0.0, K, n);
-    if (m->kernel == KERNEL_GAUSSIAN) {
-        upper_pass(K, m->xx, n, 0, 0.0, threads);
-        double sigma = dd.sigma;
-        if (sigma == 0.0) {
-            size_t np = (size_t)n * (n - 1) / 2, c = 0;
-            buf = la_big_alloc(np * sizeof *buf);
-            if (!buf)
-                goto nomem;
-            for (int j = 1; j < n; j++) {
-                memcpy(buf + c, K + (size_t)j * n, (size_t)j * sizeof *buf);
-                c += (size_t)j;
-            }
-            double med2 = la_select(buf, np, np / 2);
-            la_big_free(buf);
-            buf = NULL;
-            sigma = (dd.sigma_scale > 0 ? dd.sigma_scale : 1.0) * sqrt(med2);
-            if (!(sigma > 0.0)) {
-                ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                                 "kpca_fit: median pairwise distance is 0 (more than half the "
-                                 "%d poses are identical); give sigma explicitly", n);
-                goto fail;
-            }
-        }
-        m->sigma = sigma;
-        double inv = 1.0 / (2.0 * sigma * sigma);
-        if (!isfinite(inv) || !(inv > 0.0)) {
-            ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                             "kpca_fit: sigma = %g cannot be used (1/(2 sigma^2) is %g); use "
-                             "sigma = median", sigma, inv);
-            goto fail;
-        }
-        upper_pass(K, m->xx, n, 1, inv, threads);
+/* sigma = scale x the median pairwise distance, from the squared distances
+ * in the strict upper triangle of K (n x n). */
+static int median_sigma(const double *K, int n, double scale, double *sigma, mr_err *err)
+{
+    size_t np = (size_t)n * (n - 1) / 2, c = 0;
+    double *buf = la_big_alloc(np * sizeof *buf);
+    if (!buf)
+        return fit_nomem(n, err);
+    for (int j = 1; j < n; j++) {
+        memcpy(buf + c, K + (size_t)j * n, (size_t)j * sizeof *buf);
+        c += (size_t)j;
     }
-    /* Column means from the upper triangle, then centre in place; the
-     * largest off-diagonal entry tells a usable Gaussian kernel from one
-     * that is the identity (every pose orthogonal to every other). */
+    double med2 = la_select(buf, np, np / 2);
+    la_big_free(buf);
+    *sigma = scale * sqrt(med2);
+    if (!(*sigma > 0.0))
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: median pairwise distance is 0 (more than half the "
+                          "%d poses are identical); give sigma explicitly", n);
+    return 0;
+}
+
+/* The uncentred training kernel into the upper triangle of K (n x n): the
+ * Gram matrix, which the Gaussian kernel turns into squared distances, then
+ * exp(-d^2 / (2 sigma^2)) once sigma is known (m->sigma). */
+static int kernel_build(kpca_model *m, const kpca_desc *dd, double *K, mr_err *err)
+{
+    int n = m->n, ret;
+    int threads = dd->threads > 0 ? dd->threads : 2;
+    la_syrk_upper('N', n, m->dim, 1.0, m->X, n, 0.0, K, n);
+    if (m->kernel != KERNEL_GAUSSIAN)
+        return 0;
+    upper_pass(K, m->xx, n, 0, 0.0, threads);
+    double sigma = dd->sigma;
+    if (sigma == 0.0 &&
+        (ret = median_sigma(K, n, dd->sigma_scale > 0 ? dd->sigma_scale : 1.0, &sigma, err)) < 0)
+        return ret;
+    m->sigma = sigma;
+    double inv = 1.0 / (2.0 * sigma * sigma);
+    if (!isfinite(inv) || !(inv > 0.0))
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: sigma = %g cannot be used (1/(2 sigma^2) is %g); use "
+                          "sigma = median", sigma, inv);
+    upper_pass(K, m->xx, n, 1, inv, threads);
+    return 0;
+}
+
+/* Centres K (upper triangle) in place, keeping what projections need: the
+ * column means, their mean, the centred diagonal and its trace. Column
+ * means come from the upper triangle; the largest off-diagonal entry tells
+ * a usable Gaussian kernel from one that is the identity (every pose
+ * orthogonal to every other). */
+static int kernel_centre(kpca_model *m, double *K, mr_err *err)
+{
+    int n = m->n;
     double all = 0.0, kmax = 0.0;
     int finite = 1;
     for (int j = 0; j < n; j++) {
@@ -162,19 +177,15 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->colmean[j] += s + c[j];
         finite &= isfinite(s + c[j]);
     }
-    if (!finite) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the kernel matrix is not finite (extreme feature values?)");
-        goto fail;
-    }
-    if (m->kernel == KERNEL_GAUSSIAN && kmax < 1e-12) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the kernel has no usable spectrum: with sigma = %g even the "
-                         "two closest of the %d poses have kernel value %.3g, so every pose is "
-                         "orthogonal to every other and nothing can be learned; use "
-                         "sigma = median or a larger sigma", m->sigma, n, kmax);
-        goto fail;
-    }
+    if (!finite)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the kernel matrix is not finite (extreme feature values?)");
+    if (m->kernel == KERNEL_GAUSSIAN && kmax < 1e-12)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the kernel has no usable spectrum: with sigma = %g even the "
+                          "two closest of the %d poses have kernel value %.3g, so every pose is "
+                          "orthogonal to every other and nothing can be learned; use "
+                          "sigma = median or a larger sigma", m->sigma, n, kmax);
     for (int i = 0; i < n; i++) {
         m->colmean[i] /= n;
         all += m->colmean[i];
@@ -190,69 +201,93 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->kcdiag[j] = c[j];
         m->trace += c[j];
     }
+    return 0;
+}
+
+/* The top r eigenpairs of the centred kernel K: the rank, the eigenvalues,
+ * the training embedding sqrt(lambda_k) u_k and alpha_k = u_k / sqrt(lambda_k). */
+static int kernel_embed(kpca_model *m, const double *K, int r, double eig_tol, mr_err *err)
+{
+    int n = m->n;
+    m->A = malloc((size_t)n * r * sizeof *m->A);
+    m->Ytr = malloc((size_t)n * r * sizeof *m->Ytr);
+    m->lam = malloc((size_t)r * sizeof *m->lam);
+    if (!m->A || !m->Ytr || !m->lam)
+        return fit_nomem(n, err);
+    int rank = la_eig_embed(n, K, n, r, eig_tol, m->lam, m->A, n, m->Ytr, n, err);
+    if (rank == 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the centred kernel has no positive eigenvalue: the %d poses "
+                          "are identical, or sigma = %g is far larger than their distances; use "
+                          "sigma = median", n, m->sigma);
+    if (rank < 0)
+        return rank;
+    m->rank = rank;
+    for (int k = 0; k < rank; k++) {
+        double sq = sqrt(m->lam[k]);
+        for (int i = 0; i < n; i++)
+            m->A[i + (size_t)k * n] /= sq;
+    }
+    return 0;
+}
+
+/* Linear kernel: the input-space components V_k = sum_j alpha_jk (x_j - mu)
+ * (dim x rank), which make its pre-image exact. */
+static int linear_basis(kpca_model *m, mr_err *err)
+{
+    int n = m->n, dim = m->dim;
+    double *Xc = malloc((size_t)n * dim * sizeof *Xc);
+    m->Vin = malloc((size_t)dim * m->rank * sizeof *m->Vin);
+    if (!Xc || !m->Vin) {
+        free(Xc);
+        return fit_nomem(n, err);
+    }
+    for (int j = 0; j < dim; j++)
+        for (int i = 0; i < n; i++)
+            Xc[i + (size_t)j * n] = m->X[i + (size_t)j * n] - m->mu[j];
+    la_gemm('T', 'N', dim, m->rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
+    free(Xc);
+    return 0;
+}
+
+int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
+             mr_err *err)
+{
+    int ret = 0;
+    kpca_model *m = NULL;
+    double *K = NULL;
+    kpca_desc dd = d ? *d : (kpca_desc){0};
+    double t0 = mr_now_s();
+    if (out)
+        *out = NULL;
+    if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
+        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
+                          n, dim, dd.r);
+    int r = dd.r ? dd.r : 20;
+    if (r > n - 1)
+        r = n - 1;
+    m = model_new(X, ldx, n, dim, dd.kernel);
+    K = la_big_alloc((size_t)n * n * sizeof *K);
+    if (!m || !K) {
+        ret = fit_nomem(n, err);
+        goto fail;
+    }
+    if ((ret = kernel_build(m, &dd, K, err)) < 0 || (ret = kernel_centre(m, K, err)) < 0)
+        goto fail;
     double t1 = mr_now_s();
     m->build_s = t1 - t0;
-
-    U = malloc((size_t)n * r * sizeof *U);
-    w = malloc((size_t)r * sizeof *w);
-    if (!U || !w)
-        goto nomem;
-    la_eig_opts eo = {.tol = dd.eig_tol};
-    if ((ret = la_eig_top(n, K, n, r, &eo, w, U, n, NULL, err)) < 0)
+    if ((ret = kernel_embed(m, K, r, dd.eig_tol, err)) < 0)
         goto fail;
     la_big_free(K);
     K = NULL;
-    int rank = 0;
-    while (rank < r && w[rank] > 1e-10 * w[0] && w[rank] > 0.0)
-        rank++;
-    if (rank == 0) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the centred kernel has no positive eigenvalue: the %d poses "
-                         "are identical, or sigma = %g is far larger than their distances; use "
-                         "sigma = median", n, m->sigma);
+    if (m->kernel == KERNEL_LINEAR && (ret = linear_basis(m, err)) < 0)
         goto fail;
-    }
-    m->rank = rank;
-    m->A = malloc((size_t)n * rank * sizeof *m->A);
-    m->Ytr = malloc((size_t)n * rank * sizeof *m->Ytr);
-    m->lam = malloc((size_t)rank * sizeof *m->lam);
-    if (!m->A || !m->Ytr || !m->lam)
-        goto nomem;
-    for (int k = 0; k < rank; k++) {
-        double sq = sqrt(w[k]);
-        m->lam[k] = w[k];
-        for (int i = 0; i < n; i++) {
-            m->A[i + (size_t)k * n] = U[i + (size_t)k * n] / sq;
-            m->Ytr[i + (size_t)k * n] = U[i + (size_t)k * n] * sq;
-        }
-    }
-    if (m->kernel == KERNEL_LINEAR) {
-        /* V_k = sum_j alpha_jk (x_j - mu): dim x rank. */
-        double *Xc = malloc((size_t)n * dim * sizeof *Xc);
-        m->Vin = malloc((size_t)dim * rank * sizeof *m->Vin);
-        if (!Xc || !m->Vin) {
-            free(Xc);
-            goto nomem;
-        }
-        for (int j = 0; j < dim; j++)
-            for (int i = 0; i < n; i++)
-                Xc[i + (size_t)j * n] = m->X[i + (size_t)j * n] - m->mu[j];
-        la_gemm('T', 'N', dim, rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
-        free(Xc);
-    }
     m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
-    goto fail;
-nomem:
-    ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_fit: out of memory (n %d: the kernel needs "
-                     "%.0f MB)", n, (double)n * n * 8 / 1e6);
 fail:
     kpca_destroy(m);
     la_big_free(K);
-    free(U);
-    free(w);
-    la_big_free(buf);
     return ret;
 }
 

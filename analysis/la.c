@@ -476,6 +476,23 @@ fail:
     return ret;
 }
 
+int la_eig_embed(int n, const double *A, int lda, int k, double tol, double *w, double *V,
+                 int ldv, double *Y, int ldy, mr_err *err)
+{
+    int ret = la_eig_top(n, A, lda, k, &(la_eig_opts){.tol = tol}, w, V, ldv, NULL, err);
+    if (ret < 0)
+        return ret;
+    int rank = 0;
+    while (rank < k && w[rank] > 0.0 && w[rank] > 1e-10 * w[0])
+        rank++;
+    for (int q = 0; q < rank; q++) {
+        double sq = sqrt(w[q]);
+        for (int i = 0; i < n; i++)
+            Y[i + (size_t)q * ldy] = V[i + (size_t)q * ldv] * sq;
+    }
+    return rank;
+}
+
 int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err)
 {
     if (n <= 0 || nrhs <= 0 || lda < n || ldb < n)

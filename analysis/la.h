@@ -114,6 +114,15 @@ typedef struct la_eig_info {
 int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
                double *w, double *V, int ldv, la_eig_info *info, mr_err *err);
 
+/* The eigen step of a spectral embedding (kernel PCA, MDS): the top k pairs
+ * of the symmetric n x n matrix A by la_eig_top with residual tolerance tol
+ * (w, V as there), of which the leading ones whose eigenvalue is positive
+ * and above 1e-10 of the largest are kept; for those, Y (n x k, ldy >= n)
+ * receives the embedding y_ik = sqrt(w_k) v_ik. Returns how many were kept
+ * (0: no positive eigenvalue, Y untouched), or la_eig_top's error. */
+int la_eig_embed(int n, const double *A, int lda, int k, double tol, double *w, double *V,
+                 int ldv, double *Y, int ldy, mr_err *err);
+
 /* Solves the symmetric positive definite system A X = B in place (A: n x n,
  * upper triangle used and overwritten by its Cholesky factor; B: n x nrhs,
  * overwritten by X). MR_ENUMERIC if A is not positive definite. dposv. */
