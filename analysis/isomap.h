@@ -2,8 +2,8 @@
  * extension (Bengio et al. 2004) and pre-images.
  *
  * Fit: symmetrised k-NN graph of the training poses (edge weight = Euclidean
- * distance), geodesic distances D by Dijkstra (binary heap) from every node
- * (sources split over threads), classical MDS: B = -1/2 J D^2 J with
+ * distance), geodesic distances D along it (analysis/geodesic.h, sources
+ * split over threads), classical MDS: B = -1/2 J D^2 J with
  * J = I - 11^T/n, top r eigenpairs (lambda_k, v_k), embedding
  * y_ik = sqrt(lambda_k) v_ik.
  *

@@ -1,7 +1,6 @@
 #include "analysis/reducer.h"
 
 #include <stdlib.h>
-#include <time.h>
 
 #include "analysis/isomap.h"
 #include "analysis/kpca.h"

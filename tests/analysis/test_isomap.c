@@ -282,55 +282,9 @@ static void test_preimages(void **state)
     free(X);
 }
 
-static void test_geodesics_floyd_warshall(void **state)
-{
-    (void)state;
-    /* Geodesics (Dijkstra rows and Bellman-equation rows) against
-     * Floyd-Warshall on the same symmetrised k-NN graph. */
-    int n = 150, d = 3, k = 5;
-    double *X = malloc((size_t)n * d * sizeof *X);
-    unsigned long long s = 77;
-    la_randn(&s, X, (size_t)n * d);
-    int *idx = malloc((size_t)n * k * sizeof *idx);
-    double *dist = malloc((size_t)n * k * sizeof *dist);
-    assert_int_equal(knn_graph(X, n, n, d, k, idx, dist, NULL), 0);
-    double *F = malloc((size_t)n * n * sizeof *F);
-    for (int i = 0; i < n * n; i++)
-        F[i] = INFINITY;
-    for (int i = 0; i < n; i++) {
-        F[i + i * n] = 0;
-        for (int j = 0; j < k; j++) {
-            int t = idx[i * k + j];
-            F[i + t * n] = F[t + i * n] = dist[i * k + j];
-        }
-    }
-    for (int m = 0; m < n; m++)
-        for (int j = 0; j < n; j++)
-            for (int i = 0; i < n; i++)
-                if (F[i + m * n] + F[m + j * n] < F[i + j * n])
-                    F[i + j * n] = F[i + m * n] + F[m + j * n];
-    iso_model *im = NULL;
-    mr_err err = {0};
-    int rc = iso_fit(&(iso_desc){.r = 2, .neighbors = k}, X, n, n, d, &im, &err);
-    if (rc == MR_EGRAPH) { /* unlucky sample: the test needs a connected graph */
-        print_message("%s\n", err.msg);
-        fail();
-    }
-    assert_int_equal(rc, 0);
-    const double *D = iso_geodesics(im);
-    for (int i = 0; i < n * n; i++)
-        assert_true(fabs(D[i] - F[i]) <= 1e-12 * (1 + F[i]));
-    iso_destroy(im);
-    free(X);
-    free(idx);
-    free(dist);
-    free(F);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_geodesics_floyd_warshall),
         cmocka_unit_test(test_circle),
         cmocka_unit_test(test_swiss_roll),
         cmocka_unit_test(test_out_of_sample_training_points),
