@@ -7,6 +7,7 @@
 #include "analysis/geodesic.h"
 #include "analysis/knn.h"
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 #include "core/par.h"

@@ -1,13 +1,38 @@
+/* la: the BLAS/LAPACK wrappers, LAPACK's info mapped to error codes once
+ * (lapack_status), and the numeric utilities beside them; see la.h. */
 #include "analysis/la.h"
 
 #include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
 
 #define LA_DEFAULT_SEED 0x9E3779B97F4A7C15ULL
+
+/* LAPACKE's info as a return code: 0 is success; LAPACK_WORK_MEMORY_ERROR
+ * (LAPACKE could not allocate its workspace) is MR_ENOMEM, reported as
+ * "<who>: out of memory", with " (n <n>)" when n > 0; any other value is
+ * MR_ENUMERIC, reported with fmt and its arguments. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 5, 6)))
+#endif
+static int lapack_status(lapack_int info, const char *who, int n, mr_err *err, const char *fmt,
+                         ...)
+{
+    if (info == 0)
+        return 0;
+    if (info == LAPACK_WORK_MEMORY_ERROR)
+        return n > 0 ? mr_err_set(err, MR_ENOMEM, NULL, 0, "%s: out of memory (n %d)", who, n)
+                     : mr_err_set(err, MR_ENOMEM, NULL, 0, "%s: out of memory", who);
+    va_list ap;
+    va_start(ap, fmt);
+    int ret = mr_err_setv(err, MR_ENUMERIC, NULL, 0, fmt, ap);
+    va_end(ap);
+    return ret;
+}
 
 static CBLAS_TRANSPOSE tr(char t)
 {
@@ -116,7 +141,6 @@ int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
     if (m <= 0 || n <= 0 || lda < m)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_svd_thin: bad size %d x %d (lda %d)",
                           m, n, lda);
-    int p = m < n ? m : n;
     lapack_int info;
     if (U && VT) {
         info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'S', m, n, A, lda, s, U, ldu, VT, ldvt);
@@ -124,13 +148,8 @@ int la_svd_thin(int m, int n, double *A, int lda, double *s, double *U, int ldu,
         double dummy = 0.0;
         info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, A, lda, s, &dummy, 1, &dummy, 1);
     }
-    (void)p;
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_svd_thin: out of memory");
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dgesdd failed (info %d) on %d x %d",
-                          (int)info, m, n);
-    return 0;
+    return lapack_status(info, "la_svd_thin", 0, err, "dgesdd failed (info %d) on %d x %d",
+                         (int)info, m, n);
 }
 
 int la_svd_right(int m, int n, double *A, int lda, double *s, double *VT, int ldvt, mr_err *err)
@@ -146,12 +165,8 @@ int la_svd_right(int m, int n, double *A, int lda, double *s, double *VT, int ld
     lapack_int info = LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'S', m, n, A, lda, s, &dummy, 1, VT, ldvt,
                                      superb);
     free(superb);
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "la_svd_right: out of memory");
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dgesvd failed (info %d) on %d x %d",
-                          (int)info, m, n);
-    return 0;
+    return lapack_status(info, "la_svd_right", 0, err, "dgesvd failed (info %d) on %d x %d",
+                         (int)info, m, n);
 }
 
 /* Reverses eigenvalue order (ascending -> descending) and the matching
@@ -181,12 +196,7 @@ static int syevd(char jobz, int n, double *A, int lda, double *w, const char *wh
     if (n <= 0 || lda < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "%s: bad size %d", who, n);
     lapack_int info = LAPACKE_dsyevd(LAPACK_COL_MAJOR, jobz, 'U', n, A, lda, w);
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "%s: out of memory", who);
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevd failed (info %d), n = %d",
-                          (int)info, n);
-    return 0;
+    return lapack_status(info, who, 0, err, "dsyevd failed (info %d), n = %d", (int)info, n);
 }
 
 int la_eig_all_desc(int n, double *A, int lda, double *w, mr_err *err)
@@ -222,15 +232,10 @@ int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double 
     lapack_int m = 0;
     lapack_int info = LAPACKE_dsyevr(LAPACK_COL_MAJOR, 'V', 'I', 'U', n, Ac, n, 0.0, 0.0,
                                      n - k + 1, n, 0.0, &m, wall, V, ldv, isuppz);
-    if (info == -1010) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "dsyevr: out of memory (n %d)", n);
+    /* fewer pairs than asked for is a failure too */
+    if ((ret = lapack_status(info != 0 ? info : m != k, "dsyevr", n, err,
+                             "dsyevr failed (info %d, %d of %d pairs)", (int)info, (int)m, k)) < 0)
         goto fail;
-    }
-    if (info != 0 || m != k) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0, "dsyevr failed (info %d, %d of %d pairs)",
-                         (int)info, (int)m, k);
-        goto fail;
-    }
     memcpy(w, wall, (size_t)k * sizeof *w);
     reverse_pairs(n, k, w, V, ldv);
 fail:
@@ -240,25 +245,10 @@ fail:
     return ret;
 }
 
-/* Orthonormalises the columns of Q (n x b) in place by Householder QR. */
-static int orth(int n, int b, double *Q, int ldq, double *tau, mr_err *err)
+int la_orth(int n, int b, double *Q, int ldq, double *tau, double *rmin, mr_err *err)
 {
     lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, n, b, Q, ldq, tau);
-    if (info == 0)
-        info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, n, b, b, Q, ldq, tau);
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "QR: out of memory");
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "QR failed (info %d)", (int)info);
-    return 0;
-}
-
-/* orth, also reporting min |R_ii| / max |R_ii| of the QR factor (0 when the
- * block is exactly rank deficient). */
-static int orth_rdiag(int n, int b, double *Q, int ldq, double *tau, double *rmin, mr_err *err)
-{
-    lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, n, b, Q, ldq, tau);
-    if (info == 0) {
+    if (info == 0 && rmin) {
         double lo = INFINITY, hi = 0.0;
         for (int i = 0; i < b; i++) {
             double r = fabs(Q[i + (size_t)i * ldq]);
@@ -266,13 +256,10 @@ static int orth_rdiag(int n, int b, double *Q, int ldq, double *tau, double *rmi
             hi = r > hi ? r : hi;
         }
         *rmin = hi > 0.0 ? lo / hi : 0.0;
-        info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, n, b, b, Q, ldq, tau);
     }
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "QR: out of memory");
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "QR failed (info %d)", (int)info);
-    return 0;
+    if (info == 0)
+        info = LAPACKE_dorgqr(LAPACK_COL_MAJOR, n, b, b, Q, ldq, tau);
+    return lapack_status(info, "QR", 0, err, "QR failed (info %d)", (int)info);
 }
 
 static unsigned long long xorshift(unsigned long long *s)
@@ -300,211 +287,14 @@ void la_randn(unsigned long long *state, double *out, size_t n)
     }
 }
 
-/* Extends Tf = Q^T A Q (ld mmax) with the columns m0..m-1: Tf[:, m0:m] =
- * Q^T W[:, m0:m], mirrored into the rows (symmetric by construction). */
-static void extend_t(int n, int m0, int m, int mmax, const double *Q, const double *W, double *Tf)
-{
-    la_gemm('T', 'N', m, m - m0, n, 1.0, Q, n, W + (size_t)m0 * n, n, 0.0,
-            Tf + (size_t)m0 * mmax, mmax);
-    for (int j = m0; j < m; j++)
-        for (int i = 0; i < m0; i++)
-            Tf[j + (size_t)i * mmax] = Tf[i + (size_t)j * mmax];
-    for (int j = m0; j < m; j++)
-        for (int i = m0; i < j; i++)
-            Tf[i + (size_t)j * mmax] = Tf[j + (size_t)i * mmax] =
-                0.5 * (Tf[i + (size_t)j * mmax] + Tf[j + (size_t)i * mmax]);
-}
-
-int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
-               double *w, double *V, int ldv, la_eig_info *info, mr_err *err)
-{
-    /* Block Krylov (block Lanczos with full reorthogonalisation) with thick
-     * restarts: the basis [Q0, A Q0, A^2 Q0, ...] grows a block of b columns
-     * per product with A, up to mmax columns; after each block a Rayleigh-Ritz
-     * step gives Ritz pairs and their true residuals |A u - theta u| (A u is
-     * known from the stored products, no extra multiply). When the basis is
-     * full it restarts from the best b Ritz vectors (and their images). */
-    int ret = 0;
-    double *Q = NULL, *W = NULL, *T = NULL, *Tf = NULL, *U = NULL, *AU = NULL, *theta = NULL,
-           *tau = NULL, *C = NULL;
-    la_eig_info inf = {0};
-    if (n <= 0 || k <= 0 || k > n || lda < n || ldv < n)
-        return mr_err_set(err, MR_EARG, NULL, 0, "la_eig_top: bad size n %d k %d", n, k);
-    double tol = opts && opts->tol > 0 ? opts->tol : 1e-8;
-    int max_iter = opts && opts->max_iter > 0 ? opts->max_iter : 60;
-    int p = opts && opts->oversample > 0 ? opts->oversample : 10;
-    unsigned long long seed = opts && opts->seed ? opts->seed : LA_DEFAULT_SEED;
-    int b = k + p;
-    int mmax = 6 * b;
-    if (mmax < 3 * b + 60)
-        mmax = 3 * b + 60;
-    mmax = (mmax / b) * b;
-    if (n <= 2 * mmax)
-        goto fallback;
-
-    Q = la_big_alloc((size_t)n * mmax * sizeof *Q);
-    W = la_big_alloc((size_t)n * mmax * sizeof *W);
-    U = malloc((size_t)n * b * sizeof *U);
-    AU = malloc((size_t)n * b * sizeof *AU);
-    T = malloc((size_t)mmax * mmax * sizeof *T);
-    Tf = malloc((size_t)mmax * mmax * sizeof *Tf);
-    C = malloc((size_t)mmax * b * sizeof *C);
-    theta = malloc((size_t)mmax * sizeof *theta);
-    tau = malloc((size_t)b * sizeof *tau);
-    if (!Q || !W || !U || !AU || !T || !Tf || !C || !theta || !tau) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory (n %d, basis %d)",
-                         n, mmax);
-        goto fail;
-    }
-    la_randn(&seed, Q, (size_t)n * b);
-    if ((ret = orth(n, b, Q, n, tau, err)) < 0)
-        goto fail;
-    la_symm_upper(n, b, 1.0, A, lda, Q, n, 0.0, W, n);
-    inf.iterations = 1;
-    int m = b;  /* columns in the basis */
-    int m0 = 0; /* columns of Tf already filled */
-    for (;;) {
-        extend_t(n, m0, m, mmax, Q, W, Tf);
-        for (int j = 0; j < m; j++)
-            memcpy(T + (size_t)j * m, Tf + (size_t)j * mmax, (size_t)m * sizeof *T);
-        if ((ret = la_eig_all_desc(m, T, m, theta, err)) < 0)
-            goto fail;
-        m0 = m;
-        /* Top k Ritz vectors and their images. */
-        la_gemm('N', 'N', n, k, m, 1.0, Q, n, T, m, 0.0, U, n);
-        la_gemm('N', 'N', n, k, m, 1.0, W, n, T, m, 0.0, AU, n);
-        double scale = fabs(theta[0]) > fabs(theta[m - 1]) ? fabs(theta[0]) : fabs(theta[m - 1]);
-        if (scale == 0.0)
-            scale = 1.0;
-        double worst = 0.0;
-        for (int j = 0; j < k; j++) {
-            double ss = 0.0;
-            const double *u = U + (size_t)j * n, *au = AU + (size_t)j * n;
-            for (int i = 0; i < n; i++) {
-                double r = au[i] - theta[j] * u[i];
-                ss += r * r;
-            }
-            ss = sqrt(ss) / scale;
-            if (ss > worst)
-                worst = ss;
-        }
-        inf.max_resid = worst;
-        if (worst <= tol) {
-            for (int j = 0; j < k; j++) {
-                w[j] = theta[j];
-                memcpy(V + (size_t)j * ldv, U + (size_t)j * n, (size_t)n * sizeof *V);
-            }
-            goto done;
-        }
-        if (inf.iterations >= max_iter)
-            break;
-        if (m + b > mmax) {
-            /* Thick restart: keep the best b Ritz vectors and A times them. */
-            double *Qn = malloc((size_t)n * b * sizeof *Qn);
-            double *Wn = malloc((size_t)n * b * sizeof *Wn);
-            if (!Qn || !Wn) {
-                free(Qn);
-                free(Wn);
-                ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "la_eig_top: out of memory");
-                goto fail;
-            }
-            la_gemm('N', 'N', n, b, m, 1.0, Q, n, T, m, 0.0, Qn, n);
-            la_gemm('N', 'N', n, b, m, 1.0, W, n, T, m, 0.0, Wn, n);
-            memcpy(Q, Qn, (size_t)n * b * sizeof *Q);
-            memcpy(W, Wn, (size_t)n * b * sizeof *W);
-            free(Qn);
-            free(Wn);
-            /* In the Ritz basis Q^T A Q is diagonal. */
-            for (int j = 0; j < b; j++)
-                for (int i = 0; i < b; i++)
-                    Tf[i + (size_t)j * mmax] = i == j ? theta[j] : 0.0;
-            m = b;
-            m0 = b;
-        }
-        /* Next block: A times the last block, orthogonalised against the
-         * basis twice (classical Gram-Schmidt, twice is enough), then QR. */
-        double *Z = Q + (size_t)m * n;
-        memcpy(Z, W + (size_t)(m - b) * n, (size_t)n * b * sizeof *Z);
-        for (int pass = 0; pass < 2; pass++) {
-            la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
-            la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
-        }
-        double rmin = 0.0;
-        if ((ret = orth_rdiag(n, b, Z, n, tau, &rmin, err)) < 0)
-            goto fail;
-        if (rmin < 1e-6) {
-            /* A (nearly) rank-deficient block: QR completes it with columns
-             * that need not be orthogonal to the basis, so project once more
-             * (the Krylov space is close to invariant here). */
-            la_gemm('T', 'N', m, b, n, 1.0, Q, n, Z, n, 0.0, C, m);
-            la_gemm('N', 'N', n, b, m, -1.0, Q, n, C, m, 1.0, Z, n);
-            if ((ret = orth(n, b, Z, n, tau, err)) < 0)
-                goto fail;
-        }
-        la_symm_upper(n, b, 1.0, A, lda, Z, n, 0.0, W + (size_t)m * n, n);
-        inf.iterations++;
-        m += b;
-    }
-    la_big_free(Q);
-    la_big_free(W);
-    free(U);
-    free(AU);
-    free(T);
-    free(Tf);
-    free(C);
-    free(theta);
-    free(tau);
-    Q = W = U = AU = T = Tf = C = theta = tau = NULL;
-fallback:
-    inf.fell_back = 1;
-    if ((ret = la_eig_top_dsyevr(n, A, lda, k, w, V, ldv, err)) < 0)
-        goto fail;
-    inf.max_resid = 0.0; /* not measured for dsyevr */
-done:
-    if (info)
-        *info = inf;
-fail:
-    la_big_free(Q);
-    la_big_free(W);
-    free(U);
-    free(AU);
-    free(T);
-    free(Tf);
-    free(C);
-    free(theta);
-    free(tau);
-    return ret;
-}
-
-int la_eig_embed(int n, const double *A, int lda, int k, double tol, double *w, double *V,
-                 int ldv, double *Y, int ldy, mr_err *err)
-{
-    int ret = la_eig_top(n, A, lda, k, &(la_eig_opts){.tol = tol}, w, V, ldv, NULL, err);
-    if (ret < 0)
-        return ret;
-    int rank = 0;
-    while (rank < k && w[rank] > 0.0 && w[rank] > 1e-10 * w[0])
-        rank++;
-    for (int q = 0; q < rank; q++) {
-        double sq = sqrt(w[q]);
-        for (int i = 0; i < n; i++)
-            Y[i + (size_t)q * ldy] = V[i + (size_t)q * ldv] * sq;
-    }
-    return rank;
-}
-
 int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err)
 {
     if (n <= 0 || nrhs <= 0 || lda < n || ldb < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_solve_spd: bad size n %d nrhs %d", n, nrhs);
     lapack_int info = LAPACKE_dposv(LAPACK_COL_MAJOR, 'U', n, nrhs, A, lda, B, ldb);
-    if (info == -1010)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "dposv: out of memory (n %d)", n);
-    if (info != 0)
-        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                          "dposv failed (info %d): matrix of order %d is not positive definite",
-                          (int)info, n);
-    return 0;
+    return lapack_status(info, "dposv", n, err,
+                         "dposv failed (info %d): matrix of order %d is not positive definite",
+                         (int)info, n);
 }
 
 double la_select(double *v, size_t n, size_t k)

@@ -7,10 +7,10 @@
  * bad sizes, MR_ENOMEM, MR_ENUMERIC when LAPACK reports a failure) and fill
  * *err when it is non-NULL. No globals: every function is reentrant (the
  * random numbers come from a caller-visible seed).
+ * The block Krylov eigen-solver built on these is analysis/la_eig.h.
  *
- *     double w[20], *V = malloc(n * 20 * sizeof *V);
- *     la_eig_info info;
- *     la_eig_top(n, K, n, 20, &(la_eig_opts){0}, w, V, n, &info, &err);
+ *     double *D = malloc((size_t)na * nb * sizeof *D); // squared distances
+ *     la_sqdist(A, na, na, B, nb, nb, d, NULL, NULL, D, na, &err);
  */
 #ifndef MR_LA_H
 #define MR_LA_H
@@ -86,42 +86,11 @@ int la_eigvals_sym(int n, double *A, int lda, double *w, mr_err *err);
 int la_eig_top_dsyevr(int n, const double *A, int lda, int k, double *w, double *V,
                       int ldv, mr_err *err);
 
-/* Options of la_eig_top; zero means default. */
-typedef struct la_eig_opts {
-    double tol;         /* residual |A v - l v| <= tol * max|l| for every pair; 0 -> 1e-8 */
-    int max_iter;       /* block products with A before falling back to dsyevr; 0 -> 60 */
-    int oversample;     /* extra block columns; 0 -> 10 */
-    unsigned long long seed; /* start block; 0 -> a fixed constant (deterministic) */
-} la_eig_opts;
-
-typedef struct la_eig_info {
-    int iterations;     /* block products A Q done */
-    int fell_back;      /* 1: the subspace iteration did not converge (or n was
-                           too small for it to pay) and dsyevr answered */
-    double max_resid;   /* largest relative residual of the returned pairs */
-} la_eig_info;
-
-/* The k largest (algebraic) eigenpairs of the symmetric n x n matrix A (upper
- * triangle read, A unchanged): w[0..k-1] descending, V: n x k (ldv >= n),
- * orthonormal columns. Randomized block Krylov (block Lanczos with full
- * reorthogonalisation and thick restarts) from a random start block of
- * k + oversample columns, a Rayleigh-Ritz step after every block product, so
- * the cost follows k: O(n^2 (k + p)) per product, typically 5-15 products.
- * Convergence is checked on the true residuals; if it does not converge in
- * max_iter products (or n is too small for it to pay, n <= 2 x basis size) it
- * falls back to dsyevr. Fixed seed: the same input gives the same output.
- * info may be NULL. */
-int la_eig_top(int n, const double *A, int lda, int k, const la_eig_opts *opts,
-               double *w, double *V, int ldv, la_eig_info *info, mr_err *err);
-
-/* The eigen step of a spectral embedding (kernel PCA, MDS): the top k pairs
- * of the symmetric n x n matrix A by la_eig_top with residual tolerance tol
- * (w, V as there), of which the leading ones whose eigenvalue is positive
- * and above 1e-10 of the largest are kept; for those, Y (n x k, ldy >= n)
- * receives the embedding y_ik = sqrt(w_k) v_ik. Returns how many were kept
- * (0: no positive eigenvalue, Y untouched), or la_eig_top's error. */
-int la_eig_embed(int n, const double *A, int lda, int k, double tol, double *w, double *V,
-                 int ldv, double *Y, int ldy, mr_err *err);
+/* Orthonormalises the columns of Q (n x b, b <= n) in place by Householder
+ * QR (dgeqrf, dorgqr); tau: b doubles of scratch. rmin, when non-NULL,
+ * receives min |R_ii| / max |R_ii| of the QR factor (0 when the block is
+ * exactly rank deficient). */
+int la_orth(int n, int b, double *Q, int ldq, double *tau, double *rmin, mr_err *err);
 
 /* Solves the symmetric positive definite system A X = B in place (A: n x n,
  * upper triangle used and overwritten by its Cholesky factor; B: n x nrhs,

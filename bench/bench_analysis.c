@@ -22,6 +22,7 @@
 #include <time.h>
 
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
 #include "core/angle.h"
