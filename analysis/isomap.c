@@ -1,3 +1,6 @@
+/* isomap: the fit (neighbour graph, geodesics, MDS matrix, eigen step),
+ * the out-of-sample projection through the geodesics, and the pre-images
+ * (barycentric, learned); see isomap.h. */
 #include "analysis/isomap.h"
 
 #include <math.h>

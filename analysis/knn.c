@@ -1,3 +1,5 @@
+/* knn: candidate neighbours from Gram-trick distance blocks, refined with
+ * exact distances; connected components by union-find; see knn.h. */
 #include "analysis/knn.h"
 
 #include <math.h>

@@ -1,3 +1,6 @@
+/* kpca: the fit (kernel build, median sigma, centring, eigen step), the
+ * projection of new poses with the training kernel's centring, and the
+ * pre-images (Kwok-Tsang, fixed point, learned); see kpca.h. */
 #include "analysis/kpca.h"
 
 #include <math.h>

@@ -1,3 +1,5 @@
+/* metrics: RMS of values and of wrapped angle differences, and joint-position
+ * errors (RMS, MPJPE); see metrics.h. */
 #include "analysis/metrics.h"
 #include "core/angle.h"
 

@@ -1,3 +1,5 @@
+/* pca: the fit by SVD of the centred (or uncentred) poses, projection,
+ * reconstruction and explained variance; see pca.h. */
 #include "analysis/pca.h"
 
 #include <stdlib.h>

@@ -1,3 +1,5 @@
+/* preimage: the method names and the pre-image building blocks shared by
+ * kpca.c and isomap.c; see preimage.h. */
 #include "analysis/preimage.h"
 
 #include <math.h>

@@ -1,3 +1,5 @@
+/* reducer: the defaults of a reducer_desc, and dispatch to pca, kpca or
+ * isomap; see reducer.h. */
 #include "analysis/reducer.h"
 
 #include <stdlib.h>
