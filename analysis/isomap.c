@@ -254,6 +254,15 @@ fail:
     return ret;
 }
 
+int iso_check_preimage(preimage_method pm, mr_err *err)
+{
+    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC || pm == PREIMAGE_LEARNED)
+        return 0;
+    return mr_err_set(err, MR_EARG, NULL, 0,
+                      "Isomap has no '%s' pre-image (use barycentric or learned)",
+                      preimage_method_name(pm));
+}
+
 int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int m, double *Xhat, int ldxh, mr_err *err)
 {
@@ -261,6 +270,9 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
         return mr_err_set(err, MR_EARG, NULL, 0,
                           "iso_reconstruct: bad arguments (n %d, rr %d, rank %d)", m, rr,
                           md ? md->rank : 0);
+    int ret = iso_check_preimage(pm, err);
+    if (ret < 0)
+        return ret;
     if (k <= 0)
         k = 10;
     if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC) {
@@ -271,12 +283,8 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
     }
     if (ridge <= 0)
         ridge = 1e-3;
-    if (pm == PREIMAGE_LEARNED)
-        return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m,
-                                ridge, Xhat, ldxh, err);
-    return mr_err_set(err, MR_EARG, NULL, 0,
-                      "Isomap has no '%s' pre-image (use barycentric or learned)",
-                      preimage_method_name(pm));
+    return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m, ridge,
+                            Xhat, ldxh, err);
 }
 
 int iso_explained_variance(const iso_model *m, double *ratio, int k)

@@ -56,6 +56,10 @@ int iso_project(const iso_model *m, const double *X, int ldx, int n, double *Y, 
  * k <= 0 -> 10. The barycentric default is 1e-2 rather than LLE's usual 1e-3:
  * with k = 10 neighbours in up to 20 dimensions, 1e-3 gave noisy weights and
  * a held-out walk error that rose from r = 5 to r = 10 on subject 07. */
+/* 0 when Isomap has the pre-image method pm (BARYCENTRIC, LEARNED; DEFAULT
+ * is BARYCENTRIC); otherwise MR_EARG, the message naming the ones it has. */
+int iso_check_preimage(preimage_method pm, mr_err *err);
+
 int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int n, double *Xhat, int ldxh, mr_err *err);
 

@@ -416,6 +416,15 @@ fail:
     return ret;
 }
 
+int kpca_check_preimage(preimage_method pm, mr_err *err)
+{
+    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_KWOK_TSANG || pm == PREIMAGE_FIXED_POINT ||
+        pm == PREIMAGE_LEARNED)
+        return 0;
+    return mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
+                      "kwok_tsang, fixed_point or learned)", preimage_method_name(pm));
+}
+
 int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, const double *Y,
                      int ldy, int m, double *Xhat, int ldxh, mr_err *err)
 {
@@ -436,12 +445,11 @@ int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, 
     int k = po.k > 0 ? po.k : 10;
     if (k > n)
         k = n;
+    if ((ret = kpca_check_preimage(pm, err)) < 0)
+        return ret;
     if (pm == PREIMAGE_LEARNED)
         return preimage_learned(md->Ytr, n, n, rr, md->X, n, dim, Y, ldy, m,
                                 po.ridge > 0 ? po.ridge : 1e-3, Xhat, ldxh, err);
-    if (pm != PREIMAGE_KWOK_TSANG && pm != PREIMAGE_FIXED_POINT)
-        return mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
-                          "kwok_tsang, fixed_point or learned)", preimage_method_name(pm));
     if ((ret = kwok_tsang(md, k, rr, Y, ldy, m, Xhat, ldxh, err)) < 0)
         return ret;
     if (pm == PREIMAGE_KWOK_TSANG)

@@ -60,6 +60,11 @@ void kpca_timings(const kpca_model *m, double *build_s, double *eig_s);
 int kpca_project(const kpca_model *m, const double *X, int ldx, int n, double *Y, int ldy,
                  mr_err *err);
 
+/* 0 when kernel PCA has the pre-image method pm (KWOK_TSANG, FIXED_POINT,
+ * LEARNED; DEFAULT is KWOK_TSANG); otherwise MR_EARG, the message naming
+ * the ones it has. */
+int kpca_check_preimage(preimage_method pm, mr_err *err);
+
 /* Xhat (n x dim) from the first rr columns of Y. */
 int kpca_reconstruct(const kpca_model *m, const kpca_preimage_opts *o, int rr, const double *Y,
                      int ldy, int n, double *Xhat, int ldxh, mr_err *err);

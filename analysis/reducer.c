@@ -63,13 +63,8 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         ret = pca_fit(X, ldx, n, dim, dd->r, dd->var_fraction, dd->uncentered, &r->pca, err);
         break;
     case REDUCER_KPCA:
-        if (dd->preimage != PREIMAGE_KWOK_TSANG && dd->preimage != PREIMAGE_FIXED_POINT &&
-            dd->preimage != PREIMAGE_LEARNED) {
-            ret = mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
-                             "kwok_tsang, fixed_point or learned)",
-                             preimage_method_name(dd->preimage));
+        if ((ret = kpca_check_preimage(dd->preimage, err)) < 0)
             break;
-        }
         ret = kpca_fit(&(kpca_desc){.kernel = dd->kernel, .r = dd->r, .sigma = dd->sigma,
                                     .sigma_scale = dd->sigma_scale, .eig_tol = dd->eig_tol,
                                     .threads = dd->threads},
@@ -80,11 +75,8 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         }
         break;
     case REDUCER_ISOMAP:
-        if (dd->preimage != PREIMAGE_BARYCENTRIC && dd->preimage != PREIMAGE_LEARNED) {
-            ret = mr_err_set(err, MR_EARG, NULL, 0, "Isomap has no '%s' pre-image (use "
-                             "barycentric or learned)", preimage_method_name(dd->preimage));
+        if ((ret = iso_check_preimage(dd->preimage, err)) < 0)
             break;
-        }
         ret = iso_fit(&(iso_desc){.r = dd->r, .neighbors = dd->neighbors, .eig_tol = dd->eig_tol,
                                   .threads = dd->threads},
                       X, ldx, n, dim, &r->iso, err);
