@@ -22,10 +22,8 @@ double knn_dist(const double *A, int lda, int i, const double *B, int ldb, int j
     return sqrt(s);
 }
 
-/* Keeps the k smallest of row (length n, stride ld) in sorted order, skipping
- * index `skip` (-1: none). Insertion into a sorted list of k: fine for the
- * small k used here. */
-static void select_k(const double *row, int ld, int n, int k, int skip, int *idx, double *val)
+/* Insertion into a sorted list of k: fine for the small k used here. */
+void knn_select(const double *row, int ld, int n, int k, int skip, int *idx, double *val)
 {
     int cnt = 0;
     for (int j = 0; j < n; j++) {
@@ -89,7 +87,7 @@ static int knn_common(const double *X, int ldx, int n, int dim, const double *Q,
             int qi = b0 + i;
             int *id = idx + (size_t)qi * k;
             double *dd = dist ? dist + (size_t)qi * k : tmp;
-            select_k(D + i, nb, n, k, self ? qi : -1, id, dd);
+            knn_select(D + i, nb, n, k, self ? qi : -1, id, dd);
             refine(X, ldx, Q, ldq, qi, dim, k, id, dd);
         }
     }

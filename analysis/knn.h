@@ -16,6 +16,12 @@
 /* Exact Euclidean distance between row i of A and row j of B (dim values). */
 double knn_dist(const double *A, int lda, int i, const double *B, int ldb, int j, int dim);
 
+/* The k smallest of the n values row[0], row[ld], ..., row[(n - 1) * ld],
+ * index skip left out (-1: none): val[0..k-1] ascending and their indices
+ * idx (an equal value keeps the lower index first). Needs n >= k (n > k
+ * with a skip). */
+void knn_select(const double *row, int ld, int n, int k, int skip, int *idx, double *val);
+
 /* For each of the m rows of Q, its k nearest rows of X (n x dim), self
  * matches included: idx (m x k) and Euclidean distances dist (m x k, may be
  * NULL). 1 <= k <= n. */

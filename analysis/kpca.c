@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/knn.h"
 #include "analysis/la.h"
 #include "analysis/la_eig.h"
 #include "analysis/preimage.h"
@@ -374,23 +375,13 @@ static int kwok_tsang(const kpca_model *md, int k, int rr, const double *Y, int 
         /* S = Yq Ytr^T over the first rr coordinates. */
         la_gemm('N', 'T', cnt, n, rr, 1.0, Y + b0, ldy, md->Ytr, n, 0.0, S, cnt);
         la_row_sqnorms(Y + b0, ldy, cnt, rr, yq);
+        /* Feature-space squared distances from the points z = P phi + mean
+         * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i, in place of S. */
+        for (int i = 0; i < n; i++)
+            for (int q = 0; q < cnt; q++)
+                S[q + (size_t)i * cnt] = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
         for (int q = 0; q < cnt; q++) {
-            /* Feature-space squared distance from the point z = P phi + mean
-             * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i. Keep the k smallest. */
-            int c = 0;
-            for (int i = 0; i < n; i++) {
-                double v = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
-                if (c == k && v >= d2[k - 1])
-                    continue;
-                int p = c < k ? c++ : k - 1;
-                while (p > 0 && d2[p - 1] > v) {
-                    d2[p] = d2[p - 1];
-                    nb[p] = nb[p - 1];
-                    p--;
-                }
-                d2[p] = v;
-                nb[p] = i;
-            }
+            knn_select(S + q, cnt, n, k, -1, nb, d2); /* the k nearest */
             /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
              * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
             for (int j = 0; j < k; j++) {

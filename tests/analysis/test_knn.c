@@ -1,5 +1,5 @@
-/* knn: neighbours on hand-placed points, exact distances, components and the
- * smallest connecting k. */
+/* knn: the k smallest of a strided row, neighbours on hand-placed points,
+ * exact distances, components and the smallest connecting k. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -13,6 +13,23 @@
 
 /* Points on a line: 0, 1, 3, 6, 10 (one column). */
 static const double LINE[5] = {0, 1, 3, 6, 10};
+
+static void test_select(void **state)
+{
+    (void)state;
+    /* Every other entry of v (stride 2): 5, 1, 4, 1, 9, 2; index 4 (9)
+     * skipped; the tie at 1 keeps the lower index first. */
+    double v[12] = {5, -1, 1, -1, 4, -1, 1, -1, 9, -1, 2, -1}, val[3];
+    int idx[3];
+    knn_select(v, 2, 6, 3, 4, idx, val);
+    assert_int_equal(idx[0], 1);
+    assert_int_equal(idx[1], 3);
+    assert_int_equal(idx[2], 5);
+    assert_true(val[0] == 1 && val[1] == 1 && val[2] == 2);
+    knn_select(v, 2, 6, 2, 1, idx, val);
+    assert_int_equal(idx[0], 3);
+    assert_int_equal(idx[1], 5);
+}
 
 static void test_graph_line(void **state)
 {
@@ -78,6 +95,7 @@ static void test_bad_args(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_select),
         cmocka_unit_test(test_graph_line),
         cmocka_unit_test(test_query_includes_self_exactly),
         cmocka_unit_test(test_components_and_min_k),
