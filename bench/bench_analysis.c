@@ -19,24 +19,17 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-#include <time.h>
 
 #include "analysis/la.h"
 #include "analysis/la_eig.h"
 #include "analysis/metrics.h"
 #include "analysis/reducer.h"
 #include "core/angle.h"
+#include "core/clock.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/motion.h"
 #include "model/skel.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int cmp_d(const void *a, const void *b)
 {
@@ -130,12 +123,12 @@ int main(void)
         double tt[7];
         double rms = 0;
         for (int rep = 0; rep < 7; rep++) {
-            double t0 = now_s();
+            double t0 = mr_now_s();
             if (reducer_fit(&(reducer_desc){.method = REDUCER_PCA, .r = 20}, X, n, n, dim, &rd, &err) < 0 ||
                 reducer_project(rd, X, n, n, Y, n, &err) < 0 ||
                 reducer_reconstruct(rd, 20, Y, n, n, Xh, n, &err) < 0)
                 goto fail;
-            tt[rep] = now_s() - t0;
+            tt[rep] = mr_now_s() - t0;
             reducer_destroy(rd);
             rd = NULL;
         }
@@ -158,14 +151,14 @@ int main(void)
         report("fit total", median(fit, 3), "s", 0.5);
         double pj[5], kt[5];
         for (int rep = 0; rep < 5; rep++) {
-            double t0 = now_s();
+            double t0 = mr_now_s();
             if (reducer_project(rd, Q, n, m, Y, m, &err) < 0)
                 goto fail;
-            double t1 = now_s();
+            double t1 = mr_now_s();
             if (reducer_reconstruct(rd, 20, Y, m, m, Xh, m, &err) < 0)
                 goto fail;
             pj[rep] = t1 - t0;
-            kt[rep] = now_s() - t1;
+            kt[rep] = mr_now_s() - t1;
         }
         double rms = 0;
         for (int c = 0; c < dim; c++)
@@ -224,11 +217,11 @@ int main(void)
             for (int i = 0; i < n; i++)
                 K[i + (size_t)j * n] -= cm[i] + cm[j] - all;
         la_eig_info inf;
-        double t0 = now_s();
+        double t0 = mr_now_s();
         int rc1 = la_eig_top(n, K, n, 20, NULL, w1, V, n, &inf, &err);
-        double t1 = now_s();
+        double t1 = mr_now_s();
         int rc2 = la_eig_top_dsyevr(n, K, n, 20, w2, V, n, &err);
-        double t2 = now_s();
+        double t2 = mr_now_s();
         la_big_free(K);
         free(xx);
         free(cm);
@@ -258,13 +251,13 @@ int main(void)
         info("graph build (k-NN, Dijkstra x N, centring)", median(bld, 3), "s");
         info("eigen-solve (block Krylov)", median(eig, 3), "s");
         report("fit total", median(fit, 3), "s", 1.5);
-        double t0 = now_s();
+        double t0 = mr_now_s();
         if (reducer_project(rd, Q, n, m, Y, m, &err) < 0)
             goto fail;
-        double t1 = now_s();
+        double t1 = mr_now_s();
         if (reducer_reconstruct(rd, 10, Y, m, m, Xh, m, &err) < 0)
             goto fail;
-        double t2 = now_s();
+        double t2 = mr_now_s();
         char what[64];
         snprintf(what, sizeof what, "out-of-sample projection of %d frames", m);
         info(what, 1e3 * (t1 - t0), "ms");
