@@ -241,6 +241,8 @@ static int run_pass(const graph *g, double *D, const int *list, int cnt, int bel
     return atomic_load(&dp.failed) ? -1 : 0;
 }
 
+/* Every column of D: Dijkstra from the nodes outside a greedy independent
+ * set, then the Bellman rows of the set from theirs. */
 static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
 {
     int n = g->n, ret = 0;
