@@ -1,14 +1,16 @@
+/* isomap: the fit (neighbour graph, geodesics, MDS matrix, eigen step),
+ * the out-of-sample projection through the geodesics, and the pre-images
+ * (barycentric, learned); see isomap.h. */
 #include "analysis/isomap.h"
 
 #include <math.h>
-#include <pthread.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "analysis/geodesic.h"
 #include "analysis/knn.h"
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 
@@ -24,294 +26,101 @@ struct iso_model {
     double build_s, eig_s;
 };
 
-/* Sparse symmetric graph, CSR; each edge stored once per direction. */
-typedef struct edge {
-    int v;
-    double w;
-} edge;
-
-typedef struct graph {
-    int n;
-    int *start; /* n + 1 */
-    edge *e;
-} graph;
-
-static void graph_free(graph *g)
+/* Out of memory anywhere in the fit: one message, naming the n x n size. */
+static int fit_nomem(int n, mr_err *err)
 {
-    free(g->start);
-    free(g->e);
-    g->start = NULL; /* graph_build frees on failure, and so may its caller */
-    g->e = NULL;
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory (n %d: %.0f MB per n x n "
+                      "matrix)", n, (double)n * n * 8 / 1e6);
 }
 
-static int edge_cmp(const void *a, const void *b)
+/* The geodesics m->D of the training poses along their symmetrised k-NN
+ * graph; MR_EGRAPH, naming the smallest k that would connect it, when the
+ * graph is disconnected. */
+static int geodesics(iso_model *m, int threads, mr_err *err)
 {
-    const edge *x = a, *y = b;
-    return (x->v > y->v) - (x->v < y->v);
-}
-
-static int graph_build(int n, int k, const int *idx, const double *dist, graph *g, mr_err *err)
-{
-    int *deg = calloc((size_t)n + 1, sizeof *deg);
-    g->n = n;
-    g->start = malloc(((size_t)n + 1) * sizeof *g->start);
-    g->e = malloc(2 * (size_t)n * k * sizeof *g->e);
-    if (!deg || !g->start || !g->e) {
-        free(deg);
-        graph_free(g);
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory for the graph");
-    }
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < k; j++) {
-            deg[i]++;
-            deg[idx[(size_t)i * k + j]]++;
-        }
-    g->start[0] = 0;
-    for (int i = 0; i < n; i++)
-        g->start[i + 1] = g->start[i] + deg[i];
-    for (int i = 0; i < n; i++)
-        deg[i] = g->start[i];
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < k; j++) {
-            int t = idx[(size_t)i * k + j];
-            double wt = dist[(size_t)i * k + j];
-            g->e[deg[i]++] = (edge){t, wt};
-            g->e[deg[t]++] = (edge){i, wt};
-        }
-    /* A mutual pair (i in j's list and j in i's) appears twice: sort each
-     * list and keep one copy (both copies carry the same exact distance),
-     * compacting in place. */
-    int out = 0;
-    for (int i = 0; i < n; i++) {
-        int s0 = g->start[i], s1 = g->start[i + 1];
-        qsort(g->e + s0, (size_t)(s1 - s0), sizeof *g->e, edge_cmp);
-        g->start[i] = out;
-        for (int e = s0; e < s1; e++)
-            if (e == s0 || g->e[e].v != g->e[e - 1].v)
-                g->e[out++] = g->e[e];
-    }
-    g->start[n] = out;
-    free(deg);
-    return 0;
-}
-
-/* Dijkstra with an indexed 4-ary min-heap of (distance, node) pairs: keys
- * sit inline (sifting does not chase pointers), pos[] gives each queued
- * node's slot for decrease-key, so every node is popped exactly once and the
- * heap never holds more than the frontier. 4-ary: half the depth of a binary
- * heap. */
-typedef struct hitem {
-    double d;
-    int v;
-} hitem;
-
-typedef struct dj_ws {
-    hitem *heap; /* n slots */
-    int *pos;    /* n: slot in heap, -1 not yet queued, -2 settled */
-} dj_ws;
-
-static void dijkstra(const graph *g, int src, dj_ws *ws, double *out)
-{
-    int n = g->n;
-    double *dist = out; /* distances are written straight into D's column */
-    int *pos = ws->pos;
-    hitem *h = ws->heap;
-    for (int i = 0; i < n; i++) {
-        dist[i] = INFINITY;
-        pos[i] = -1;
-    }
-    size_t size = 0;
-    dist[src] = 0.0;
-    h[size] = (hitem){0.0, src};
-    pos[src] = (int)size++;
-    while (size > 0) {
-        hitem top = h[0];
-        pos[top.v] = -2;
-        hitem last = h[--size];
-        if (size > 0) { /* move the last item down from the root */
-            size_t p = 0;
-            for (;;) {
-                size_t c = 4 * p + 1;
-                if (c >= size)
-                    break;
-                size_t best = c;
-                double bd = h[c].d;
-                size_t ce = c + 4 < size ? c + 4 : size;
-                for (size_t q = c + 1; q < ce; q++)
-                    if (h[q].d < bd) {
-                        bd = h[q].d;
-                        best = q;
-                    }
-                if (bd >= last.d)
-                    break;
-                h[p] = h[best];
-                pos[h[p].v] = (int)p;
-                p = best;
-            }
-            h[p] = last;
-            pos[last.v] = (int)p;
-        }
-        int u = top.v;
-        double du = top.d;
-        for (int e = g->start[u]; e < g->start[u + 1]; e++) {
-            int v = g->e[e].v;
-            double nd = du + g->e[e].w;
-            if (nd < dist[v]) { /* settled nodes never pass: nd >= du >= dist[v] */
-                dist[v] = nd;
-                size_t q = pos[v] >= 0 ? (size_t)pos[v] : size++;
-                while (q > 0) { /* sift up (insert or decrease-key) */
-                    size_t par = (q - 1) / 4;
-                    if (h[par].d <= nd)
-                        break;
-                    h[q] = h[par];
-                    pos[h[q].v] = (int)q;
-                    q = par;
-                }
-                h[q] = (hitem){nd, v};
-                pos[v] = (int)q;
-            }
-        }
-    }
-}
-
-/* Rows of D whose every neighbour's row is already known follow exactly from
- * the Bellman equation D(s, t) = min over neighbours u of (w(s, u) + D(u, t))
- * (a shortest path from s leaves through one of its neighbours), at n
- * operations per edge instead of a Dijkstra run. The nodes so treated must
- * form an independent set of the graph; a greedy one (low degree first)
- * holds roughly a quarter to a third of the nodes. */
-static void bellman_row(const graph *g, int s, double *D)
-{
-    int n = g->n;
-    double *row = D + (size_t)s * n;
-    int e0 = g->start[s], e1 = g->start[s + 1];
-    {
-        const double *col = D + (size_t)g->e[e0].v * n;
-        double w = g->e[e0].w;
-        for (int t = 0; t < n; t++)
-            row[t] = w + col[t];
-    }
-    for (int e = e0 + 1; e < e1; e++) {
-        const double *col = D + (size_t)g->e[e].v * n;
-        double w = g->e[e].w;
-        for (int t = 0; t < n; t++) {
-            double v = w + col[t];
-            row[t] = v < row[t] ? v : row[t];
-        }
-    }
-    row[s] = 0.0;
-}
-
-typedef struct dj_job {
-    const graph *g;
-    double *D;
-    const int *list;   /* sources */
-    int cnt;           /* entries in list */
-    atomic_int *next;  /* shared cursor into list: threads take chunks as they go,
-                          so a descheduled thread does not hold up the others */
-    int bellman;       /* 1: rows by the Bellman equation, 0: Dijkstra */
-    int ok;
-} dj_job;
-
-#define DJ_CHUNK 8
-
-static void *dj_run(void *p)
-{
-    dj_job *jb = p;
-    int n = jb->g->n;
-    dj_ws ws = {0};
-    if (!jb->bellman) {
-        ws.heap = malloc((size_t)n * sizeof *ws.heap);
-        ws.pos = malloc((size_t)n * sizeof *ws.pos);
-    }
-    jb->ok = jb->bellman || (ws.heap && ws.pos);
-    while (jb->ok) {
-        int i0 = atomic_fetch_add(jb->next, DJ_CHUNK);
-        if (i0 >= jb->cnt)
-            break;
-        int i1 = i0 + DJ_CHUNK < jb->cnt ? i0 + DJ_CHUNK : jb->cnt;
-        for (int i = i0; i < i1; i++) {
-            int s = jb->list[i];
-            if (jb->bellman)
-                bellman_row(jb->g, s, jb->D);
-            else
-                dijkstra(jb->g, s, &ws, jb->D + (size_t)s * n);
-        }
-    }
-    free(ws.heap);
-    free(ws.pos);
-    return NULL;
-}
-
-static int run_jobs(const graph *g, double *D, const int *list, int cnt, int bellman, int threads)
-{
-    dj_job jobs[8];
-    pthread_t tid[8];
-    int started[8] = {0};
-    atomic_int next;
-    atomic_init(&next, 0);
-    for (int t = 0; t < threads; t++)
-        jobs[t] = (dj_job){g, D, list, cnt, &next, bellman, 0};
-    for (int t = 1; t < threads; t++)
-        started[t] = pthread_create(&tid[t], NULL, dj_run, &jobs[t]) == 0;
-    dj_run(&jobs[0]); /* returns when the list is exhausted */
-    for (int t = 1; t < threads; t++)
-        if (started[t])
-            pthread_join(tid[t], NULL);
-        else
-            jobs[t].ok = 1; /* never ran: thread 0 did its share */
-    for (int t = 0; t < threads; t++)
-        if (!jobs[t].ok)
-            return -1;
-    return 0;
-}
-
-static int all_pairs(const graph *g, double *D, int threads, mr_err *err)
-{
-    int n = g->n, ret = 0;
-    if (threads < 1)
-        threads = 1;
-    if (threads > 8)
-        threads = 8;
-    int *order = malloc((size_t)n * sizeof *order);
-    int *cnt = calloc((size_t)n + 2, sizeof *cnt);
-    char *indep = calloc((size_t)n, 1);
-    int *list = malloc((size_t)n * sizeof *list);
-    if (!order || !cnt || !indep || !list) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in shortest paths");
+    int n = m->n, k = m->k, ret = 0;
+    int *idx = malloc((size_t)n * k * sizeof *idx);
+    double *dist = malloc((size_t)n * k * sizeof *dist);
+    if (!idx || !dist) {
+        ret = fit_nomem(n, err);
         goto fail;
     }
-    /* Greedy independent set, lowest degree first (counting sort). */
-    for (int i = 0; i < n; i++)
-        cnt[g->start[i + 1] - g->start[i] + 1]++;
-    for (int dgr = 1; dgr <= n + 1; dgr++)
-        cnt[dgr] += cnt[dgr - 1];
-    for (int i = 0; i < n; i++)
-        order[cnt[g->start[i + 1] - g->start[i]]++] = i;
-    for (int a = 0; a < n; a++) {
-        int v = order[a], free_ = 1;
-        for (int e = g->start[v]; e < g->start[v + 1] && free_; e++)
-            if (indep[g->e[e].v])
-                free_ = 0;
-        if (free_ && g->start[v + 1] > g->start[v])
-            indep[v] = 1;
+    if ((ret = knn_graph(m->X, n, n, m->dim, k, idx, dist, err)) < 0)
+        goto fail;
+    int comps = knn_components(n, k, idx, NULL, err);
+    if (comps < 0) {
+        ret = comps;
+        goto fail;
     }
-    int nd = 0, nb = 0;
-    for (int i = 0; i < n; i++)
-        if (!indep[i])
-            list[nd++] = i;
-    for (int i = 0; i < n; i++)
-        if (indep[i])
-            list[nd + nb++] = i;
-    if (run_jobs(g, D, list, nd, 0, threads) < 0 ||
-        run_jobs(g, D, list + nd, nb, 1, threads) < 0)
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in Dijkstra");
+    if (comps > 1) {
+        int kmin = 0;
+        if ((ret = knn_min_connecting_k(m->X, n, n, m->dim, &kmin, err)) < 0)
+            goto fail;
+        ret = mr_err_set(err, MR_EGRAPH, NULL, 0,
+                         "isomap: the %d-nearest-neighbour graph of the %d training poses has %d "
+                         "connected components; neighbors = %d would connect it", k, n, comps, kmin);
+        goto fail;
+    }
+    m->D = la_big_alloc((size_t)n * n * sizeof *m->D);
+    if (!m->D) {
+        ret = fit_nomem(n, err);
+        goto fail;
+    }
+    ret = geodesic_all_pairs(n, k, idx, dist, threads, m->D, err);
 fail:
-    free(order);
-    free(cnt);
-    free(indep);
-    free(list);
+    free(idx);
+    free(dist);
     return ret;
+}
+
+/* The column means c_j of D^2 and their mean (D is symmetric up to
+ * rounding: columns are read). */
+static void geodesic_means(iso_model *m)
+{
+    int n = m->n;
+    double call = 0.0;
+    for (int j = 0; j < n; j++) {
+        const double *col = m->D + (size_t)j * n;
+        double s = 0.0;
+        for (int i = 0; i < n; i++)
+            s += col[i] * col[i];
+        m->c[j] = s / n;
+        call += m->c[j];
+    }
+    m->call = call / n;
+}
+
+/* The MDS matrix B = -1/2 J D^2 J (n x n, upper triangle written) from the
+ * geodesics and their column means. */
+static void mds_matrix(const iso_model *m, double *B)
+{
+    int n = m->n;
+    for (int j = 0; j < n; j++) {
+        const double *col = m->D + (size_t)j * n;
+        double *bc = B + (size_t)j * n;
+        double cj = m->c[j] - m->call;
+        for (int i = 0; i <= j; i++)
+            bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
+    }
+}
+
+/* The top r eigenpairs of the MDS matrix B: the rank, the eigenvalues and
+ * vectors, and the training embedding sqrt(lambda_k) v_k. */
+static int mds_embed(iso_model *m, const double *B, int r, double eig_tol, mr_err *err)
+{
+    int n = m->n;
+    m->V = malloc((size_t)n * r * sizeof *m->V);
+    m->Ytr = malloc((size_t)n * r * sizeof *m->Ytr);
+    m->lam = malloc((size_t)r * sizeof *m->lam);
+    if (!m->V || !m->Ytr || !m->lam)
+        return fit_nomem(n, err);
+    int rank = la_eig_embed(n, B, n, r, eig_tol, m->lam, m->V, n, m->Ytr, n, err);
+    if (rank == 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0, "isomap: MDS matrix has no positive eigenvalue");
+    if (rank < 0)
+        return rank;
+    m->rank = rank;
+    return 0;
 }
 
 int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_model **out,
@@ -319,9 +128,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
 {
     int ret = 0;
     iso_model *m = NULL;
-    int *idx = NULL;
-    double *dist = NULL, *B = NULL, *U = NULL, *w = NULL;
-    graph g = {0};
+    double *B = NULL;
     iso_desc dd = d ? *d : (iso_desc){0};
     double t0 = mr_now_s();
     if (out)
@@ -344,103 +151,32 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     m->k = k;
     m->X = malloc((size_t)n * dim * sizeof *m->X);
     m->c = calloc((size_t)n, sizeof *m->c);
-    idx = malloc((size_t)n * k * sizeof *idx);
-    dist = malloc((size_t)n * k * sizeof *dist);
-    if (!m->X || !m->c || !idx || !dist)
+    if (!m->X || !m->c)
         goto nomem;
     for (int j = 0; j < dim; j++)
         memcpy(m->X + (size_t)j * n, X + (size_t)j * ldx, (size_t)n * sizeof *m->X);
-    if ((ret = knn_graph(m->X, n, n, dim, k, idx, dist, err)) < 0)
+    if ((ret = geodesics(m, dd.threads > 0 ? dd.threads : 2, err)) < 0)
         goto fail;
-    int comps = knn_components(n, k, idx, NULL, err);
-    if (comps < 0) {
-        ret = comps;
-        goto fail;
-    }
-    if (comps > 1) {
-        int kmin = 0;
-        if ((ret = knn_min_connecting_k(m->X, n, n, dim, &kmin, err)) < 0)
-            goto fail;
-        ret = mr_err_set(err, MR_EGRAPH, NULL, 0,
-                         "isomap: the %d-nearest-neighbour graph of the %d training poses has %d "
-                         "connected components; neighbors = %d would connect it", k, n, comps, kmin);
-        goto fail;
-    }
-    if ((ret = graph_build(n, k, idx, dist, &g, err)) < 0)
-        goto fail;
-    m->D = la_big_alloc((size_t)n * n * sizeof *m->D);
-    if (!m->D)
-        goto nomem;
-    if ((ret = all_pairs(&g, m->D, dd.threads > 0 ? dd.threads : 2, err)) < 0)
-        goto fail;
-    /* Column means of D^2 (D is symmetric up to rounding: use columns). */
-    double call = 0.0;
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double s = 0.0;
-        for (int i = 0; i < n; i++)
-            s += col[i] * col[i];
-        m->c[j] = s / n;
-        call += m->c[j];
-    }
-    m->call = call / n;
+    geodesic_means(m);
     B = la_big_alloc((size_t)n * n * sizeof *B);
     if (!B)
         goto nomem;
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double *bc = B + (size_t)j * n;
-        double cj = m->c[j] - m->call;
-        for (int i = 0; i <= j; i++)
-            bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
-    }
+    mds_matrix(m, B);
     double t1 = mr_now_s();
     m->build_s = t1 - t0;
-    U = malloc((size_t)n * r * sizeof *U);
-    w = malloc((size_t)r * sizeof *w);
-    if (!U || !w)
-        goto nomem;
-    la_eig_opts eo = {.tol = dd.eig_tol};
-    if ((ret = la_eig_top(n, B, n, r, &eo, w, U, n, NULL, err)) < 0)
+    if ((ret = mds_embed(m, B, r, dd.eig_tol, err)) < 0)
         goto fail;
     la_big_free(B);
     B = NULL;
-    int rank = 0;
-    while (rank < r && w[rank] > 0.0 && w[rank] > 1e-10 * w[0])
-        rank++;
-    if (rank == 0) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0, "isomap: MDS matrix has no positive eigenvalue");
-        goto fail;
-    }
-    m->rank = rank;
-    m->V = malloc((size_t)n * rank * sizeof *m->V);
-    m->Ytr = malloc((size_t)n * rank * sizeof *m->Ytr);
-    m->lam = malloc((size_t)rank * sizeof *m->lam);
-    if (!m->V || !m->Ytr || !m->lam)
-        goto nomem;
-    for (int q = 0; q < rank; q++) {
-        double sq = sqrt(w[q]);
-        m->lam[q] = w[q];
-        for (int i = 0; i < n; i++) {
-            m->V[i + (size_t)q * n] = U[i + (size_t)q * n];
-            m->Ytr[i + (size_t)q * n] = U[i + (size_t)q * n] * sq;
-        }
-    }
     m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
     goto fail;
 nomem:
-    ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory (n %d: %.0f MB per n x n "
-                     "matrix)", n, (double)n * n * 8 / 1e6);
+    ret = fit_nomem(n, err);
 fail:
     iso_destroy(m);
-    free(idx);
-    free(dist);
     la_big_free(B);
-    free(U);
-    free(w);
-    graph_free(&g);
     return ret;
 }
 
@@ -518,6 +254,15 @@ fail:
     return ret;
 }
 
+int iso_check_preimage(preimage_method pm, mr_err *err)
+{
+    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC || pm == PREIMAGE_LEARNED)
+        return 0;
+    return mr_err_set(err, MR_EARG, NULL, 0,
+                      "Isomap has no '%s' pre-image (use barycentric or learned)",
+                      preimage_method_name(pm));
+}
+
 int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int m, double *Xhat, int ldxh, mr_err *err)
 {
@@ -525,6 +270,9 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
         return mr_err_set(err, MR_EARG, NULL, 0,
                           "iso_reconstruct: bad arguments (n %d, rr %d, rank %d)", m, rr,
                           md ? md->rank : 0);
+    int ret = iso_check_preimage(pm, err);
+    if (ret < 0)
+        return ret;
     if (k <= 0)
         k = 10;
     if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_BARYCENTRIC) {
@@ -535,12 +283,8 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
     }
     if (ridge <= 0)
         ridge = 1e-3;
-    if (pm == PREIMAGE_LEARNED)
-        return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m,
-                                ridge, Xhat, ldxh, err);
-    return mr_err_set(err, MR_EARG, NULL, 0,
-                      "Isomap has no '%s' pre-image (use barycentric or learned)",
-                      preimage_method_name(pm));
+    return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m, ridge,
+                            Xhat, ldxh, err);
 }
 
 int iso_explained_variance(const iso_model *m, double *ratio, int k)
@@ -557,12 +301,7 @@ int iso_explained_variance(const iso_model *m, double *ratio, int k)
         free(ev);
         return MR_ENOMEM;
     }
-    for (int j = 0; j < n; j++) {
-        const double *col = m->D + (size_t)j * n;
-        double cj = m->c[j] - m->call;
-        for (int i = 0; i <= j; i++)
-            B[i + (size_t)j * n] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
-    }
+    mds_matrix(m, B);
     ret = la_eigvals_sym(n, B, n, ev, NULL);
     double pos = 0.0;
     if (ret == 0)

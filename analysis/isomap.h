@@ -2,8 +2,8 @@
  * extension (Bengio et al. 2004) and pre-images.
  *
  * Fit: symmetrised k-NN graph of the training poses (edge weight = Euclidean
- * distance), geodesic distances D by Dijkstra (binary heap) from every node
- * (sources split over threads), classical MDS: B = -1/2 J D^2 J with
+ * distance), geodesic distances D along it (analysis/geodesic.h, sources
+ * split over threads), classical MDS: B = -1/2 J D^2 J with
  * J = I - 11^T/n, top r eigenpairs (lambda_k, v_k), embedding
  * y_ik = sqrt(lambda_k) v_ik.
  *
@@ -24,7 +24,7 @@
 #ifndef MR_ISOMAP_H
 #define MR_ISOMAP_H
 
-#include "analysis/reducer.h"
+#include "analysis/preimage.h"
 #include "core/err.h"
 
 typedef struct iso_model iso_model; /* opaque */
@@ -56,6 +56,10 @@ int iso_project(const iso_model *m, const double *X, int ldx, int n, double *Y, 
  * k <= 0 -> 10. The barycentric default is 1e-2 rather than LLE's usual 1e-3:
  * with k = 10 neighbours in up to 20 dimensions, 1e-3 gave noisy weights and
  * a held-out walk error that rose from r = 5 to r = 10 on subject 07. */
+/* 0 when Isomap has the pre-image method pm (BARYCENTRIC, LEARNED; DEFAULT
+ * is BARYCENTRIC); otherwise MR_EARG, the message naming the ones it has. */
+int iso_check_preimage(preimage_method pm, mr_err *err);
+
 int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge, int rr,
                     const double *Y, int ldy, int n, double *Xhat, int ldxh, mr_err *err);
 

@@ -1,14 +1,18 @@
+/* kpca: the fit (kernel build, median sigma, centring, eigen step), the
+ * projection of new poses with the training kernel's centring, and the
+ * pre-images (Kwok-Tsang, fixed point, learned); see kpca.h. */
 #include "analysis/kpca.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "analysis/knn.h"
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
+#include "core/par.h"
 
 struct kpca_model {
     int n, dim, rank;
@@ -28,95 +32,75 @@ struct kpca_model {
     double build_s, eig_s;
 };
 
-/* One thread's share of the upper triangle: columns [j0, j1). mode 0:
- * squared distances from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
-typedef struct kjob {
+/* A pass over the upper triangle of K, split over threads by columns so
+ * each part holds about the same number of entries: part t of nt has
+ * columns [n sqrt(t / nt), n sqrt((t + 1) / nt)). mode 0: squared distances
+ * from the Gram matrix; mode 1: exp(-d2 * inv) in place. */
+typedef struct kpass {
     double *K;
     const double *xx;
-    int n, j0, j1, mode;
+    int n, mode;
     double inv;
-} kjob;
+} kpass;
 
-static void *kjob_run(void *p)
+static int kpass_col(int n, int t, int nt)
 {
-    kjob *jb = p;
-    int n = jb->n;
-    for (int j = jb->j0; j < jb->j1; j++) {
-        double *c = jb->K + (size_t)j * n;
-        if (jb->mode == 0) {
-            double xj = jb->xx[j];
+    return t == nt ? n : t == 0 ? 0 : (int)(n * sqrt((double)t / nt));
+}
+
+static void kpass_part(void *arg, int t, int nt)
+{
+    const kpass *kp = arg;
+    int n = kp->n;
+    for (int j = kpass_col(n, t, nt); j < kpass_col(n, t + 1, nt); j++) {
+        double *c = kp->K + (size_t)j * n;
+        if (kp->mode == 0) {
+            double xj = kp->xx[j];
             for (int i = 0; i < j; i++) {
-                double v = jb->xx[i] + xj - 2.0 * c[i];
+                double v = kp->xx[i] + xj - 2.0 * c[i];
                 c[i] = v > 0.0 ? v : 0.0;
             }
             c[j] = 0.0;
         } else {
-            double inv = -jb->inv;
+            double inv = -kp->inv;
             for (int i = 0; i <= j; i++)
                 c[i] = exp(c[i] * inv);
         }
     }
-    return NULL;
 }
 
-/* Runs mode over the upper triangle with `threads` threads, columns split so
- * each share holds about the same number of entries. */
 static void upper_pass(double *K, const double *xx, int n, int mode, double inv, int threads)
 {
-    if (threads < 1)
-        threads = 1;
-    if (threads > 8)
-        threads = 8;
-    kjob jobs[8];
-    pthread_t tid[8];
-    int started[8] = {0};
-    int prev = 0;
-    for (int t = 0; t < threads; t++) {
-        int end = t == threads - 1 ? n : (int)(n * sqrt((double)(t + 1) / threads));
-        jobs[t] = (kjob){K, xx, n, prev, end, mode, inv};
-        prev = end;
-    }
-    for (int t = 1; t < threads; t++)
-        started[t] = pthread_create(&tid[t], NULL, kjob_run, &jobs[t]) == 0;
-    kjob_run(&jobs[0]);
-    for (int t = 1; t < threads; t++) {
-        if (started[t])
-            pthread_join(tid[t], NULL);
-        else
-            kjob_run(&jobs[t]); /* could not start a thread: do it here */
-    }
+    par_run(threads, kpass_part, &(kpass){K, xx, n, mode, inv});
 }
 
-int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
-             mr_err *err)
+/* Out of memory anywhere in the fit: one message, naming the kernel's size. */
+static int fit_nomem(int n, mr_err *err)
 {
-    int ret = 0;
-    kpca_model *m = NULL;
-    double *K = NULL, *U = NULL, *w = NULL, *buf = NULL;
-    kpca_desc dd = d ? *d : (kpca_desc){0};
-    double t0 = mr_now_s();
-    if (out)
-        *out = NULL;
-    if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
-        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
-                          n, dim, dd.r);
-    int r = dd.r ? dd.r : 20;
-    if (r > n - 1)
-        r = n - 1;
-    m = calloc(1, sizeof *m);
+    return mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_fit: out of memory (n %d: the kernel needs "
+                      "%.0f MB)", n, (double)n * n * 8 / 1e6);
+}
+
+/* A new model holding a copy of the n training poses X, their mean pose and
+ * row norms squared, with room for the kernel's column means and centred
+ * diagonal; NULL when out of memory. */
+static kpca_model *model_new(const double *X, int ldx, int n, int dim, kernel_type kernel)
+{
+    kpca_model *m = calloc(1, sizeof *m);
     if (!m)
-        goto nomem;
+        return NULL;
     m->n = n;
     m->dim = dim;
-    m->kernel = dd.kernel;
+    m->kernel = kernel;
     m->X = malloc((size_t)n * dim * sizeof *m->X);
     m->xx = malloc((size_t)n * sizeof *m->xx);
     m->colmean = calloc((size_t)n, sizeof *m->colmean);
     m->kcdiag = malloc((size_t)n * sizeof *m->kcdiag);
     m->mu = calloc((size_t)dim, sizeof *m->mu);
-    K = la_big_alloc((size_t)n * n * sizeof *K);
-    if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu || !K)
-        goto nomem;
+    if (!m->X || !m->xx || !m->colmean || !m->kcdiag || !m->mu) {
+        kpca_destroy(m);
+        return NULL;
+    }
     for (int j = 0; j < dim; j++) {
         memcpy(m->X + (size_t)j * n, X + (size_t)j * ldx, (size_t)n * sizeof *m->X);
         double s = 0.0;
@@ -125,46 +109,64 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->mu[j] = s / n;
     }
     la_row_sqnorms(m->X, n, n, dim, m->xx);
-    int threads = dd.threads > 0 ? dd.threads : 2;
+    return m;
+}
 
-    /* Kernel, upper triangle only. */
-    la_syrk_upper('N', n, dim, 1.0, m->X, n, 0.0, K, n);
-    if (m->kernel == KERNEL_GAUSSIAN) {
-        upper_pass(K, m->xx, n, 0, 0.0, threads);
-        double sigma = dd.sigma;
-        if (sigma == 0.0) {
-            size_t np = (size_t)n * (n - 1) / 2, c = 0;
-            buf = la_big_alloc(np * sizeof *buf);
-            if (!buf)
-                goto nomem;
-            for (int j = 1; j < n; j++) {
-                memcpy(buf + c, K + (size_t)j * n, (size_t)j * sizeof *buf);
-                c += (size_t)j;
-            }
-            double med2 = la_select(buf, np, np / 2);
-            la_big_free(buf);
-            buf = NULL;
-            sigma = (dd.sigma_scale > 0 ? dd.sigma_scale : 1.0) * sqrt(med2);
-            if (!(sigma > 0.0)) {
-                ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                                 "kpca_fit: median pairwise distance is 0 (more than half the "
-                                 "%d poses are identical); give sigma explicitly", n);
-                goto fail;
-            }
-        }
-        m->sigma = sigma;
-        double inv = 1.0 / (2.0 * sigma * sigma);
-        if (!isfinite(inv) || !(inv > 0.0)) {
-            ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                             "kpca_fit: sigma = %g cannot be used (1/(2 sigma^2) is %g); use "
-                             "sigma = median", sigma, inv);
-            goto fail;
-        }
-        upper_pass(K, m->xx, n, 1, inv, threads);
+/* sigma = scale x the median pairwise distance, from the squared distances
+ * in the strict upper triangle of K (n x n). */
+static int median_sigma(const double *K, int n, double scale, double *sigma, mr_err *err)
+{
+    size_t np = (size_t)n * (n - 1) / 2, c = 0;
+    double *buf = la_big_alloc(np * sizeof *buf);
+    if (!buf)
+        return fit_nomem(n, err);
+    for (int j = 1; j < n; j++) {
+        memcpy(buf + c, K + (size_t)j * n, (size_t)j * sizeof *buf);
+        c += (size_t)j;
     }
-    /* Column means from the upper triangle, then centre in place; the
-     * largest off-diagonal entry tells a usable Gaussian kernel from one
-     * that is the identity (every pose orthogonal to every other). */
+    double med2 = la_select(buf, np, np / 2);
+    la_big_free(buf);
+    *sigma = scale * sqrt(med2);
+    if (!(*sigma > 0.0))
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: median pairwise distance is 0 (more than half the "
+                          "%d poses are identical); give sigma explicitly", n);
+    return 0;
+}
+
+/* The uncentred training kernel into the upper triangle of K (n x n): the
+ * Gram matrix, which the Gaussian kernel turns into squared distances, then
+ * exp(-d^2 / (2 sigma^2)) once sigma is known (m->sigma). */
+static int kernel_build(kpca_model *m, const kpca_desc *dd, double *K, mr_err *err)
+{
+    int n = m->n, ret;
+    int threads = dd->threads > 0 ? dd->threads : 2;
+    la_syrk_upper('N', n, m->dim, 1.0, m->X, n, 0.0, K, n);
+    if (m->kernel != KERNEL_GAUSSIAN)
+        return 0;
+    upper_pass(K, m->xx, n, 0, 0.0, threads);
+    double sigma = dd->sigma;
+    if (sigma == 0.0 &&
+        (ret = median_sigma(K, n, dd->sigma_scale > 0 ? dd->sigma_scale : 1.0, &sigma, err)) < 0)
+        return ret;
+    m->sigma = sigma;
+    double inv = 1.0 / (2.0 * sigma * sigma);
+    if (!isfinite(inv) || !(inv > 0.0))
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: sigma = %g cannot be used (1/(2 sigma^2) is %g); use "
+                          "sigma = median", sigma, inv);
+    upper_pass(K, m->xx, n, 1, inv, threads);
+    return 0;
+}
+
+/* Centres K (upper triangle) in place, keeping what projections need: the
+ * column means, their mean, the centred diagonal and its trace. Column
+ * means come from the upper triangle; the largest off-diagonal entry tells
+ * a usable Gaussian kernel from one that is the identity (every pose
+ * orthogonal to every other). */
+static int kernel_centre(kpca_model *m, double *K, mr_err *err)
+{
+    int n = m->n;
     double all = 0.0, kmax = 0.0;
     int finite = 1;
     for (int j = 0; j < n; j++) {
@@ -179,19 +181,15 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->colmean[j] += s + c[j];
         finite &= isfinite(s + c[j]);
     }
-    if (!finite) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the kernel matrix is not finite (extreme feature values?)");
-        goto fail;
-    }
-    if (m->kernel == KERNEL_GAUSSIAN && kmax < 1e-12) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the kernel has no usable spectrum: with sigma = %g even the "
-                         "two closest of the %d poses have kernel value %.3g, so every pose is "
-                         "orthogonal to every other and nothing can be learned; use "
-                         "sigma = median or a larger sigma", m->sigma, n, kmax);
-        goto fail;
-    }
+    if (!finite)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the kernel matrix is not finite (extreme feature values?)");
+    if (m->kernel == KERNEL_GAUSSIAN && kmax < 1e-12)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the kernel has no usable spectrum: with sigma = %g even the "
+                          "two closest of the %d poses have kernel value %.3g, so every pose is "
+                          "orthogonal to every other and nothing can be learned; use "
+                          "sigma = median or a larger sigma", m->sigma, n, kmax);
     for (int i = 0; i < n; i++) {
         m->colmean[i] /= n;
         all += m->colmean[i];
@@ -207,69 +205,93 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
         m->kcdiag[j] = c[j];
         m->trace += c[j];
     }
+    return 0;
+}
+
+/* The top r eigenpairs of the centred kernel K: the rank, the eigenvalues,
+ * the training embedding sqrt(lambda_k) u_k and alpha_k = u_k / sqrt(lambda_k). */
+static int kernel_embed(kpca_model *m, const double *K, int r, double eig_tol, mr_err *err)
+{
+    int n = m->n;
+    m->A = malloc((size_t)n * r * sizeof *m->A);
+    m->Ytr = malloc((size_t)n * r * sizeof *m->Ytr);
+    m->lam = malloc((size_t)r * sizeof *m->lam);
+    if (!m->A || !m->Ytr || !m->lam)
+        return fit_nomem(n, err);
+    int rank = la_eig_embed(n, K, n, r, eig_tol, m->lam, m->A, n, m->Ytr, n, err);
+    if (rank == 0)
+        return mr_err_set(err, MR_ENUMERIC, NULL, 0,
+                          "kpca_fit: the centred kernel has no positive eigenvalue: the %d poses "
+                          "are identical, or sigma = %g is far larger than their distances; use "
+                          "sigma = median", n, m->sigma);
+    if (rank < 0)
+        return rank;
+    m->rank = rank;
+    for (int k = 0; k < rank; k++) {
+        double sq = sqrt(m->lam[k]);
+        for (int i = 0; i < n; i++)
+            m->A[i + (size_t)k * n] /= sq;
+    }
+    return 0;
+}
+
+/* Linear kernel: the input-space components V_k = sum_j alpha_jk (x_j - mu)
+ * (dim x rank), which make its pre-image exact. */
+static int linear_basis(kpca_model *m, mr_err *err)
+{
+    int n = m->n, dim = m->dim;
+    double *Xc = malloc((size_t)n * dim * sizeof *Xc);
+    m->Vin = malloc((size_t)dim * m->rank * sizeof *m->Vin);
+    if (!Xc || !m->Vin) {
+        free(Xc);
+        return fit_nomem(n, err);
+    }
+    for (int j = 0; j < dim; j++)
+        for (int i = 0; i < n; i++)
+            Xc[i + (size_t)j * n] = m->X[i + (size_t)j * n] - m->mu[j];
+    la_gemm('T', 'N', dim, m->rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
+    free(Xc);
+    return 0;
+}
+
+int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_model **out,
+             mr_err *err)
+{
+    int ret = 0;
+    kpca_model *m = NULL;
+    double *K = NULL;
+    kpca_desc dd = d ? *d : (kpca_desc){0};
+    double t0 = mr_now_s();
+    if (out)
+        *out = NULL;
+    if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
+        return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
+                          n, dim, dd.r);
+    int r = dd.r ? dd.r : 20;
+    if (r > n - 1)
+        r = n - 1;
+    m = model_new(X, ldx, n, dim, dd.kernel);
+    K = la_big_alloc((size_t)n * n * sizeof *K);
+    if (!m || !K) {
+        ret = fit_nomem(n, err);
+        goto fail;
+    }
+    if ((ret = kernel_build(m, &dd, K, err)) < 0 || (ret = kernel_centre(m, K, err)) < 0)
+        goto fail;
     double t1 = mr_now_s();
     m->build_s = t1 - t0;
-
-    U = malloc((size_t)n * r * sizeof *U);
-    w = malloc((size_t)r * sizeof *w);
-    if (!U || !w)
-        goto nomem;
-    la_eig_opts eo = {.tol = dd.eig_tol};
-    if ((ret = la_eig_top(n, K, n, r, &eo, w, U, n, NULL, err)) < 0)
+    if ((ret = kernel_embed(m, K, r, dd.eig_tol, err)) < 0)
         goto fail;
     la_big_free(K);
     K = NULL;
-    int rank = 0;
-    while (rank < r && w[rank] > 1e-10 * w[0] && w[rank] > 0.0)
-        rank++;
-    if (rank == 0) {
-        ret = mr_err_set(err, MR_ENUMERIC, NULL, 0,
-                         "kpca_fit: the centred kernel has no positive eigenvalue: the %d poses "
-                         "are identical, or sigma = %g is far larger than their distances; use "
-                         "sigma = median", n, m->sigma);
+    if (m->kernel == KERNEL_LINEAR && (ret = linear_basis(m, err)) < 0)
         goto fail;
-    }
-    m->rank = rank;
-    m->A = malloc((size_t)n * rank * sizeof *m->A);
-    m->Ytr = malloc((size_t)n * rank * sizeof *m->Ytr);
-    m->lam = malloc((size_t)rank * sizeof *m->lam);
-    if (!m->A || !m->Ytr || !m->lam)
-        goto nomem;
-    for (int k = 0; k < rank; k++) {
-        double sq = sqrt(w[k]);
-        m->lam[k] = w[k];
-        for (int i = 0; i < n; i++) {
-            m->A[i + (size_t)k * n] = U[i + (size_t)k * n] / sq;
-            m->Ytr[i + (size_t)k * n] = U[i + (size_t)k * n] * sq;
-        }
-    }
-    if (m->kernel == KERNEL_LINEAR) {
-        /* V_k = sum_j alpha_jk (x_j - mu): dim x rank. */
-        double *Xc = malloc((size_t)n * dim * sizeof *Xc);
-        m->Vin = malloc((size_t)dim * rank * sizeof *m->Vin);
-        if (!Xc || !m->Vin) {
-            free(Xc);
-            goto nomem;
-        }
-        for (int j = 0; j < dim; j++)
-            for (int i = 0; i < n; i++)
-                Xc[i + (size_t)j * n] = m->X[i + (size_t)j * n] - m->mu[j];
-        la_gemm('T', 'N', dim, rank, n, 1.0, Xc, n, m->A, n, 0.0, m->Vin, dim);
-        free(Xc);
-    }
     m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
-    goto fail;
-nomem:
-    ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kpca_fit: out of memory (n %d: the kernel needs "
-                     "%.0f MB)", n, (double)n * n * 8 / 1e6);
 fail:
     kpca_destroy(m);
     la_big_free(K);
-    free(U);
-    free(w);
-    la_big_free(buf);
     return ret;
 }
 
@@ -353,23 +375,13 @@ static int kwok_tsang(const kpca_model *md, int k, int rr, const double *Y, int 
         /* S = Yq Ytr^T over the first rr coordinates. */
         la_gemm('N', 'T', cnt, n, rr, 1.0, Y + b0, ldy, md->Ytr, n, 0.0, S, cnt);
         la_row_sqnorms(Y + b0, ldy, cnt, rr, yq);
+        /* Feature-space squared distances from the points z = P phi + mean
+         * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i, in place of S. */
+        for (int i = 0; i < n; i++)
+            for (int q = 0; q < cnt; q++)
+                S[q + (size_t)i * cnt] = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
         for (int q = 0; q < cnt; q++) {
-            /* Feature-space squared distance from the point z = P phi + mean
-             * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i. Keep the k smallest. */
-            int c = 0;
-            for (int i = 0; i < n; i++) {
-                double v = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
-                if (c == k && v >= d2[k - 1])
-                    continue;
-                int p = c < k ? c++ : k - 1;
-                while (p > 0 && d2[p - 1] > v) {
-                    d2[p] = d2[p - 1];
-                    nb[p] = nb[p - 1];
-                    p--;
-                }
-                d2[p] = v;
-                nb[p] = i;
-            }
+            knn_select(S + q, cnt, n, k, -1, nb, d2); /* the k nearest */
             /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
              * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
             for (int j = 0; j < k; j++) {
@@ -395,6 +407,15 @@ fail:
     return ret;
 }
 
+int kpca_check_preimage(preimage_method pm, mr_err *err)
+{
+    if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_KWOK_TSANG || pm == PREIMAGE_FIXED_POINT ||
+        pm == PREIMAGE_LEARNED)
+        return 0;
+    return mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
+                      "kwok_tsang, fixed_point or learned)", preimage_method_name(pm));
+}
+
 int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, const double *Y,
                      int ldy, int m, double *Xhat, int ldxh, mr_err *err)
 {
@@ -415,12 +436,11 @@ int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, 
     int k = po.k > 0 ? po.k : 10;
     if (k > n)
         k = n;
+    if ((ret = kpca_check_preimage(pm, err)) < 0)
+        return ret;
     if (pm == PREIMAGE_LEARNED)
         return preimage_learned(md->Ytr, n, n, rr, md->X, n, dim, Y, ldy, m,
                                 po.ridge > 0 ? po.ridge : 1e-3, Xhat, ldxh, err);
-    if (pm != PREIMAGE_KWOK_TSANG && pm != PREIMAGE_FIXED_POINT)
-        return mr_err_set(err, MR_EARG, NULL, 0, "kernel PCA has no '%s' pre-image (use "
-                          "kwok_tsang, fixed_point or learned)", preimage_method_name(pm));
     if ((ret = kwok_tsang(md, k, rr, Y, ldy, m, Xhat, ldxh, err)) < 0)
         return ret;
     if (pm == PREIMAGE_KWOK_TSANG)

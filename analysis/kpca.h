@@ -20,8 +20,12 @@
 #ifndef MR_KPCA_H
 #define MR_KPCA_H
 
-#include "analysis/reducer.h"
+#include "analysis/preimage.h"
 #include "core/err.h"
+
+/* The kernel: Gaussian (the default) or linear, k(x, y) = x . y (then kernel
+ * PCA equals PCA and the pre-image is exact). */
+typedef enum kernel_type { KERNEL_GAUSSIAN = 0, KERNEL_LINEAR } kernel_type;
 
 typedef struct kpca_model kpca_model; /* opaque */
 
@@ -55,6 +59,11 @@ void kpca_timings(const kpca_model *m, double *build_s, double *eig_s);
 /* Y (n x rank, ldy >= n): projections of the rows of X. */
 int kpca_project(const kpca_model *m, const double *X, int ldx, int n, double *Y, int ldy,
                  mr_err *err);
+
+/* 0 when kernel PCA has the pre-image method pm (KWOK_TSANG, FIXED_POINT,
+ * LEARNED; DEFAULT is KWOK_TSANG); otherwise MR_EARG, the message naming
+ * the ones it has. */
+int kpca_check_preimage(preimage_method pm, mr_err *err);
 
 /* Xhat (n x dim) from the first rr columns of Y. */
 int kpca_reconstruct(const kpca_model *m, const kpca_preimage_opts *o, int rr, const double *Y,
