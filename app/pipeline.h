@@ -1,10 +1,12 @@
-/* pipeline: the driver, the driver above every wing: model/, analysis/ and render/.
+/* pipeline: one run of the program, the only code above every wing
+ * (model/, analysis/, render/).
  *
- * Takes a validated configuration (app/cfg.h), loads the motions, builds the
- * motion matrices, fits every configured reducer, reconstructs the test
- * motions, measures the errors, writes AMC files, the CSV/JSON table, the
- * error plot and the comparison video. All outputs are written under a
- * temporary name and renamed into place when complete.
+ * Takes a validated configuration (app/cfg.h), loads the motions and then
+ * either runs the [study] (app/study.h) or the single run: builds the motion
+ * matrices, fits every configured reducer, reconstructs the test motions,
+ * measures the errors, and writes AMC files, the CSV/JSON table, the error
+ * plot and the comparison video. All outputs are written into a staging
+ * folder and moved into place only when the whole run has succeeded.
  *
  *     pipeline_opts o = { .log = stderr, .progress = isatty(2) };
  *     if (pipeline_run(&cfg, &o, &err) < 0) { ... err.msg ... }

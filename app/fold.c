@@ -1,0 +1,269 @@
+/* fold: one method on one fold, for the single run and the study. See fold.h. */
+#include "app/fold.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/metrics.h"
+#include "core/clock.h"
+
+mmat_desc fold_matrix_desc(const cfg *c, int encoding)
+{
+    return (mmat_desc){ .root_xz = c->root_xz, .encoding = encoding,
+                        .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
+}
+
+reducer_desc fold_method_desc(const cfg_method *cm, int r)
+{
+    reducer_desc d = {0};
+    d.method = cm->type == CFG_PCA ? REDUCER_PCA
+             : cm->type == CFG_KPCA ? REDUCER_KPCA : REDUCER_ISOMAP;
+    d.r = r;
+    d.var_fraction = cm->var_fraction;
+    d.uncentered = cm->uncentered;
+    d.kernel = cm->kernel_linear ? KERNEL_LINEAR : KERNEL_GAUSSIAN;
+    d.sigma = cm->sigma;
+    d.sigma_scale = cm->sigma_scale;
+    switch (cm->preimage) {
+    case CFG_PRE_KWOK_TSANG:  d.preimage = PREIMAGE_KWOK_TSANG; break;
+    case CFG_PRE_FIXED_POINT: d.preimage = PREIMAGE_FIXED_POINT; break;
+    case CFG_PRE_LEARNED:     d.preimage = PREIMAGE_LEARNED; break;
+    case CFG_PRE_BARYCENTRIC: d.preimage = PREIMAGE_BARYCENTRIC; break;
+    default:                  d.preimage = PREIMAGE_DEFAULT; break;
+    }
+    d.preimage_k = cm->preimage_k;
+    d.fp_max_iter = cm->max_iter;
+    d.fp_tol = cm->tol;
+    d.ridge = cm->ridge;
+    d.neighbors = cm->neighbors;
+    return d;
+}
+
+int fold_uses_k(const cfg_method *cm)
+{
+    return cm->type != CFG_PCA && !cm->kernel_linear && cm->preimage != CFG_PRE_LEARNED;
+}
+
+int fold_uses_ridge(const cfg_method *cm)
+{
+    return cm->type != CFG_PCA && !cm->kernel_linear &&
+           (cm->preimage == CFG_PRE_LEARNED || cm->preimage == CFG_PRE_BARYCENTRIC);
+}
+
+int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
+                  const mr_motion *const *te, int nte, mmat *mtr, mmat *mte, mr_err *err)
+{
+    mmat_desc md = fold_matrix_desc(x->c, x->encoding);
+    int ret = mmat_build(tr, ntr, &md, NULL, mtr, err);
+    if (ret == 0 && nte > 0)
+        ret = mmat_build(te, nte, &md, mtr, mte, err);
+    if (ret < 0) {
+        mmat_free(mtr);
+        mmat_free(mte);
+    }
+    return ret;
+}
+
+int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr, mr_err *err)
+{
+    if (r > mtr->d || r >= mtr->n)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] dims: %d exceeds the %d features / %d training poses", cm->id,
+                          r, mtr->d, mtr->n);
+    return 0;
+}
+
+double **fold_fk_all(const mr_motion *const *m, int n)
+{
+    double **p = calloc((size_t)n + 1, sizeof *p);
+    if (!p)
+        return NULL;
+    for (int i = 0; i < n; i++)
+        if (!(p[i] = motion_fk(m[i], NULL))) {
+            fold_fk_free(p, i);
+            return NULL;
+        }
+    return p;
+}
+
+void fold_fk_free(double **p, int n)
+{
+    for (int i = 0; p && i < n; i++)
+        free(p[i]);
+    free(p);
+}
+
+int fold_err_at(mr_err *err, int code, const char *file, int line, const char *prefix)
+{
+    char m[sizeof err->msg];
+    const char *s = strstr(err->msg, "error: ");
+    snprintf(m, sizeof m, "%s", s ? s + 7 : err->msg);
+    return mr_err_set(err, code, file, line, "%s%s", prefix, m);
+}
+
+/* The analysis error in *err reported at cm's section ("[kpca.fixed] ..."). */
+static int at_method(const fold_ctx *x, const cfg_method *cm, int code, mr_err *err)
+{
+    char pre[160];
+    snprintf(pre, sizeof pre, "[%s] ", cm->id);
+    return fold_err_at(err, code, x->c->path, cm->line, pre);
+}
+
+/* What to change when a method's numbers go wrong. */
+static const char *numeric_advice(cfg_method_type t)
+{
+    switch (t) {
+    case CFG_KPCA: return "try sigma = median, a smaller r, or preimage = kwok_tsang";
+    case CFG_ISOMAP: return "try more neighbors or a smaller r";
+    default: return "check the input motions for extreme values";
+    }
+}
+
+/* With x->check: MR_ENUMERIC naming the method's section when the n values
+ * are not all finite. 0 when they are, or without x->check. */
+static int check_finite(const fold_ctx *x, const cfg_method *cm, const char *what,
+                        const double *v, size_t n, mr_err *err)
+{
+    for (size_t i = 0; x->check && i < n; i++)
+        if (!isfinite(v[i]))
+            return mr_err_set(err, MR_ENUMERIC, x->c->path, cm->line,
+                              "[%s] %s is not finite (NaN or infinite); %s", cm->id, what,
+                              numeric_advice(cm->type));
+    return 0;
+}
+
+/* A numerical failure of a projection or a reconstruction that carries no
+ * location of its own is reported at the method's section (x->check). */
+static int locate(const fold_ctx *x, const cfg_method *cm, int ret, mr_err *err)
+{
+    if (x->check && ret == MR_ENUMERIC && err->line == 0)
+        return at_method(x, cm, ret, err);
+    return ret;
+}
+
+int fold_measure(const fold_ctx *x, const mmat *mte, int t, const double *Xhat, int ldx,
+                 const char *name, const mr_motion *orig, const double *pos_o, fold_recon *r,
+                 mr_err *err)
+{
+    int ret = mmat_decode(mte, t, Xhat + mte->start[t], ldx, name, &r->rec, err);
+    if (ret < 0)
+        return ret;
+    if (!(r->pos = motion_fk(&r->rec, orig)))
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    int nf = r->rec.nframes, nj = r->rec.skel->nbones;
+    if (x->skip_root)
+        metrics_positions_from(pos_o, r->pos, nf, nj, 1, &r->m.pos, &r->m.mpjpe);
+    else
+        metrics_positions(pos_o, r->pos, nf, nj, &r->m.pos, &r->m.mpjpe);
+    r->m.ang = motion_angle_rms(orig, &r->rec);
+    return 0;
+}
+
+void fold_recon_free(fold_recon *r)
+{
+    motion_free(&r->rec);
+    free(r->pos);
+    r->pos = NULL;
+}
+
+/* Every test motion reconstructed in Xh at (pre-image setting p, dim index
+ * di, dimension dim), measured and handed to on_recon. */
+static int measure_all(const fold_ctx *x, const fold_job *j, int p, int di, int dim,
+                       const double *Xh, mr_err *err)
+{
+    const mmat *mte = j->test;
+    const cfg_method *cm = j->cm;
+    int ret = 0;
+    for (int t = 0; t < mte->nmotions && ret == 0; t++) {
+        fold_recon r = { .pre = p, .di = di, .dim = dim, .motion = t };
+        const mr_motion *orig = j->motions[t];
+        char name[512], what[96];
+        snprintf(name, sizeof name, "%s_%s_r%d", mte->names[t], cm->id, dim);
+        ret = fold_measure(x, mte, t, Xh, mte->n, name, orig, j->pos[t], &r, err);
+        if (ret == 0) {
+            double errs[3] = { r.m.ang, r.m.pos, r.m.mpjpe };
+            snprintf(what, sizeof what, "the error of '%s' at r = %d", orig->name, dim);
+            ret = check_finite(x, cm, what, errs, 3, err);
+        }
+        if (ret == 0)
+            ret = j->on_recon(j->ud, &r, err);
+        fold_recon_free(&r);
+    }
+    return ret;
+}
+
+/* Reconstructs the projections Y at dim with pre-image setting p (none
+ * without j->pre) into Xh and measures every test motion. */
+static int reconstruct(const fold_ctx *x, const fold_job *j, const reducer *rd, int p, int di,
+                       int dim, const double *Y, double *Xh, mr_err *err)
+{
+    const mmat *mte = j->test;
+    const cfg_method *cm = j->cm;
+    int rank = reducer_rank(rd), n = mte->n, ret;
+    if (dim > rank)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] dims: %d, but the fit found only %d components", cm->id, dim,
+                          rank);
+    if (j->npre)
+        ret = reducer_reconstruct_pre(rd, j->pre[p].k, j->pre[p].ridge, dim, Y, n, n, Xh, n, err);
+    else
+        ret = reducer_reconstruct(rd, dim, Y, n, n, Xh, n, err);
+    char what[96];
+    snprintf(what, sizeof what, "the reconstruction at r = %d", dim);
+    if (ret == 0)
+        ret = check_finite(x, cm, what, Xh, (size_t)n * (size_t)j->train->d, err);
+    if (ret < 0)
+        return locate(x, cm, ret, err);
+    return measure_all(x, j, p, di, dim, Xh, err);
+}
+
+int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
+{
+    const cfg_method *cm = j->cm;
+    const mmat *mtr = j->train, *mte = j->test;
+    reducer *rd = NULL;
+    double *Y = NULL, *Xh = NULL;
+    int ret;
+    if ((ret = fold_check_r(x, cm, j->desc.r, mtr, err)) < 0)
+        return ret;
+    reducer_desc d = j->desc;
+    d.threads = x->threads;
+    double t0 = mr_now_s();
+    if ((ret = reducer_fit(&d, mtr->X, mtr->n, mtr->n, mtr->d, &rd, err)) < 0) {
+        if (x->check && (ret == MR_ENUMERIC || ret == MR_EGRAPH)) /* name the section to change */
+            ret = at_method(x, cm, ret, err);
+        goto fail;
+    }
+    if (j->on_fit && (ret = j->on_fit(j->ud, rd, mr_now_s() - t0, err)) < 0)
+        goto fail;
+    int rank = reducer_rank(rd);
+    Y = malloc(sizeof *Y * (size_t)mte->n * (size_t)rank);
+    Xh = malloc(sizeof *Xh * (size_t)mte->n * (size_t)mtr->d);
+    if (!Y || !Xh) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory for %d poses", mte->n);
+        goto fail;
+    }
+    if ((ret = reducer_project(rd, mte->X, mte->n, mte->n, Y, mte->n, err)) < 0 ||
+        (ret = check_finite(x, cm, "the projection of the test poses", Y,
+                            (size_t)mte->n * (size_t)rank, err)) < 0) {
+        ret = locate(x, cm, ret, err);
+        goto fail;
+    }
+    /* dims: the configured ones, or the variance-chosen rank */
+    int nd = cm->ndims ? cm->ndims : 1, npre = j->npre ? j->npre : 1;
+    for (int p = 0; p < npre; p++)
+        for (int di = 0; di < nd; di++) {
+            if (j->need && !j->need[p * nd + di])
+                continue;
+            int dim = cm->ndims ? cm->dims[di] : rank;
+            if ((ret = reconstruct(x, j, rd, p, di, dim, Y, Xh, err)) < 0)
+                goto fail;
+        }
+fail:
+    reducer_destroy(rd);
+    free(Y);
+    free(Xh);
+    return ret;
+}

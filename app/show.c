@@ -1,0 +1,221 @@
+/* show: the shown motion's panels and the comparison video. See show.h. */
+#include "app/show.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/metrics.h"
+#include "core/fileio.h"
+#include "core/path.h"
+#include "model/amc.h"
+#include "model/skel.h"
+#include "render/video.h"
+
+int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err)
+{
+    int n = c->video.npanels;
+    *s = (show){ .motion = m, .skel = m->skel, .fps = fps, .nframes = m->nframes,
+                 .njoints = m->skel->nbones, .npanels = n };
+    s->panel = calloc((size_t)n, sizeof *s->panel);
+    s->orig = motion_fk(m, NULL);
+    if (!s->panel || !s->orig)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    return 0;
+}
+
+void show_free(show *s)
+{
+    for (int p = 0; s->panel && p < s->npanels; p++)
+        free(s->panel[p].pos);
+    free(s->panel);
+    free(s->orig);
+    *s = (show){0};
+}
+
+void show_take(show *s, const cfg *c, const char *motion, int method, int rank, fold_recon *r)
+{
+    if (!c->video.enabled || !c->video.motion || strcmp(motion, c->video.motion) != 0)
+        return;
+    for (int p = 0; p < c->video.npanels; p++) {
+        const cfg_panel *cp = &c->video.panels[p];
+        int pdim = cp->dim ? cp->dim : rank;
+        if (cp->method == method && pdim == r->dim && !s->panel[p].pos) {
+            s->panel[p] = (show_panel){ .pos = r->pos, .err = r->m.pos, .ang = r->m.ang,
+                                        .dim = r->dim };
+            r->pos = NULL;
+        }
+    }
+}
+
+static void on_progress(const video_progress *p, void *ud)
+{
+    FILE *log = ud;
+    fprintf(log, "\rvideo: %d/%d frames  %.0f fps  %.1f s left   ", p->done, p->total, p->fps, p->eta_s);
+    if (p->done == p->total)
+        fputc('\n', log);
+    fflush(log);
+}
+
+static const char *method_label(cfg_method_type t)
+{
+    return t == CFG_PCA ? "PCA" : t == CFG_KPCA ? "Kernel PCA" : "Isomap";
+}
+
+/* An `amc:<file>` panel: a motion read back from an AMC file (an earlier
+ * run's reconstruction, say) at the analysis frame rate, measured against
+ * the shown motion with its root path put back. */
+static int load_amc_panel(show *S, const cfg *c, const mr_skel *asf, const cfg_panel *cp, int p,
+                          char *label, size_t cap, mr_err *err)
+{
+    mr_motion m = {0};
+    int ret;
+    if (!asf || S->skel != asf)
+        return mr_err_set(err, MR_ECONFIG, c->path, cp->line,
+                          "panel %d: '%s' is an AMC motion, but the shown motion '%s' is not on "
+                          "[data] skeleton", p + 1, cp->amc_path, c->video.motion);
+    if ((ret = amc_load(cp->amc_path, asf, S->fps, &m, err)) < 0)
+        return ret;
+    if (m.nframes != S->nframes) {
+        ret = mr_err_set(err, MR_ECONFIG, c->path, cp->line,
+                         "panel %d: '%s' has %d frames, the shown motion '%s' has %d at %g fps",
+                         p + 1, cp->amc_path, m.nframes, c->video.motion, S->nframes, S->fps);
+        motion_free(&m);
+        return ret;
+    }
+    double *pos = motion_fk(&m, S->motion);
+    if (!pos) {
+        motion_free(&m);
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    }
+    double rms, mean;
+    metrics_positions(S->orig, pos, S->nframes, S->njoints, &rms, &mean);
+    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, motion_angle_rms(S->motion, &m));
+    S->panel[p].pos = pos;
+    motion_free(&m);
+    return 0;
+}
+
+/* The video's panels in config order, with their labels. */
+static int build_panels(show *S, const cfg *c, const mr_skel *asf, video_panel *vp,
+                        char (*labels)[160], mr_err *err)
+{
+    int ret;
+    for (int p = 0; p < c->video.npanels; p++) {
+        const cfg_panel *cp = &c->video.panels[p];
+        if (cp->method == CFG_PANEL_AMC) {
+            if ((ret = load_amc_panel(S, c, asf, cp, p, labels[p], sizeof labels[p], err)) < 0)
+                return ret;
+        } else if (cp->method < 0) {
+            snprintf(labels[p], sizeof labels[p], "original");
+            vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_ORIGINAL, .joints = S->orig };
+            continue;
+        } else {
+            const cfg_method *cm = &c->methods[cp->method];
+            if (!S->panel[p].pos)
+                return mr_err_set(err, MR_ECONFIG, c->path, cp->line,
+                                  "panel %d (%s) has no reconstruction of '%s'", p + 1, cm->id,
+                                  c->video.motion);
+            snprintf(labels[p], sizeof labels[p], "%s%s%s r=%d   %.2f cm  %.1f\u00b0",
+                     method_label(cm->type), strchr(cm->id, '.') ? " " : "",
+                     strchr(cm->id, '.') ? strchr(cm->id, '.') + 1 : "",
+                     S->panel[p].dim, S->panel[p].err, S->panel[p].ang);
+        }
+        vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON,
+                               .joints = S->panel[p].pos,
+                               .ghost = c->video.overlay ? S->orig : NULL };
+    }
+    return 0;
+}
+
+/* "07_01 (held out)": "held out" only when the space was learned without
+ * this motion. */
+static void video_title(const show *S, const cfg *c, char *title, size_t cap)
+{
+    int in_train = 0;
+    for (int i = 0; i < c->ntrain; i++)
+        in_train |= strcmp(c->train[i].path, S->motion->name) == 0 ||
+                    strcmp(c->train[i].stem, c->video.motion) == 0;
+    snprintf(title, cap, "%s (%s)", c->video.motion,
+             c->leave_one_out ? "held out in turn" : in_train ? "in the training set" : "held out");
+}
+
+/* The stills' 0-based frame numbers into stills, and when there are any the
+ * folder dir/stills and the file pattern "<dir>/stills/<video stem>_%d.png"
+ * (a new string) into *pattern. */
+static int stills_setup(const show *S, const cfg *c, const char *dir, int *stills,
+                        char **pattern, mr_err *err)
+{
+    int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
+    for (int i = 0; i < c->video.nstills; i++) {
+        if (c->video.stills[i] > nout)
+            return mr_err_set(err, MR_ERANGE, c->path, 0,
+                              "[video] stills: frame %d is past the video's last frame (%d)",
+                              c->video.stills[i], nout);
+        stills[i] = c->video.stills[i] - 1;
+    }
+    if (!c->video.nstills)
+        return 0;
+    char *stem = path_stem(c->video.file);
+    if (!stem)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    char rel[512];
+    snprintf(rel, sizeof rel, "stills/%s_%%d.png", stem);
+    free(stem);
+    *pattern = path_join(dir, rel);
+    char *sdir = path_join(dir, "stills");
+    int ret = *pattern && sdir ? fio_mkdirs(sdir, err)
+                               : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    free(sdir);
+    return ret;
+}
+
+int show_write_video(show *S, const cfg *c, const mr_skel *asf, const char *dir,
+                     FILE *progress, const volatile sig_atomic_t *cancel, mr_err *err)
+{
+    int n = c->video.npanels, ret = 0;
+    video_panel *vp = calloc((size_t)n, sizeof *vp);
+    char (*labels)[160] = calloc((size_t)n, sizeof *labels);
+    int *parent = malloc(sizeof(int) * (size_t)S->njoints);
+    int *stills = malloc(sizeof(int) * (size_t)(c->video.nstills + 1));
+    char *path = path_join(dir, c->video.file);
+    char *stills_pattern = NULL;
+    char title[256];
+    if (!vp || !labels || !parent || !stills || !path) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        goto fail;
+    }
+    for (int j = 0; j < S->njoints; j++)
+        parent[j] = S->skel->bones[j].parent;
+    if ((ret = build_panels(S, c, asf, vp, labels, err)) < 0)
+        goto fail;
+    video_title(S, c, title, sizeof title);
+    if ((ret = stills_setup(S, c, dir, stills, &stills_pattern, err)) < 0)
+        goto fail;
+    int head = skel_find_bone(S->skel, "head");
+    if (head < 0)
+        head = skel_find_bone(S->skel, "Head");
+    video_desc vd = {
+        .path = path, .width = c->video.width, .height = c->video.height,
+        .fps = c->video.fps, .src_fps = S->fps, .nframes = S->nframes, .njoints = S->njoints,
+        .parent = parent, .root_joint = 0, .head_joint = head,
+        .panels = vp, .npanels = n, .rows = c->video.rows, .cols = c->video.cols,
+        .title = title, .camera_fixed = c->video.camera_fixed, .camera_set = 1,
+        .azimuth_deg = c->video.azimuth, .elevation_deg = c->video.elevation,
+        .distance_cm = c->video.distance, .fov_deg = c->video.fov,
+        .crf = c->video.crf, .preset = c->video.preset, .threads = c->video.threads,
+        .no_antialias = !c->video.antialias,
+        .stills = stills, .nstills = c->video.nstills, .stills_pattern = stills_pattern,
+        .stills_number_base = 1,
+        .progress = progress ? on_progress : NULL, .progress_ud = progress,
+        .cancel = cancel,
+    };
+    ret = video_render(&vd, err);
+fail:
+    free(vp);
+    free(labels);
+    free(parent);
+    free(stills);
+    free(path);
+    free(stills_pattern);
+    return ret;
+}

@@ -1,0 +1,66 @@
+/* show: the motion the comparison video shows, the reconstructions of it
+ * that its panels ask for (collected while the folds run), and the video
+ * made from them: [video] file and its stills.
+ *
+ *     show s = {0};
+ *     if (show_init(&s, &cfg, motion, fps, &err) < 0) ...
+ *     ... for each reconstruction: show_take(&s, &cfg, name, method, rank, &recon);
+ *     show_write_video(&s, &cfg, asf_skel, dir, progress_log, cancel, &err);
+ *     show_free(&s);
+ *
+ * The show does not own the motion or the config: keep both alive as long.
+ * Errors: 0 or a negative MR_E* code with *err filled (MR_ECONFIG for a
+ * panel that cannot be shown, MR_ERANGE for a still past the last frame,
+ * the renderer's and encoder's errors).
+ */
+#ifndef MR_SHOW_H
+#define MR_SHOW_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "core/err.h"
+#include "app/cfg.h"
+#include "app/fold.h"
+#include "model/motion.h"
+
+/* One panel's reconstruction, once taken. */
+typedef struct show_panel {
+    double *pos;  /* joint positions (nframes x njoints x 3, cm), or NULL until taken */
+    double err;   /* position RMS (cm), for the label */
+    double ang;   /* angle RMS (degrees) */
+    int dim;      /* the dimension shown */
+} show_panel;
+
+typedef struct show {
+    const mr_motion *motion; /* the original shown motion */
+    const mr_skel *skel;
+    double fps;              /* its frame rate, the analysis rate */
+    int nframes, njoints;
+    double *orig;            /* nframes x njoints x 3, cm */
+    show_panel *panel;       /* one per config panel */
+    int npanels;
+} show;
+
+/* Sets up the show of motion m (the config's video motion) at frame rate
+ * fps: its original joint positions and one empty slot per panel. */
+int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err);
+
+/* Offers the reconstruction r of motion `motion` by config method `method`
+ * (fitted at rank components: a panel without a dim shows that one). Every
+ * panel of that method and dim still empty takes r's positions (r->pos
+ * becomes NULL) and errors. Nothing when the video is off or `motion` is not
+ * the shown one. */
+void show_take(show *s, const cfg *c, const char *motion, int method, int rank, fold_recon *r);
+
+/* Renders the video into dir: the original, the taken reconstructions and
+ * the `amc:` panels (read here, against asf, the [data] skeleton or NULL).
+ * progress: where the progress line goes, or NULL; cancel: as in
+ * pipeline_opts. */
+int show_write_video(show *s, const cfg *c, const mr_skel *asf, const char *dir,
+                     FILE *progress, const volatile sig_atomic_t *cancel, mr_err *err);
+
+/* Frees what the show holds and zeroes *s; a zeroed show is fine. */
+void show_free(show *s);
+
+#endif

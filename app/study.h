@@ -1,0 +1,29 @@
+/* study: the [study] mode: leave-one-motion-out over the training motions,
+ * for every encoding in [study] encodings: the baselines and every method
+ * (see app/study_fold.h), the (encoding, fold) pairs spread over [study]
+ * threads threads, then the summary and the tables and plots of
+ * app/study_table.h.
+ *
+ *     if (study_run(&cfg, &opts, dir, motions, n, &err) < 0) ... err.msg ...
+ *
+ * The result does not depend on the number of threads: each (encoding,
+ * fold) keeps its rows apart until all are done.
+ */
+#ifndef MR_STUDY_H
+#define MR_STUDY_H
+
+#include "core/err.h"
+#include "model/motion.h"
+#include "app/cfg.h"
+#include "app/pipeline.h"
+
+/* Runs the study over the n training motions (loaded and resampled) and
+ * writes study.csv, study.json, study_folds.csv and study_<encoding>.png
+ * into dir (which must exist). o: the run's options (log, progress,
+ * verbosity, cancel; NULL: none). Returns 0 or a negative MR_E* code with
+ * *err filled (MR_EINTR once o->cancel is set); no output is left under its
+ * final name on failure. */
+int study_run(const cfg *c, const pipeline_opts *o, const char *dir,
+              const mr_motion *const *motions, int n, mr_err *err);
+
+#endif
