@@ -1,6 +1,5 @@
 /* plot: see plot.h. */
 #include "render/plot.h"
-#include "render/encoder.h"
 #include "core/fileio.h"
 
 #include <cairo.h>
@@ -77,76 +76,101 @@ static void text_at(cairo_t *cr, const char *s, double x, double y, double ax, d
     cairo_show_text(cr, s);
 }
 
-int plot_png(const plot_desc *d, mr_err *err)
+/* The plot area in pixels (y down) with the axes mapped into it. */
+typedef struct chart {
+    axis ax, ay;
+    int W, H;
+    double fs;                   /* base font size, px */
+    double px0, px1, py0, py1;   /* the plot area */
+} chart;
+
+static double map_x(const chart *c, double v)
 {
-    int ret = 0;
-    cairo_surface_t *sf = NULL;
-    cairo_t *cr = NULL;
-    char *tmp = NULL;
-    if (!d || !d->path || !d->path[0] || !d->series || d->nseries < 1)
-        return mr_err_set(err, MR_EARG, NULL, 0, "plot_png: no path or no series");
-    int W = d->width ? d->width : 960, H = d->height ? d->height : 600;
-    if (W < 200 || H < 150 || W > 8192 || H > 8192)
-        return mr_err_set(err, MR_ERANGE, d->path, 0, "plot size %dx%d out of range (200x150 to 8192x8192)", W, H);
-    double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+    return c->px0 + (v - c->ax.lo) / (c->ax.hi - c->ax.lo) * (c->px1 - c->px0);
+}
+
+/* A tick's position on the y axis (log10 units for a log axis). */
+static double tick_y(const chart *c, double t)
+{
+    return c->py1 - (t - c->ay.lo) / (c->ay.hi - c->ay.lo) * (c->py1 - c->py0);
+}
+
+static double map_y(const chart *c, double v)
+{
+    return tick_y(c, c->ay.log ? log10(v) : v);
+}
+
+/* Whether point i of a series is drawn. */
+static int drawn(const plot_desc *d, const plot_series *ps, int i)
+{
+    return isfinite(ps->x[i]) && isfinite(ps->y[i]) && !(d->log_y && !(ps->y[i] > 0));
+}
+
+/* The range of the drawn points and their error bars: r = xlo, xhi, ylo,
+ * yhi; returns the number of points drawn, or MR_EARG for a series
+ * without values. */
+static int data_range(const plot_desc *d, double r[4], mr_err *err)
+{
     int npts = 0;
+    r[0] = r[2] = INFINITY;
+    r[1] = r[3] = -INFINITY;
     for (int s = 0; s < d->nseries; s++) {
         const plot_series *ps = &d->series[s];
         if (ps->n > 0 && (!ps->x || !ps->y))
             return mr_err_set(err, MR_EARG, d->path, 0, "plot series %d has no x or y values", s + 1);
         for (int i = 0; i < ps->n; i++) {
+            if (!drawn(d, ps, i)) continue;
             double x = ps->x[i], y = ps->y[i];
-            if (!isfinite(x) || !isfinite(y) || (d->log_y && !(y > 0))) continue;
-            xlo = fmin(xlo, x); xhi = fmax(xhi, x);
-            ylo = fmin(ylo, y); yhi = fmax(yhi, y);
+            r[0] = fmin(r[0], x); r[1] = fmax(r[1], x);
+            r[2] = fmin(r[2], y); r[3] = fmax(r[3], y);
             if (ps->yerr && isfinite(ps->yerr[i]) && ps->yerr[i] > 0) {
-                yhi = fmax(yhi, y + ps->yerr[i]);
-                if (!d->log_y || y - ps->yerr[i] > 0) ylo = fmin(ylo, y - ps->yerr[i]);
+                r[3] = fmax(r[3], y + ps->yerr[i]);
+                if (!d->log_y || y - ps->yerr[i] > 0) r[2] = fmin(r[2], y - ps->yerr[i]);
             }
             npts++;
         }
     }
-    if (!npts)
-        return mr_err_set(err, MR_ERANGE, d->path, 0, "plot has no finite point to draw%s",
-                          d->log_y ? " (a log axis needs y > 0)" : "");
-    axis ax = {0}, ay = {0};
-    linear_axis(&ax, xlo, xhi, 8);
-    if (d->log_y) log_axis(&ay, ylo, yhi);
-    else linear_axis(&ay, ylo >= 0 && ylo < 0.5 * yhi ? 0 : ylo, yhi, 6);
+    return npts;
+}
 
-    double fs = fmax(11, H / 600.0 * 14);     /* base font size, px */
+/* Ticks on both axes and the margins around the plot area. */
+static void chart_layout(const plot_desc *d, const double r[4], int W, int H, chart *c)
+{
+    *c = (chart){ .W = W, .H = H };
+    linear_axis(&c->ax, r[0], r[1], 8);
+    if (d->log_y) log_axis(&c->ay, r[2], r[3]);
+    else linear_axis(&c->ay, r[2] >= 0 && r[2] < 0.5 * r[3] ? 0 : r[2], r[3], 6);
+    double fs = c->fs = fmax(11, H / 600.0 * 14);
     double ml = 5.5 * fs, mr = 1.6 * fs, mt = (d->title ? 3.2 : 1.6) * fs, mb = 4.0 * fs;
-    double px0 = ml, px1 = W - mr, py0 = mt, py1 = H - mb;   /* plot area, y down */
-#define MAPX(v) (px0 + ((v) - ax.lo) / (ax.hi - ax.lo) * (px1 - px0))
-#define MAPY(v) (py1 - (((ay.log ? log10(v) : (v)) - ay.lo) / (ay.hi - ay.lo)) * (py1 - py0))
-#define TICKY(t) (py1 - ((t) - ay.lo) / (ay.hi - ay.lo) * (py1 - py0))
+    c->px0 = ml;
+    c->px1 = W - mr;
+    c->py0 = mt;
+    c->py1 = H - mb;
+}
 
-    sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-    cr = cairo_create(sf);
-    cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-
-    /* Grid and ticks. */
+/* Grid, ticks with their numbers, the frame, the axis labels and the title. */
+static void draw_axes(cairo_t *cr, const chart *c, const plot_desc *d)
+{
+    double fs = c->fs, px0 = c->px0, px1 = c->px1, py0 = c->py0, py1 = c->py1;
     char buf[64];
     cairo_set_line_width(cr, 1);
     cairo_set_font_size(cr, fs * 0.9);
-    for (int i = 0; i < ax.nticks; i++) {
-        double x = floor(MAPX(ax.ticks[i])) + 0.5;
+    for (int i = 0; i < c->ax.nticks; i++) {
+        double x = floor(map_x(c, c->ax.ticks[i])) + 0.5;
         cairo_set_source_rgb(cr, 0.90, 0.90, 0.92);
         cairo_move_to(cr, x, py0); cairo_line_to(cr, x, py1); cairo_stroke(cr);
         cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
         cairo_move_to(cr, x, py1); cairo_line_to(cr, x, py1 + 0.4 * fs); cairo_stroke(cr);
-        tick_label(&ax, ax.ticks[i], buf, sizeof buf);
+        tick_label(&c->ax, c->ax.ticks[i], buf, sizeof buf);
         text_at(cr, buf, x, py1 + 0.6 * fs, 0.5, 0);
     }
-    for (int i = 0; i < ay.nticks; i++) {
-        double y = floor(TICKY(ay.ticks[i])) + 0.5;
+    for (int i = 0; i < c->ay.nticks; i++) {
+        double y = floor(tick_y(c, c->ay.ticks[i])) + 0.5;
         cairo_set_source_rgb(cr, 0.90, 0.90, 0.92);
         cairo_move_to(cr, px0, y); cairo_line_to(cr, px1, y); cairo_stroke(cr);
         cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
         cairo_move_to(cr, px0 - 0.4 * fs, y); cairo_line_to(cr, px0, y); cairo_stroke(cr);
-        tick_label(&ay, ay.ticks[i], buf, sizeof buf);
+        tick_label(&c->ay, c->ay.ticks[i], buf, sizeof buf);
         cairo_text_extents_t te;
         cairo_text_extents(cr, buf, &te);
         cairo_move_to(cr, px0 - 0.6 * fs - te.x_advance, y + te.height / 2);
@@ -156,9 +180,8 @@ int plot_png(const plot_desc *d, mr_err *err)
     cairo_rectangle(cr, floor(px0) + 0.5, floor(py0) + 0.5, floor(px1 - px0), floor(py1 - py0));
     cairo_stroke(cr);
 
-    /* Axis labels and title. */
     cairo_set_font_size(cr, fs);
-    if (d->xlabel) text_at(cr, d->xlabel, (px0 + px1) / 2, H - 1.6 * fs, 0.5, 0);
+    if (d->xlabel) text_at(cr, d->xlabel, (px0 + px1) / 2, c->H - 1.6 * fs, 0.5, 0);
     if (d->ylabel) {
         cairo_save(cr);
         cairo_translate(cr, 1.2 * fs, (py0 + py1) / 2);
@@ -169,76 +192,96 @@ int plot_png(const plot_desc *d, mr_err *err)
     if (d->title) {
         cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
         cairo_set_font_size(cr, fs * 1.25);
-        text_at(cr, d->title, W / 2.0, 0.9 * fs, 0.5, 0);
+        text_at(cr, d->title, c->W / 2.0, 0.9 * fs, 0.5, 0);
         cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     }
+}
 
-    /* Series: lines with circle markers, clipped to the plot area. */
+static void set_series_colour(cairo_t *cr, int s)
+{
+    const double *c = PALETTE[s % NPAL];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+}
+
+/* Error bars of series s: y ± yerr with short caps. */
+static void draw_error_bars(cairo_t *cr, const chart *c, const plot_desc *d, int s)
+{
+    const plot_series *ps = &d->series[s];
+    set_series_colour(cr, s);
+    for (int i = 0; i < ps->n; i++) {
+        double x = ps->x[i], y = ps->y[i], e = ps->yerr[i];
+        if (!isfinite(x) || !isfinite(y) || !isfinite(e) || !(e > 0)) continue;
+        double lo = y - e, hi = y + e;
+        if (d->log_y && !(lo > 0)) lo = y;
+        double X = map_x(c, x), cap = c->fs * 0.35;
+        cairo_move_to(cr, X, map_y(c, lo)); cairo_line_to(cr, X, map_y(c, hi));
+        cairo_move_to(cr, X - cap, map_y(c, lo)); cairo_line_to(cr, X + cap, map_y(c, lo));
+        cairo_move_to(cr, X - cap, map_y(c, hi)); cairo_line_to(cr, X + cap, map_y(c, hi));
+    }
+    cairo_stroke(cr);
+}
+
+/* Every series: its line (broken at points not drawn) and error bars,
+ * clipped to the plot area, then its circle markers, unclipped so a point
+ * on the frame stays whole. */
+static void draw_series(cairo_t *cr, const chart *c, const plot_desc *d)
+{
     cairo_save(cr);
-    cairo_rectangle(cr, px0, py0, px1 - px0, py1 - py0);
+    cairo_rectangle(cr, c->px0, c->py0, c->px1 - c->px0, c->py1 - c->py0);
     cairo_clip(cr);
-    cairo_set_line_width(cr, fmax(1.5, fs / 7));
+    cairo_set_line_width(cr, fmax(1.5, c->fs / 7));
     cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
     for (int s = 0; s < d->nseries; s++) {
         const plot_series *ps = &d->series[s];
-        const double *c = PALETTE[s % NPAL];
-        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        set_series_colour(cr, s);
         int pen = 0;
         for (int i = 0; i < ps->n; i++) {
-            double x = ps->x[i], y = ps->y[i];
-            if (!isfinite(x) || !isfinite(y) || (d->log_y && !(y > 0))) { pen = 0; continue; }
-            if (pen) cairo_line_to(cr, MAPX(x), MAPY(y));
-            else cairo_move_to(cr, MAPX(x), MAPY(y));
+            if (!drawn(d, ps, i)) { pen = 0; continue; }
+            if (pen) cairo_line_to(cr, map_x(c, ps->x[i]), map_y(c, ps->y[i]));
+            else cairo_move_to(cr, map_x(c, ps->x[i]), map_y(c, ps->y[i]));
             pen = 1;
         }
         cairo_stroke(cr);
     }
-    /* Error bars: y ± yerr with short caps, in the series colour. */
-    cairo_set_line_width(cr, fmax(1.0, fs / 10));
+    cairo_set_line_width(cr, fmax(1.0, c->fs / 10));
+    for (int s = 0; s < d->nseries; s++)
+        if (d->series[s].yerr) draw_error_bars(cr, c, d, s);
+    cairo_restore(cr);
     for (int s = 0; s < d->nseries; s++) {
         const plot_series *ps = &d->series[s];
-        if (!ps->yerr) continue;
-        const double *c = PALETTE[s % NPAL];
-        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        set_series_colour(cr, s);
         for (int i = 0; i < ps->n; i++) {
-            double x = ps->x[i], y = ps->y[i], e = ps->yerr[i];
-            if (!isfinite(x) || !isfinite(y) || !isfinite(e) || !(e > 0)) continue;
-            double lo = y - e, hi = y + e;
-            if (d->log_y && !(lo > 0)) lo = y;
-            double X = MAPX(x), cap = fs * 0.35;
-            cairo_move_to(cr, X, MAPY(lo)); cairo_line_to(cr, X, MAPY(hi));
-            cairo_move_to(cr, X - cap, MAPY(lo)); cairo_line_to(cr, X + cap, MAPY(lo));
-            cairo_move_to(cr, X - cap, MAPY(hi)); cairo_line_to(cr, X + cap, MAPY(hi));
-        }
-        cairo_stroke(cr);
-    }
-    cairo_restore(cr);   /* markers unclipped: a point on the frame stays whole */
-    for (int s = 0; s < d->nseries; s++) {
-        const plot_series *ps = &d->series[s];
-        const double *c = PALETTE[s % NPAL];
-        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-        for (int i = 0; i < ps->n; i++) {
-            double x = ps->x[i], y = ps->y[i];
-            if (!isfinite(x) || !isfinite(y) || (d->log_y && !(y > 0))) continue;
+            if (!drawn(d, ps, i)) continue;
             cairo_new_sub_path(cr);
-            cairo_arc(cr, MAPX(x), MAPY(y), fs * 0.28, 0, 2 * M_PI);
+            cairo_arc(cr, map_x(c, ps->x[i]), map_y(c, ps->y[i]), c->fs * 0.28, 0, 2 * M_PI);
         }
         cairo_fill(cr);
     }
+}
 
-    /* Legend, top right inside the plot area. */
+/* Series s's legend entry: its name, or "series N". */
+static const char *series_name(const plot_desc *d, int s, char *buf, size_t n)
+{
+    if (d->series[s].name) return d->series[s].name;
+    snprintf(buf, n, "series %d", s + 1);
+    return buf;
+}
+
+/* The legend, top right inside the plot area: a line and marker in each
+ * series' colour before its name. */
+static void draw_legend(cairo_t *cr, const chart *c, const plot_desc *d)
+{
+    double fs = c->fs;
+    char nm[32];
     cairo_set_font_size(cr, fs * 0.9);
     double lw = 0;
     for (int s = 0; s < d->nseries; s++) {
-        char nm[32];
-        const char *name = d->series[s].name;
-        if (!name) { snprintf(nm, sizeof nm, "series %d", s + 1); name = nm; }
         cairo_text_extents_t te;
-        cairo_text_extents(cr, name, &te);
+        cairo_text_extents(cr, series_name(d, s, nm, sizeof nm), &te);
         lw = fmax(lw, te.x_advance);
     }
     double lh = fs * 1.4, bw = lw + 3.2 * fs, bh = lh * d->nseries + 0.6 * fs;
-    double bx = px1 - bw - 0.6 * fs, by = py0 + 0.6 * fs;
+    double bx = c->px1 - bw - 0.6 * fs, by = c->py0 + 0.6 * fs;
     cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
     cairo_rectangle(cr, bx, by, bw, bh);
     cairo_fill_preserve(cr);
@@ -246,12 +289,9 @@ int plot_png(const plot_desc *d, mr_err *err)
     cairo_set_line_width(cr, 1);
     cairo_stroke(cr);
     for (int s = 0; s < d->nseries; s++) {
-        char nm[32];
-        const char *name = d->series[s].name;
-        if (!name) { snprintf(nm, sizeof nm, "series %d", s + 1); name = nm; }
-        const double *c = PALETTE[s % NPAL];
+        const char *name = series_name(d, s, nm, sizeof nm);
         double y = by + 0.3 * fs + lh * (s + 0.5);
-        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        set_series_colour(cr, s);
         cairo_set_line_width(cr, fmax(1.5, fs / 7));
         cairo_move_to(cr, bx + 0.5 * fs, y); cairo_line_to(cr, bx + 2.1 * fs, y); cairo_stroke(cr);
         cairo_arc(cr, bx + 1.3 * fs, y, fs * 0.28, 0, 2 * M_PI);
@@ -262,33 +302,66 @@ int plot_png(const plot_desc *d, mr_err *err)
         cairo_move_to(cr, bx + 2.6 * fs, y + te.height / 2 - (te.height + te.y_bearing));
         cairo_show_text(cr, name);
     }
-#undef MAPX
-#undef MAPY
-#undef TICKY
-    cairo_surface_flush(sf);
-    if (cairo_status(cr) != CAIRO_STATUS_SUCCESS) {
-        ret = mr_err_set(err, MR_EFONT, d->path, 0, "cairo: %s", cairo_status_to_string(cairo_status(cr)));
+}
+
+/* Writes the surface under a temporary name and renames it into place. */
+static int write_png(cairo_surface_t *sf, const char *path, mr_err *err)
+{
+    int ret = 0;
+    size_t tn = strlen(path) + 64;
+    char *tmp = malloc(tn);
+    if (!tmp) return mr_err_set(err, MR_ENOMEM, NULL, 0, "plot: out of memory");
+    if (fio_temp_name(path, tmp, tn) < 0) {
+        ret = mr_err_set(err, MR_EARG, path, 0, "cannot form a temporary name");
         goto fail;
     }
-    size_t tn = strlen(d->path) + 64;
-    tmp = malloc(tn);
-    if (!tmp) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "plot: out of memory"); goto fail; }
-    if (fio_temp_name(d->path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name"); goto fail; }
     cairo_status_t st = cairo_surface_write_to_png(sf, tmp);
     if (st != CAIRO_STATUS_SUCCESS) {
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot write the plot: %s", cairo_status_to_string(st));
+        ret = mr_err_set(err, MR_EIO, path, 0, "cannot write the plot: %s", cairo_status_to_string(st));
         goto fail;
     }
-    if (rename(tmp, d->path) != 0) {
+    if (rename(tmp, path) != 0) {
         int e = errno;
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot rename the plot into place: %s", strerror(e));
-        goto fail;
+        ret = mr_err_set(err, MR_EIO, path, 0, "cannot rename the plot into place: %s", strerror(e));
     }
 fail:
-    if (cr) cairo_destroy(cr);
-    if (sf) cairo_surface_destroy(sf);
     free(tmp);
+    return ret;
+}
+
+int plot_png(const plot_desc *d, mr_err *err)
+{
+    int ret = 0;
+    if (!d || !d->path || !d->path[0] || !d->series || d->nseries < 1)
+        return mr_err_set(err, MR_EARG, NULL, 0, "plot_png: no path or no series");
+    int W = d->width ? d->width : 960, H = d->height ? d->height : 600;
+    if (W < 200 || H < 150 || W > 8192 || H > 8192)
+        return mr_err_set(err, MR_ERANGE, d->path, 0, "plot size %dx%d out of range (200x150 to 8192x8192)", W, H);
+    double r[4];
+    int npts = data_range(d, r, err);
+    if (npts < 0) return npts;
+    if (!npts)
+        return mr_err_set(err, MR_ERANGE, d->path, 0, "plot has no finite point to draw%s",
+                          d->log_y ? " (a log axis needs y > 0)" : "");
+    chart c;
+    chart_layout(d, r, W, H, &c);
+
+    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+    cairo_t *cr = cairo_create(sf);
+    cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    draw_axes(cr, &c, d);
+    draw_series(cr, &c, d);
+    draw_legend(cr, &c, d);
+    cairo_surface_flush(sf);
+    if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)
+        ret = mr_err_set(err, MR_EFONT, d->path, 0, "cairo: %s", cairo_status_to_string(cairo_status(cr)));
+    else
+        ret = write_png(sf, d->path, err);
+    cairo_destroy(cr);
+    cairo_surface_destroy(sf);
     return ret;
 }

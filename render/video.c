@@ -6,7 +6,7 @@
 #include "render/floor.h"
 #include "render/gl.h"
 #include "render/layout.h"
-#include "render/png.h"
+#include "render/pngw.h"
 #include "render/scene.h"
 #include "render/text.h"
 #include "core/clock.h"
@@ -733,7 +733,7 @@ int video_render(const video_desc *d, mr_err *err)
                                  sizeof name - 1);
                 goto fail;
             }
-            if ((ret = png_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
+            if ((ret = pngw_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
         }
         /* The colour conversion (swscale, ~2.5 ms a frame at 1280x720) on
          * this thread, off the encoder's: the encode thread's time per

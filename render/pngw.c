@@ -1,6 +1,5 @@
-/* png: see png.h. */
-#include "render/png.h"
-#include "render/encoder.h"
+/* pngw: see pngw.h. */
+#include "render/pngw.h"
 #include "core/fileio.h"
 
 #include <png.h>
@@ -11,14 +10,14 @@
 
 /* libpng reports errors by longjmp; the writer below keeps everything it
  * must free in one struct so the jump target can release it. */
-typedef struct pngw {
+typedef struct writer {
     FILE *f;
     png_structp png;
     png_infop info;
     png_bytep *rows;
-} pngw;
+} writer;
 
-static int write_file(pngw *w, const uint8_t *pixels, int width, int height,
+static int write_file(writer *w, const uint8_t *pixels, int width, int height,
                       int bottom_up)
 {
     if (setjmp(png_jmpbuf(w->png)))
@@ -45,14 +44,14 @@ static int write_file(pngw *w, const uint8_t *pixels, int width, int height,
     return 0;
 }
 
-int png_write_bgra(const char *path, const uint8_t *pixels, int width, int height,
-                   int bottom_up, mr_err *err)
+int pngw_write_bgra(const char *path, const uint8_t *pixels, int width, int height,
+                    int bottom_up, mr_err *err)
 {
     int ret = 0;
     char *tmp = NULL;
-    pngw w = {0};
+    writer w = {0};
     if (!path || !path[0] || !pixels || width < 1 || height < 1)
-        return mr_err_set(err, MR_EARG, NULL, 0, "png_write_bgra: invalid arguments");
+        return mr_err_set(err, MR_EARG, NULL, 0, "pngw_write_bgra: invalid arguments");
     size_t tn = strlen(path) + 64;
     tmp = malloc(tn);
     w.rows = malloc(sizeof *w.rows * (size_t)height);
