@@ -2,8 +2,10 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "render/scene.h"
 #include "render/gl.h"
+#include "core/vec.h"
 
 #include <GL/gl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -23,13 +25,19 @@ typedef struct capsule { double key; ivtx v[4]; } capsule;
 
 struct scene {
     vtx *v;                 /* vertices being built (the GL shadow layer's blobs) */
-    size_t n, cap;
+    size_t n;
+    int vcap;               /* capacities: elements, as vec_reserve keeps them */
     GLuint *ix;             /* triangle indices into v */
-    size_t ni, icap;
+    size_t ni;
+    int icap;
     ivtx *q;                /* impostor quads being built, 4 vertices each */
-    size_t nq, qcap;        /* quads */
-    GLuint *qix;            /* 6 indices per quad, for the largest qcap so far */
-    capsule *caps;          /* qcap entries: one figure's quads before sorting */
+    size_t nq;              /* quads */
+    int qcap;               /* vertices */
+    GLuint *qix;            /* 6 indices per quad, filled for the first nqix quads */
+    int qixcap;
+    size_t nqix;
+    capsule *caps;          /* one figure's quads before sorting */
+    int capcap;
     size_t ncaps;
 };
 
@@ -38,23 +46,9 @@ struct scene {
 /* Room for more vertices and more_ix indices. */
 static int reserve(scene *s, size_t more, size_t more_ix)
 {
-    if (s->n + more > s->cap) {
-        size_t cap = s->cap ? s->cap : 4096;
-        while (cap < s->n + more) cap *= 2;
-        vtx *nv = realloc(s->v, cap * sizeof *nv);
-        if (!nv) return -1;
-        s->v = nv;
-        s->cap = cap;
-    }
-    if (s->ni + more_ix > s->icap) {
-        size_t cap = s->icap ? s->icap : 8192;
-        while (cap < s->ni + more_ix) cap *= 2;
-        GLuint *ni = realloc(s->ix, cap * sizeof *ni);
-        if (!ni) return -1;
-        s->ix = ni;
-        s->icap = cap;
-    }
-    return 0;
+    if (s->n + more > INT_MAX || s->ni + more_ix > INT_MAX) return -1;
+    if (vec_reserve(&s->v, &s->vcap, (int)(s->n + more), sizeof *s->v) < 0) return -1;
+    return vec_reserve(&s->ix, &s->icap, (int)(s->ni + more_ix), sizeof *s->ix);
 }
 
 static inline void tri(scene *s, size_t a, size_t b, size_t c)
@@ -184,26 +178,19 @@ static int imp_program(mr_err *err)
     return 0;
 }
 
-/* Room for more quads (and their indices). */
+/* Room for more quads (and their indices, two triangles each). */
 static int reserve_quads(scene *s, size_t more)
 {
-    if (s->nq + more <= s->qcap) return 0;
-    size_t cap = s->qcap ? s->qcap : 256;
-    while (cap < s->nq + more) cap *= 2;
-    ivtx *nq = realloc(s->q, cap * 4 * sizeof *nq);
-    if (!nq) return -1;
-    s->q = nq;
-    GLuint *ni = realloc(s->qix, cap * 6 * sizeof *ni);
-    if (!ni) return -1;
-    s->qix = ni;
-    for (size_t i = s->qcap; i < cap; i++) {
+    if (s->nq + more > INT_MAX / 6) return -1;
+    int need = (int)(s->nq + more);
+    if (vec_reserve(&s->q, &s->qcap, 4 * need, sizeof *s->q) < 0 ||
+        vec_reserve(&s->qix, &s->qixcap, 6 * need, sizeof *s->qix) < 0 ||
+        vec_reserve(&s->caps, &s->capcap, need, sizeof *s->caps) < 0)
+        return -1;
+    for (; s->nqix < (size_t)need; s->nqix++) {
         static const GLuint t[6] = { 0, 1, 2, 0, 2, 3 };
-        for (int k = 0; k < 6; k++) ni[6 * i + k] = (GLuint)(4 * i + t[k]);
+        for (int k = 0; k < 6; k++) s->qix[6 * s->nqix + k] = (GLuint)(4 * s->nqix + t[k]);
     }
-    capsule *nc = realloc(s->caps, cap * sizeof *nc);
-    if (!nc) return -1;
-    s->caps = nc;
-    s->qcap = cap;
     return 0;
 }
 
