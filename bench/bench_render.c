@@ -91,7 +91,8 @@ static double encode_alone(const char *path, const unsigned char *frames, int no
     enc *e = NULL;
     size_t fsz = (size_t)W * H * 4;
     double t0 = now(), c0 = cpu_now();
-    if (enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 30 }, &e, &err) < 0) {
+    if (enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 30, .crf = 23,
+                              .preset = "veryfast", .threads = 2 }, &e, &err) < 0) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
@@ -190,7 +191,8 @@ int main(void)
                      .head_joint = skel_find_bone(s, "head"), .panels = panels, .npanels = NPANELS,
                      .title = "bench: 07 walks, 6 panels",
                      /* the camera of configs/walk_study.ini */
-                     .camera_set = 1, .azimuth_deg = 30, .elevation_deg = 12, .fov_deg = 35 };
+                     .camera_set = 1, .azimuth_deg = 30, .elevation_deg = 12, .fov_deg = 35,
+                     .crf = 23, .preset = "veryfast", .threads = 2 };
     int nout = video_output_frames(nsrc, 120, 30);
     size_t fsz = (size_t)W * H * 4;
     unsigned char *frames = malloc(fsz * (size_t)nout);

@@ -34,19 +34,136 @@ static int av_fail(mr_err *err, int code, int averr, const char *what, const cha
     return mr_err_set(err, code, path, 0, "%s: %s", what, av_err2str(averr));
 }
 
-int enc_open(const enc_desc *d, enc **out, mr_err *err)
+/* A required field the descriptor left at 0 or NULL. */
+static int unset(mr_err *err, const char *path, const char *field, const char *what)
 {
-    int ret = 0, r;
-    AVDictionary *opts = NULL;
-    enc *e = NULL;
-    if (!d || !d->path || !d->path[0] || !out)
+    return mr_err_set(err, MR_EARG, path, 0, "encoder: %s is not set (%s)", field, what);
+}
+
+/* Every field must be filled in (the config does it); nothing defaults here. */
+static int check_desc(const enc_desc *d, mr_err *err)
+{
+    if (!d || !d->path || !d->path[0])
         return mr_err_set(err, MR_EARG, NULL, 0, "enc_open: no output path");
+    if (!d->width || !d->height)
+        return unset(err, d->path, d->width ? "height" : "width", "pixels, even, at least 16");
     if (d->width < 16 || d->height < 16 || (d->width & 1) || (d->height & 1))
         return mr_err_set(err, MR_ERANGE, d->path, 0,
                           "video size %dx%d: width and height must be even and at least 16 (yuv420p halves them)",
                           d->width, d->height);
-    double fps = d->fps > 0 ? d->fps : 30;
-    e = calloc(1, sizeof *e);
+    if (d->fps == 0) return unset(err, d->path, "fps", "output frames per second");
+    if (d->crf == 0) return unset(err, d->path, "crf", "x264 constant rate factor, 1 to 51");
+    if (!d->preset) return unset(err, d->path, "preset", "an x264 preset such as veryfast");
+    if (d->threads == 0) return unset(err, d->path, "threads", "a fixed count, so output is reproducible");
+    if (!(d->fps > 0) || d->crf < 0 || d->threads < 0)
+        return mr_err_set(err, MR_ERANGE, d->path, 0, "encoder: fps %g, crf %d, threads %d: each must be positive",
+                          d->fps, d->crf, d->threads);
+    /* x264 reports an unknown preset on stderr by itself before libavcodec
+     * hooks its logger, so check the name here. */
+    for (int i = 0; enc_presets[i]; i++)
+        if (!strcmp(d->preset, enc_presets[i])) return 0;
+    return mr_err_set(err, MR_ECONFIG, NULL, 0,
+                      "x264 preset '%s' is unknown (ultrafast, superfast, veryfast, faster, fast, "
+                      "medium, slow, slower, veryslow, placebo)", d->preset);
+}
+
+/* The MP4 muxer on the temporary file, its one video stream and the
+ * libx264 context (mux.c's add_stream): size, rate, pixel format, slice
+ * threads and the BT.601 limited-range tags. */
+static int add_stream(enc *e, const enc_desc *d, const AVCodec **codec, mr_err *err)
+{
+    int r;
+    *codec = avcodec_find_encoder_by_name("libx264");
+    if (!*codec) return mr_err_set(err, MR_EAV, NULL, 0, "libx264 encoder not available in libavcodec");
+    if ((r = avformat_alloc_output_context2(&e->oc, NULL, "mp4", e->tmp)) < 0 || !e->oc)
+        return av_fail(err, MR_EAV, r, "cannot create an MP4 muxer", d->path);
+    e->st = avformat_new_stream(e->oc, NULL);
+    e->c = avcodec_alloc_context3(*codec);
+    e->pkt = av_packet_alloc();
+    if (!e->st || !e->c || !e->pkt) return mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory");
+
+    AVRational rate = av_d2q(d->fps, 100000);
+    AVCodecContext *c = e->c;
+    c->width = d->width;
+    c->height = d->height;
+    c->pix_fmt = AV_PIX_FMT_YUV420P;
+    c->time_base = av_inv_q(rate);
+    c->framerate = rate;
+    c->sample_aspect_ratio = (AVRational){ 1, 1 };
+    c->thread_count = d->threads;
+    /* Slice threads, not x264's default frame threads: with frame threads
+     * and its threaded lookahead, x264 0.164 wrote different bytes for the
+     * same frames from run to run (3 outcomes in 12 runs at 320x180), and
+     * they hold frames in flight, which a 79-frame video pays for twice. */
+    c->thread_type = FF_THREAD_SLICE;
+    c->color_range = AVCOL_RANGE_MPEG;
+    c->colorspace = AVCOL_SPC_SMPTE170M;
+    c->color_primaries = AVCOL_PRI_SMPTE170M;
+    c->color_trc = AVCOL_TRC_SMPTE170M;
+    if (e->oc->oformat->flags & AVFMT_GLOBALHEADER)
+        c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    return 0;
+}
+
+/* Opens libx264 with the preset and crf, copies its parameters to the
+ * stream, and makes the frame and the BGRA → yuv420p converter (mux.c's
+ * open_video). */
+static int open_video(enc *e, const enc_desc *d, const AVCodec *codec, mr_err *err)
+{
+    int r;
+    AVCodecContext *c = e->c;
+    if ((r = av_opt_set(c->priv_data, "preset", d->preset, 0)) < 0)
+        return mr_err_set(err, MR_ECONFIG, NULL, 0, "x264 preset '%s': %s", d->preset, av_err2str(r));
+    char crf[16];
+    snprintf(crf, sizeof crf, "%d", d->crf);
+    if ((r = av_opt_set(c->priv_data, "crf", crf, 0)) < 0)
+        return av_fail(err, MR_ECONFIG, r, "x264 crf", NULL);
+    if ((r = avcodec_open2(c, codec, NULL)) < 0)
+        return av_fail(err, MR_EAV, r, "cannot open libx264", NULL);
+    if ((r = avcodec_parameters_from_context(e->st->codecpar, c)) < 0)
+        return av_fail(err, MR_EAV, r, "codec parameters", NULL);
+    e->st->time_base = c->time_base;
+    e->st->avg_frame_rate = c->framerate;
+
+    if (!(e->frame = av_frame_alloc())) return mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory");
+    e->frame->format = AV_PIX_FMT_YUV420P;
+    e->frame->width = d->width;
+    e->frame->height = d->height;
+    if ((r = av_frame_get_buffer(e->frame, 0)) < 0)
+        return av_fail(err, MR_ENOMEM, r, "frame buffer", NULL);
+    e->sws = sws_getContext(d->width, d->height, AV_PIX_FMT_BGRA, d->width, d->height,
+                            AV_PIX_FMT_YUV420P, SWS_BILINEAR, NULL, NULL, NULL);
+    if (!e->sws) return mr_err_set(err, MR_EAV, NULL, 0, "cannot create the swscale context");
+    /* Source full-range RGB, destination BT.601 limited range, as tagged. */
+    sws_setColorspaceDetails(e->sws, sws_getCoefficients(SWS_CS_ITU601), 1,
+                             sws_getCoefficients(SWS_CS_ITU601), 0, 0, 1 << 16, 1 << 16);
+    return 0;
+}
+
+/* Opens the temporary file and writes the MP4 header (+faststart: the
+ * trailer moves the index to the front). */
+static int open_io(enc *e, mr_err *err)
+{
+    int r;
+    if ((r = avio_open(&e->oc->pb, e->tmp, AVIO_FLAG_WRITE)) < 0)
+        return mr_err_set(err, MR_EIO, e->path, 0, "cannot write the video: %s", av_err2str(r));
+    e->opened_io = 1;
+    AVDictionary *opts = NULL;
+    av_dict_set(&opts, "movflags", "+faststart", 0);
+    r = avformat_write_header(e->oc, &opts);
+    av_dict_free(&opts);
+    if (r < 0) return av_fail(err, MR_EAV, r, "cannot write the MP4 header", e->path);
+    e->header = 1;
+    return 0;
+}
+
+int enc_open(const enc_desc *d, enc **out, mr_err *err)
+{
+    int ret;
+    const AVCodec *codec = NULL;
+    if (!out) return mr_err_set(err, MR_EARG, NULL, 0, "enc_open: no output path");
+    if ((ret = check_desc(d, err)) < 0) return ret;
+    enc *e = calloc(1, sizeof *e);
     if (!e) return mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory");
     e->width = d->width;
     e->height = d->height;
@@ -59,106 +176,15 @@ int enc_open(const enc_desc *d, enc **out, mr_err *err)
         ret = mr_err_set(err, MR_EARG, d->path, 0, "cannot form a temporary name");
         goto fail;
     }
-
     /* Library code never prints: silence libav's and x264's informational
      * logging unless the program chose a level of its own. */
     if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_QUIET);
-
-    const AVCodec *codec = avcodec_find_encoder_by_name("libx264");
-    if (!codec) { ret = mr_err_set(err, MR_EAV, NULL, 0, "libx264 encoder not available in libavcodec"); goto fail; }
-    if ((r = avformat_alloc_output_context2(&e->oc, NULL, "mp4", e->tmp)) < 0 || !e->oc) {
-        ret = av_fail(err, MR_EAV, r, "cannot create an MP4 muxer", d->path);
+    if ((ret = add_stream(e, d, &codec, err)) < 0 || (ret = open_video(e, d, codec, err)) < 0 ||
+        (ret = open_io(e, err)) < 0)
         goto fail;
-    }
-    e->st = avformat_new_stream(e->oc, NULL);
-    e->c = avcodec_alloc_context3(codec);
-    e->frame = av_frame_alloc();
-    e->pkt = av_packet_alloc();
-    if (!e->st || !e->c || !e->frame || !e->pkt) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "enc_open: out of memory"); goto fail; }
-
-    AVRational rate = av_d2q(fps, 100000);
-    AVCodecContext *c = e->c;
-    c->width = d->width;
-    c->height = d->height;
-    c->pix_fmt = AV_PIX_FMT_YUV420P;
-    c->time_base = av_inv_q(rate);
-    c->framerate = rate;
-    c->sample_aspect_ratio = (AVRational){ 1, 1 };
-    c->thread_count = d->threads > 0 ? d->threads : 2;
-    /* Slice threads, not x264's default frame threads: with frame threads
-     * and its threaded lookahead, x264 0.164 wrote different bytes for the
-     * same frames from run to run (3 outcomes in 12 runs at 320x180), and
-     * they hold frames in flight, which a 79-frame video pays for twice. */
-    c->thread_type = FF_THREAD_SLICE;
-    c->color_range = AVCOL_RANGE_MPEG;
-    c->colorspace = AVCOL_SPC_SMPTE170M;
-    c->color_primaries = AVCOL_PRI_SMPTE170M;
-    c->color_trc = AVCOL_TRC_SMPTE170M;
-    if (e->oc->oformat->flags & AVFMT_GLOBALHEADER)
-        c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    char crf[16];
-    snprintf(crf, sizeof crf, "%d", d->crf > 0 ? d->crf : 23);
-    /* x264 reports an unknown preset on stderr by itself before libavcodec
-     * hooks its logger, so check the name here. */
-    const char *preset = d->preset ? d->preset : "veryfast";
-    int known = 0;
-    for (int i = 0; enc_presets[i]; i++) known |= !strcmp(preset, enc_presets[i]);
-    if (!known) {
-        ret = mr_err_set(err, MR_ECONFIG, NULL, 0,
-                         "x264 preset '%s' is unknown (ultrafast, superfast, veryfast, faster, fast, "
-                         "medium, slow, slower, veryslow, placebo)", preset);
-        goto fail;
-    }
-    if ((r = av_opt_set(c->priv_data, "preset", preset, 0)) < 0) {
-        ret = mr_err_set(err, MR_ECONFIG, NULL, 0, "x264 preset '%s': %s",
-                         d->preset ? d->preset : "veryfast", av_err2str(r));
-        goto fail;
-    }
-    if ((r = av_opt_set(c->priv_data, "crf", crf, 0)) < 0) {
-        ret = av_fail(err, MR_ECONFIG, r, "x264 crf", NULL);
-        goto fail;
-    }
-    if ((r = avcodec_open2(c, codec, NULL)) < 0) {
-        ret = av_fail(err, MR_EAV, r, "cannot open libx264", NULL);
-        goto fail;
-    }
-    if ((r = avcodec_parameters_from_context(e->st->codecpar, c)) < 0) {
-        ret = av_fail(err, MR_EAV, r, "codec parameters", NULL);
-        goto fail;
-    }
-    e->st->time_base = c->time_base;
-    e->st->avg_frame_rate = rate;
-
-    e->frame->format = AV_PIX_FMT_YUV420P;
-    e->frame->width = d->width;
-    e->frame->height = d->height;
-    if ((r = av_frame_get_buffer(e->frame, 0)) < 0) {
-        ret = av_fail(err, MR_ENOMEM, r, "frame buffer", NULL);
-        goto fail;
-    }
-    e->sws = sws_getContext(d->width, d->height, AV_PIX_FMT_BGRA, d->width, d->height,
-                            AV_PIX_FMT_YUV420P, SWS_BILINEAR, NULL, NULL, NULL);
-    if (!e->sws) { ret = mr_err_set(err, MR_EAV, NULL, 0, "cannot create the swscale context"); goto fail; }
-    /* Source full-range RGB, destination BT.601 limited range, as tagged. */
-    sws_setColorspaceDetails(e->sws, sws_getCoefficients(SWS_CS_ITU601), 1,
-                             sws_getCoefficients(SWS_CS_ITU601), 0, 0, 1 << 16, 1 << 16);
-
-    if ((r = avio_open(&e->oc->pb, e->tmp, AVIO_FLAG_WRITE)) < 0) {
-        ret = mr_err_set(err, MR_EIO, d->path, 0, "cannot write the video: %s", av_err2str(r));
-        goto fail;
-    }
-    e->opened_io = 1;
-    av_dict_set(&opts, "movflags", "+faststart", 0);
-    if ((r = avformat_write_header(e->oc, &opts)) < 0) {
-        ret = av_fail(err, MR_EAV, r, "cannot write the MP4 header", d->path);
-        goto fail;
-    }
-    e->header = 1;
-    av_dict_free(&opts);
     *out = e;
     return 0;
 fail:
-    av_dict_free(&opts);
     enc_close(&e);
     return ret;
 }

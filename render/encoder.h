@@ -1,8 +1,9 @@
 /* encoder: BGRA frames in, H.264 (libx264) in an MP4 out, written atomically.
  *
  *     enc *e = NULL;
- *     if (enc_open(&(enc_desc){ .path = "out/a.mp4", .width = 1280, .height = 720,
- *                               .fps = 30 }, &e, &err) < 0) goto fail;
+ *     if (enc_open(&(enc_desc){ .path = "out/a.mp4", .width = 1280, .height = 720, .fps = 30,
+ *                               .crf = 23, .preset = "veryfast", .threads = 2 }, &e, &err) < 0)
+ *         goto fail;
  *     for each frame: enc_write_bgra(e, pixels, &err);  // rows bottom-up
  *       (or, converting on another thread: enc_convert(e, pixels, f, &err)
  *        there, enc_write_frame(e, f, &err) here; see enc_frame)
@@ -28,13 +29,16 @@
 #include <stdint.h>
 #include "core/err.h"
 
+/* Every field is required: the encoder has no defaults of its own (the
+ * config's [video] section supplies them). A field left 0 or NULL is
+ * MR_EARG, naming the field. */
 typedef struct enc_desc {
     const char *path;     /* final MP4 path */
-    int width, height;    /* even, ≥ 16 */
-    double fps;           /* > 0; 0 → 30 */
-    int crf;              /* 0 → 23 */
-    const char *preset;   /* NULL → "veryfast" */
-    int threads;          /* 0 → 2 */
+    int width, height;    /* pixels, even, ≥ 16 */
+    double fps;           /* output frames per second, > 0; the stream's time base is 1/fps */
+    int crf;              /* x264 constant rate factor, ≥ 1 (the config allows 1..51) */
+    const char *preset;   /* one of enc_presets, e.g. "veryfast" */
+    int threads;          /* x264 slice threads, ≥ 1: a fixed count, since x264's bytes depend on it */
 } enc_desc;
 
 typedef struct enc enc;
@@ -43,9 +47,11 @@ typedef struct enc enc;
  * (and the config's [video] preset) may take. */
 extern const char *const enc_presets[];
 
-/* Opens the encoder and the temporary output. Returns 0, MR_ERANGE for odd or
- * too small sizes, MR_EARG for a NULL path, MR_EIO when the temporary file
- * cannot be created, MR_EAV for libav failures (message via av_err2str). */
+/* Opens the encoder and the temporary output. Returns 0, MR_EARG for a NULL
+ * desc or path or a required field left unset, MR_ERANGE for odd or too
+ * small sizes and negative fps / crf / threads, MR_ECONFIG for an unknown
+ * preset, MR_EIO when the temporary file cannot be created, MR_EAV for
+ * libav failures (message via av_err2str). On failure *out is untouched. */
 int enc_open(const enc_desc *d, enc **out, mr_err *err);
 
 /* Converts and encodes one frame. Returns 0 or MR_EAV / MR_EIO. */

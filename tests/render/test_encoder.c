@@ -12,6 +12,13 @@
 
 #include <unistd.h>
 
+/* A complete descriptor, as the config fills it: the encoder has no defaults. */
+static enc_desc full(const char *path, int w, int h)
+{
+    return (enc_desc){ .path = path, .width = w, .height = h, .fps = 30, .crf = 23,
+                       .preset = "veryfast", .threads = 2 };
+}
+
 /* Bottom-up BGRA: rows at the END of the buffer are the TOP of the picture. */
 static void fill(uint8_t *b, int w, int h, int k)
 {
@@ -37,7 +44,9 @@ static void roundtrip(int W)
     uint8_t *b = malloc((size_t)W * H * 4);
     enc *e = NULL;
     mr_err err = {0};
-    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 25 }, &e, &err), 0);
+    enc_desc d = full(path, W, H);
+    d.fps = 25;
+    assert_int_equal(enc_open(&d, &e, &err), 0);
     char tmp[600];
     assert_int_equal(fio_temp_name(path, tmp, sizeof tmp), 0);
     assert_true(file_exists(tmp));
@@ -93,7 +102,8 @@ static void test_convert_then_write(void **state)
     uint8_t *b = malloc((size_t)W * H * 4);
     mr_err err = {0};
     enc *e = NULL;
-    assert_int_equal(enc_open(&(enc_desc){ .path = pa, .width = W, .height = H }, &e, &err), 0);
+    enc_desc da = full(pa, W, H), db = full(pb, W, H);
+    assert_int_equal(enc_open(&da, &e, &err), 0);
     for (int k = 0; k < N; k++) {
         fill(b, W, H, k);
         assert_int_equal(enc_write_bgra(e, b, &err), 0);
@@ -101,7 +111,7 @@ static void test_convert_then_write(void **state)
     assert_int_equal(enc_finish(e, &err), 0);
     enc_close(&e);
 
-    assert_int_equal(enc_open(&(enc_desc){ .path = pb, .width = W, .height = H }, &e, &err), 0);
+    assert_int_equal(enc_open(&db, &e, &err), 0);
     enc_frame *f[2] = { NULL, NULL };
     assert_int_equal(enc_frame_alloc(e, &f[0], &err), 0);
     assert_int_equal(enc_frame_alloc(e, &f[1], &err), 0);
@@ -135,7 +145,8 @@ static void test_close_without_finish_removes_temp(void **state)
     enc *e = NULL;
     mr_err err = {0};
     uint8_t b[32 * 32 * 4] = {0};
-    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32 }, &e, &err), 0);
+    enc_desc d = full(path, 32, 32);
+    assert_int_equal(enc_open(&d, &e, &err), 0);
     assert_int_equal(enc_write_bgra(e, b, &err), 0);
     fio_temp_name(path, tmp, sizeof tmp);
     assert_true(file_exists(tmp));
@@ -153,18 +164,57 @@ static void test_errors(void **state)
     mr_err err = {0};
     char path[512];
     snprintf(path, sizeof path, "%s/enc_err.mp4", tmpdir());
-    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 33, .height = 32 }, &e, &err), MR_ERANGE);
+    enc_desc d = full(path, 33, 32);
+    assert_int_equal(enc_open(&d, &e, &err), MR_ERANGE);
     assert_non_null(strstr(err.msg, "33x32"));
     assert_null(e);
-    assert_int_equal(enc_open(&(enc_desc){ .width = 32, .height = 32 }, &e, &err), MR_EARG);
-    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32, .preset = "warp9" }, &e, &err), MR_ECONFIG);
+    d = full(NULL, 32, 32);
+    assert_int_equal(enc_open(&d, &e, &err), MR_EARG);
+    d = full(path, 32, 32);
+    d.preset = "warp9";
+    assert_int_equal(enc_open(&d, &e, &err), MR_ECONFIG);
     assert_non_null(strstr(err.msg, "warp9"));
     snprintf(path, sizeof path, "%s/missing-dir/enc.mp4", tmpdir());
-    assert_int_equal(enc_open(&(enc_desc){ .path = path, .width = 32, .height = 32 }, &e, &err), MR_EIO);
+    d = full(path, 32, 32);
+    assert_int_equal(enc_open(&d, &e, &err), MR_EIO);
     assert_non_null(strstr(err.msg, "missing-dir/enc.mp4"));
     assert_false(file_exists(path));
 }
 
+/* No defaults: a field left 0 or NULL is MR_EARG naming it, and nothing
+ * is written. */
+static void test_unset_fields(void **state)
+{
+    (void)state;
+    char path[512], tmp[600];
+    snprintf(path, sizeof path, "%s/enc_unset.mp4", tmpdir());
+    fio_temp_name(path, tmp, sizeof tmp);
+    static const char *const fields[] = { "width", "height", "fps", "crf", "preset", "threads" };
+    for (int i = 0; i < 6; i++) {
+        enc_desc d = full(path, 32, 32);
+        switch (i) {
+        case 0: d.width = 0; break;
+        case 1: d.height = 0; break;
+        case 2: d.fps = 0; break;
+        case 3: d.crf = 0; break;
+        case 4: d.preset = NULL; break;
+        default: d.threads = 0; break;
+        }
+        enc *e = NULL;
+        mr_err err = {0};
+        assert_int_equal(enc_open(&d, &e, &err), MR_EARG);
+        assert_null(e);
+        char want[64];
+        snprintf(want, sizeof want, "%s is not set", fields[i]);
+        if (!strstr(err.msg, want)) fail_msg("unset %s: message '%s'", fields[i], err.msg);
+        assert_false(file_exists(tmp));
+    }
+    enc_desc d = full(path, 32, 32);
+    d.threads = -1;
+    enc *e = NULL;
+    mr_err err = {0};
+    assert_int_equal(enc_open(&d, &e, &err), MR_ERANGE);
+}
 
 int main(void)
 {
@@ -173,6 +223,7 @@ int main(void)
         cmocka_unit_test(test_convert_then_write),
         cmocka_unit_test(test_close_without_finish_removes_temp),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_unset_fields),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

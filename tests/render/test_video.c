@@ -62,7 +62,8 @@ static video_desc base_desc(fixture *f, const char *path, int w, int h, int npan
     return (video_desc){ .path = path, .width = w, .height = h, .fps = 30, .src_fps = 120,
                          .nframes = f->n, .njoints = WALK_NJ, .parent = walk_parent,
                          .root_joint = 0, .head_joint = WALK_HEAD, .panels = f->panels,
-                         .npanels = npanels, .title = "07_01 (held out)" };
+                         .npanels = npanels, .title = "07_01 (held out)",
+                         .crf = 23, .preset = "veryfast", .threads = 2 };
 }
 
 static const uint8_t *px(const uint8_t *rgb, int w, int x, int y)
