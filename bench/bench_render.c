@@ -13,24 +13,18 @@
  * and prints the ratios against their targets (whole >= 90 % of encode
  * alone; render alone faster than encode alone) with PASS/MISS. The motion
  * is real CMU data: subject 07's walks 07_01..07_04 (120 fps) through FK,
- * joined end to end (each walk moved to start where the last ended) and
- * resampled to 30 fps output (~377 frames); panel 1 is the original, panels
- * 2-6 the same motion with a small deterministic perturbation standing in
- * for reconstructions. The camera is the default example's
- * (configs/walk_study.ini: azimuth 30, elevation 12, fov 35, automatic
- * distance), so the figures are as large on screen as there: the cost of
- * rendering grows with their area. (Until 2026-12-13 the walks were joined
- * without moving them; the jumps made the automatic framing back off to
- * 2.3x the distance and the figures a fifth of the area, and rendering
- * looked 3-5x cheaper than in the default example.) AA-off figures are printed
- * for reference. Five rounds of all five runs, back to back; the ratios
- * are taken within each round and the median round is judged (until
- * 2026-12-13 each figure was the best of two runs, taken independently,
- * which let the machine's drift of 10-20 % between runs decide a ratio
- * near its target; then three rounds, whose median still moved by 5-8
- * points from run to run). Run from the
- * repository root (make bench); scratch files go to $MR_BENCH_TMP (default
- * out/bench-tmp). */
+ * joined end to end (each walk moved to start where the last ended, so the
+ * follow camera never jumps) and resampled to 30 fps output (~377 frames);
+ * panel 1 is the original, panels 2-6 the same motion with a small
+ * deterministic perturbation standing in for reconstructions. The camera
+ * is the default example's (configs/walk_study.ini: azimuth 30, elevation
+ * 12, fov 35, automatic distance), so the figures are as large on screen
+ * as there: the cost of rendering grows with their area. AA-off figures
+ * are printed for reference. Five rounds of all five runs, back to back;
+ * the ratios are taken within each round, whose runs share the machine's
+ * state, and the median round is judged, since the machine's speed drifts
+ * by 10-20 % from minute to minute. Run from the repository root (make
+ * bench); scratch files go to $MR_BENCH_TMP (default out/bench-tmp). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +35,7 @@
 #include "render/encoder.h"
 #include "render/gl.h"
 #include "render/video.h"
+#include "render/video_renderer.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/skel.h"
@@ -48,6 +43,10 @@
 #define W 1280
 #define H 720
 #define NPANELS 6
+/* the encoder settings of the config's defaults */
+#define CRF 23
+#define PRESET "veryfast"
+#define THREADS 2
 
 static double now(void)
 {
@@ -91,8 +90,8 @@ static double encode_alone(const char *path, const unsigned char *frames, int no
     enc *e = NULL;
     size_t fsz = (size_t)W * H * 4;
     double t0 = now(), c0 = cpu_now();
-    if (enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 30, .crf = 23,
-                              .preset = "veryfast", .threads = 2 }, &e, &err) < 0) {
+    if (enc_open(&(enc_desc){ .path = path, .width = W, .height = H, .fps = 30, .crf = CRF,
+                              .preset = PRESET, .threads = THREADS }, &e, &err) < 0) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
@@ -192,7 +191,7 @@ int main(void)
                      .title = "bench: 07 walks, 6 panels",
                      /* the camera of configs/walk_study.ini */
                      .camera_set = 1, .azimuth_deg = 30, .elevation_deg = 12, .fov_deg = 35,
-                     .crf = 23, .preset = "veryfast", .threads = 2 };
+                     .crf = CRF, .preset = PRESET, .threads = THREADS };
     int nout = video_output_frames(nsrc, 120, 30);
     size_t fsz = (size_t)W * H * 4;
     unsigned char *frames = malloc(fsz * (size_t)nout);
@@ -206,8 +205,8 @@ int main(void)
     if (getloadavg(la0, 3) < 0) la0[0] = -1;
     printf("bench_render: load average at the start %.2f\n", la0[0]);
     printf("bench_render: %dx%d, %d panels, %d output frames (30 fps) from %d CMU frames, "
-           "x264 veryfast crf 23, 2 threads, %ld CPUs online\n",
-           W, H, NPANELS, nout, nsrc, sysconf(_SC_NPROCESSORS_ONLN));
+           "x264 %s crf %d, %d threads, %ld CPUs online\n",
+           W, H, NPANELS, nout, nsrc, PRESET, CRF, THREADS, sysconf(_SC_NPROCESSORS_ONLN));
 
     video_desc dn = d;
     dn.no_antialias = 1;

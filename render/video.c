@@ -3,12 +3,12 @@
 
 #include "render/camera.h"
 #include "render/encoder.h"
-#include "render/floor.h"
 #include "render/gl.h"
 #include "render/layout.h"
 #include "render/pngw.h"
+#include "render/ring.h"
 #include "render/scene.h"
-#include "render/text.h"
+#include "render/video_renderer.h"
 #include "core/clock.h"
 
 #include <math.h>
@@ -16,56 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-#define DEFAULT_W 1280
-#define DEFAULT_H 720
-#define DEFAULT_FPS 30.0
-#define DEFAULT_FOV 40.0
-#define DEFAULT_ELEV 12.0
-/* Frames in flight between the render and encode threads: up to RING_MAX,
- * within RING_BYTES of converted frames, at least 2. x264 (veryfast, slice
- * threads) spends 20-30 ms on every fourth frame it is handed and 4-10 ms
- * on the others (the default example); a ring of 8 lets the render thread
- * run on through the long ones instead of waiting with a core idle
- * (bench_render, four interleaved pairs against a ring of 3: whole /
- * encode alone, medians of the rounds, 93.7-102.2 % against 91.9-94.3 %). */
-#define RING_MAX 8
-#define RING_BYTES ((size_t)64 << 20)
-
-static const float ROLE_RGB[2][3] = {
-    { 0.30f, 0.42f, 0.72f },   /* original: slate blue */
-    { 0.95f, 0.53f, 0.13f },   /* reconstruction: orange */
-};
-static const float GUTTER_RGB[3] = { 0.20f, 0.21f, 0.24f };
-#define GHOST_ALPHA 0.42f
-
-struct video_renderer {
-    video_desc d;
-    int W, H, nout;
-    double fps;
-    layout L;
-    cam_track track;
-    double az, el, dist, fov;
-    double floor_y, scale;
-    int ref;                 /* panel the camera and floor come from */
-    scene *sc;
-    text_overlay *ov;
-    double *pose;            /* njoints × 3 scratch for one interpolated pose */
-    double *gpose;           /* same, ghost */
-    uint8_t *bg;             /* W × H BGRA, rows bottom-up: the gutter colour */
-    gl_target atlas;         /* the GL target: one slot per panel, see atlas_plan */
-    int slot_w, slot_h;      /* a slot's size in GL pixels (the largest figure rectangle) */
-    int slot_cols;           /* slots per atlas row */
-    uint8_t *glbuf;          /* GL read-back of the figure rectangles, packed; room for the whole frame */
-    uint8_t *floor;          /* fw × fh BGRA: the floor of the largest panel, per frame */
-    int fw, fh;
-    floor_table *ft;         /* that floor's per-pixel table (the camera only slides) */
-    struct gspan { int y, x0, x1; } *gutter;   /* GL rows (bottom-up): pixels of no panel and no title */
-    int ngutter;
-    scene_blob *blobs;       /* njoints + 1: one panel's shadow blobs */
-    uint8_t shadow_bgr[3];
-};
 
 /* The target video_prepare makes: small, since the figure atlas's size is
  * known only from the poses (atlas_plan); its renderbuffers are remade at
@@ -81,8 +31,8 @@ static struct {
 
 /* Creates the context and draws one small panel with every layer the
  * renderer draws in GL (figure and ghost; its shadows are on the CPU), so
- * llvmpipe compiles those shader variants now; then leaves the context current nowhere. Errors are left
- * for video_render to meet and report. */
+ * llvmpipe compiles those shader variants now; then leaves the context
+ * current nowhere. Errors are left for video_render to meet and report. */
 static void *prepare_main(void *arg)
 {
     (void)arg;
@@ -102,7 +52,7 @@ static void *prepare_main(void *arg)
         .fig = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
                  .rgba = { 0.3f, 0.4f, 0.7f, 1 }, .scale_cm = 170 },
         .ghost = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
-                   .rgba = { 0.9f, 0.5f, 0.1f, GHOST_ALPHA }, .scale_cm = 170 },
+                   .rgba = { 0.9f, 0.5f, 0.1f, VIDEO_GHOST_ALPHA }, .scale_cm = 170 },
     };
     sp.layers = SCENE_FIGURES;   /* as the renderer draws (its shadows are on the CPU) */
     static uint8_t px[64 * 64 * 4];
@@ -118,8 +68,6 @@ static void *prepare_main(void *arg)
 int video_prepare(int width, int height)
 {
     if (prep.running) return 0;
-    if (width == 0) width = DEFAULT_W;
-    if (height == 0) height = DEFAULT_H;
     if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
     gl_preinit();   /* sets the environment: before the thread starts */
     if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
@@ -136,8 +84,7 @@ void video_prepare_wait(void)
 
 int video_output_frames(int nframes, double src_fps, double fps)
 {
-    if (nframes < 1 || !(src_fps > 0) || fps < 0) return 0;
-    if (fps == 0) fps = DEFAULT_FPS;
+    if (nframes < 1 || !(src_fps > 0) || !(fps > 0)) return 0;
     double dur = (nframes - 1) / src_fps;
     return (int)floor(dur * fps + 1e-9) + 1;
 }
@@ -158,36 +105,39 @@ static int pattern_ok(const char *p)
     return n == 1;
 }
 
-static int validate(const video_desc *d, int need_path, mr_err *err)
+/* A required field the descriptor left at 0 or NULL. */
+static int unset(mr_err *err, const char *where, const char *field, const char *what)
 {
-    if (!d) return mr_err_set(err, MR_EARG, NULL, 0, "video: no description");
-    if (need_path && (!d->path || !d->path[0]))
-        return mr_err_set(err, MR_EARG, NULL, 0, "video: no output path");
+    return mr_err_set(err, MR_EARG, where, 0, "video: %s is not set (%s)", field, what);
+}
+
+/* The encoder's and the camera's settings, which have no defaults here: the
+ * config fills them in. */
+static int validate_settings(const video_desc *d, mr_err *err)
+{
     const char *where = d->path;
-    int W = d->width ? d->width : DEFAULT_W, H = d->height ? d->height : DEFAULT_H;
-    if (W < 16 || H < 16 || W > 8192 || H > 8192)
-        return mr_err_set(err, MR_ERANGE, where, 0, "video size %dx%d is out of range (16 to 8192)", W, H);
-    if ((W & 1) || (H & 1))
-        return mr_err_set(err, MR_ERANGE, where, 0,
-                          "video size %dx%d: width and height must be even (H.264 yuv420p halves them)", W, H);
-    if (!(d->src_fps > 0) || !isfinite(d->src_fps))
-        return mr_err_set(err, MR_ERANGE, where, 0, "source frame rate %g must be positive", d->src_fps);
-    if (d->fps < 0 || !isfinite(d->fps) || d->fps > 240)
-        return mr_err_set(err, MR_ERANGE, where, 0, "output frame rate %g is out of range (0 to 240)", d->fps);
-    if (d->nframes < 1 || d->njoints < 1)
-        return mr_err_set(err, MR_ERANGE, where, 0, "%d frames of %d joints: need at least one of each",
-                          d->nframes, d->njoints);
-    if (!d->parent) return mr_err_set(err, MR_EARG, where, 0, "video: no parent array");
-    for (int j = 0; j < d->njoints; j++)
-        if (d->parent[j] < -1 || d->parent[j] >= d->njoints || d->parent[j] == j)
-            return mr_err_set(err, MR_EARG, where, 0, "joint %d has parent %d (of %d joints)",
-                              j, d->parent[j], d->njoints);
-    if (d->root_joint < 0 || d->root_joint >= d->njoints)
-        return mr_err_set(err, MR_ERANGE, where, 0, "root joint %d is not one of the %d joints",
-                          d->root_joint, d->njoints);
-    if (d->head_joint < -1 || d->head_joint >= d->njoints)
-        return mr_err_set(err, MR_ERANGE, where, 0, "head joint %d is not one of the %d joints",
-                          d->head_joint, d->njoints);
+    if (d->crf == 0) return unset(err, where, "crf", "x264 constant rate factor, 1 to 51");
+    if (!d->preset) return unset(err, where, "preset", "an x264 preset such as veryfast");
+    if (d->threads == 0) return unset(err, where, "threads", "encoder threads, a fixed count");
+    if (d->fov_deg == 0) return unset(err, where, "fov_deg", "the vertical field of view in degrees");
+    if (d->crf < 1 || d->crf > 51)
+        return mr_err_set(err, MR_ERANGE, where, 0, "crf %d is out of range (1 to 51)", d->crf);
+    if (d->threads < 1 || d->threads > 64)
+        return mr_err_set(err, MR_ERANGE, where, 0, "encoder threads %d out of range (1 to 64)", d->threads);
+    if (d->camera_set && (!isfinite(d->azimuth_deg) || !(d->elevation_deg > -89.9 && d->elevation_deg < 89.9)))
+        return mr_err_set(err, MR_ERANGE, where, 0, "camera elevation %g must be within (-90, 90) degrees",
+                          d->elevation_deg);
+    if (d->distance_cm < 0 || !isfinite(d->distance_cm) ||
+        d->fov_deg < 0 || d->fov_deg >= 170 || !isfinite(d->fov_deg))
+        return mr_err_set(err, MR_ERANGE, where, 0, "camera distance %g cm / fov %g degrees out of range",
+                          d->distance_cm, d->fov_deg);
+    return 0;
+}
+
+/* Panel count, joint arrays and roles. */
+static int validate_panels(const video_desc *d, mr_err *err)
+{
+    const char *where = d->path;
     if (!d->panels || d->npanels < 1 || d->npanels > LAYOUT_MAX_PANELS)
         return mr_err_set(err, MR_ERANGE, where, 0, "%d panels: a video holds 1 to %d",
                           d->panels ? d->npanels : 0, LAYOUT_MAX_PANELS);
@@ -208,576 +158,145 @@ static int validate(const video_desc *d, int need_path, mr_err *err)
                                       k / 3 % (size_t)d->njoints);
         }
     }
-    if (d->crf < 0 || d->crf > 51)
-        return mr_err_set(err, MR_ERANGE, where, 0, "crf %d is out of range (0 to 51)", d->crf);
-    if (d->threads < 0 || d->threads > 64)
-        return mr_err_set(err, MR_ERANGE, where, 0, "encoder threads %d out of range (0 to 64)", d->threads);
-    if (d->camera_set && (!isfinite(d->azimuth_deg) || !(d->elevation_deg > -89.9 && d->elevation_deg < 89.9)))
-        return mr_err_set(err, MR_ERANGE, where, 0, "camera elevation %g must be within (-90, 90) degrees",
-                          d->elevation_deg);
-    if (d->distance_cm < 0 || !isfinite(d->distance_cm) ||
-        d->fov_deg < 0 || d->fov_deg >= 170 || !isfinite(d->fov_deg))
-        return mr_err_set(err, MR_ERANGE, where, 0, "camera distance %g cm / fov %g degrees out of range",
-                          d->distance_cm, d->fov_deg);
+    return 0;
+}
+
+/* The still frames and their file pattern. */
+static int validate_stills(const video_desc *d, mr_err *err)
+{
+    const char *where = d->path;
     if (d->nstills < 0 || (d->nstills > 0 && !d->stills))
         return mr_err_set(err, MR_EARG, where, 0, "stills: %d requested without indices", d->nstills);
-    if (d->nstills > 0) {
-        if (!d->stills_pattern || !pattern_ok(d->stills_pattern))
-            return mr_err_set(err, MR_EARG, where, 0,
-                              "stills pattern '%s' must hold exactly one %%d",
-                              d->stills_pattern ? d->stills_pattern : "(none)");
-        int nout = video_output_frames(d->nframes, d->src_fps, d->fps);
-        for (int i = 0; i < d->nstills; i++)
-            if (d->stills[i] < 0 || d->stills[i] >= nout)
-                return mr_err_set(err, MR_ERANGE, where, 0, "still frame %d is outside the video's %d frames",
-                                  d->stills[i], nout);
+    if (d->nstills == 0) return 0;
+    if (!d->stills_pattern || !pattern_ok(d->stills_pattern))
+        return mr_err_set(err, MR_EARG, where, 0, "stills pattern '%s' must hold exactly one %%d",
+                          d->stills_pattern ? d->stills_pattern : "(none)");
+    int nout = video_output_frames(d->nframes, d->src_fps, d->fps);
+    for (int i = 0; i < d->nstills; i++)
+        if (d->stills[i] < 0 || d->stills[i] >= nout)
+            return mr_err_set(err, MR_ERANGE, where, 0, "still frame %d is outside the video's %d frames",
+                              d->stills[i], nout);
+    return 0;
+}
+
+int video_check(const video_desc *d, mr_err *err)
+{
+    int ret;
+    if (!d) return mr_err_set(err, MR_EARG, NULL, 0, "video: no description");
+    const char *where = d->path;
+    if (!d->width || !d->height)
+        return unset(err, where, d->width ? "height" : "width", "pixels, even, 16 to 8192");
+    int W = d->width, H = d->height;
+    if (W < 16 || H < 16 || W > 8192 || H > 8192)
+        return mr_err_set(err, MR_ERANGE, where, 0, "video size %dx%d is out of range (16 to 8192)", W, H);
+    if ((W & 1) || (H & 1))
+        return mr_err_set(err, MR_ERANGE, where, 0,
+                          "video size %dx%d: width and height must be even (H.264 yuv420p halves them)", W, H);
+    if (!(d->src_fps > 0) || !isfinite(d->src_fps))
+        return mr_err_set(err, MR_ERANGE, where, 0, "source frame rate %g must be positive", d->src_fps);
+    if (d->fps == 0) return unset(err, where, "fps", "output frames per second");
+    if (d->fps < 0 || !isfinite(d->fps) || d->fps > 240)
+        return mr_err_set(err, MR_ERANGE, where, 0, "output frame rate %g is out of range (0 to 240)", d->fps);
+    if (d->nframes < 1 || d->njoints < 1)
+        return mr_err_set(err, MR_ERANGE, where, 0, "%d frames of %d joints: need at least one of each",
+                          d->nframes, d->njoints);
+    if (!d->parent) return mr_err_set(err, MR_EARG, where, 0, "video: no parent array");
+    for (int j = 0; j < d->njoints; j++)
+        if (d->parent[j] < -1 || d->parent[j] >= d->njoints || d->parent[j] == j)
+            return mr_err_set(err, MR_EARG, where, 0, "joint %d has parent %d (of %d joints)",
+                              j, d->parent[j], d->njoints);
+    if (d->root_joint < 0 || d->root_joint >= d->njoints)
+        return mr_err_set(err, MR_ERANGE, where, 0, "root joint %d is not one of the %d joints",
+                          d->root_joint, d->njoints);
+    if (d->head_joint < -1 || d->head_joint >= d->njoints)
+        return mr_err_set(err, MR_ERANGE, where, 0, "head joint %d is not one of the %d joints",
+                          d->head_joint, d->njoints);
+    if ((ret = validate_panels(d, err)) < 0 || (ret = validate_settings(d, err)) < 0) return ret;
+    return validate_stills(d, err);
+}
+
+/* ---- video_render: the render thread (the caller) and the encode thread */
+
+/* Saves frame k (just drawn into b) as every still asked for it. */
+static int save_stills(const video_desc *d, int W, int H, int k, const unsigned char *b, mr_err *err)
+{
+    for (int i = 0; i < d->nstills; i++) {
+        if (d->stills[i] != k) continue;
+        char name[4096];
+        int nl = snprintf(name, sizeof name, d->stills_pattern, k + d->stills_number_base);
+        if (nl < 0 || (size_t)nl >= sizeof name)
+            return mr_err_set(err, MR_EARG, NULL, 0, "stills pattern gives a path longer than %zu bytes",
+                              sizeof name - 1);
+        int ret = pngw_write_bgra(name, b, W, H, 1, err);
+        if (ret < 0) return ret;
     }
     return 0;
 }
 
-/* The resampled pose of array a at fractional source frame s. */
-static void lerp_pose(const video_desc *d, const double *a, double s, double *out)
+/* Reports done of total frames encoded since t0 (seconds, mr_now_s). */
+static void report(const video_desc *d, int done, int total, double t0)
 {
-    int n = d->nframes, J = d->njoints;
-    if (s < 0) s = 0;
-    if (s > n - 1) s = n - 1;
-    int i = (int)floor(s);
-    if (i >= n - 1) i = n > 1 ? n - 2 : 0;
-    double t = n > 1 ? s - i : 0;
-    int i1 = n > 1 ? i + 1 : 0;
-    const double *p0 = a + (size_t)i * (size_t)J * 3, *p1 = a + (size_t)i1 * (size_t)J * 3;
-    for (int k = 0; k < J * 3; k++) out[k] = p0[k] + t * (p1[k] - p0[k]);
+    double el = mr_now_s() - t0, fps = el > 0 ? done / el : 0;
+    d->progress(&(video_progress){ .done = done, .total = total, .fps = fps,
+                                   .eta_s = fps > 0 ? (total - done) / fps : 0 }, d->progress_ud);
 }
 
-static double src_frame(const video_renderer *r, int k)
+/* Draws every frame into b, saves the stills, converts the frame into the
+ * ring (swscale, ~2.5 ms a frame at 1280x720, on this thread, off the
+ * encoder's: the encode thread's time per frame is then x264's alone, and
+ * this thread, which draws a frame in under half the encoder's time,
+ * absorbs it) and hands it to the encode thread. Stops early, returning
+ * 0, when the encoder has failed (ring_finish reports it). */
+static int render_frames(const video_desc *d, video_renderer *r, enc *e, ring *q, unsigned char *b,
+                         double t0, mr_err *err)
 {
-    return k * r->d.src_fps / r->fps;
-}
-
-static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
-{
-    double tgt[3];
-    cam_track_at(&r->track, src_frame(r, k), tgt);
-    const layout_rect *p = &r->L.panel[panel];
-    cam_look(tgt, r->az, r->el, r->dist, r->fov, (double)p->w / p->h, v);
-    /* Centre the view in the part of the panel below the label band. */
-    cam_shift(v, 0, -(double)r->L.label[panel].h / p->h);
-}
-
-static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp);
-static void atlas_plan(video_renderer *r);
-
-int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err)
-{
-    int ret;
-    if ((ret = validate(d, 0, err)) < 0) return ret;
-    video_prepare_wait();   /* the context, if video_prepare is making it */
-    video_renderer *r = calloc(1, sizeof *r);
-    if (!r) return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
-    r->d = *d;
-    r->W = d->width ? d->width : DEFAULT_W;
-    r->H = d->height ? d->height : DEFAULT_H;
-    r->fps = d->fps > 0 ? d->fps : DEFAULT_FPS;
-    r->nout = video_output_frames(d->nframes, d->src_fps, d->fps);
-    r->pose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
-    r->gpose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
-    r->bg = malloc((size_t)r->W * r->H * 4);
-    if (r->bg) {
-        /* the gutters never change; the panels' floors are drawn per frame */
-        uint8_t g[4] = { (uint8_t)(GUTTER_RGB[2] * 255 + 0.5f), (uint8_t)(GUTTER_RGB[1] * 255 + 0.5f),
-                         (uint8_t)(GUTTER_RGB[0] * 255 + 0.5f), 255 };
-        for (size_t i = 0; i < (size_t)r->W * r->H; i++)
-            memcpy(r->bg + 4 * i, g, 4);
+    int ret, W, H, nout = video_renderer_frames(r);
+    video_renderer_size(r, &W, &H);
+    for (int k = 0; k < nout; k++) {
+        if (d->cancel && *d->cancel)
+            return mr_err_set(err, MR_EINTR, NULL, 0, "interrupted: '%s' not written", d->path);
+        int done;
+        enc_frame *f = ring_next(q, &done);
+        if (!f) return 0;
+        if ((ret = video_renderer_draw(r, k, b, err)) < 0 || (ret = save_stills(d, W, H, k, b, err)) < 0 ||
+            (ret = enc_convert(e, b, f, err)) < 0)
+            return ret;
+        ring_push(q);
+        if (d->progress && (k % 8 == 0)) report(d, done, nout, t0);
     }
-    if (!r->pose || !r->gpose || !r->bg) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
-        goto fail;
-    }
-    if ((ret = layout_compute(&(layout_desc){ .width = r->W, .height = r->H, .npanels = d->npanels,
-                                              .rows = d->rows, .cols = d->cols }, &r->L, err)) < 0)
-        goto fail;
-    for (int i = 0; i < d->npanels; i++) {
-        if (r->L.panel[i].w > r->fw) r->fw = r->L.panel[i].w;
-        if (r->L.panel[i].h > r->fh) r->fh = r->L.panel[i].h;
-    }
-    r->floor = malloc((size_t)r->fw * r->fh * 4);
-    r->blobs = malloc(sizeof *r->blobs * (size_t)(d->njoints + 1));
-    for (int k = 0; k < 3; k++)
-        r->shadow_bgr[k] = (uint8_t)(scene_shadow_rgb[2 - k] * 255 + 0.5f);
-    r->glbuf = malloc((size_t)r->W * r->H * 4);
-    /* at most one span per gap between panels per row */
-    r->gutter = malloc(sizeof *r->gutter * (size_t)r->H * (size_t)(d->npanels + 1));
-    unsigned char *cov = malloc((size_t)r->W);
-    if (!r->floor || !r->glbuf || !r->gutter || !cov || !r->blobs) {
-        free(cov);
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
-        goto fail;
-    }
-    for (int y = 0; y < r->H; y++) {   /* y top-down */
-        if (y >= r->L.title.y && y < r->L.title.y + r->L.title.h) continue;   /* the title band covers it */
-        memset(cov, 0, (size_t)r->W);
-        for (int i = 0; i < d->npanels; i++) {
-            const layout_rect *pr = &r->L.panel[i];
-            if (y >= pr->y && y < pr->y + pr->h) memset(cov + pr->x, 1, (size_t)pr->w);
-        }
-        for (int x = 0; x < r->W;) {
-            if (cov[x]) { x++; continue; }
-            int x0 = x;
-            while (x < r->W && !cov[x]) x++;
-            r->gutter[r->ngutter++] = (struct gspan){ r->H - 1 - y, x0, x };
-        }
-    }
-    free(cov);
-
-    /* Reference panel: the first original, else the first. */
-    r->ref = 0;
-    for (int i = 0; i < d->npanels; i++)
-        if (d->panels[i].role == VIDEO_ROLE_ORIGINAL) { r->ref = i; break; }
-    const double *J = d->panels[r->ref].joints;
-    int N = d->nframes, NJ = d->njoints;
-
-    /* Floor and figure size, once per video so neither jumps. */
-    double miny = INFINITY, ext = 0;
-    for (int f = 0; f < N; f++) {
-        double lo = INFINITY, hi = -INFINITY;
-        for (int j = 0; j < NJ; j++) {
-            double y = J[((size_t)f * NJ + j) * 3 + 1];
-            if (y < lo) lo = y;
-            if (y > hi) hi = y;
-        }
-        if (lo < miny) miny = lo;
-        if (hi - lo > ext) ext = hi - lo;
-    }
-    r->scale = ext < 30 ? 30 : ext > 400 ? 400 : ext;
-    /* The floor touches the bottom of the lowest joint sphere (radius
-     * 0.026 × figure height, see scene.c), i.e. the lowest joint centre
-     * minus that radius. */
-    r->floor_y = miny - 0.026 * r->scale;
-
-    if ((ret = cam_track_compute(&(cam_track_desc){ .joints = J, .nframes = N, .njoints = NJ,
-                                     .root = d->root_joint, .src_fps = d->src_fps,
-                                     .fixed = d->camera_fixed, .height = 0.5 * r->scale,
-                                     .floor_y = r->floor_y }, &r->track, err)) < 0)
-        goto fail;
-
-    r->fov = d->fov_deg > 0 ? d->fov_deg : DEFAULT_FOV;
-    if (d->camera_set) {
-        r->az = d->azimuth_deg;
-        r->el = d->elevation_deg;
-    } else {
-        /* A three-quarter front view of the direction of travel, if any. */
-        double dx = r->track.x[N - 1] - r->track.x[0], dz = r->track.z[N - 1] - r->track.z[0];
-        double head = hypot(dx, dz) > 30 ? atan2(dx, dz) * 180 / 3.14159265358979323846 : 0;
-        r->az = head + 60;
-        r->el = DEFAULT_ELEV;
-    }
-    if (d->distance_cm > 0) {
-        r->dist = d->distance_cm;
-    } else {
-        double R = 0;
-        for (int f = 0; f < N; f++) {
-            double t[3];
-            cam_track_at(&r->track, f, t);
-            for (int j = 0; j < NJ; j++) {
-                const double *p = J + ((size_t)f * NJ + j) * 3;
-                double q = sqrt((p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) +
-                                (p[2] - t[2]) * (p[2] - t[2]));
-                if (q > R) R = q;
-            }
-        }
-        R += 0.07 * r->scale;   /* head sphere and bone radius */
-        /* Fit the sphere into the part of the panel below its label band:
-         * the half-angle tangents of that part, vertical and horizontal. */
-        const layout_rect *p0 = &r->L.panel[0];
-        double t = tan(r->fov * 3.14159265358979323846 / 360);
-        double tv = t * (p0->h - r->L.label[0].h) / p0->h, th = t * p0->w / p0->h;
-        r->dist = R * 1.02 / sin(atan(tv < th ? tv : th));
-    }
-
-    {
-        /* The floor table for the target at frame 0; later frames slide it.
-         * (cam_look clears its output first, so the target goes in a copy.) */
-        cam_view v;
-        double tg[3];
-        cam_track_at(&r->track, 0, tg);
-        cam_look(tg, r->az, r->el, r->dist, r->fov, (double)r->fw / r->fh, &v);
-        cam_shift(&v, 0, -(double)r->L.label[0].h / r->fh);
-        if (floor_table_create(&v, r->fw, r->fh, r->floor_y, scene_default_bg, &r->ft) < 0) {
-            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
-            goto fail;
-        }
-    }
-    if ((ret = scene_create(&r->sc, err)) < 0) goto fail;
-    const char **labels = malloc(sizeof(char *) * (size_t)d->npanels);
-    if (!labels) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
-    for (int i = 0; i < d->npanels; i++) labels[i] = d->panels[i].label;
-    ret = text_overlay_create(&r->L, d->title, labels, &r->ov, err);
-    free(labels);
-    if (ret < 0) goto fail;
-    atlas_plan(r);
-    if ((ret = gl_begin(&r->atlas, err)) < 0)
-        goto fail;
-    *out = r;
     return 0;
-fail:
-    video_renderer_destroy(r);
-    return ret;
-}
-
-int video_renderer_frames(const video_renderer *r) { return r ? r->nout : 0; }
-
-void video_renderer_size(const video_renderer *r, int *width, int *height)
-{
-    *width = r->W;
-    *height = r->H;
-}
-
-double video_renderer_floor(const video_renderer *r) { return r->floor_y; }
-
-const double *video_renderer_pose(video_renderer *r, int k, int panel)
-{
-    if (!r || k < 0 || k >= r->nout || panel < 0 || panel >= r->d.npanels) return NULL;
-    lerp_pose(&r->d, r->d.panels[panel].joints, src_frame(r, k), r->pose);
-    return r->pose;
-}
-
-int video_project(const video_renderer *r, int k, int panel, const double p[3], double *x, double *y)
-{
-    if (!r || k < 0 || k >= r->nout || panel < 0 || panel >= r->d.npanels) return -1;
-    cam_view v;
-    view_for(r, k, panel, &v);
-    const layout_rect *pr = &r->L.panel[panel];
-    double px, py;
-    if (cam_project(&v, p, pr->w, pr->h, &px, &py) < 0) return -1;
-    *x = pr->x + px;
-    *y = pr->y + py;
-    return 0;
-}
-
-/* The scene description of panel i at output frame k (source frame s):
- * its view, viewport, floor and figures (posed into r->pose / r->gpose,
- * so valid until the next call). */
-static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp)
-{
-    const video_desc *d = &r->d;
-    const video_panel *p = &d->panels[i];
-    const layout_rect *pr = &r->L.panel[i];
-    view_for(r, k, i, v);
-    lerp_pose(d, p->joints, s, r->pose);
-    const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
-    *sp = (scene_panel){
-        .view = v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
-        .floor_y = r->floor_y, .no_antialias = d->no_antialias,
-        .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
-                 .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
-    };
-    if (p->ghost) {
-        /* The ghost takes the other role's colour. */
-        const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
-        lerp_pose(d, p->ghost, s, r->gpose);
-        sp->ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
-                                    .head_joint = d->head_joint,
-                                    .rgba = { gc[0], gc[1], gc[2], GHOST_ALPHA }, .scale_cm = r->scale };
-    }
-}
-
-/* The rectangle around the figures of panel scene sp (frame pixels, GL
- * bottom-up), set up for the figure pass; returns 0 when none is in view. */
-static int figure_rect(scene_panel *sp, int rect[4])
-{
-    sp->layers = SCENE_FIGURES;   /* the shadows are on the CPU floor */
-    return scene_figure_rect(sp, rect);
-}
-
-/* The GL target is an atlas of one slot per panel, each as large as the
- * largest rectangle around that video's figures in any panel and frame.
- * Each frame clears the whole atlas, which llvmpipe does tile by tile at
- * memory speed, where a scissored clear of the rectangles of a frame-sized
- * target runs a quad through the fragment pipeline (measured at 1280x720,
- * 6 panels, figures as in configs/walk_study.ini: ~4 ms per frame for 0.8 M
- * samples). */
-static void atlas_plan(video_renderer *r)
-{
-    const video_desc *d = &r->d;
-    int mw = 1, mh = 1;
-    for (int k = 0; k < r->nout; k++) {
-        double s = src_frame(r, k);
-        for (int i = 0; i < d->npanels; i++) {
-            cam_view v;
-            scene_panel sp;
-            int rc[4];
-            panel_scene(r, k, i, s, &v, &sp);
-            if (!figure_rect(&sp, rc)) continue;
-            if (rc[2] > mw) mw = rc[2];
-            if (rc[3] > mh) mh = rc[3];
-        }
-    }
-    r->slot_w = mw;
-    r->slot_h = mh;
-    /* A row of slots, wrapped at 8192 GL pixels (llvmpipe allows 16384). */
-    int cols = d->npanels;
-    while (cols > 1 && cols * r->slot_w > 8192) cols--;
-    r->slot_cols = cols;
-    int rows = (d->npanels + cols - 1) / cols;
-    r->atlas = (gl_target){ .width = cols * r->slot_w, .height = rows * r->slot_h, .samples = 1 };
-}
-
-int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err)
-{
-    int ret;
-    if (!r || !bgra || k < 0 || k >= r->nout)
-        return mr_err_set(err, MR_EARG, NULL, 0, "video_renderer_draw: frame %d of %d", k, r ? r->nout : 0);
-    const video_desc *d = &r->d;
-    if ((ret = gl_begin(&r->atlas, err)) < 0)
-        return ret;
-    /* The frame is put together on the CPU: gutters, then every panel's
-     * floor (floor.h, one image shared by all panels) with its figure's
-     * contact shadows, then the figures, which GL draws over a transparent
-     * background only inside the rectangle around each, composited over
-     * the floor, then the text. Outside those rectangles GL does nothing. */
-    double s = src_frame(r, k);
-    int rects[LAYOUT_MAX_PANELS][4];
-    memset(rects, 0, sizeof rects);
-    size_t stride = (size_t)r->W * 4;
-    for (int i = 0; i < r->ngutter; i++) {
-        const struct gspan *g = &r->gutter[i];
-        size_t o = (size_t)g->y * stride + 4 * (size_t)g->x0;
-        memcpy(bgra + o, r->bg + o, 4 * (size_t)(g->x1 - g->x0));
-    }
-    /* One floor image for every panel: the panels of a grid differ in size
-     * by a pixel at most (1280 / 3), which moves the floor by under half a
-     * pixel; each panel takes a centred crop of it. */
-    double tgt[3];
-    cam_track_at(&r->track, s, tgt);
-    floor_table_draw(r->ft, tgt[0], tgt[2], r->floor, (size_t)r->fw * 4);
-    /* The figures: GL draws each panel's rectangle into that panel's slot
-     * of the atlas (atlas_plan), antialiased by the scene's shader
-     * (analytic coverage, scene.h), and the result, premultiplied, is laid
-     * over the floor. */
-    int qr[LAYOUT_MAX_PANELS][4];
-    gl_bind(0);
-    gl_clear();
-    for (int i = 0; i < d->npanels; i++) {
-        const layout_rect *pr = &r->L.panel[i];
-        uint8_t *dst = bgra + (size_t)(r->H - (pr->y + pr->h)) * stride + 4 * (size_t)pr->x;
-        int ox = (r->fw - pr->w) / 2, oy = (r->fh - pr->h) / 2;
-        for (int y = 0; y < pr->h; y++)
-            memcpy(dst + (size_t)y * stride, r->floor + ((size_t)(y + oy) * r->fw + (size_t)ox) * 4,
-                   4 * (size_t)pr->w);
-        /* The contact shadows, on the CPU too: each floor pixel's ground
-         * point is in the floor table, and a soft blob needs no
-         * supersampling. */
-        cam_view v;
-        scene_panel sp;
-        panel_scene(r, k, i, s, &v, &sp);
-        int nb = scene_shadow_blobs(&sp.fig, r->floor_y, r->blobs);
-        for (int b = 0; b < nb; b++) {
-            int box[4];
-            if (scene_blob_rect(&sp, &r->blobs[b], box) < 0) {
-                box[0] = box[1] = 0;   /* partly behind the camera: test every pixel */
-                box[2] = pr->w;
-                box[3] = pr->h;
-            } else {
-                int y0 = pr->h - box[3], y1 = pr->h - box[1];   /* top-down → bottom-up */
-                box[1] = y0 < 0 ? 0 : y0;
-                box[3] = y1 > pr->h ? pr->h : y1;
-                if (box[0] < 0) box[0] = 0;
-                if (box[2] > pr->w) box[2] = pr->w;
-            }
-            const scene_blob *sb = &r->blobs[b];
-            floor_blob fb = { sb->x, sb->z, sb->r, sb->alpha, { r->shadow_bgr[0], r->shadow_bgr[1], r->shadow_bgr[2] } };
-            floor_table_blob(r->ft, tgt[0], tgt[2], &fb, box, ox, oy, dst, stride);
-        }
-        memset(qr[i], 0, sizeof qr[i]);
-        if (!figure_rect(&sp, rects[i])) continue;
-        /* atlas_plan sized the slots from these very rectangles */
-        if (rects[i][2] > r->slot_w) rects[i][2] = r->slot_w;
-        if (rects[i][3] > r->slot_h) rects[i][3] = r->slot_h;
-        int sx = i % r->slot_cols * r->slot_w, sy = i / r->slot_cols * r->slot_h;
-        qr[i][0] = sx;
-        qr[i][1] = sy;
-        qr[i][2] = rects[i][2];
-        qr[i][3] = rects[i][3];
-        /* the panel's viewport, moved so the rectangle lands in the slot */
-        sp.vp[0] += sx - rects[i][0];
-        sp.vp[1] += sy - rects[i][1];
-        memcpy(sp.scissor, qr[i], sizeof sp.scissor);
-        if ((ret = scene_draw_panel(r->sc, &sp, err)) < 0) return ret;
-    }
-    if ((ret = gl_read_rects((const int (*)[4])qr, d->npanels, r->glbuf, err)) < 0) return ret;
-    const uint8_t *g = r->glbuf;   /* the rectangles, packed one after the other */
-    for (int i = 0; i < d->npanels; i++) {
-        if (rects[i][2] <= 0) continue;
-        size_t gs = (size_t)qr[i][2] * 4;   /* one row of the layer */
-        for (int y = 0; y < rects[i][3]; y++, g += gs) {
-            uint8_t *o = bgra + (size_t)(rects[i][1] + y) * stride + 4 * (size_t)rects[i][0];
-            floor_composite_over(o, g, (size_t)rects[i][2]);
-        }
-    }
-    char tt[96];
-    int sf = (int)lround(s);
-    if (sf > d->nframes - 1) sf = d->nframes - 1;
-    snprintf(tt, sizeof tt, "t = %.2f s   frame %d/%d", k / r->fps, sf + 1, d->nframes);
-    return text_overlay_apply(r->ov, tt, bgra, err);
-}
-
-void video_renderer_destroy(video_renderer *r)
-{
-    if (!r) return;
-    cam_track_free(&r->track);
-    scene_destroy(r->sc);
-    text_overlay_destroy(r->ov);
-    free(r->pose);
-    free(r->gpose);
-    free(r->bg);
-    free(r->glbuf);
-    free(r->blobs);
-    free(r->gutter);
-    free(r->floor);
-    floor_table_destroy(r->ft);
-    free(r);
-}
-
-/* ---- render thread (caller) + encode thread ----------------------------- */
-
-typedef struct ring {
-    pthread_mutex_t mu;
-    pthread_cond_t cv;
-    enc_frame *buf[RING_MAX];
-    int nbuf;             /* frames in the ring, 2 to RING_MAX */
-    int head, tail;       /* frames produced / consumed (monotonic) */
-    int total, done;      /* done: frames encoded */
-    int stop;             /* producer failed: consumer quits */
-    int failed;           /* consumer failed */
-    enc *e;
-    mr_err err;
-    int ret;
-} ring;
-
-static void *encode_main(void *arg)
-{
-    ring *q = arg;
-    for (;;) {
-        pthread_mutex_lock(&q->mu);
-        while (q->tail == q->head && !q->stop && q->tail < q->total)
-            pthread_cond_wait(&q->cv, &q->mu);
-        if (q->stop || q->tail >= q->total) { pthread_mutex_unlock(&q->mu); break; }
-        enc_frame *b = q->buf[q->tail % q->nbuf];
-        pthread_mutex_unlock(&q->mu);
-
-        int r = enc_write_frame(q->e, b, &q->err);
-
-        pthread_mutex_lock(&q->mu);
-        if (r < 0) { q->failed = 1; q->ret = r; }
-        else { q->tail++; q->done++; }
-        pthread_cond_broadcast(&q->cv);
-        pthread_mutex_unlock(&q->mu);
-        if (r < 0) break;
-    }
-    return NULL;
 }
 
 int video_render(const video_desc *d, mr_err *err)
 {
-    int ret;
+    int ret, W, H, nout;
     video_renderer *r = NULL;
-    ring q;
+    enc *e = NULL;
+    ring *q = NULL;
     unsigned char *b = NULL;   /* the frame being drawn; converted into the ring */
-    pthread_t th;
-    int thread_up = 0, sync_up = 0;
-    memset(&q, 0, sizeof q);
-    if ((ret = validate(d, 1, err)) < 0) return ret;
-    if ((ret = video_renderer_create(d, &r, err)) < 0) return ret;
-    if ((ret = enc_open(&(enc_desc){ .path = d->path, .width = r->W, .height = r->H, .fps = r->fps,
+    if (!d) return mr_err_set(err, MR_EARG, NULL, 0, "video: no description");
+    if (!d->path || !d->path[0]) return mr_err_set(err, MR_EARG, NULL, 0, "video: no output path");
+    if ((ret = video_renderer_create(d, &r, err)) < 0) return ret;   /* checks the rest of d */
+    video_renderer_size(r, &W, &H);
+    nout = video_renderer_frames(r);
+    if ((ret = enc_open(&(enc_desc){ .path = d->path, .width = W, .height = H, .fps = d->fps,
                                      .crf = d->crf, .preset = d->preset, .threads = d->threads },
-                        &q.e, err)) < 0)
+                        &e, err)) < 0)
         goto fail;
-    size_t fsz = (size_t)r->W * (size_t)r->H * 4;
-    if (!(b = malloc(fsz))) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory"); goto fail; }
-    size_t fit = RING_BYTES / (fsz / 4 * 3 / 2);   /* yuv420p frames within RING_BYTES */
-    q.nbuf = fit < 2 ? 2 : fit > RING_MAX ? RING_MAX : (int)fit;
-    for (int i = 0; i < q.nbuf; i++)
-        if ((ret = enc_frame_alloc(q.e, &q.buf[i], err)) < 0) goto fail;
-    q.total = r->nout;
-    if (pthread_mutex_init(&q.mu, NULL) != 0) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: mutex"); goto fail; }
-    if (pthread_cond_init(&q.cv, NULL) != 0) {
-        pthread_mutex_destroy(&q.mu);
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: condition variable");
+    if (!(b = malloc((size_t)W * (size_t)H * 4))) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
         goto fail;
     }
-    sync_up = 1;
-    if (pthread_create(&th, NULL, encode_main, &q) != 0) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "video: cannot start the encoder thread");
-        goto fail;
-    }
-    thread_up = 1;
-
+    if ((ret = ring_start(e, W, H, nout, &q, err)) < 0) goto fail;
     double t0 = mr_now_s();
-    for (int k = 0; k < r->nout; k++) {
-        if (d->cancel && *d->cancel) {
-            ret = mr_err_set(err, MR_EINTR, NULL, 0, "interrupted: '%s' not written", d->path);
-            goto fail;
-        }
-        pthread_mutex_lock(&q.mu);
-        while (q.head - q.tail >= q.nbuf && !q.failed) pthread_cond_wait(&q.cv, &q.mu);
-        int failed = q.failed, done = q.done;
-        pthread_mutex_unlock(&q.mu);
-        if (failed) break;
-        if ((ret = video_renderer_draw(r, k, b, err)) < 0) goto fail;
-        for (int i = 0; i < d->nstills; i++) {
-            if (d->stills[i] != k) continue;
-            char name[4096];
-            int nl = snprintf(name, sizeof name, d->stills_pattern, k + d->stills_number_base);
-            if (nl < 0 || (size_t)nl >= sizeof name) {
-                ret = mr_err_set(err, MR_EARG, NULL, 0, "stills pattern gives a path longer than %zu bytes",
-                                 sizeof name - 1);
-                goto fail;
-            }
-            if ((ret = pngw_write_bgra(name, b, r->W, r->H, 1, err)) < 0) goto fail;
-        }
-        /* The colour conversion (swscale, ~2.5 ms a frame at 1280x720) on
-         * this thread, off the encoder's: the encode thread's time per
-         * frame then is x264's alone, and this thread, which draws a frame
-         * in under half the encoder's time, absorbs it. */
-        if ((ret = enc_convert(q.e, b, q.buf[k % q.nbuf], err)) < 0) goto fail;
-        pthread_mutex_lock(&q.mu);
-        q.head++;
-        pthread_cond_broadcast(&q.cv);
-        pthread_mutex_unlock(&q.mu);
-        if (d->progress && (k % 8 == 0)) {
-            double el = mr_now_s() - t0, fps = el > 0 ? done / el : 0;
-            d->progress(&(video_progress){ .done = done, .total = r->nout, .fps = fps,
-                                           .eta_s = fps > 0 ? (r->nout - done) / fps : 0 }, d->progress_ud);
-        }
-    }
-    pthread_join(th, NULL);
-    thread_up = 0;
-    if (q.failed) {
-        ret = q.ret;
-        if (err) *err = q.err;
+    if ((ret = render_frames(d, r, e, q, b, t0, err)) < 0 || (ret = ring_finish(q, err)) < 0 ||
+        (ret = enc_finish(e, err)) < 0)
         goto fail;
-    }
-    if ((ret = enc_finish(q.e, err)) < 0) goto fail;
-    if (d->progress) {
-        double el = mr_now_s() - t0;
-        d->progress(&(video_progress){ .done = r->nout, .total = r->nout,
-                                       .fps = el > 0 ? r->nout / el : 0, .eta_s = 0 }, d->progress_ud);
-    }
+    if (d->progress) report(d, nout, nout, t0);
     ret = 0;
 fail:
-    if (thread_up) {
-        pthread_mutex_lock(&q.mu);
-        q.stop = 1;
-        pthread_cond_broadcast(&q.cv);
-        pthread_mutex_unlock(&q.mu);
-        pthread_join(th, NULL);
-    }
-    if (sync_up) {
-        pthread_mutex_destroy(&q.mu);
-        pthread_cond_destroy(&q.cv);
-    }
-    enc_close(&q.e);   /* removes the temporary unless finished */
-    for (int i = 0; i < RING_MAX; i++) enc_frame_free(&q.buf[i]);
+    ring_destroy(q);   /* stops the encode thread before the encoder goes */
+    enc_close(&e);     /* removes the temporary unless finished */
     free(b);
     video_renderer_destroy(r);
     return ret;

@@ -7,6 +7,7 @@
 #include <cmocka.h>
 
 #include "render/video.h"
+#include "render/video_renderer.h"
 #include "render/layout.h"
 #include "render/encoder.h"
 #include "render/gl.h"
@@ -57,12 +58,14 @@ static int teardown(void **state)
     return 0;
 }
 
+/* A complete descriptor (the renderer has no defaults): the automatic
+ * view and framing, fov 40, x264 veryfast crf 23 on 2 threads. */
 static video_desc base_desc(fixture *f, const char *path, int w, int h, int npanels)
 {
     return (video_desc){ .path = path, .width = w, .height = h, .fps = 30, .src_fps = 120,
                          .nframes = f->n, .njoints = WALK_NJ, .parent = walk_parent,
                          .root_joint = 0, .head_joint = WALK_HEAD, .panels = f->panels,
-                         .npanels = npanels, .title = "07_01 (held out)",
+                         .npanels = npanels, .title = "07_01 (held out)", .fov_deg = 40,
                          .crf = 23, .preset = "veryfast", .threads = 2 };
 }
 
@@ -186,7 +189,7 @@ static void test_1280x720_six_panels(void **state)
     fixture *f = *state;
     char path[512];
     path_in_tmp(path, sizeof path, "video_720.mp4");
-    video_desc d = base_desc(f, path, 0, 0, 6);   /* 0 → 1280 × 720 */
+    video_desc d = base_desc(f, path, 1280, 720, 6);
     d.nframes = 40;   /* keep it short: 0.33 s */
     d.camera_set = 1;   /* the pipeline's default view: the walk seen from 30° off its axis */
     d.azimuth_deg = 60;
@@ -300,6 +303,46 @@ static void test_bad_descs(void **state)
     d.stills_pattern = "x_%s.png";
     assert_int_equal(video_render(&d, &err), MR_EARG);
     assert_false(file_exists(p));
+}
+
+/* No defaults: a required field left 0 or NULL is MR_EARG naming it, from
+ * video_render, video_renderer_create and video_check alike; nothing is
+ * written. Fields where 0 means something (distance, rows and cols,
+ * camera_set, azimuth) are accepted at 0. */
+static void test_unset_fields(void **state)
+{
+    fixture *f = *state;
+    char p[512];
+    path_in_tmp(p, sizeof p, "unset.mp4");
+    remove(p);
+    /* each required field, cleared to 0 / NULL */
+#define FIELD(name) { #name, offsetof(video_desc, name), sizeof ((video_desc *)0)->name }
+    static const struct { const char *name; size_t off, size; } fields[] = {
+        FIELD(width), FIELD(height), FIELD(fps), FIELD(fov_deg), FIELD(crf), FIELD(preset), FIELD(threads),
+    };
+#undef FIELD
+    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+        video_desc d = base_desc(f, p, 320, 180, 1);
+        memset((char *)&d + fields[i].off, 0, fields[i].size);
+        char want[64];
+        snprintf(want, sizeof want, "%s is not set", fields[i].name);
+        mr_err err = {0};
+        assert_int_equal(video_render(&d, &err), MR_EARG);
+        if (!strstr(err.msg, want)) fail_msg("unset %s: message '%s'", fields[i].name, err.msg);
+        assert_int_equal(video_check(&d, &err), MR_EARG);
+        video_renderer *r = NULL;
+        assert_int_equal(video_renderer_create(&d, &r, &err), MR_EARG);
+        assert_null(r);
+        assert_false(file_exists(p));
+    }
+    video_desc d = base_desc(f, p, 320, 180, 1);
+    d.crf = 52;
+    mr_err err = {0};
+    assert_int_equal(video_check(&d, &err), MR_ERANGE);
+    d = base_desc(f, p, 320, 180, 1);
+    d.camera_set = 1;   /* azimuth 0, elevation 0, distance 0 (automatic), rows / cols 0: all values */
+    assert_int_equal(video_check(&d, &err), 0);
+    assert_int_equal(video_output_frames(120, 120, 0), 0);
 }
 
 static void test_unwritable_folder(void **state)
@@ -564,6 +607,7 @@ static void test_prepare(void **state)
     video_prepare_wait();
     video_prepare_wait();   /* none runs: a no-op */
     assert_int_equal(video_prepare(15, 180), -1);
+    assert_int_equal(video_prepare(0, 180), -1);   /* no default size */
     assert_int_equal(video_prepare(9000, 180), -1);
 }
 
@@ -599,6 +643,7 @@ int main(void)
         cmocka_unit_test(test_byte_identical),
         cmocka_unit_test(test_odd_size_rejected),
         cmocka_unit_test(test_bad_descs),
+        cmocka_unit_test(test_unset_fields),
         cmocka_unit_test(test_unwritable_folder),
         cmocka_unit_test(test_failure_midway_leaves_nothing),
         cmocka_unit_test(test_stills_and_progress),

@@ -1,0 +1,63 @@
+/* video_renderer: a video's frames drawn one at a time into memory, what
+ * video_render (video.h) runs on its render thread; used alone by tests
+ * and benchmarks.
+ *
+ *     video_renderer *r = NULL;
+ *     if (video_renderer_create(&desc, &r, &err) < 0) goto fail;   // desc as for video_render
+ *     for (int k = 0; k < video_renderer_frames(r); k++)
+ *         if (video_renderer_draw(r, k, bgra, &err) < 0) goto fail;
+ *     video_renderer_destroy(r);
+ *
+ * A renderer checks d as video_render does (video_check: the path and the
+ * stills may be unset), computes once what the whole video shares (the
+ * layout, the floor height, the figure size, the camera's track, angles
+ * and distance, the floor table, the text, the figure atlas), makes the
+ * OSMesa context current on the calling thread and draws output frame k
+ * (0-based, < video_renderer_frames) into a caller buffer of
+ * width*height*4 bytes: B,G,R,A, rows BOTTOM-UP (OpenGL order).
+ * Ownership: the desc is copied, but the arrays it points to must outlive
+ * the renderer. Not thread-safe; use it on one thread.
+ */
+#ifndef MR_RENDER_VIDEO_RENDERER_H
+#define MR_RENDER_VIDEO_RENDERER_H
+
+#include "render/video.h"
+#include "core/err.h"
+
+/* The ghost figure's opacity (overlay mode). */
+#define VIDEO_GHOST_ALPHA 0.42f
+
+typedef struct video_renderer video_renderer;
+
+/* Returns 0 with *out set, or the code video_render would return (MR_EARG,
+ * MR_ERANGE, MR_ENONFINITE for the desc; MR_ENOMEM, MR_EGL, MR_EFONT). */
+int video_renderer_create(const video_desc *d, video_renderer **out, mr_err *err);
+
+/* Output frames (video_output_frames of the desc); 0 for NULL. */
+int video_renderer_frames(const video_renderer *r);
+
+/* The frame size in pixels. */
+void video_renderer_size(const video_renderer *r, int *width, int *height);
+
+/* Draws output frame k into bgra. Returns 0, MR_EARG for k out of range or
+ * a NULL buffer, MR_EGL / MR_EFONT for GL or text failures. */
+int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *err);
+
+/* Where world point p (cm) lands in output frame k when drawn in panel i,
+ * with exactly the renderer's camera and layout: *x, *y in pixels from the
+ * frame's top-left corner. Returns 0, or -1 when p is behind the camera or
+ * k / i are out of range. */
+int video_project(const video_renderer *r, int k, int panel, const double p[3],
+                  double *x, double *y);
+
+/* The joint positions panel i shows at output frame k (njoints × 3, cm,
+ * resampled by time); NULL when out of range. Valid until the next call. */
+const double *video_renderer_pose(video_renderer *r, int k, int panel);
+
+/* The floor height (cm) used for the whole video. */
+double video_renderer_floor(const video_renderer *r);
+
+/* NULL is a no-op. */
+void video_renderer_destroy(video_renderer *r);
+
+#endif
