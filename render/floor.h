@@ -6,8 +6,8 @@
  * The floor is a plane seen by a pinhole camera, so it is cheap to compute
  * directly: every pixel's ray meets the plane y = floor_y at a point whose
  * tile parity gives the colour, box-filtered over the pixel's footprint (no
- * shimmer in the distance), faded into the background colour with the same
- * linear fog the GL path used. The contact shadows are laid on it here too
+ * shimmer in the distance), faded into the background colour with a
+ * linear fog. The contact shadows are laid on it here too
  * (floor_table_blob); GL renders only the figures over a transparent
  * background (premultiplied alpha), and floor_composite_over lays them
  * over the floor, in place.

@@ -14,14 +14,13 @@
  * one (colour + depth), always, which gl_read_bgra reads; and with
  * samples > 1 a multisample one (colour + depth renderbuffers) that
  * gl_resolve blits into the single-sample one, for the whole frame or for
- * rectangles only. The video renderer (video.c) uses a single-sample
- * target instead: the floor is computed on the CPU (floor.h) and GL draws
- * only the rectangles around the figures, each into a slot of an atlas
- * target just large enough for them (gl_clear, gl_read_rects), antialiased
- * by the figure shader's own coverage (scene.h); on llvmpipe 4x MSAA cost
- * more than 2x2 supersampling (7.0 against 4.5 ms CPU per 1280x720
- * six-panel frame), and 4x MSAA clear + resolve of a whole 1280x720 frame
- * is about 10 ms by itself.
+ * rectangles only. The video renderer (video_renderer.c) uses a
+ * single-sample target instead: the floor is computed on the CPU (floor.h)
+ * and GL draws only the rectangles around the figures, each into a slot of
+ * an atlas target just large enough for them (gl_clear, gl_read_rects),
+ * antialiased by the figure shader's own coverage (scene.h), since on
+ * llvmpipe 4x MSAA costs 7.0 ms CPU per 1280x720 six-panel frame, and its
+ * clear + resolve of a whole 1280x720 frame about 10 ms by itself.
  * Pixels come back as bytes B,G,R,A per pixel, bottom row first (GL order).
  *
  * Threads: the context is current on the thread that called gl_begin; all

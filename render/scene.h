@@ -9,11 +9,10 @@
  * camera. Antialiasing is analytic: the shader writes the pixel's coverage
  * of the outline (a ramp one pixel wide) as alpha, and a figure's parts
  * are drawn far to near so each outline blends over what lies behind it;
- * no_antialias gives hard edges. Under
- * the figure lie soft dark blobs whose darkness grows as joints near the
- * floor (scene_shadow_blobs lists them; the video renderer lays them on
- * its CPU floor, floor.h, and asks GL for the figures only). A ghost figure
- * is drawn translucent (depth pre-pass, so only its front surface blends,
+ * no_antialias gives hard edges. Under the figure lie soft dark blobs
+ * whose darkness grows as joints near the floor (scene_shadow_blobs lists
+ * them; the video renderer lays them on its CPU floor, floor.h, and asks
+ * GL for the figures only). A ghost figure is drawn translucent (depth pre-pass, so only its front surface blends,
  * once). Blending keeps alpha as coverage, so drawn over a transparent
  * clear the result is premultiplied colour, ready to be laid over the
  * floor, which floor.h draws on the CPU.
