@@ -1,5 +1,6 @@
-/* cfg_int: what the config's files share among themselves: cfg.c (the line
- * reader, sections, the inih handler, cfg_parse/cfg_load), cfg_value.c (the
+/* cfg_int: what the config's files share among themselves: cfg_load.c (the
+ * line reader, sections, the inih handler, cfg_parse/cfg_load), cfg.c (error
+ * reporting, arrays, lookups: the helpers below the others), cfg_value.c (the
  * typed value parsers the table names), cfg_check.c (the cross-key rules and
  * derived defaults after parsing) and cfg_table.c (the schema). Not a public
  * API: only app/cfg*.c include it. Errors follow cfg.h: the first one is

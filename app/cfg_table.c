@@ -394,3 +394,9 @@ const cfg_section *cfg_section_of_key(const cfg_key *k)
             return &cfg_sections[i];
     return NULL;
 }
+
+const char *cfg_method_type_name(cfg_method_type t)
+{
+    const cfg_section *s = cfg_section_of_method((int)t);
+    return s ? s->name : "?";
+}

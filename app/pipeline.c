@@ -12,7 +12,7 @@
 
 #include "analysis/la.h"
 #include "analysis/reducer.h"
-#include "render/video.h"
+#include "render/video_renderer.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/bvh.h"

@@ -21,7 +21,7 @@
 #ifndef MR_RENDER_VIDEO_RENDERER_H
 #define MR_RENDER_VIDEO_RENDERER_H
 
-#include "render/video.h"
+#include "render/video_desc.h"
 #include "core/err.h"
 
 /* The ghost figure's opacity (overlay mode). */
@@ -59,5 +59,23 @@ double video_renderer_floor(const video_renderer *r);
 
 /* NULL is a no-op. */
 void video_renderer_destroy(video_renderer *r);
+
+/* Starts the OpenGL start-up (creating the OSMesa context and compiling
+ * the shaders the renderer uses, ~0.3 s on llvmpipe) on a thread of its
+ * own, so that a video_render called later finds it done: call it early,
+ * e.g. before an analysis whose results the video shows. The framebuffers
+ * are not made here: their size comes from the poses (the figure atlas,
+ * video_renderer.c), so width x height is only checked as video_render
+ * will check it (antialiasing changes nothing here). Best effort: a
+ * failure there is met and reported by video_render. Returns 0, or -1 for
+ * a size video_render would reject (0 included) or when no thread can be
+ * started (nothing is then running). A second call while one runs is a
+ * no-op. */
+int video_prepare(int width, int height);
+
+/* Waits for video_prepare's thread, if one runs. video_render (and
+ * video_renderer_create) wait by themselves; call it when no video
+ * follows, before exit. */
+void video_prepare_wait(void);
 
 #endif
