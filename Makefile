@@ -140,13 +140,15 @@ $(TESTS_APP): $(O)/tests/app/%: $(O)/obj/tests/app/%.o $(call obj,$(TEST_HELPERS
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL) $(PC_LIBS_TEST)
 
-# Every public header compiles on its own.
+# Every public header compiles on its own, and includes point only down the
+# wings (tools/check_layers.sh).
 HEADERS := $(wildcard core/*.h model/*.h analysis/*.h render/*.h app/*.h)
 HEADER_STAMPS := $(patsubst %.h,$(O)/hdr/%.ok,$(HEADERS))
 $(O)/hdr/%.ok: %.h $(O)/pkg.mk
 	@mkdir -p $(@D)
 	@printf '#include "%s"\n' $< | $(CC) $(CFLAGS_ALL) -MF /dev/null -x c -fsyntax-only - && touch $@
 headers: $(HEADER_STAMPS)
+	@sh tools/check_layers.sh
 
 # In CI the allocation-failure sweep without video runs once, under the
 # sanitizers (make check), not twice.
