@@ -69,6 +69,38 @@ static video_desc base_desc(fixture *f, const char *path, int w, int h, int npan
                          .crf = 23, .preset = "veryfast", .threads = 2 };
 }
 
+/* base_desc for a test's own video, <tmpdir()>/name, whose path goes to
+ * path (512 bytes); an older file of that name is removed first, so a test
+ * sees only what it writes. */
+static video_desc tmp_desc(fixture *f, char *path, const char *name, int w, int h, int npanels)
+{
+    path_in_tmp(path, 512, name);
+    remove(path);
+    return base_desc(f, path, w, h, npanels);
+}
+
+/* Renders d, which must succeed, and decodes the video back: frame k as
+ * RGB in *rgb (k < 0 and rgb NULL: none). */
+static void render_decoded(const video_desc *d, dec_info *info, int k, uint8_t **rgb)
+{
+    mr_err err = {0};
+    if (video_render(d, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(dec_video(d->path, info, k, rgb), 0);
+}
+
+/* The renderer of d, which must start, and the layout of d's panels in *L
+ * (none when L is NULL). */
+static video_renderer *open_renderer(const video_desc *d, layout *L)
+{
+    mr_err err = {0};
+    video_renderer *r = NULL;
+    assert_int_equal(video_renderer_create(d, &r, &err), 0);
+    if (L)
+        assert_int_equal(layout_compute(&(layout_desc){ .width = d->width, .height = d->height,
+                                                        .npanels = d->npanels }, L, &err), 0);
+    return r;
+}
+
 static const uint8_t *px(const uint8_t *rgb, int w, int x, int y)
 {
     return rgb + ((size_t)y * (size_t)w + (size_t)x) * 3;
@@ -139,12 +171,20 @@ static void check_frame(video_renderer *r, const layout *L, const uint8_t *rgb, 
     assert_true(bright > 40);
 }
 
+/* check_frame on frame k of d's video decoded to rgb (freed here), with
+ * d's renderer; the layout of d's panels goes to *L. */
+static void check_decoded(const video_desc *d, uint8_t *rgb, int k, layout *L)
+{
+    video_renderer *r = open_renderer(d, L);
+    check_frame(r, L, rgb, d->width, k, d->panels, d->npanels);
+    video_renderer_destroy(r);
+    free(rgb);
+}
+
 static void render_and_check(fixture *f, const char *name, int W, int H, int npanels, int check_k)
 {
     char path[512];
-    path_in_tmp(path, sizeof path, name);
-    remove(path);
-    video_desc d = base_desc(f, path, W, H, npanels);
+    video_desc d = tmp_desc(f, path, name, W, H, npanels);
     mr_err err = {0};
     int ret = video_render(&d, &err);
     if (ret) fail_msg("video_render: %s", err.msg);
@@ -170,13 +210,8 @@ static void render_and_check(fixture *f, const char *name, int W, int H, int npa
     assert_int_equal(info.colorspace, AVCOL_SPC_SMPTE170M);
     assert_non_null(rgb);
 
-    video_renderer *r = NULL;
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
     layout L;
-    assert_int_equal(layout_compute(&(layout_desc){ .width = W, .height = H, .npanels = npanels }, &L, &err), 0);
-    check_frame(r, &L, rgb, W, check_k, f->panels, npanels);
-    video_renderer_destroy(r);
-    free(rgb);
+    check_decoded(&d, rgb, check_k, &L);
 }
 
 static void test_640x360_two_panels(void **state)
@@ -188,62 +223,44 @@ static void test_1280x720_six_panels(void **state)
 {
     fixture *f = *state;
     char path[512];
-    path_in_tmp(path, sizeof path, "video_720.mp4");
-    video_desc d = base_desc(f, path, 1280, 720, 6);
+    video_desc d = tmp_desc(f, path, "video_720.mp4", 1280, 720, 6);
     d.nframes = 40;   /* keep it short: 0.33 s */
     d.camera_set = 1;   /* the pipeline's default view: the walk seen from 30° off its axis */
     d.azimuth_deg = 60;
     d.elevation_deg = 12;
     d.fov_deg = 35;
-    mr_err err = {0};
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
     uint8_t *rgb = NULL;
-    assert_int_equal(dec_video(path, &info, 5, &rgb), 0);
+    render_decoded(&d, &info, 5, &rgb);
     assert_int_equal(info.width, 1280);
     assert_int_equal(info.height, 720);
     assert_int_equal(info.nframes, video_output_frames(40, 120, 30));
-    video_renderer *r = NULL;
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
     layout L;
-    assert_int_equal(layout_compute(&(layout_desc){ .width = 1280, .height = 720, .npanels = 6 }, &L, &err), 0);
+    check_decoded(&d, rgb, 5, &L);
     assert_int_equal(L.rows, 2);
     assert_int_equal(L.cols, 3);
-    check_frame(r, &L, rgb, 1280, 5, f->panels, 6);
-    video_renderer_destroy(r);
-    free(rgb);
 }
 
 static void test_twelve_panels(void **state)
 {
-    fixture *f = *state;
     char path[512];
-    path_in_tmp(path, sizeof path, "video_12.mp4");
-    video_desc d = base_desc(f, path, 960, 540, 12);
+    video_desc d = tmp_desc(*state, path, "video_12.mp4", 960, 540, 12);
     d.nframes = 13;
-    mr_err err = {0};
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
     uint8_t *rgb = NULL;
-    assert_int_equal(dec_video(path, &info, 2, &rgb), 0);
+    render_decoded(&d, &info, 2, &rgb);
     assert_int_equal(info.nframes, 4);
-    video_renderer *r = NULL;
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
     layout L;
-    assert_int_equal(layout_compute(&(layout_desc){ .width = 960, .height = 540, .npanels = 12 }, &L, &err), 0);
-    check_frame(r, &L, rgb, 960, 2, f->panels, 12);
-    video_renderer_destroy(r);
-    free(rgb);
+    check_decoded(&d, rgb, 2, &L);
 }
 
 static void test_byte_identical(void **state)
 {
     fixture *f = *state;
     char a[512], b[512];
-    path_in_tmp(a, sizeof a, "repro_a.mp4");
+    video_desc d = tmp_desc(f, a, "repro_a.mp4", 320, 180, 2);
     path_in_tmp(b, sizeof b, "repro_b.mp4");
     mr_err err = {0};
-    video_desc d = base_desc(f, a, 320, 180, 2);
     assert_int_equal(video_render(&d, &err), 0);
     d.path = b;
     assert_int_equal(video_render(&d, &err), 0);
@@ -254,10 +271,8 @@ static void test_odd_size_rejected(void **state)
 {
     fixture *f = *state;
     char p[512];
-    path_in_tmp(p, sizeof p, "odd.mp4");
-    remove(p);
+    video_desc d = tmp_desc(f, p, "odd.mp4", 641, 360, 1);
     mr_err err = {0};
-    video_desc d = base_desc(f, p, 641, 360, 1);
     assert_int_equal(video_render(&d, &err), MR_ERANGE);
     assert_int_equal(err.code, MR_ERANGE);
     assert_non_null(strstr(err.msg, "641x360"));
@@ -273,10 +288,9 @@ static void test_bad_descs(void **state)
 {
     fixture *f = *state;
     char p[512];
-    path_in_tmp(p, sizeof p, "bad.mp4");
+    video_desc d = tmp_desc(f, p, "bad.mp4", 320, 180, 13);
     mr_err err = {0};
     assert_int_equal(video_render(NULL, &err), MR_EARG);
-    video_desc d = base_desc(f, p, 320, 180, 13);
     assert_int_equal(video_render(&d, &err), MR_ERANGE);
     assert_non_null(strstr(err.msg, "13 panels"));
     d = base_desc(f, p, 320, 180, 1);
@@ -349,9 +363,8 @@ static void test_unwritable_folder(void **state)
 {
     fixture *f = *state;
     char p[512];
-    path_in_tmp(p, sizeof p, "no-such-folder/x.mp4");
+    video_desc d = tmp_desc(f, p, "no-such-folder/x.mp4", 320, 180, 1);
     mr_err err = {0};
-    video_desc d = base_desc(f, p, 320, 180, 1);
     assert_int_equal(video_render(&d, &err), MR_EIO);
     assert_int_equal(err.code, MR_EIO);
     assert_non_null(strstr(err.msg, "no-such-folder/x.mp4"));
@@ -365,12 +378,10 @@ static void test_failure_midway_leaves_nothing(void **state)
 {
     fixture *f = *state;
     char p[512], still[600], tmp[600];
-    path_in_tmp(p, sizeof p, "midway.mp4");
-    remove(p);
+    video_desc d = tmp_desc(f, p, "midway.mp4", 320, 180, 2);
     snprintf(still, sizeof still, "%s/no-such-folder/s_%%d.png", tmpdir());
     int k = 6;
     mr_err err = {0};
-    video_desc d = base_desc(f, p, 320, 180, 2);
     d.stills = &k;
     d.nstills = 1;
     d.stills_pattern = still;
@@ -407,12 +418,11 @@ static void test_stills_and_progress(void **state)
 {
     fixture *f = *state;
     char p[512], pat[600], s0[600];
-    path_in_tmp(p, sizeof p, "stills.mp4");
+    video_desc d = tmp_desc(f, p, "stills.mp4", 640, 360, 2);
     snprintf(pat, sizeof pat, "%s/still_%%04d.png", tmpdir());
     int ks[2] = { 0, 12 };
     prog_log log = { .monotonic = 1 };
     mr_err err = {0};
-    video_desc d = base_desc(f, p, 640, 360, 2);
     d.stills = ks;
     d.nstills = 2;
     d.stills_pattern = pat;
@@ -430,8 +440,7 @@ static void test_stills_and_progress(void **state)
     assert_int_equal(cairo_image_surface_get_width(img), 640);
     assert_int_equal(cairo_image_surface_get_height(img), 360);
     /* The still is lossless: the head is exactly figure-coloured. */
-    video_renderer *r = NULL;
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
+    video_renderer *r = open_renderer(&d, NULL);
     double head[3], x, y;
     memcpy(head, video_renderer_pose(r, 12, 0) + 3 * WALK_HEAD, sizeof head);
     assert_int_equal(video_project(r, 12, 0, head, &x, &y), 0);
@@ -459,20 +468,16 @@ static void test_ghost_overlay(void **state)
     }
     video_panel p = { .label = "overlay", .role = VIDEO_ROLE_RECON, .joints = shifted, .ghost = f->orig };
     char path[512];
-    path_in_tmp(path, sizeof path, "ghost.mp4");
-    video_desc d = base_desc(f, path, 640, 360, 1);
+    video_desc d = tmp_desc(f, path, "ghost.mp4", 640, 360, 1);
     d.nframes = 13;
     d.panels = &p;
     d.camera_set = 1;
     d.azimuth_deg = 0;    /* look along -Z: the 45 cm X shift separates the figures */
     d.elevation_deg = 5;
-    mr_err err = {0};
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
     uint8_t *rgb = NULL;
-    assert_int_equal(dec_video(path, &info, 2, &rgb), 0);
-    video_renderer *r = NULL;
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
+    render_decoded(&d, &info, 2, &rgb);
+    video_renderer *r = open_renderer(&d, NULL);
     double gh[3], fh[3], x, y;
     const double *pose = video_renderer_pose(r, 2, 0);
     memcpy(fh, pose + 3 * WALK_HEAD, sizeof fh);
@@ -493,18 +498,14 @@ static void test_ghost_overlay(void **state)
  * centre while the figure walks 1.1 m; a fixed camera lets it cross. */
 static void test_camera_follows_or_stays(void **state)
 {
-    fixture *f = *state;
-    mr_err err = {0};
-    video_desc d = base_desc(f, NULL, 640, 360, 1);
+    video_desc d = base_desc(*state, NULL, 640, 360, 1);
     d.camera_set = 1;     /* side view: the walk along +X crosses the screen */
     d.azimuth_deg = 0;
     d.elevation_deg = 10;
     for (int fixed = 0; fixed < 2; fixed++) {
         d.camera_fixed = fixed;
-        video_renderer *r = NULL;
-        assert_int_equal(video_renderer_create(&d, &r, &err), 0);
         layout L;
-        assert_int_equal(layout_compute(&(layout_desc){ .width = 640, .height = 360, .npanels = 1 }, &L, &err), 0);
+        video_renderer *r = open_renderer(&d, &L);
         int n = video_renderer_frames(r);
         double xmin = 1e9, xmax = -1e9;
         for (int k = 0; k < n; k++) {
@@ -534,11 +535,9 @@ static void test_floor_under_camera(void **state)
     fixture *f = *state;
     enum { W = 640, H = 360 };
     video_desc d = base_desc(f, NULL, W, H, 1);
-    video_renderer *r = NULL;
-    mr_err err = {0};
-    assert_int_equal(video_renderer_create(&d, &r, &err), 0);
     layout L;
-    assert_int_equal(layout_compute(&(layout_desc){ .width = W, .height = H, .npanels = 1 }, &L, &err), 0);
+    video_renderer *r = open_renderer(&d, &L);
+    mr_err err = {0};
     uint8_t *img = malloc((size_t)W * H * 4);
     double fy = video_renderer_floor(r);
     int last = video_renderer_frames(r) - 1;
@@ -589,19 +588,15 @@ static void test_prepare(void **state)
 {
     fixture *f = *state;
     char path[512];
-    path_in_tmp(path, sizeof path, "prepared.mp4");
-    mr_err err = {0};
     assert_int_equal(video_prepare(320, 180), 0);
     assert_int_equal(video_prepare(320, 180), 0);   /* one runs: a no-op */
-    video_desc d = base_desc(f, path, 320, 180, 2);
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
+    video_desc d = tmp_desc(f, path, "prepared.mp4", 320, 180, 2);
     dec_info info;
-    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    render_decoded(&d, &info, -1, NULL);
     assert_int_equal(info.nframes, video_output_frames(f->n, 120, 30));
     assert_int_equal(video_prepare(640, 360), 0);
     d = base_desc(f, path, 320, 180, 2);
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
-    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    render_decoded(&d, &info, -1, NULL);
     assert_int_equal(info.width, 320);
     assert_int_equal(video_prepare(320, 180), 0);
     video_prepare_wait();
@@ -614,15 +609,11 @@ static void test_prepare(void **state)
 /* One source frame: one output frame, still a valid MP4. */
 static void test_single_frame(void **state)
 {
-    fixture *f = *state;
     char path[512];
-    path_in_tmp(path, sizeof path, "single.mp4");
-    video_desc d = base_desc(f, path, 320, 180, 2);
+    video_desc d = tmp_desc(*state, path, "single.mp4", 320, 180, 2);
     d.nframes = 1;
-    mr_err err = {0};
-    if (video_render(&d, &err)) fail_msg("%s", err.msg);
     dec_info info;
-    assert_int_equal(dec_video(path, &info, -1, NULL), 0);
+    render_decoded(&d, &info, -1, NULL);
     assert_int_equal(info.nframes, 1);
     assert_int_equal(info.width, 320);
 }
