@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "model/amc.h"
-#include "tests/cmu_sample.h"
+#include "tests/model/helpers.h"
 #include "model/asf.h"
 #include "model/bvh.h"
 #include "core/fileio.h"
@@ -132,19 +132,11 @@ static int teardown(void **state)
 static void test_every_vendored_file(void **state)
 {
     (void)state;
-    const struct cmu_sample_file *files = cmu_sample;
     for (int i = 0; i < CMU_SAMPLE_N; i++) {
-        char a[256], m[256];
-        mr_err err = {0};
-        mr_skel *s = NULL;
+        mr_skel *s;
         mr_motion mo;
-        snprintf(a, sizeof a, "data/cmu/subjects/%s", files[i].asf);
-        snprintf(m, sizeof m, "data/cmu/subjects/%s", files[i].amc);
-        assert_int_equal(asf_load(a, &s, &err), 0);
-        int rc = amc_load(m, s, 0, &mo, &err);
-        if (rc < 0)
-            fail_msg("%s", err.msg);
-        assert_int_equal(mo.nframes, files[i].frames);
+        cmu_load(cmu_sample[i].asf, cmu_sample[i].amc, 0, &s, &mo);
+        assert_int_equal(mo.nframes, cmu_sample[i].frames);
         assert_int_equal(s->ndof, 62);
         assert_true(mo.fps == 120);
         assert_int_equal(mo.first_frame, 1);

@@ -18,7 +18,7 @@
 #include "model/asf.h"
 #include "model/bvh.h"
 #include "model/skel.h"
-#include "tests/cmu_sample.h"
+#include "tests/model/helpers.h"
 
 static mr_skel *parse_asf_text(const char *t)
 {
@@ -213,18 +213,12 @@ static void check_lengths(const mr_skel *s, const mr_motion *m, const char *what
 static void test_bone_lengths_constant(void **state)
 {
     (void)state;
-    const struct cmu_sample_file *pairs = cmu_sample;
     int frames = 0;
     for (int i = 0; i < CMU_SAMPLE_N; i++) {
-        char a[256], m[256];
-        mr_err err = {0};
-        mr_skel *s = NULL;
+        mr_skel *s;
         mr_motion mo;
-        snprintf(a, sizeof a, "data/cmu/subjects/%s", pairs[i].asf);
-        snprintf(m, sizeof m, "data/cmu/subjects/%s", pairs[i].amc);
-        assert_int_equal(asf_load(a, &s, &err), 0);
-        assert_int_equal(amc_load(m, s, 120, &mo, &err), 0);
-        check_lengths(s, &mo, m);
+        cmu_load(cmu_sample[i].asf, cmu_sample[i].amc, 120, &s, &mo);
+        check_lengths(s, &mo, cmu_sample[i].amc);
         frames += mo.nframes;
         motion_free(&mo);
         skel_destroy(s);
@@ -255,14 +249,9 @@ static void test_walk_feet_on_floor(void **state)
         {"02/02.asf", "02/02_01.amc"}, {"02/02.asf", "02/02_02.amc"},
     };
     for (size_t i = 0; i < sizeof walks / sizeof walks[0]; i++) {
-        char a[256], m[256];
-        mr_err err = {0};
-        mr_skel *s = NULL;
+        mr_skel *s;
         mr_motion mo;
-        snprintf(a, sizeof a, "data/cmu/subjects/%s", walks[i][0]);
-        snprintf(m, sizeof m, "data/cmu/subjects/%s", walks[i][1]);
-        assert_int_equal(asf_load(a, &s, &err), 0);
-        assert_int_equal(amc_load(m, s, 120, &mo, &err), 0);
+        cmu_load(walks[i][0], walks[i][1], 120, &s, &mo);
         int feet[4] = {skel_find_bone(s, "lfoot"), skel_find_bone(s, "rfoot"),
                        skel_find_bone(s, "ltoes"), skel_find_bone(s, "rtoes")};
         double *pos = malloc(sizeof(double) * 3 * (size_t)s->nbones), lo = 1e9, hi = -1e9;
@@ -275,7 +264,7 @@ static void test_walk_feet_on_floor(void **state)
             hi = fmax(hi, y);
         }
         if (hi - lo > 20 || fabs(lo) > 15)
-            fail_msg("%s: lowest foot point ranges %.1f .. %.1f cm", m, lo, hi);
+            fail_msg("%s: lowest foot point ranges %.1f .. %.1f cm", walks[i][1], lo, hi);
         free(pos);
         motion_free(&mo);
         skel_destroy(s);
