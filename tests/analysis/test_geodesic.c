@@ -14,6 +14,7 @@
 #include "analysis/geodesic.h"
 #include "analysis/knn.h"
 #include "analysis/la.h"
+#include "tests/analysis/helpers.h"
 
 /* Floyd-Warshall over the symmetrised graph of the lists idx/dist. */
 static double *floyd_warshall(int n, int k, const int *idx, const double *dist)
@@ -42,9 +43,7 @@ static void test_floyd_warshall_and_threads(void **state)
     /* Dijkstra rows and Bellman-equation rows against Floyd-Warshall; one,
      * three and eight threads give the same bits. */
     int n = 150, d = 3, k = 5;
-    double *X = malloc((size_t)n * d * sizeof *X);
-    unsigned long long s = 77;
-    la_randn(&s, X, (size_t)n * d);
+    double *X = randn_points(n, d, 77);
     int *idx = malloc((size_t)n * k * sizeof *idx);
     double *dist = malloc((size_t)n * k * sizeof *dist);
     assert_int_equal(knn_graph(X, n, n, d, k, idx, dist, NULL), 0);

@@ -16,6 +16,7 @@
 #include "analysis/knn.h"
 #include "analysis/la.h"
 #include "analysis/reducer.h"
+#include "tests/analysis/helpers.h"
 
 typedef struct rank_item {
     double v;
@@ -157,9 +158,7 @@ static void test_out_of_sample_training_points(void **state)
 {
     (void)state;
     int n = 300, d = 5, r = 4;
-    double *X = malloc((size_t)n * d * sizeof *X);
-    unsigned long long s = 5;
-    la_randn(&s, X, (size_t)n * d);
+    double *X = randn_points(n, d, 5);
     iso_model *m = NULL;
     mr_err err = {0};
     /* A tight eigen tolerance: this checks the out-of-sample formula, not the
@@ -207,8 +206,7 @@ static void test_disconnected(void **state)
      * others are in its own cluster, so k = 20 is the first that connects. */
     int n = 60, d = 2;
     double X[120];
-    unsigned long long s = 9;
-    la_randn(&s, X, 120);
+    randn_fill(X, 120, 9);
     for (int i = 0; i < n; i++)
         X[i] += 100.0 * (i / 20);
     reducer *rd = (reducer *)&rd;

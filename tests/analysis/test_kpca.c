@@ -13,16 +13,7 @@
 #include "analysis/kpca.h"
 #include "analysis/la.h"
 #include "analysis/reducer.h"
-
-static double *random_poses(int n, int d, unsigned long long seed)
-{
-    double *X = malloc((size_t)n * d * sizeof *X);
-    la_randn(&seed, X, (size_t)n * d);
-    for (int j = 0; j < d; j++)
-        for (int i = 0; i < n; i++)
-            X[i + j * n] = X[i + j * n] * 10.0 * exp(-0.4 * j) + j; /* decaying spread */
-    return X;
-}
+#include "tests/analysis/helpers.h"
 
 static void test_linear_equals_pca(void **state)
 {

@@ -10,6 +10,7 @@
 
 #include "analysis/la.h"
 #include "analysis/preimage.h"
+#include "tests/analysis/helpers.h"
 
 static void test_names(void **state)
 {
@@ -29,8 +30,7 @@ static void test_local_linear_exact_distances(void **state)
      * exact squared distances the solve returns it. */
     int n = 6, d = 3;
     double X[18];
-    unsigned long long s = 3;
-    la_randn(&s, X, 18);
+    randn_fill(X, 18, 3);
     double x0[3] = {0.3, -0.2, 0.5}, d2[6], x[3];
     int nb[6] = {0, 1, 2, 3, 4, 5};
     for (int j = 0; j < n; j++) {

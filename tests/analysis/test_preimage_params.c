@@ -15,16 +15,7 @@
 #include "analysis/la.h"
 #include "analysis/preimage.h"
 #include "analysis/reducer.h"
-
-static double *random_poses(int n, int d, unsigned long long seed)
-{
-    double *X = malloc((size_t)n * d * sizeof *X);
-    la_randn(&seed, X, (size_t)n * d);
-    for (int j = 0; j < d; j++)
-        for (int i = 0; i < n; i++)
-            X[i + j * n] = X[i + j * n] * 10.0 * exp(-0.4 * j) + j;
-    return X;
-}
+#include "tests/analysis/helpers.h"
 
 /* Fit with (k1, ridge1), reconstruct with (k2, ridge2): the same bits as a
  * fit with (k2, ridge2), for every pre-image of kernel PCA and Isomap. */

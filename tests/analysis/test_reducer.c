@@ -11,6 +11,7 @@
 
 #include "analysis/la.h"
 #include "analysis/reducer.h"
+#include "tests/analysis/helpers.h"
 
 static void test_names(void **state)
 {
@@ -45,9 +46,7 @@ static void test_defaults_and_truncation(void **state)
 {
     (void)state;
     int n = 120, d = 6;
-    double *X = malloc((size_t)n * d * sizeof *X);
-    unsigned long long s = 2;
-    la_randn(&s, X, (size_t)n * d);
+    double *X = randn_points(n, d, 2);
     for (int i = 0; i < n; i++) /* a curve plus noise, so Isomap's graph is connected */
         for (int c = 0; c < d; c++)
             X[i + c * n] = 0.05 * X[i + c * n] + sin(0.05 * i * (c + 1));
