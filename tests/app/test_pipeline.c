@@ -88,43 +88,65 @@ static void write_small_config(const char *path, const char *out_dir, const char
     write_text(path, text);
 }
 
+/* write_small_config to <tmp>/name, whose path goes to cfgp (600 bytes). */
+static void small_config(char *cfgp, const char *name, const char *out_dir, const char *extra_video)
+{
+    snprintf(cfgp, 600, "%s/%s", tmp, name);
+    write_small_config(cfgp, out_dir, extra_video);
+}
+
+/* Runs the binary with the options opts ("" for none) and then the config
+ * cfgp (NULL for none), output captured as run_bin does; returns the exit
+ * status. */
+static int run_cfg(const char *opts, const char *cfgp, char **out)
+{
+    char args[1600];
+    snprintf(args, sizeof args, "%s%s%s", opts, *opts && cfgp ? " " : "", cfgp ? cfgp : "");
+    return run_bin(args, out);
+}
+
+/* run_cfg(opts, cfgp) must exit with code and print each of the strings
+ * that follow code (a NULL ends them). */
+static void expect_run(const char *opts, const char *cfgp, int code, ...)
+{
+    char *out = NULL;
+    assert_int_equal(run_cfg(opts, cfgp, &out), code);
+    assert_non_null(out);
+    va_list ap;
+    va_start(ap, code);
+    for (const char *want; (want = va_arg(ap, const char *));)
+        if (!strstr(out, want))
+            fail_msg("'%s%s%s' printed no '%s':\n%s", opts, cfgp ? " " : "", cfgp ? cfgp : "",
+                     want, out);
+    va_end(ap);
+    free(out);
+}
+
 static void test_help_version_usage(void **state)
 {
     (void)state;
-    char *out = NULL;
-    assert_int_equal(run_bin("--help", &out), 0);
-    assert_non_null(strstr(out, "--dry-run"));
-    free(out);
-    assert_int_equal(run_bin("--version", &out), 0);
-    assert_non_null(strstr(out, "mocaprender"));
-    free(out);
-    assert_int_equal(run_bin("--no-such-option x.ini", &out), 2);
-    assert_non_null(strstr(out, "mocaprender: error:"));
-    free(out);
-    assert_int_equal(run_bin("", &out), 2);
-    free(out);
+    expect_run("--help", NULL, 0, "--dry-run", NULL);
+    expect_run("--version", NULL, 0, "mocaprender", NULL);
+    expect_run("--no-such-option x.ini", NULL, 2, "mocaprender: error:", NULL);
+    expect_run("", NULL, 2, NULL);
 }
 
 static void test_bad_config_reports_line(void **state)
 {
     (void)state;
-    char cfgp[600], *out = NULL;
+    char cfgp[600];
     snprintf(cfgp, sizeof cfgp, "%s/bad.ini", tmp);
     write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = @/data/cmu/subjects/07/07_02.amc\nfps = fast\n[pca]\ndims = 2\n");
-    assert_int_equal(run_bin(cfgp, &out), 2);
     char want[700];
     snprintf(want, sizeof want, "%s:4: error:", cfgp);
-    assert_non_null(strstr(out, want));
-    free(out);
+    expect_run("", cfgp, 2, want, NULL);
 
     /* a missing motion file names the config line of its key */
     write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = nothere.amc\n[pca]\ndims = 2\n");
-    assert_int_equal(run_bin(cfgp, &out), 2);
     snprintf(want, sizeof want, "%s:3: error:", cfgp);
-    assert_non_null(strstr(out, want));
-    free(out);
+    expect_run("", cfgp, 2, want, NULL);
 }
 
 /* A corrupted AMC (one value removed on a known line) stops the run with
@@ -156,36 +178,26 @@ static void test_bad_motion_reports_amc_line(void **state)
     write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = broken.amc\n[pca]\ndims = 2\n[output]\ndir = broken_out\n"
                      "[video]\nenabled = false\n");
-    char *out = NULL;
-    assert_int_equal(run_bin(cfgp, &out), 2);
     char want[700];
     snprintf(want, sizeof want, "%s:38: error: bone 'thorax' has 2 values, its dof line declares 3", amc);
-    assert_non_null(strstr(out, want));
-    free(out);
+    expect_run("", cfgp, 2, want, NULL);
     assert_false(file_exists(outd));
 }
 
 static void test_dry_run_writes_nothing(void **state)
 {
     (void)state;
-    char cfgp[600], outd[600], args[1400], *out = NULL;
-    snprintf(cfgp, sizeof cfgp, "%s/dry.ini", tmp);
+    char cfgp[600], outd[600];
+    small_config(cfgp, "dry.ini", "dry_out", NULL);
     snprintf(outd, sizeof outd, "%s/dry_out", tmp);
-    write_small_config(cfgp, "dry_out", NULL);
-    snprintf(args, sizeof args, "--dry-run %s", cfgp);
-    assert_int_equal(run_bin(args, &out), 0);
-    assert_non_null(strstr(out, "would write"));
-    assert_non_null(strstr(out, "comparison.mp4"));
-    free(out);
+    expect_run("--dry-run", cfgp, 0, "would write", "comparison.mp4", NULL);
     assert_false(file_exists(outd));
 
     /* dims larger than the feature count are found by a dry run too */
     write_text(cfgp, "[data]\nskeleton = @/data/cmu/subjects/07/07.asf\n"
                      "train = @/data/cmu/subjects/07/07_02.amc\nfps = 30\n[pca]\ndims = 61\n"
                      "[video]\nenabled = false\n");
-    assert_int_equal(run_bin(args, &out), 2);
-    assert_non_null(strstr(out, ":5: error: [pca] dims: 61 exceeds the 60 features"));
-    free(out);
+    expect_run("--dry-run", cfgp, 2, ":5: error: [pca] dims: 61 exceeds the 60 features", NULL);
 }
 
 /* Finds the CSV row for (method, dim) and returns its pos_rms_cm. */
@@ -211,12 +223,9 @@ static void test_full_run_outputs(void **state)
 {
     (void)state;
     char cfgp[600], outd[600], path[800], *out = NULL;
-    snprintf(cfgp, sizeof cfgp, "%s/small.ini", tmp);
+    small_config(cfgp, "small.ini", "small_out", "stills = 2\n");
     snprintf(outd, sizeof outd, "%s/small_out", tmp);
-    write_small_config(cfgp, "small_out", "stills = 2\n");
-    char args[700];
-    snprintf(args, sizeof args, "-q %s", cfgp);
-    assert_int_equal(run_bin(args, &out), 0);
+    assert_int_equal(run_cfg("-q", cfgp, &out), 0);
     assert_string_equal(out, ""); /* quiet and not a terminal: nothing */
     free(out);
 
@@ -303,19 +312,17 @@ static void test_full_run_outputs(void **state)
 static void test_reproducible(void **state)
 {
     (void)state;
-    char cfgp[600], a[800], b[800], args[700];
-    snprintf(cfgp, sizeof cfgp, "%s/rep.ini", tmp);
-    write_small_config(cfgp, "rep_out", NULL);
-    snprintf(args, sizeof args, "-q %s", cfgp);
+    char cfgp[600], a[800], b[800];
+    small_config(cfgp, "rep.ini", "rep_out", NULL);
     const char *names[] = { "comparison.mp4", "amc/07_01_isomap_r4.amc" };
     char *first[2];
     size_t flen[2];
-    assert_int_equal(run_bin(args, NULL), 0);
+    assert_int_equal(run_cfg("-q", cfgp, NULL), 0);
     for (int i = 0; i < 2; i++) {
         snprintf(a, sizeof a, "%s/rep_out/%s", tmp, names[i]);
         assert_int_equal(fio_read_file(a, &first[i], &flen[i], NULL), 0);
     }
-    assert_int_equal(run_bin(args, NULL), 0);
+    assert_int_equal(run_cfg("-q", cfgp, NULL), 0);
     for (int i = 0; i < 2; i++) {
         char *second;
         size_t slen;
@@ -334,24 +341,19 @@ static void test_reproducible(void **state)
 static void test_amc_panel(void **state)
 {
     (void)state;
-    char cfgp[600], args[700], path[800], *out = NULL;
-    snprintf(cfgp, sizeof cfgp, "%s/amcpanel.ini", tmp);
+    char cfgp[600], path[800];
     /* needs small_out/ from test_full_run_outputs */
-    write_small_config(cfgp, "amcpanel_out",
-                       "panels = amc:small_out/amc/07_01_pca_r10.amc\nstills = 5\n");
-    snprintf(args, sizeof args, "-q %s", cfgp);
-    assert_int_equal(run_bin(args, &out), 0);
-    free(out);
+    small_config(cfgp, "amcpanel.ini", "amcpanel_out",
+                 "panels = amc:small_out/amc/07_01_pca_r10.amc\nstills = 5\n");
+    expect_run("-q", cfgp, 0, NULL);
     snprintf(path, sizeof path, "%s/amcpanel_out/stills/comparison_5.png", tmp);
     assert_true(file_exists(path));
 
     /* the 120 fps capture itself has 316 frames, the shown motion 79 */
     write_small_config(cfgp, "amcpanel_out",
                        "panels = amc:@/data/cmu/subjects/07/07_01.amc\n");
-    assert_int_equal(run_bin(args, &out), 2);
-    assert_non_null(strstr(out, "amcpanel.ini:18: error: panel 3: "));
-    assert_non_null(strstr(out, "has 316 frames, the shown motion '07_01' has 79 at 30 fps"));
-    free(out);
+    expect_run("-q", cfgp, 2, "amcpanel.ini:18: error: panel 3: ",
+               "has 316 frames, the shown motion '07_01' has 79 at 30 fps", NULL);
 }
 
 /* A still past the end of the video is a config error found before any
@@ -359,14 +361,10 @@ static void test_amc_panel(void **state)
 static void test_still_out_of_range(void **state)
 {
     (void)state;
-    char cfgp[600], args[700], outd[600], *out = NULL;
-    snprintf(cfgp, sizeof cfgp, "%s/still.ini", tmp);
+    char cfgp[600], outd[600];
+    small_config(cfgp, "still.ini", "still_out", "stills = 80\n");
     snprintf(outd, sizeof outd, "%s/still_out/comparison.mp4", tmp);
-    write_small_config(cfgp, "still_out", "stills = 80\n");
-    snprintf(args, sizeof args, "-q %s", cfgp);
-    assert_int_equal(run_bin(args, &out), 2);
-    assert_non_null(strstr(out, "stills: frame 80 is past the video's last frame (79)"));
-    free(out);
+    expect_run("-q", cfgp, 2, "stills: frame 80 is past the video's last frame (79)", NULL);
     assert_false(file_exists(outd));
 }
 
@@ -378,10 +376,9 @@ static void test_interrupt_leaves_nothing(void **state)
 {
     (void)state;
     char cfgp[600], outd[600], logp[700];
-    snprintf(cfgp, sizeof cfgp, "%s/intr.ini", tmp);
+    small_config(cfgp, "intr.ini", "intr_out", "width = 1280\nheight = 720\n");
     snprintf(outd, sizeof outd, "%s/intr_out", tmp);
     snprintf(logp, sizeof logp, "%s/intr.log", tmp);
-    write_small_config(cfgp, "intr_out", "width = 1280\nheight = 720\n");
     /* the later width/height lines would be duplicates: rewrite the size */
     char *text;
     size_t len;
@@ -421,15 +418,12 @@ static void test_interrupt_leaves_nothing(void **state)
 static void test_unwritable_output(void **state)
 {
     (void)state;
-    char cfgp[600], blocker[600], args[1600], *out = NULL;
-    snprintf(cfgp, sizeof cfgp, "%s/unw.ini", tmp);
+    char cfgp[600], blocker[600], opts[700];
     snprintf(blocker, sizeof blocker, "%s/blocker", tmp);
     write_text(blocker, "a file, not a folder\n");
-    write_small_config(cfgp, "unused", NULL);
-    snprintf(args, sizeof args, "-o %s/sub %s", blocker, cfgp);
-    assert_int_equal(run_bin(args, &out), 2);
-    assert_non_null(strstr(out, "error: -o: cannot create the output folder"));
-    free(out);
+    small_config(cfgp, "unw.ini", "unused", NULL);
+    snprintf(opts, sizeof opts, "-o %s/sub", blocker);
+    expect_run(opts, cfgp, 2, "error: -o: cannot create the output folder", NULL);
 }
 
 int main(void)
