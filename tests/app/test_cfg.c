@@ -29,6 +29,19 @@ static int parse(const char *text, cfg *c, mr_err *err)
     return cfg_parse(text, strlen(text), "t.ini", "cfgdir", c, err);
 }
 
+/* The video settings that are the defaults, and that walk_study.ini spells
+ * out: 1280x720 at 30 fps, x264 veryfast crf 23 on 2 threads, antialiased. */
+static void check_default_video(const cfg *c)
+{
+    assert_int_equal(c->video.width, 1280);
+    assert_int_equal(c->video.height, 720);
+    assert_true(c->video.fps == 30);
+    assert_int_equal(c->video.crf, 23);
+    assert_string_equal(c->video.preset, "veryfast");
+    assert_int_equal(c->video.threads, 2);
+    assert_int_equal(c->video.antialias, 1);
+}
+
 /* ---- the example configs ------------------------------------------------ */
 
 static void test_walk_study(void **state)
@@ -94,13 +107,7 @@ static void test_walk_study(void **state)
         assert_int_equal(c.video.panels[i].method, pm[i]);
         assert_int_equal(c.video.panels[i].dim, pd[i]);
     }
-    assert_int_equal(c.video.width, 1280);
-    assert_int_equal(c.video.height, 720);
-    assert_true(c.video.fps == 30);
-    assert_int_equal(c.video.crf, 23);
-    assert_string_equal(c.video.preset, "veryfast");
-    assert_int_equal(c.video.threads, 2);
-    assert_int_equal(c.video.antialias, 1);
+    check_default_video(&c);
     assert_int_equal(c.video.overlay, 0);
     assert_int_equal(c.video.camera_fixed, 0);
     assert_true(c.video.azimuth == 30 && c.video.elevation == 12);
@@ -280,13 +287,7 @@ static void test_defaults(void **state)
     assert_int_equal(c.video.panels[0].method, -1);
     assert_int_equal(c.video.panels[1].method, 0);
     assert_int_equal(c.video.panels[1].dim, 2);
-    assert_int_equal(c.video.width, 1280);
-    assert_int_equal(c.video.height, 720);
-    assert_true(c.video.fps == 30);
-    assert_int_equal(c.video.crf, 23);
-    assert_string_equal(c.video.preset, "veryfast");
-    assert_int_equal(c.video.threads, 2);
-    assert_int_equal(c.video.antialias, 1);
+    check_default_video(&c);
     assert_true(c.video.azimuth == 30 && c.video.elevation == 12 && c.video.fov == 35);
     assert_int_equal(c.video.nstills, 0);
     cfg_free(&c);
