@@ -116,33 +116,33 @@ typedef struct numcase {
     int line;             /* config line of the method's section */
     const char *want;     /* part of the message: the problem and the advice */
     const char *env;      /* MR_FAULT_NAN=... for the fault binary, or NULL */
+    const char *also;     /* another part of the same message (the advice,
+                             when want holds only the problem), or NULL */
 } numcase;
 
 static const numcase numcases[] = {
     {"no_usable_spectrum", "[kpca]\ndims = 5\nsigma = 0.5", 1, 6,
-     "[kpca] kpca_fit: the kernel has no usable spectrum: with sigma = 0.5", NULL},
-    {"no_usable_spectrum_advice", "[kpca]\ndims = 5\nsigma = 0.5", 1, 6,
-     "use sigma = median or a larger sigma", NULL},
+     "[kpca] kpca_fit: the kernel has no usable spectrum: with sigma = 0.5", NULL,
+     "use sigma = median or a larger sigma"},
     {"sigma_unusable", "[kpca]\ndims = 5\nsigma = 1e-200", 1, 6,
-     "sigma = 1e-200 cannot be used (1/(2 sigma^2) is inf); use sigma = median", NULL},
+     "sigma = 1e-200 cannot be used (1/(2 sigma^2) is inf); use sigma = median", NULL, NULL},
     {"sigma_too_large", "[kpca]\ndims = 5\nsigma = 1e150", 1, 6,
-     "the centred kernel has no positive eigenvalue", NULL},
+     "the centred kernel has no positive eigenvalue", NULL, NULL},
     {"fixed_point_no_convergence", "[pca]\ndims = 2\n[kpca.fp]\ndims = 5\npreimage = fixed_point\nmax_iter = 2",
      1, 8, "[kpca.fp] kpca: the fixed-point pre-image did not converge in max_iter = 2 "
-           "iterations (tol = 1e-06); raise max_iter or tol, or use preimage = kwok_tsang", NULL},
+           "iterations (tol = 1e-06); raise max_iter or tol, or use preimage = kwok_tsang", NULL, NULL},
     {"isomap_disconnected", "[isomap]\ndims = 2\nneighbors = 1", 2, 6,
-     "[isomap] isomap: the 1-nearest-neighbour graph of the 28 training poses has", NULL},
-    {"isomap_disconnected_advice", "[isomap]\ndims = 2\nneighbors = 1", 2, 6,
-     "would connect it", NULL},
+     "[isomap] isomap: the 1-nearest-neighbour graph of the 28 training poses has", NULL,
+     "would connect it"},
     {"nan_reconstruction", "[pca]\ndims = 2", 1, 6,
      "[pca] the reconstruction at r = 2 is not finite (NaN or infinite); check the input motions",
-     "MR_FAULT_NAN=recon"},
+     "MR_FAULT_NAN=recon", NULL},
     {"nan_reconstruction_kpca", "[kpca]\ndims = 2", 1, 6,
      "[kpca] the reconstruction at r = 2 is not finite (NaN or infinite); try sigma = median, "
-     "a smaller r, or preimage = kwok_tsang", "MR_FAULT_NAN=recon"},
+     "a smaller r, or preimage = kwok_tsang", "MR_FAULT_NAN=recon", NULL},
     {"nan_error", "[isomap]\ndims = 2\nneighbors = 8", 1, 6,
      "[isomap] the error of '07_01' at r = 2 is not finite (NaN or infinite); try more neighbors "
-     "or a smaller r", "MR_FAULT_NAN=error"},
+     "or a smaller r", "MR_FAULT_NAN=error", NULL},
 };
 
 static void test_numerical_trouble(void **state)
@@ -162,11 +162,12 @@ static void test_numerical_trouble(void **state)
         char want[sizeof cfgp + 64];
         snprintf(want, sizeof want, "%s:%d: error: ", cfgp, nc->line);
         int ok = st == nc->status && out && strstr(out, want) && strstr(out, nc->want) &&
-                 !file_exists(outd);
+                 (!nc->also || strstr(out, nc->also)) && !file_exists(outd);
         if (!ok) {
-            fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'; "
+            fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'%s%s; "
                     "got:\n%s\n", nc->name, st, nc->status, file_exists(outd) ? "exists" : "absent",
-                    want, nc->want, out ? out : "(none)");
+                    want, nc->want, nc->also ? " and " : "", nc->also ? nc->also : "",
+                    out ? out : "(none)");
             failed++;
         }
         free(out);
