@@ -164,10 +164,10 @@ static void test_numerical_trouble(void **state)
         int ok = st == nc->status && out && strstr(out, want) && strstr(out, nc->want) &&
                  (!nc->also || strstr(out, nc->also)) && !file_exists(outd);
         if (!ok) {
-            fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'%s%s; "
+            fprintf(stderr, "case %s: status %d (want %d), output dir %s; want '%s' ... '%s'%s%s%s; "
                     "got:\n%s\n", nc->name, st, nc->status, file_exists(outd) ? "exists" : "absent",
-                    want, nc->want, nc->also ? " and " : "", nc->also ? nc->also : "",
-                    out ? out : "(none)");
+                    want, nc->want, nc->also ? " and '" : "", nc->also ? nc->also : "",
+                    nc->also ? "'" : "", out ? out : "(none)");
             failed++;
         }
         free(out);
