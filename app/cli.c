@@ -133,7 +133,8 @@ void cli_usage(FILE *f)
           "  -q, --quiet         print errors only\n"
           "  -v, --verbose       print more detail\n"
           "\n"
-          "exit status: 0 success, 1 runtime failure, 2 bad usage, config or input\n", f);
+          "exit status: 0 success, 1 runtime failure, 2 bad usage, config or input,\n"
+          "129 / 130 / 143 stopped by SIGHUP / SIGINT / SIGTERM (nothing left behind)\n", f);
 }
 
 void cli_version(FILE *f)

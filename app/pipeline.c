@@ -527,6 +527,8 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     int ret = load_all(&R, err);
     if (ret == 0)
         ret = R.o->dry_run ? dry_run(&R, err) : run_staged(&R, err);
+    if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
+        ret = interrupted(&R, err);
     video_prepare_wait();
     run_free(&R);
     return ret;
