@@ -219,6 +219,29 @@ static int reconstruct(const fold_ctx *x, const fold_job *j, const reducer *rd, 
     return measure_all(x, j, p, di, dim, Xh, err);
 }
 
+/* MR_ECONFIG at the config's [data] train when the training poses are all
+ * one pose (every column's spread within rounding of its values): no
+ * method can learn a pose space from them, and each would otherwise fail
+ * its own way (PCA with no components, kernel PCA with no kernel width,
+ * Isomap with no positive eigenvalue), with different exit statuses. */
+static int check_poses_differ(const fold_ctx *x, const mmat *mtr, mr_err *err)
+{
+    for (int j = 0; j < mtr->d; j++) {
+        const double *col = mtr->X + (size_t)j * (size_t)mtr->n;
+        double lo = col[0], hi = col[0];
+        for (int i = 1; i < mtr->n; i++) {
+            lo = fmin(lo, col[i]);
+            hi = fmax(hi, col[i]);
+        }
+        if (hi - lo > 1e-9 * (1 + fmax(fabs(lo), fabs(hi))))
+            return 0;
+    }
+    return mr_err_set(err, MR_ECONFIG, x->c->path, x->c->ntrain ? x->c->train[0].line : 0,
+                      "[data] train: the %d training poses are all identical (every frame is "
+                      "the same pose), so there is nothing to learn; train on motions that move",
+                      mtr->n);
+}
+
 int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
 {
     const cfg_method *cm = j->cm;
@@ -226,7 +249,8 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
     reducer *rd = NULL;
     double *Y = NULL, *Xh = NULL;
     int ret;
-    if ((ret = fold_check_r(x, cm, j->desc.r, mtr, err)) < 0)
+    if ((ret = fold_check_r(x, cm, j->desc.r, mtr, err)) < 0 ||
+        (ret = check_poses_differ(x, mtr, err)) < 0)
         return ret;
     reducer_desc d = j->desc;
     d.threads = x->threads;
