@@ -157,7 +157,8 @@ typedef struct cfg {
     /* [video] */
     struct {
         int enabled;
-        char *file;               /* relative to out_dir, ends in ".mp4" */
+        char *file;               /* relative to out_dir, ends in ".mp4", no ".." segment */
+        int file_line;            /* line of [video] file, 0 if not given */
         char *motion;             /* stem of the motion shown (never NULL after parsing) */
         int motion_test;          /* its index in test[], or -1 */
         int motion_train;         /* its index in train[], or -1: with leave_one_out
@@ -177,6 +178,7 @@ typedef struct cfg {
         double distance;          /* cm, 0 = automatic framing */
         double fov;               /* vertical field of view, degrees */
         int *stills; int nstills; /* 1-based output frame numbers, ascending, unique */
+        int stills_line;          /* line of [video] stills, 0 if not given */
     } video;
 } cfg;
 

@@ -278,6 +278,86 @@ static int check_video(cfg_pstate *p)
     return pick_motion(p);
 }
 
+/* ---- names written into the outputs ------------------------------------ */
+
+/* The length of the UTF-8 sequence at u (1 to 4 bytes), or 0 when it is not
+ * one (RFC 3629: no overlong forms, no surrogates, nothing past U+10FFFF). */
+static int utf8_len(const unsigned char *u)
+{
+    unsigned c = u[0], v, min;
+    int n;
+    if (c < 0x80)
+        return 1;
+    if ((c & 0xE0) == 0xC0)
+        n = 2, min = 0x80, v = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0)
+        n = 3, min = 0x800, v = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0)
+        n = 4, min = 0x10000, v = c & 0x07;
+    else
+        return 0;
+    for (int i = 1; i < n; i++) {
+        if ((u[i] & 0xC0) != 0x80) /* a NUL ends it here too */
+            return 0;
+        v = v << 6 | (u[i] & 0x3F);
+    }
+    return v < min || v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF) ? 0 : n;
+}
+
+/* 0 when s is UTF-8 text; else -1, and s into buf (cap bytes) with every
+ * byte that is not part of a UTF-8 character written as \xHH, so that the
+ * message itself is text. */
+static int utf8_check(const char *s, char *buf, size_t cap)
+{
+    int bad = 0;
+    size_t o = 0;
+    for (const unsigned char *u = (const unsigned char *)s; *u;) {
+        int n = utf8_len(u);
+        bad |= !n;
+        if (o + 5 < cap && n) { /* room for 4 bytes or an escape, and the NUL */
+            memcpy(buf + o, u, (size_t)n);
+            o += (size_t)n;
+        } else if (o + 5 < cap) {
+            o += (size_t)snprintf(buf + o, cap - o, "\\x%02X", *u);
+        }
+        u += n ? n : 1;
+    }
+    buf[o] = 0;
+    return bad ? -1 : 0;
+}
+
+/* Motion names (file stems) go into errors.json, the plot's and the video's
+ * text (cairo takes UTF-8 only) and the AMC file names; the config's path
+ * into errors.json and study.json. A name that is not UTF-8 has no faithful
+ * place in them: refused, with its key's line. */
+static int check_text_names(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    char shown[512];
+    if (utf8_check(c->path, shown, sizeof shown))
+        return cfg_perr(p, MR_ECONFIG, 0, "the config's path '%s' is not UTF-8 text (the "
+                        "tables record it): rename the file or its folder", shown);
+    for (int s = 0; s < 2; s++) {
+        cfg_file *f = s ? c->test : c->train;
+        int n = s ? c->ntest : c->ntrain;
+        for (int i = 0; i < n; i++)
+            if (utf8_check(f[i].stem, shown, sizeof shown))
+                return cfg_perr(p, MR_ECONFIG, f[i].line, "[data] %s: the motion name '%s' is "
+                                "not UTF-8 text (it is written into the tables, the plot and "
+                                "the video): rename the file", s ? "test" : "train", shown);
+    }
+    for (int i = 0; c->video.enabled && i < c->video.npanels; i++) {
+        const cfg_panel *pn = &c->video.panels[i];
+        char *stem = pn->amc_path ? path_stem(pn->amc_path) : NULL;
+        int bad = stem && utf8_check(stem, shown, sizeof shown);
+        free(stem);
+        if (bad)
+            return cfg_perr(p, MR_ECONFIG, pn->line, "[video] panels: the motion name '%s' is "
+                            "not UTF-8 text (it labels the panel): rename the file", shown);
+    }
+    return 0;
+}
+
 /* ---- [output] ---------------------------------------------------------- */
 
 /* Derived default: out/<config stem> ("out/config" for a name without one). */
@@ -302,8 +382,10 @@ int cfg_check(cfg_pstate *p)
     cfg *c = p->c;
     c->skeleton_line = cfg_seen_line(p, "data", "skeleton");
     c->out_dir_line = cfg_seen_line(p, "output", "dir");
+    c->video.file_line = cfg_seen_line(p, "video", "file");
+    c->video.stills_line = cfg_seen_line(p, "video", "stills");
     if (check_files(p) || check_methods(p) || check_study(p) || check_video(p) ||
-        default_out_dir(p))
+        check_text_names(p) || default_out_dir(p))
         return p->code;
     return 0;
 }

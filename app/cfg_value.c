@@ -481,6 +481,12 @@ int cfg_value_video_file(cfg_pstate *p, const cfg_key *k, void *base, const char
     if (val[0] == '/')
         return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' must be relative to the output "
                         "folder", sec, k->name, val);
+    /* a ".." segment would lead out of the output folder (and of the staging
+     * folder inside it, so a failed run would leave the file behind) */
+    for (const char *g = val; *g; g = strchr(g, '/') ? strchr(g, '/') + 1 : g + strlen(g))
+        if (g[0] == '.' && g[1] == '.' && (g[2] == '/' || !g[2]))
+            return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' has a '..' segment: the "
+                            "file must stay inside the output folder", sec, k->name, val);
     if (!cfg_ends_with_ci(val, ".mp4") || strlen(val) < 5)
         return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' must end in .mp4", sec, k->name,
                         val);
