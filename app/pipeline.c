@@ -171,7 +171,8 @@ static int load_all(run *R, mr_err *err)
     if (c->video.enabled) {
         const mr_motion *m = c->video.motion_test >= 0 ? &R->test[c->video.motion_test].m
                                                        : &R->train[c->video.motion_train].m;
-        if ((ret = show_init(&R->show, c, m, R->fps, err)) < 0)
+        if ((ret = show_init(&R->show, c, m, R->fps, err)) < 0 ||
+            (ret = show_prepare(&R->show, c, R->skel, err)) < 0)
             return ret;
     }
     R->tr = calloc((size_t)c->ntrain + 1, sizeof *R->tr);
@@ -461,7 +462,7 @@ static int run_single(run *R, mr_err *err)
         return ret;
     double t1 = mr_now_s();
     if (c->video.enabled &&
-        (ret = show_write_video(&R->show, c, R->skel, R->out_dir,
+        (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
     if ((ret = interrupted(R, err)) < 0 || (ret = stage_commit(&R->st, err)) < 0)

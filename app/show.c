@@ -26,7 +26,8 @@ int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err
 void show_free(show *s)
 {
     for (int p = 0; s->panel && p < s->npanels; p++)
-        free(s->panel[p].pos);
+        if (!s->panel[p].shared)
+            free(s->panel[p].pos);
     free(s->panel);
     free(s->orig);
     *s = (show){0};
@@ -36,14 +37,21 @@ void show_take(show *s, const cfg *c, const char *motion, int method, int rank, 
 {
     if (!c->video.enabled || !c->video.motion || strcmp(motion, c->video.motion) != 0)
         return;
+    const show_panel *first = NULL; /* the panel that took r's positions */
     for (int p = 0; p < c->video.npanels; p++) {
         const cfg_panel *cp = &c->video.panels[p];
         int pdim = cp->dim ? cp->dim : rank;
-        if (cp->method == method && pdim == r->dim && !s->panel[p].pos) {
-            s->panel[p] = (show_panel){ .pos = r->pos, .err = r->m.pos, .ang = r->m.ang,
-                                        .dim = r->dim };
-            r->pos = NULL;
+        if (cp->method != method || pdim != r->dim || s->panel[p].pos)
+            continue;
+        if (first) { /* the same reconstruction twice (`panels = pca:2 pca:2`) */
+            s->panel[p] = *first;
+            s->panel[p].shared = 1;
+            continue;
         }
+        s->panel[p] = (show_panel){ .pos = r->pos, .err = r->m.pos, .ang = r->m.ang,
+                                    .dim = r->dim };
+        r->pos = NULL;
+        first = &s->panel[p];
     }
 }
 
@@ -65,7 +73,7 @@ static const char *method_label(cfg_method_type t)
  * run's reconstruction, say) at the analysis frame rate, measured against
  * the shown motion with its root path put back. */
 static int load_amc_panel(show *S, const cfg *c, const mr_skel *asf, const cfg_panel *cp, int p,
-                          char *label, size_t cap, mr_err *err)
+                          mr_err *err)
 {
     mr_motion m = {0};
     int ret;
@@ -87,31 +95,59 @@ static int load_amc_panel(show *S, const cfg *c, const mr_skel *asf, const cfg_p
         motion_free(&m);
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     }
-    double rms, mean;
-    metrics_positions(S->orig, pos, S->nframes, S->njoints, &rms, &mean);
-    snprintf(label, cap, "%s   %.2f cm  %.1f\u00b0", m.name, rms, motion_angle_rms(S->motion, &m));
-    S->panel[p].pos = pos;
+    double mean;
+    show_panel *sp = &S->panel[p];
+    metrics_positions(S->orig, pos, S->nframes, S->njoints, &sp->err, &mean);
+    sp->ang = motion_angle_rms(S->motion, &m);
+    sp->pos = pos;
     motion_free(&m);
     return 0;
 }
 
-/* The video's panels in config order, with their labels. */
-static int build_panels(show *S, const cfg *c, const mr_skel *asf, video_panel *vp,
-                        char (*labels)[160], mr_err *err)
+/* The stills' 0-based frame numbers into stills (NULL: only checked). */
+static int stills_frames(const show *S, const cfg *c, int *stills, mr_err *err)
 {
-    int ret;
+    int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
+    for (int i = 0; i < c->video.nstills; i++) {
+        if (c->video.stills[i] > nout)
+            return mr_err_set(err, MR_ERANGE, c->path, c->video.stills_line,
+                              "[video] stills: frame %d is past the video's last frame (%d)",
+                              c->video.stills[i], nout);
+        if (stills)
+            stills[i] = c->video.stills[i] - 1;
+    }
+    return 0;
+}
+
+int show_prepare(show *S, const cfg *c, const mr_skel *asf, mr_err *err)
+{
+    int ret = stills_frames(S, c, NULL, err);
+    for (int p = 0; ret == 0 && p < c->video.npanels; p++)
+        if (c->video.panels[p].method == CFG_PANEL_AMC)
+            ret = load_amc_panel(S, c, asf, &c->video.panels[p], p, err);
+    return ret;
+}
+
+/* The video's panels in config order, with their labels. */
+static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[160],
+                        mr_err *err)
+{
     for (int p = 0; p < c->video.npanels; p++) {
         const cfg_panel *cp = &c->video.panels[p];
-        if (cp->method == CFG_PANEL_AMC) {
-            if ((ret = load_amc_panel(S, c, asf, cp, p, labels[p], sizeof labels[p], err)) < 0)
-                return ret;
+        if (cp->method == CFG_PANEL_AMC) { /* read by show_prepare */
+            char *stem = path_stem(cp->amc_path);
+            if (!stem)
+                return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+            snprintf(labels[p], sizeof labels[p], "%s   %.2f cm  %.1f\u00b0", stem,
+                     S->panel[p].err, S->panel[p].ang);
+            free(stem);
         } else if (cp->method < 0) {
             snprintf(labels[p], sizeof labels[p], "original");
             vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_ORIGINAL, .joints = S->orig };
             continue;
         } else {
             const cfg_method *cm = &c->methods[cp->method];
-            if (!S->panel[p].pos)
+            if (!S->panel[p].pos) /* a fault of the program, not of the config */
                 return mr_err_set(err, MR_ECONFIG, c->path, cp->line,
                                   "panel %d (%s) has no reconstruction of '%s'", p + 1, cm->id,
                                   c->video.motion);
@@ -139,37 +175,49 @@ static void video_title(const show *S, const cfg *c, char *title, size_t cap)
              c->leave_one_out ? "held out in turn" : in_train ? "in the training set" : "held out");
 }
 
+/* "<dir>/stills/<stem>_%d.png" as a printf pattern: every '%' of the
+ * folder and the stem doubled ("100%.mp4" -> "stills/100%%_%d.png"). A new
+ * string, NULL when out of memory. */
+static char *stills_pattern(const char *dir, const char *stem)
+{
+    size_t n = strlen(dir) + strlen(stem), o = 0;
+    char *s = malloc(2 * n + sizeof "/stills/_%d.png");
+    if (!s)
+        return NULL;
+    for (int part = 0; part < 2; part++) {
+        for (const char *q = part ? stem : dir; *q; q++) {
+            s[o++] = *q;
+            if (*q == '%')
+                s[o++] = '%';
+        }
+        strcpy(s + o, part ? "_%d.png" : "/stills/");
+        o += strlen(s + o);
+    }
+    return s;
+}
+
 /* The stills' 0-based frame numbers into stills, and when there are any the
- * folder dir/stills and the file pattern "<dir>/stills/<video stem>_%d.png"
+ * folder dir/stills and the file pattern of "<dir>/stills/<video stem>_<n>.png"
  * (a new string) into *pattern. */
 static int stills_setup(const show *S, const cfg *c, const char *dir, int *stills,
                         char **pattern, mr_err *err)
 {
-    int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
-    for (int i = 0; i < c->video.nstills; i++) {
-        if (c->video.stills[i] > nout)
-            return mr_err_set(err, MR_ERANGE, c->path, 0,
-                              "[video] stills: frame %d is past the video's last frame (%d)",
-                              c->video.stills[i], nout);
-        stills[i] = c->video.stills[i] - 1;
-    }
-    if (!c->video.nstills)
-        return 0;
+    int ret = stills_frames(S, c, stills, err);
+    if (ret < 0 || !c->video.nstills)
+        return ret;
     char *stem = path_stem(c->video.file);
     if (!stem)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    char rel[512];
-    snprintf(rel, sizeof rel, "stills/%s_%%d.png", stem);
+    *pattern = stills_pattern(dir, stem);
     free(stem);
-    *pattern = path_join(dir, rel);
     char *sdir = path_join(dir, "stills");
-    int ret = *pattern && sdir ? fio_mkdirs(sdir, err)
+    ret = *pattern && sdir ? fio_mkdirs(sdir, err)
                                : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     free(sdir);
     return ret;
 }
 
-int show_write_video(show *S, const cfg *c, const mr_skel *asf, const char *dir,
+int show_write_video(show *S, const cfg *c, const char *dir,
                      FILE *progress, const volatile sig_atomic_t *cancel, mr_err *err)
 {
     int n = c->video.npanels, ret = 0;
@@ -186,7 +234,7 @@ int show_write_video(show *S, const cfg *c, const mr_skel *asf, const char *dir,
     }
     for (int j = 0; j < S->njoints; j++)
         parent[j] = S->skel->bones[j].parent;
-    if ((ret = build_panels(S, c, asf, vp, labels, err)) < 0)
+    if ((ret = build_panels(S, c, vp, labels, err)) < 0)
         goto fail;
     video_title(S, c, title, sizeof title);
     if ((ret = stills_setup(S, c, dir, stills, &stills_pattern, err)) < 0)

@@ -3,9 +3,10 @@
  * made from them: [video] file and its stills.
  *
  *     show s = {0};
- *     if (show_init(&s, &cfg, motion, fps, &err) < 0) ...
+ *     if (show_init(&s, &cfg, motion, fps, &err) < 0 ||
+ *         show_prepare(&s, &cfg, asf_skel, &err) < 0) ...   // before the analysis
  *     ... for each reconstruction: show_take(&s, &cfg, name, method, rank, &recon);
- *     show_write_video(&s, &cfg, asf_skel, dir, progress_log, cancel, &err);
+ *     show_write_video(&s, &cfg, dir, progress_log, cancel, &err);
  *     show_free(&s);
  *
  * The show does not own the motion or the config: keep both alive as long.
@@ -30,6 +31,7 @@ typedef struct show_panel {
     double err;   /* position RMS (cm), for the label */
     double ang;   /* angle RMS (degrees) */
     int dim;      /* the dimension shown */
+    int shared;   /* 1: pos is an earlier panel's (the same reconstruction twice) */
 } show_panel;
 
 typedef struct show {
@@ -46,18 +48,25 @@ typedef struct show {
  * fps: its original joint positions and one empty slot per panel. */
 int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err);
 
+/* What the video needs besides the reconstructions, checked and read before
+ * the analysis (in a dry run too): the stills within the video's frames, and
+ * the `amc:` panels, read against asf (the [data] skeleton, or NULL) and
+ * measured. MR_ERANGE, MR_ECONFIG (a panel whose motion is not on the
+ * skeleton or has another frame count) or the AMC reader's error. */
+int show_prepare(show *s, const cfg *c, const mr_skel *asf, mr_err *err);
+
 /* Offers the reconstruction r of motion `motion` by config method `method`
  * (fitted at rank components: a panel without a dim shows that one). Every
- * panel of that method and dim still empty takes r's positions (r->pos
- * becomes NULL) and errors. Nothing when the video is off or `motion` is not
+ * panel of that method and dim still empty takes r's positions and errors:
+ * the first one owns them (r->pos becomes NULL), the others share them. Nothing when the video is off or `motion` is not
  * the shown one. */
 void show_take(show *s, const cfg *c, const char *motion, int method, int rank, fold_recon *r);
 
 /* Renders the video into dir: the original, the taken reconstructions and
- * the `amc:` panels (read here, against asf, the [data] skeleton or NULL).
+ * the `amc:` panels (show_prepare read them); stills into dir/stills.
  * progress: where the progress line goes, or NULL; cancel: as in
  * pipeline_opts. */
-int show_write_video(show *s, const cfg *c, const mr_skel *asf, const char *dir,
+int show_write_video(show *s, const cfg *c, const char *dir,
                      FILE *progress, const volatile sig_atomic_t *cancel, mr_err *err);
 
 /* Frees what the show holds and zeroes *s; a zeroed show is fine. */
