@@ -24,6 +24,7 @@
 #include "core/path.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
 #include "app/stage.h"
@@ -474,6 +475,17 @@ static int run_single(run *R, mr_err *err)
 
 /* ---- driver ------------------------------------------------------------- */
 
+/* dir/<the first n bytes of rel>, made with its parents. */
+static int make_subdir(const char *dir, const char *rel, size_t n, mr_err *err)
+{
+    char *r = strndup(rel, n);
+    char *d = r ? path_join(dir, r) : NULL;
+    int ret = d ? fio_mkdirs(d, err) : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    free(d);
+    free(r);
+    return ret;
+}
+
 /* Every output goes into a staging folder, moved into place only when the
  * whole run has succeeded: a failure leaves nothing behind. */
 static int open_stage(run *R, mr_err *err)
@@ -487,11 +499,14 @@ static int open_stage(run *R, mr_err *err)
     if (ret < 0)
         return ret;
     R->out_dir = R->st.dir;
-    if (c->write_amc) {
-        char *d = path_join(R->out_dir, "amc");
-        ret = d ? fio_mkdirs(d, err) : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        free(d);
-    }
+    /* the folders of the AMC files and of the video (`file = sub/x.mp4`),
+     * made before the analysis */
+    const char *video = c->video.enabled ? c->video.file : NULL;
+    const char *slash = video ? strrchr(video, '/') : NULL;
+    if (c->write_amc)
+        ret = make_subdir(R->out_dir, "amc", 3, err);
+    if (ret == 0 && slash)
+        ret = make_subdir(R->out_dir, video, (size_t)(slash - video), err);
     return ret;
 }
 
@@ -522,10 +537,15 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (!c)
         return mr_err_set(err, MR_EARG, NULL, 0, "pipeline_run: no configuration");
     R.final_dir = R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
+    /* Where every output goes, before anything runs (in a dry run too): inside
+     * the output folder, over none of the run's own inputs. */
+    int ret = outputs_check(c, R.final_dir, R.o->out_dir != NULL, err);
+    if (ret < 0)
+        return ret;
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
-    int ret = load_all(&R, err);
+    ret = load_all(&R, err);
     if (ret == 0)
         ret = R.o->dry_run ? dry_run(&R, err) : run_staged(&R, err);
     video_prepare_wait();

@@ -1,0 +1,340 @@
+/* outputs: the run's output names and their checks. See outputs.h. */
+#include "app/outputs.h"
+
+#include <dirent.h>
+#include <limits.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "app/study_table.h"
+#include "core/path.h"
+
+/* One output, relative to the output folder. */
+typedef struct oname {
+    char *rel;        /* "amc/07_01_pca_r2.amc", "errors.csv", "sub/x.mp4" */
+    int any_dim;      /* 1: rel is "amc/<motion>_<id>_r" and any "<digits>.amc" may follow
+                         (a var_fraction PCA: its dim is chosen by the fit) */
+    int video;        /* 1: the video's own path ([video] file) */
+} oname;
+
+/* One input of the run. */
+typedef struct oinput {
+    const char *path; /* as the config resolved it */
+    const char *key;  /* "[data] train", ...; NULL for the config itself */
+    int line;
+    dev_t dev;
+    ino_t ino;
+} oinput;
+
+typedef struct ocheck {
+    const cfg *c;
+    const char *dir;   /* the output folder as given */
+    char *real;        /* its resolved path (realpath) */
+    int from_cli;
+    oname *names; int nnames, cap;
+    oinput *in; int nin;
+    mr_err *err;
+} ocheck;
+
+static int nomem(ocheck *k)
+{
+    return mr_err_set(k->err, MR_ENOMEM, NULL, 0, "out of memory");
+}
+
+/* ---- the names ------------------------------------------------------------ */
+
+static int add_name(ocheck *k, int any_dim, int video, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+static int add_name(ocheck *k, int any_dim, int video, const char *fmt, ...)
+{
+    if (k->nnames == k->cap) {
+        int cap = k->cap ? 2 * k->cap : 16;
+        oname *v = realloc(k->names, sizeof *v * (size_t)cap);
+        if (!v)
+            return nomem(k);
+        k->names = v;
+        k->cap = cap;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    char *s = n < 0 ? NULL : malloc((size_t)n + 1);
+    if (!s)
+        return nomem(k);
+    va_start(ap, fmt);
+    vsnprintf(s, (size_t)n + 1, fmt, ap);
+    va_end(ap);
+    k->names[k->nnames++] = (oname){ .rel = s, .any_dim = any_dim, .video = video };
+    return 0;
+}
+
+/* amc/<motion>_<method>_r<dim>.amc of every reconstructed motion on the
+ * ASF skeleton (BVH motions get none), as app/pipeline.c writes them. */
+static int amc_names(ocheck *k)
+{
+    const cfg *c = k->c;
+    int from_train = c->leave_one_out || c->ntest == 0;
+    const cfg_file *f = from_train ? c->train : c->test;
+    int n = from_train ? c->ntrain : c->ntest;
+    for (int i = 0; i < n; i++) {
+        for (int mi = 0; !f[i].is_bvh && mi < c->nmethods; mi++) {
+            const cfg_method *m = &c->methods[mi];
+            if (!m->ndims && add_name(k, 1, 0, "amc/%s_%s_r", f[i].stem, m->id))
+                return MR_ENOMEM;
+            for (int d = 0; d < m->ndims; d++)
+                if (add_name(k, 0, 0, "amc/%s_%s_r%d.amc", f[i].stem, m->id, m->dims[d]))
+                    return MR_ENOMEM;
+        }
+    }
+    return 0;
+}
+
+static int list_names(ocheck *k)
+{
+    const cfg *c = k->c;
+    if (c->study.enabled) { /* app/study_table.c; the study writes no AMC, no video */
+        if (c->write_table && (add_name(k, 0, 0, "study.csv") ||
+                               add_name(k, 0, 0, "study_folds.csv") ||
+                               add_name(k, 0, 0, "study.json")))
+            return MR_ENOMEM;
+        for (int e = 0; c->write_plot && e < c->study.nencodings; e++)
+            if (add_name(k, 0, 0, "study_%s.png", study_table_encoding(c, e)))
+                return MR_ENOMEM;
+        return 0;
+    }
+    if (c->write_amc && amc_names(k))
+        return MR_ENOMEM;
+    if (c->write_table && (add_name(k, 0, 0, "errors.csv") || add_name(k, 0, 0, "errors.json")))
+        return MR_ENOMEM;
+    if (c->write_plot && add_name(k, 0, 0, "errors.png"))
+        return MR_ENOMEM;
+    if (!c->video.enabled)
+        return 0;
+    if (add_name(k, 0, 1, "%s", c->video.file))
+        return MR_ENOMEM;
+    char *stem = c->video.nstills ? path_stem(c->video.file) : NULL;
+    if (c->video.nstills && !stem)
+        return nomem(k);
+    int ret = 0;
+    for (int i = 0; ret == 0 && i < c->video.nstills; i++)
+        ret = add_name(k, 0, 0, "stills/%s_%d.png", stem, c->video.stills[i]);
+    free(stem);
+    return ret;
+}
+
+/* 1 when name (a file name, no folder) is "<base><digits>.amc". */
+static int dim_match(const char *base, const char *name)
+{
+    size_t n = strlen(base);
+    if (strncmp(name, base, n))
+        return 0;
+    const char *p = name + n, *q = p;
+    while (*q >= '0' && *q <= '9')
+        q++;
+    return q > p && !strcmp(q, ".amc");
+}
+
+/* ---- the inputs ----------------------------------------------------------- */
+
+static void add_input(ocheck *k, const char *path, const char *key, int line)
+{
+    struct stat sb;
+    if (stat(path, &sb) != 0) /* cfg_load opened it; gone since: the loader reports it */
+        return;
+    k->in[k->nin++] = (oinput){ .path = path, .key = key, .line = line, .dev = sb.st_dev,
+                                .ino = sb.st_ino };
+}
+
+static int list_inputs(ocheck *k)
+{
+    const cfg *c = k->c;
+    k->in = calloc((size_t)(2 + c->ntrain + c->ntest + c->video.npanels), sizeof *k->in);
+    if (!k->in)
+        return nomem(k);
+    add_input(k, c->path, NULL, 0);
+    if (c->skeleton)
+        add_input(k, c->skeleton, "[data] skeleton", c->skeleton_line);
+    for (int i = 0; i < c->ntrain; i++)
+        add_input(k, c->train[i].path, "[data] train", c->train[i].line);
+    for (int i = 0; i < c->ntest; i++)
+        add_input(k, c->test[i].path, "[data] test", c->test[i].line);
+    for (int i = 0; c->video.enabled && i < c->video.npanels; i++)
+        if (c->video.panels[i].amc_path)
+            add_input(k, c->video.panels[i].amc_path, "[video] panels", c->video.panels[i].line);
+    return 0;
+}
+
+/* ---- the checks ----------------------------------------------------------- */
+
+/* An error about output n, at the key that asks for it: [video] file for
+ * the video's path when given, else the output folder's. */
+static int name_err(const ocheck *k, const oname *n, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static int name_err(const ocheck *k, const oname *n, const char *fmt, ...)
+{
+    const cfg *c = k->c;
+    const char *file = c->path, *key = "[output] dir";
+    int line = c->out_dir_line;
+    if (n->video && c->video.file_line) {
+        key = "[video] file";
+        line = c->video.file_line;
+    } else if (k->from_cli) {
+        file = "mocaprender";
+        key = "-o";
+        line = 0;
+    }
+    char msg[900];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return mr_err_set(k->err, MR_ECONFIG, file, line, "%s: %s", key, msg);
+}
+
+/* Where the symbolic link at path leads: 0 to the output folder or below,
+ * 1 out of it, -1 nowhere (it does not resolve). */
+static int link_leads(const ocheck *k, const char *path)
+{
+    char *r = realpath(path, NULL);
+    size_t n = strlen(k->real);
+    int out = !r ? -1 : !strcmp(k->real, "/") ? 0
+                      : strncmp(r, k->real, n) || (r[n] != '/' && r[n] != 0);
+    free(r);
+    return out;
+}
+
+/* What is at path (k->dir/<part of n's name>) may stay: not a symbolic link
+ * that leads out, a folder when leaf is 0, not a folder when it is 1.
+ * *gone: nothing is there (nor, then, below). */
+static int check_entry(const ocheck *k, const oname *n, const char *path, int leaf, int *gone)
+{
+    struct stat sb;
+    *gone = lstat(path, &sb) != 0;
+    if (*gone)
+        return 0;
+    int leads = S_ISLNK(sb.st_mode) ? link_leads(k, path) : 0;
+    if (leads) {
+        char to[PATH_MAX];
+        ssize_t len = readlink(path, to, sizeof to - 1);
+        to[len < 0 ? 0 : len] = 0;
+        if (leads < 0)
+            return name_err(k, n, "'%s' is a symbolic link to '%s', which does not resolve: "
+                            "the run would write '%s/%s' through it", path, to, k->dir, n->rel);
+        return name_err(k, n, "'%s' is a symbolic link to '%s', which leads out of the output "
+                        "folder '%s': the run would write '%s/%s' through it", path, to, k->dir,
+                        k->dir, n->rel);
+    }
+    if (stat(path, &sb) != 0)
+        return 0;
+    if (!leaf && !S_ISDIR(sb.st_mode))
+        return name_err(k, n, "'%s' is not a folder, but the run writes '%s/%s' inside it",
+                        path, k->dir, n->rel);
+    if (leaf && S_ISDIR(sb.st_mode))
+        return name_err(k, n, "'%s' is a folder, where the run writes a file", path);
+    return 0;
+}
+
+/* The file at path (output n) may be written: checked as an entry, and not
+ * one of the run's inputs. */
+static int check_leaf(const ocheck *k, const oname *n, const char *path)
+{
+    struct stat sb;
+    int gone, ret = check_entry(k, n, path, 1, &gone);
+    if (ret < 0 || gone || stat(path, &sb) != 0)
+        return ret;
+    for (int i = 0; i < k->nin; i++) {
+        const oinput *in = &k->in[i];
+        if (in->dev != sb.st_dev || in->ino != sb.st_ino)
+            continue;
+        if (!in->key)
+            return mr_err_set(k->err, MR_ECONFIG, k->c->path, 0, "the config '%s' would be "
+                              "replaced by this run's output '%s': an output may not overwrite "
+                              "an input of the same run (write into another output folder)",
+                              in->path, path);
+        return mr_err_set(k->err, MR_ECONFIG, k->c->path, in->line, "%s: '%s' would be "
+                          "replaced by this run's output '%s': an output may not overwrite an "
+                          "input of the same run (write into another output folder, or move "
+                          "the input)", in->key, in->path, path);
+    }
+    return 0;
+}
+
+/* Output n: every folder on its way, then the file (for any_dim, every
+ * file in its folder the fit may write). */
+static int check_name(const ocheck *k, const oname *n)
+{
+    char path[PATH_MAX];
+    int len = snprintf(path, sizeof path, "%s/%s", k->dir, n->rel), gone = 0, ret = 0;
+    if (len < 0 || len >= (int)sizeof path)
+        return name_err(k, n, "'%s/%s' is too long a path", k->dir, n->rel);
+    size_t base = strlen(k->dir) + 1;
+    for (char *s = strchr(path + base, '/'); s && !gone && ret == 0; s = strchr(s + 1, '/')) {
+        *s = 0;
+        ret = check_entry(k, n, path, 0, &gone);
+        *s = '/';
+    }
+    if (ret < 0 || gone)
+        return ret;
+    if (!n->any_dim)
+        return check_leaf(k, n, path);
+    char *slash = strrchr(path, '/'), file[PATH_MAX];
+    *slash = 0;
+    DIR *d = opendir(path);
+    for (struct dirent *e; d && ret == 0 && (e = readdir(d));)
+        if (dim_match(slash + 1, e->d_name) &&
+            snprintf(file, sizeof file, "%s/%s", path, e->d_name) < (int)sizeof file)
+            ret = check_leaf(k, n, file);
+    if (d)
+        closedir(d);
+    return ret;
+}
+
+/* The video's folders are not other outputs' files ("errors.csv/x.mp4"). */
+static int check_video_folder(const ocheck *k, const oname *v)
+{
+    for (const char *s = strchr(v->rel, '/'); s; s = strchr(s + 1, '/')) {
+        size_t len = (size_t)(s - v->rel);
+        for (int i = 0; i < k->nnames; i++)
+            if (strlen(k->names[i].rel) == len && !strncmp(k->names[i].rel, v->rel, len))
+                return name_err(k, v, "'%s' puts the video into a folder '%.*s', but that is "
+                                "also one of this run's files", v->rel, (int)len, v->rel);
+    }
+    return 0;
+}
+
+int outputs_check(const cfg *c, const char *out_dir, int from_cli, mr_err *err)
+{
+    ocheck k = { .c = c, .dir = out_dir, .from_cli = from_cli, .err = err };
+    struct stat sb;
+    int ret = list_names(&k);
+    for (int i = 0; ret == 0 && i < k.nnames; i++)
+        if (k.names[i].video)
+            ret = check_video_folder(&k, &k.names[i]);
+    if (ret < 0)
+        goto done;
+    /* A folder the run makes holds nothing yet; one that cannot be made or
+     * is no folder, stage_open reports. */
+    if (stat(out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode) ||
+        !(k.real = realpath(out_dir, NULL)) || (ret = list_inputs(&k)) < 0)
+        goto done;
+    for (int i = 0; ret == 0 && i < k.nnames; i++)
+        ret = check_name(&k, &k.names[i]);
+done:
+    for (int i = 0; i < k.nnames; i++)
+        free(k.names[i].rel);
+    free(k.names);
+    free(k.in);
+    free(k.real);
+    return ret;
+}
