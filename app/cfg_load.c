@@ -24,6 +24,7 @@
 
 #include <ini.h>
 
+#include "core/fileio.h"
 #include "core/vec.h"
 
 /* ---- defaults: the table's, in one place ------------------------------- */
@@ -178,13 +179,15 @@ static void long_line_error(cfg_pstate *p, const char *s, size_t n, int limit)
     for (int i = 0; i < cfg_nkeys; i++)
         if ((cfg_keys[i].flags & CFG_F_REPEAT) && !strcmp(key, cfg_keys[i].name))
             is_list = 1;
+    /* inih's buffer of limit bytes holds the line, its end and a NUL */
     if (is_list)
         cfg_perr(p, MR_ECONFIG, p->line,
-                 "line too long: %zu characters (inih limit %d characters); "
-                 "split the list over several '%s =' lines", n, limit, key);
+                 "line too long: %zu characters; inih's limit is %d plus the line end; "
+                 "split the list over several '%s =' lines", n, limit - 2, key);
     else
         cfg_perr(p, MR_ECONFIG, p->line,
-                 "line too long: %zu characters (inih limit %d characters); shorten it", n, limit);
+                 "line too long: %zu characters; inih's limit is %d plus the line end; shorten it",
+                 n, limit - 2);
 }
 
 /* A [section] header in str, as inih finds it: up to ']' unless an inline
@@ -397,38 +400,6 @@ static int check_readable(cfg *c, const char *key, const char *path, int line, m
     return 0;
 }
 
-/* The whole file at path into *buf (*len bytes). */
-static int read_config(const char *path, char **buf, size_t *len, mr_err *err)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return mr_err_set(err, MR_ENOENT, path, 0, "cannot open the configuration: %s",
-                          strerror(errno));
-    size_t cap = 0;
-    int ret = 0;
-    *len = 0;
-    for (;;) {
-        if (*len + 4096 > cap) {
-            cap = cap ? cap * 2 : 8192;
-            char *q = realloc(*buf, cap);
-            if (!q) {
-                ret = mr_err_set(err, MR_ENOMEM, path, 0, "out of memory reading the file");
-                break;
-            }
-            *buf = q;
-        }
-        size_t got = fread(*buf + *len, 1, cap - *len, f);
-        *len += got;
-        if (got == 0)
-            break;
-    }
-    if (!ret && ferror(f))
-        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read the configuration: %s",
-                         strerror(errno));
-    fclose(f);
-    return ret;
-}
-
 /* Every file the config names can be opened for reading. */
 static int check_files_readable(cfg *c, mr_err *err)
 {
@@ -458,7 +429,7 @@ int cfg_load(const char *path, cfg *out, mr_err *err)
     memset(out, 0, sizeof *out);
     if (!path || !*path)
         return mr_err_set(err, MR_EARG, NULL, 0, "cfg_load: no path");
-    if ((ret = read_config(path, &buf, &len, err)) < 0)
+    if ((ret = fio_read_input(path, "the configuration", FIO_MAX_CONFIG, &buf, &len, err)) < 0)
         goto fail;
     const char *slash = strrchr(path, '/');
     if (slash) {

@@ -3,6 +3,7 @@
 #include "core/fileio.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -12,71 +13,142 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-int fio_read_file(const char *path, char **buf, size_t *len, mr_err *err)
+/* What st is when it is not a regular file, for the message. */
+static const char *kind_of(const struct stat *st)
 {
+    if (S_ISDIR(st->st_mode))
+        return "a directory";
+    if (S_ISCHR(st->st_mode))
+        return "a character device";
+    if (S_ISBLK(st->st_mode))
+        return "a block device";
+    if (S_ISFIFO(st->st_mode))
+        return "a FIFO (named pipe)";
+    if (S_ISSOCK(st->st_mode))
+        return "a socket";
+    return "a special file";
+}
+
+/* "1 GiB", "16 MiB" or "4096 bytes": a limit as the messages write it. */
+static void size_text(size_t n, char *buf, size_t cap)
+{
+    if (n >= ((size_t)1 << 30) && n % ((size_t)1 << 30) == 0)
+        snprintf(buf, cap, "%zu GiB", n >> 30);
+    else if (n >= ((size_t)1 << 20) && n % ((size_t)1 << 20) == 0)
+        snprintf(buf, cap, "%zu MiB", n >> 20);
+    else
+        snprintf(buf, cap, "%zu bytes", n);
+}
+
+/* The file is size bytes (or, size < 0, holds more than max bytes read). */
+static int too_big(mr_err *err, const char *path, const char *what, double size, size_t max)
+{
+    char lim[32];
+    const char *sp = what ? " " : "", *w = what ? what : "";
+    size_text(max, lim, sizeof lim);
+    if (size < 0)
+        return mr_err_set(err, MR_ERANGE, path, 0,
+                          "cannot read%s%s: it holds more than the %s limit", sp, w, lim);
+    char mib[32] = "";
+    if (size >= (1 << 20))
+        snprintf(mib, sizeof mib, " (%.1f MiB)", size / (1 << 20));
+    return mr_err_set(err, MR_ERANGE, path, 0,
+                      "cannot read%s%s: it is %.0f bytes%s, over the %s limit", sp, w, size, mib,
+                      lim);
+}
+
+/* Opens path for reading without blocking on a FIFO (O_NONBLOCK, cleared
+ * again once fstat has said it is a regular file) and checks it is one of
+ * at most max bytes (its size in *size). Returns the descriptor or a
+ * negative code. */
+static int open_regular(const char *path, const char *what, size_t max, size_t *size, mr_err *err)
+{
+    const char *sp = what ? " " : "", *w = what ? what : "";
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return mr_err_set(err, MR_ENOENT, path, 0, "cannot open%s%s: %s", sp, w, strerror(errno));
+    struct stat st;
     int ret = 0;
-    FILE *f = NULL;
+    if (fstat(fd, &st) != 0)
+        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read%s%s: %s", sp, w, strerror(errno));
+    else if (!S_ISREG(st.st_mode))
+        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read%s%s: it is %s, not a file", sp, w,
+                         kind_of(&st));
+    else if ((uintmax_t)st.st_size > (uintmax_t)max)
+        ret = too_big(err, path, what, (double)st.st_size, max);
+    else if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0)
+        ret = mr_err_set(err, MR_EIO, path, 0, "cannot read%s%s: %s", sp, w, strerror(errno));
+    if (ret < 0) {
+        close(fd);
+        return ret;
+    }
+    *size = (size_t)st.st_size;
+    return fd;
+}
+
+int fio_read_input(const char *path, const char *what, size_t max, char **buf, size_t *len,
+                   mr_err *err)
+{
+    int ret = 0, fd = -1;
     char *b = NULL;
-    size_t cap = 0, n = 0;
+    size_t cap = 4096, n = 0, size = 0;
 
     *buf = NULL;
     *len = 0;
     if (!path)
         return mr_err_set(err, MR_EARG, NULL, 0, "fio_read_file: NULL path");
-    f = fopen(path, "rb");
-    if (!f) {
-        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot open: %s", strerror(errno));
-        goto fail;
-    }
-    struct stat sb;
-    if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
-        ret = mr_err_set(err, MR_ENOENT, path, 0, "cannot read: it is a folder, not a file");
-        goto fail;
-    }
-    if (fseek(f, 0, SEEK_END) == 0) {
-        long sz = ftell(f);
-        if (sz > 0)
-            cap = (size_t)sz + 1;
-        rewind(f);
-    }
-    if (cap < 4096)
-        cap = 4096;
-    b = malloc(cap);
-    if (!b) {
-        ret = mr_err_set(err, MR_ENOMEM, path, 0, "out of memory reading the file");
-        goto fail;
-    }
+    if ((fd = open_regular(path, what, max, &size, err)) < 0)
+        return fd;
+    /* The size is a hint only: the file may grow, or say 0 like a /proc
+     * file. The buffer never needs more than max + 2 bytes: max + 1 read
+     * is one too many. */
+    if (size > 0)
+        cap = size + 2;
+    if (cap > max + 2)
+        cap = max + 2;
+    if (!(b = malloc(cap)))
+        goto nomem;
     for (;;) {
         if (n + 1 >= cap) {
-            size_t ncap = cap * 2;
-            char *nb = realloc(b, ncap);
-            if (!nb) {
-                ret = mr_err_set(err, MR_ENOMEM, path, 0, "out of memory reading the file");
+            if (cap >= max + 2) {
+                ret = too_big(err, path, what, -1, max);
                 goto fail;
             }
+            size_t ncap = cap > max / 2 ? max + 2 : cap * 2;
+            char *nb = realloc(b, ncap);
+            if (!nb)
+                goto nomem;
             b = nb;
             cap = ncap;
         }
-        size_t got = fread(b + n, 1, cap - 1 - n, f);
-        n += got;
-        if (got == 0) {
-            if (ferror(f)) {
-                ret = mr_err_set(err, MR_EIO, path, 0, "read error: %s", strerror(errno));
-                goto fail;
-            }
-            break;
+        ssize_t got = read(fd, b + n, cap - 1 - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            ret = mr_err_set(err, MR_EIO, path, 0, "cannot read%s%s: %s", what ? " " : "",
+                             what ? what : "", strerror(errno));
+            goto fail;
         }
+        if (got == 0)
+            break;
+        n += (size_t)got;
     }
     b[n] = 0;
-    fclose(f);
+    close(fd);
     *buf = b;
     *len = n;
     return 0;
+nomem:
+    ret = mr_err_set(err, MR_ENOMEM, path, 0, "out of memory reading the file");
 fail:
-    if (f)
-        fclose(f);
+    close(fd);
     free(b);
     return ret;
+}
+
+int fio_read_file(const char *path, char **buf, size_t *len, mr_err *err)
+{
+    return fio_read_input(path, NULL, FIO_MAX_INPUT, buf, len, err);
 }
 
 int fio_temp_name(const char *path, char *buf, size_t n)

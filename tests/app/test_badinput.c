@@ -228,7 +228,7 @@ static const bad cases[] = {
     {"cli_output_empty", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "option '--output' needs a folder", "--output= %s", NULL},
     {"cli_two_configs", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "more than one config file", "%s %s", NULL},
     {"cli_missing_config", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "cannot open the configuration: No such file", "nothere.ini", NULL},
-    {"cli_config_is_folder", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "cannot read the configuration: Is a directory", "adir.amc", NULL},
+    {"cli_config_is_folder", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "cannot read the configuration: it is a directory, not a file", "adir.amc", NULL},
     {"cli_output_not_writable", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "-o: cannot create", "-o blocker/x %s", NULL},
     {"cli_option_with_value", K_CLI, NULL, OP_SOURCE, 0, 0, NULL, 0, 0, "unknown option '--dry-run=yes'", "--dry-run=yes %s", NULL},
 };

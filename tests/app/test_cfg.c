@@ -563,7 +563,7 @@ static void test_line_too_long(void **state)
     assert_int_equal(rc, MR_ECONFIG);
     assert_int_equal(err.line, 3);
     assert_non_null(strstr(err.msg, "t.ini:3: error: line too long"));
-    assert_non_null(strstr(err.msg, "inih limit 200 characters"));
+    assert_non_null(strstr(err.msg, "inih's limit is 198 plus the line end"));
     assert_non_null(strstr(err.msg, "split the list over several 'train =' lines"));
 
     /* a 150-character value is fine */
