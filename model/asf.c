@@ -13,6 +13,7 @@
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
+#include "core/strmap.h"
 #include "core/vec.h"
 
 #define RAD2DEG (180.0 / 3.14159265358979323846)
@@ -27,6 +28,7 @@ typedef struct asf_state {
     mr_bone *bones;     /* bones[0] is the root, then :bonedata order */
     int *bone_line;     /* line where each bone began */
     int nbones, cap, line_cap;
+    strmap names;       /* bone name -> index in bones (see find_in) */
     char *doc;          /* :documentation lines joined with '\n' (NUL-terminated) */
     int doc_len, doc_cap;
     int sec;            /* SEC_* of the section being read */
@@ -190,7 +192,22 @@ static int add_bone(asf_state *st)
 
 static int find_in(const asf_state *st, const char *ts, const char *te)
 {
-    return skel_bone_lookup(st->bones, st->nbones, ts, (size_t)(te - ts));
+    return strmap_get(&st->names, ts, (size_t)(te - ts));
+}
+
+/* Names bone i [ts, te). A second "name" line renames the bone: its old
+ * name is forgotten (mapped to -1), as if it had never been read. */
+static int set_name(asf_state *st, int i, const char *ts, const char *te)
+{
+    char *nm = lex_dup(ts, te), *old = st->bones[i].name;
+    if (!nm || strmap_put(&st->names, ts, (size_t)(te - ts), i) < 0 ||
+        (old && strmap_put(&st->names, old, strlen(old), -1) < 0)) {
+        free(nm);
+        return nomem(st);
+    }
+    free(old);
+    st->bones[i].name = nm;
+    return 0;
 }
 
 /* ---- :documentation ----------------------------------------------------- */
@@ -294,9 +311,7 @@ static int bone_name(asf_state *st, asf_line *l, mr_bone *b)
         return fail(st, MR_ESYNTAX, "name without a value");
     if (find_in(st, l->ts, l->te) >= 0)
         return fail(st, MR_EDUPBONE, "bone '%.*s' defined twice", LEX_TOKF_N(l->ts, l->te, 60));
-    free(b->name);
-    b->name = lex_dup(l->ts, l->te);
-    return b->name ? 0 : nomem(st);
+    return set_name(st, (int)(b - st->bones), l->ts, l->te);
 }
 
 /* One key line of a bone block (the key is the current word). Nothing may
@@ -556,10 +571,15 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
     st.err = err;
     if (!out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "asf_parse: NULL argument");
+    if (len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
+        buf += 3;
+        len -= 3;
+    }
     if ((ret = lex_check_text(buf, len, name, "an ASF", err)) < 0)
         return ret;
+    static const char root[] = "root";
     if (!(st.s = calloc(1, sizeof *st.s)) || add_bone(&st) < 0 ||
-        !(st.bones[0].name = strdup("root"))) {
+        set_name(&st, 0, root, root + 4) < 0) {
         ret = nomem(&st);
         goto fail;
     }
@@ -575,6 +595,7 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
         (ret = finish_skel(&st)) < 0)
         goto fail;
     free(st.bone_line);
+    strmap_free(&st.names);
     *out = st.s;
     return 0;
 fail:
@@ -583,6 +604,7 @@ fail:
     free(st.bones);
     free(st.bone_line);
     free(st.doc);
+    strmap_free(&st.names);
     skel_destroy(st.s);
     return ret;
 }

@@ -10,7 +10,14 @@
 #include "core/fileio.h"
 #include "core/lex.h"
 #include "core/path.h"
+#include "core/strmap.h"
 #include "core/vec.h"
+
+/* The plausible Frame Time range, seconds per frame (10000 to 0.1 fps):
+ * outside it a rate is a typo, and a duration computed from it (the
+ * video's frame count) would not fit an int. README, "File format". */
+#define BVH_MIN_FRAME_TIME 1e-4
+#define BVH_MAX_FRAME_TIME 10.0
 
 typedef struct bvh_lex {
     lex_cursor c;        /* read position and its line */
@@ -62,16 +69,17 @@ static int lex_num(bvh_lex *lx, double *v, const char *what)
 typedef struct bone_vec {
     mr_bone *b;
     int n, cap;
+    strmap names; /* joint name -> index in b, so a repeat is found in O(1) */
 } bone_vec;
 
 /* A new bone named [nm, nm + nlen) under parent; returns its index. */
 static int add_bone(bone_vec *v, bvh_lex *lx, int parent, const char *nm, size_t nlen)
 {
-    if (skel_bone_lookup(v->b, v->n, nm, nlen) >= 0)
+    if (strmap_get(&v->names, nm, nlen) >= 0)
         return mr_err_set(lx->err, MR_EDUPBONE, lx->name, lx->tline, "joint '%.*s' appears twice",
                           LEX_TOKF_N(nm, nm + nlen, 60));
     int i = skel_bone_push(&v->b, &v->n, &v->cap);
-    if (i < 0 || !(v->b[i].name = lex_dup(nm, nm + nlen)))
+    if (i < 0 || !(v->b[i].name = lex_dup(nm, nm + nlen)) || strmap_put(&v->names, nm, nlen, i) < 0)
         return mr_err_set(lx->err, MR_ENOMEM, lx->name, lx->c.line, "out of memory");
     v->b[i].parent = parent;
     v->b[i].id = i;
@@ -237,9 +245,11 @@ static int read_motion_header(bvh_lex *lx, int *nfr, double *ft)
     if ((ret = expect_tok(lx, "Frame")) < 0 || (ret = expect_tok(lx, "Time:")) < 0 ||
         (ret = lex_num(lx, ft, "Frame Time")) < 0)
         return ret;
-    if (!(*ft > 0))
-        return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline, "Frame Time %g is not positive",
-                          *ft);
+    if (!(*ft >= BVH_MIN_FRAME_TIME && *ft <= BVH_MAX_FRAME_TIME))
+        return mr_err_set(lx->err, MR_ERANGE, lx->name, lx->tline,
+                          "Frame Time %g s is outside %g to %g s per frame (%g to %g fps)", *ft,
+                          BVH_MIN_FRAME_TIME, BVH_MAX_FRAME_TIME, 1 / BVH_MIN_FRAME_TIME,
+                          1 / BVH_MAX_FRAME_TIME);
     return 0;
 }
 
@@ -353,6 +363,10 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
         memset(out, 0, sizeof *out);
     if (!skel || !out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "bvh_parse: NULL argument");
+    if (len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
+        buf += 3;
+        len -= 3;
+    }
     if ((ret = lex_check_text(buf, len, name, "a BVH", err)) < 0)
         return ret;
     if (!(cm_per_unit > 0) || !isfinite(cm_per_unit))
@@ -362,6 +376,7 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
         (ret = make_skel(&v, name, cm_per_unit, &s, err)) < 0 ||
         (ret = read_frames(&lx, nfr, s->ndof, &data)) < 0)
         goto fail;
+    strmap_free(&v.names);
     double fps = 1.0 / ft, r = floor(fps + 0.5);
     /* "Frame Time: .0083333" is 1/120 rounded: snap to the integer rate */
     if (r > 0 && fabs(ft * r - 1.0) < 1e-4)
@@ -381,6 +396,7 @@ fail:
     for (int i = 0; i < v.n; i++)
         free(v.b[i].name);
     free(v.b);
+    strmap_free(&v.names);
     free(data);
     skel_destroy(s);
     if (out) {

@@ -156,36 +156,61 @@ int skel_bone_lookup(const mr_bone *bones, int n, const char *name, size_t len)
     return -1;
 }
 
+/* The pass of the old algorithm in which bone i would be placed (see
+ * skel_sort_bones in skel.h), into pass[i], for every bone at once in
+ * O(n): the root is placed first (pass 1); a bone goes in its parent's
+ * pass when the parent comes before it in the array, else in the pass
+ * after. Bones whose parent chain never reaches the root get -2. Each
+ * chain is walked once, with the unresolved bones on stack. */
+static void bone_passes(const mr_bone *bones, int n, int *pass, int *stack)
+{
+    pass[0] = 1;
+    for (int i = 1; i < n; i++) {
+        int top = 0, j = i;
+        while (pass[j] == 0) {
+            pass[j] = -1; /* on this walk: meeting it again is a cycle */
+            stack[top++] = j;
+            j = bones[j].parent;
+        }
+        int p = pass[j] > 0 ? pass[j] : -2;
+        while (top > 0) {
+            int b = stack[--top];
+            if (p > 0)
+                p += bones[b].parent > b;
+            pass[b] = p;
+        }
+    }
+}
+
 int skel_sort_bones(mr_bone *bones, int n, int *bad)
 {
-    int ret = 0, k = 0;
+    int ret = 0;
+    int *pass = calloc((size_t)n + 2, sizeof(int));
+    int *stack = malloc(sizeof(int) * (size_t)n);
+    int *start = calloc((size_t)n + 2, sizeof(int));
     int *order = malloc(sizeof(int) * (size_t)n);
     int *newidx = malloc(sizeof(int) * (size_t)n);
     mr_bone *tmp = malloc(sizeof(mr_bone) * (size_t)n);
-    if (!order || !newidx || !tmp) {
+    if (!pass || !stack || !start || !order || !newidx || !tmp) {
         ret = MR_ENOMEM;
         goto done;
     }
+    bone_passes(bones, n, pass, stack);
+    for (int i = 1; i < n; i++)
+        if (pass[i] < 0) {
+            *bad = i;
+            ret = MR_ESKEL;
+            goto done;
+        }
+    /* by pass, then by input index (a counting sort: passes are 1..n) */
     for (int i = 0; i < n; i++)
-        newidx[i] = i == 0 ? 0 : -1;
-    order[k++] = 0;
-    while (k < n) {
-        int placed = k;
-        for (int i = 1; i < n; i++)
-            if (newidx[i] < 0 && newidx[bones[i].parent] >= 0) {
-                newidx[i] = k;
-                order[k++] = i;
-            }
-        if (k > placed)
-            continue;
-        for (int i = 1; i < n; i++)
-            if (newidx[i] < 0) {
-                *bad = i;
-                break;
-            }
-        ret = MR_ESKEL;
-        goto done;
-    }
+        start[pass[i] + 1]++;
+    for (int p = 1; p <= n + 1; p++)
+        start[p] += start[p - 1];
+    for (int i = 0; i < n; i++)
+        order[start[pass[i]]++] = i;
+    for (int j = 0; j < n; j++)
+        newidx[order[j]] = j;
     for (int j = 0; j < n; j++) {
         tmp[j] = bones[order[j]];
         if (j > 0)
@@ -193,6 +218,9 @@ int skel_sort_bones(mr_bone *bones, int n, int *bad)
     }
     memcpy(bones, tmp, sizeof(mr_bone) * (size_t)n);
 done:
+    free(pass);
+    free(stack);
+    free(start);
     free(order);
     free(newidx);
     free(tmp);

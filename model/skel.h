@@ -133,14 +133,16 @@ void skel_euler(const double deg[3], const int order[3], double R[9]);
 int skel_bone_push(mr_bone **bones, int *n, int *cap);
 
 /* The index of the bone in bones[0..n) named exactly [name, name + len)
- * (bones without a name are skipped), or -1. */
+ * (bones without a name are skipped), or -1. A linear scan: the parsers,
+ * which look up every name they read, keep a core/strmap instead. */
 int skel_bone_lookup(const mr_bone *bones, int n, const char *name, size_t len);
 
 /* Reorders bones[0..n) in place so that parents come before children,
  * rewriting the parent indices: bones[0] (the root) stays first, then every
  * bone whose parent is already placed, in input order, pass after pass (so
- * an order that already satisfies the rule is kept). Every bone but bones[0]
- * must have a parent in 0..n-1. Returns 0; MR_ESKEL when some bones form a
+ * an order that already satisfies the rule is kept); the order is computed
+ * in O(n), not pass by pass. Every bone but bones[0] must have a parent in
+ * 0..n-1. Returns 0; MR_ESKEL when some bones form a
  * parent cycle, with *bad the input index of the first of them and bones
  * unchanged; MR_ENOMEM. Nothing is reported through mr_err: the caller
  * knows where the bones came from. */
