@@ -146,6 +146,11 @@ static int stills_setup(const show *S, const cfg *c, const char *dir, int *still
                         char **pattern, mr_err *err)
 {
     int nout = video_output_frames(S->nframes, S->fps, c->video.fps);
+    if (nout < 1) /* the rates are positive here: the count is too large for an int */
+        return mr_err_set(err, MR_ERANGE, c->path, 0,
+                          "[video] motion '%s': %d frames at %g fps make more than the %d frames "
+                          "a video may have at %g fps", c->video.motion, S->nframes, S->fps,
+                          VIDEO_MAX_FRAMES, c->video.fps);
     for (int i = 0; i < c->video.nstills; i++) {
         if (c->video.stills[i] > nout)
             return mr_err_set(err, MR_ERANGE, c->path, 0,

@@ -12,7 +12,8 @@ int video_output_frames(int nframes, double src_fps, double fps)
 {
     if (nframes < 1 || !(src_fps > 0) || !(fps > 0)) return 0;
     double dur = (nframes - 1) / src_fps;
-    return (int)floor(dur * fps + 1e-9) + 1;
+    double n = floor(dur * fps + 1e-9) + 1;   /* in double: it may not fit an int */
+    return n <= VIDEO_MAX_FRAMES ? (int)n : 0;   /* inf and NaN fail the test too */
 }
 
 /* One %d (flags and width allowed), any number of %%, nothing else. */
@@ -126,6 +127,11 @@ int video_check(const video_desc *d, mr_err *err)
     if (d->nframes < 1 || d->njoints < 1)
         return mr_err_set(err, MR_ERANGE, where, 0, "%d frames of %d joints: need at least one of each",
                           d->nframes, d->njoints);
+    if (!video_output_frames(d->nframes, d->src_fps, d->fps))
+        return mr_err_set(err, MR_ERANGE, where, 0,
+                          "%d source frames at %g fps last %g s: at %g fps that is over the %d "
+                          "output frames a video may have", d->nframes, d->src_fps,
+                          (d->nframes - 1) / d->src_fps, d->fps, VIDEO_MAX_FRAMES);
     if (!d->parent) return mr_err_set(err, MR_EARG, where, 0, "video: no parent array");
     for (int j = 0; j < d->njoints; j++)
         if (d->parent[j] < -1 || d->parent[j] >= d->njoints || d->parent[j] == j)

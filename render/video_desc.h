@@ -62,10 +62,15 @@ typedef struct video_desc {
                                             stops with MR_EINTR and leaves no file (e.g. set by a SIGINT handler) */
 } video_desc;
 
+/* The most output frames a video may have (about 39 hours at 60 fps): a
+ * longer one is MR_ERANGE in video_check, never an int overflow. */
+#define VIDEO_MAX_FRAMES 8388608
+
 /* The number of output frames video_render writes for nframes source frames
  * at src_fps resampled to fps: the duration is kept, i.e.
  * floor((nframes-1)/src_fps * fps) + 1. Returns 0 for invalid arguments
- * (nframes < 1, a rate not > 0). */
+ * (nframes < 1, a rate not > 0) and when the count would be over
+ * VIDEO_MAX_FRAMES (computed in double, so no rate makes it overflow). */
 int video_output_frames(int nframes, double src_fps, double fps);
 
 /* Checks d as video_render does before drawing anything, except that the

@@ -559,8 +559,8 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
     }
     if ((ret = composite_figures(r, rects, qr, bgra, err)) < 0) return ret;
     char tt[96];
-    int sf = (int)lround(s);
-    if (sf > d->nframes - 1) sf = d->nframes - 1;
+    if (s > d->nframes - 1) s = d->nframes - 1;   /* clamped before the conversion */
+    int sf = s > 0 ? (int)lround(s) : 0;
     snprintf(tt, sizeof tt, "t = %.2f s   frame %d/%d", k / r->fps, sf + 1, d->nframes);
     return text_overlay_apply(r->ov, tt, bgra, err);
 }
