@@ -481,9 +481,12 @@ int cfg_value_video_file(cfg_pstate *p, const cfg_key *k, void *base, const char
     if (val[0] == '/')
         return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' must be relative to the output "
                         "folder", sec, k->name, val);
-    if (!cfg_ends_with_ci(val, ".mp4") || strlen(val) < 5)
+    if (!cfg_ends_with_ci(val, ".mp4"))
         return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' must end in .mp4", sec, k->name,
                         val);
+    if (strlen(val) < 5)
+        return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' has no name before .mp4", sec,
+                        k->name, val);
     char *s = strdup(val);
     if (!s)
         return cfg_oom(p);
