@@ -68,10 +68,13 @@ int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
 
 int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr, mr_err *err)
 {
-    if (r > mtr->d || r >= mtr->n)
+    if (r > mtr->d)
         return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
-                          "[%s] dims: %d exceeds the %d features / %d training poses", cm->id,
-                          r, mtr->d, mtr->n);
+                          "[%s] dims: %d exceeds the %d features", cm->id, r, mtr->d);
+    if (r >= mtr->n)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] dims: %d needs more than %d training poses (at most %d dims)",
+                          cm->id, r, mtr->n, mtr->n - 1);
     return 0;
 }
 
