@@ -271,7 +271,9 @@ static void test_sighup(void **state)
 
 /* ---- dry runs ---------------------------------------------------------------- */
 
-/* The config a FIFO no one writes: open() blocks until the signal. */
+/* A FIFO as the config (a dry run): refused at once as not a file, exit 2,
+ * never blocked in open() waiting for a writer (nobody opens its write end:
+ * a run that blocked would be killed by wait_exit's timeout instead). */
 static void test_dry_run_fifo_config(void **state)
 {
     (void)state;
@@ -280,17 +282,12 @@ static void test_dry_run_fifo_config(void **state)
     assert_int_equal(mkfifo(s.cfg, 0666), 0);
     const char *args[] = {"-n", s.cfg, NULL};
     pid_t pid = launch(&(child){ .args = args, .log = s.log });
-    probe p = { .pid = pid, .sig = SIGTERM, .want_sleep = 1 };
-    int ready = wait_until(caught_and_asleep, &p, 60);
-    if (ready)
-        kill(pid, SIGTERM);
-    else /* let it read an empty config */
-        close(open(s.cfg, O_WRONLY | O_NONBLOCK));
     int st = wait_exit(pid, 60);
     char *out = slurp(s.log, NULL);
-    assert_interrupted(ready ? "dry run signalled in open()" : "dry run never blocked in open()",
-                       st, 143, out);
-    assert_true(ready);
+    if (st != 2 || !strstr(out, "FIFO"))
+        fprintf(stderr, "FIFO config: status %d (want 2), output:\n%s\n", st, out);
+    assert_int_equal(st, 2);
+    assert_non_null(strstr(out, "not a file"));
     free(out);
 }
 
