@@ -6,7 +6,11 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 #include <malloc.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 
 /* The module-level context (see gl.h). OSMesa needs a colour buffer to make
  * the context current; all drawing goes to FBOs, so it stays tiny. */
@@ -17,6 +21,30 @@ static struct {
     GLuint fbo_ms, rb_ms_color, rb_ms_depth;   /* multisample draw target, 0 when samples = 1 */
     GLuint fbo, rb_color, rb_depth;            /* single-sample target (resolve / direct) */
 } g;
+
+/* e (a glGetError code) as an error: MR_ENOMEM for GL_OUT_OF_MEMORY, MR_EGL
+ * for any other; the message ends with what (printf format). */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int gl_error(GLenum e, mr_err *err, const char *fmt, ...)
+{
+    char what[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    if (e == GL_OUT_OF_MEMORY)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory (OpenGL) %s", what);
+    return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x %s", (unsigned)e, what);
+}
+
+int gl_check(mr_err *err, const char *what)
+{
+    GLenum e = glGetError();
+    for (int i = 0; i < 8 && glGetError() != GL_NO_ERROR; i++) {}   /* a flag per kind of error */
+    return e == GL_NO_ERROR ? 0 : gl_error(e, err, "%s", what);
+}
 
 static void free_targets(void)
 {
@@ -52,12 +80,56 @@ static int make_fbo(GLuint *fbo, GLuint *color, GLuint *depth, int samples,
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *color);
     *depth = make_rb(samples, GL_DEPTH_COMPONENT24, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, *depth);
+    GLenum e = glGetError();   /* GL_OUT_OF_MEMORY from the renderbuffers' storage */
+    if (e != GL_NO_ERROR)
+        return gl_error(e, err, "making a %dx%d framebuffer with %d samples", w, h, samples);
     GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (st != GL_FRAMEBUFFER_COMPLETE)
         return mr_err_set(err, MR_EGL, NULL, 0,
                           "framebuffer %dx%d with %d samples is incomplete (status 0x%x)",
                           w, h, samples, (unsigned)st);
     return 0;
+}
+
+/* The address-space limit (RLIMIT_AS) in bytes, 0 when there is none. */
+static size_t as_limit(void)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_AS, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY) return 0;
+    return rl.rlim_cur < 1 ? 1 : (size_t)rl.rlim_cur;
+}
+
+int gl_address_space_limited(void)
+{
+    return as_limit() != 0;
+}
+
+/* The room llvmpipe needs, measured (an OSMesa context, the figure shader
+ * compiled and one frame drawn and read back, with PROT_NONE mappings
+ * taking the rest of a limit): 25-30 MB besides the framebuffers at 64x64
+ * and at 1280x720, the framebuffers (colour + depth, 8 bytes a pixel and
+ * sample) once more at 4096x1024. With less, LLVM throws std::bad_alloc
+ * (abort) or the GLSL compiler dereferences a failed allocation (SIGSEGV,
+ * inside glCompileShader): it cannot be made to fail cleanly, so gl_begin
+ * checks first, with about twice the room measured. */
+#define GL_ROOM_BASE ((size_t)64 << 20)
+
+/* 0 when `bytes` more of address space fit under the limit (probed with a
+ * mapping that has no access and no backing store: the limit counts it
+ * all the same), else MR_ENOMEM with a message. */
+static int check_room(size_t bytes, const gl_target *t, mr_err *err)
+{
+    size_t limit = as_limit();
+    void *p = limit ? mmap(NULL, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0)
+                    : NULL;
+    if (p != MAP_FAILED) {
+        if (p) munmap(p, bytes);
+        return 0;
+    }
+    return mr_err_set(err, MR_ENOMEM, NULL, 0,
+                      "out of memory: OpenGL (llvmpipe) needs about %zu MB more address space "
+                      "for a %dx%d target than the limit (ulimit -v) of %zu MB leaves; raise it",
+                      (bytes >> 20) + 1, t->width, t->height, limit >> 20);
 }
 
 void gl_preinit(void)
@@ -80,13 +152,28 @@ void gl_preinit(void)
     setenv("LP_NUM_THREADS", "0", 0);
 }
 
+/* The room to check before making the context or framebuffers of target t
+ * with `samples` samples: GL_ROOM_BASE and the framebuffers twice (see
+ * GL_ROOM_BASE); 0 without an address-space limit. */
+static int room_for_targets(const gl_target *t, int samples, mr_err *err)
+{
+    if (!as_limit()) return 0;
+    size_t px = (size_t)t->width * (size_t)t->height * 8;   /* colour + depth */
+    size_t fb = px * (size_t)(1 + (samples > 1 ? samples : 0));
+    return check_room(GL_ROOM_BASE + 2 * fb, t, err);
+}
+
 int gl_begin(const gl_target *t, mr_err *err)
 {
     int ret = 0;
     if (!t || t->width < 1 || t->height < 1)
         return mr_err_set(err, MR_EARG, NULL, 0, "gl_begin: invalid target size");
+    int samples = t->samples <= 1 ? 1 : t->samples, checked = 0;
     if (!g.ctx) {
         gl_preinit();
+        if ((ret = room_for_targets(t, samples, err)) < 0)
+            return ret;
+        checked = 1;
         const int attrs[] = { OSMESA_FORMAT, OSMESA_BGRA, OSMESA_DEPTH_BITS, 0,
                               OSMESA_STENCIL_BITS, 0, OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0 };
         g.ctx = OSMesaCreateContextAttribs(attrs, NULL);
@@ -101,11 +188,11 @@ int gl_begin(const gl_target *t, mr_err *err)
         glGetIntegerv(GL_MAX_SAMPLES, &ms);
         g.max_samples = ms < 1 ? 1 : ms;
     }
-    int samples = t->samples <= 1 ? 1 : t->samples;
     if (samples > g.max_samples) samples = g.max_samples;
     if (g.width != t->width || g.height != t->height || g.samples != samples) {
         free_targets();
-        if ((ret = make_fbo(&g.fbo, &g.rb_color, &g.rb_depth, 1, t->width, t->height, err)) < 0)
+        if ((!checked && (ret = room_for_targets(t, samples, err)) < 0) ||
+            (ret = make_fbo(&g.fbo, &g.rb_color, &g.rb_depth, 1, t->width, t->height, err)) < 0)
             goto fail;
         if (samples > 1 &&
             (ret = make_fbo(&g.fbo_ms, &g.rb_ms_color, &g.rb_ms_depth, samples,
@@ -117,9 +204,9 @@ int gl_begin(const gl_target *t, mr_err *err)
     }
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glViewport(0, 0, g.width, g.height);
-    if (glGetError() != GL_NO_ERROR) {
-        ret = mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error while setting up a %dx%d target",
-                         t->width, t->height);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        ret = gl_error(e, err, "while setting up a %dx%d target", t->width, t->height);
         goto fail;
     }
     return 0;
@@ -158,10 +245,7 @@ int gl_read_bgra(uint8_t *out, mr_err *err)
     glFinish();
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, g.width, g.height, GL_BGRA, GL_UNSIGNED_BYTE, out);
-    GLenum e = glGetError();
-    if (e != GL_NO_ERROR)
-        return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);
-    return 0;
+    return gl_check(err, "while reading pixels");
 }
 
 void gl_clear(void)
@@ -184,10 +268,7 @@ int gl_read_rects(const int (*rects)[4], int n, uint8_t *out, mr_err *err)
         glReadPixels(r[0], r[1], r[2], r[3], GL_BGRA, GL_UNSIGNED_BYTE, out);
         out += (size_t)r[2] * (size_t)r[3] * 4;
     }
-    GLenum e = glGetError();
-    if (e != GL_NO_ERROR)
-        return mr_err_set(err, MR_EGL, NULL, 0, "OpenGL error 0x%x while reading pixels", (unsigned)e);
-    return 0;
+    return gl_check(err, "while reading pixels");
 }
 
 void gl_release(void)

@@ -46,11 +46,23 @@ typedef struct gl_target {
  * context (video_prepare does); gl_begin calls it too. */
 void gl_preinit(void);
 
+/* 1 when the process runs under an address-space limit (RLIMIT_AS). */
+int gl_address_space_limited(void);
+
 /* Makes the context current (creating it on first use, after gl_preinit),
  * makes sure the framebuffers have the requested size and sample count
  * (re-created only when they change) and binds the single-sample one for
- * drawing. Returns 0 or MR_EGL / MR_ENOMEM with err filled. */
+ * drawing. Returns 0 or MR_EGL / MR_ENOMEM with err filled.
+ * Under an address-space limit (RLIMIT_AS) it first checks that the context
+ * (when it makes it) and the framebuffers will fit, with the room llvmpipe
+ * needs to compile its shaders and draw (gl.c, GL_ROOM_BASE): llvmpipe
+ * aborts or crashes where an allocation fails, so with too little room this
+ * fails with MR_ENOMEM instead, naming the limit. */
 int gl_begin(const gl_target *t, mr_err *err);
+
+/* 0 when no OpenGL error is pending, else MR_ENOMEM (GL_OUT_OF_MEMORY) or
+ * MR_EGL with a message ending in `what`; clears the pending errors. */
+int gl_check(mr_err *err, const char *what);
 
 /* The sample count of the multisample target (1 when there is none). */
 int gl_samples(void);

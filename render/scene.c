@@ -151,7 +151,7 @@ static int imp_program(mr_err *err)
     char log[512] = "";
     GLint ok = prog != 0;
     for (int i = 0; i < 2 && ok; i++) {
-        sh[i] = glCreateShader(type[i]);
+        if (!(ok = (sh[i] = glCreateShader(type[i])) != 0)) break;
         glShaderSource(sh[i], 1, &src[i], NULL);
         glCompileShader(sh[i]);
         glGetShaderiv(sh[i], GL_COMPILE_STATUS, &ok);
@@ -167,9 +167,14 @@ static int imp_program(mr_err *err)
     }
     for (int i = 0; i < 2; i++)
         if (sh[i]) glDeleteShader(sh[i]);   /* freed with the program */
-    if (!ok) {
+    /* GL_OUT_OF_MEMORY (or a failed glCreate*) is not a shader that does not build */
+    int ret = gl_check(err, "while building the figure shader");
+    if (ret == 0 && !ok)
+        ret = mr_err_set(err, MR_EGL, NULL, 0, "the figure shader does not build: %s",
+                         *log ? log : "no program or shader object");
+    if (ret < 0) {
         if (prog) glDeleteProgram(prog);
-        return mr_err_set(err, MR_EGL, NULL, 0, "the figure shader does not build: %s", log);
+        return ret;
     }
     imp.prog = prog;
     imp.zab = glGetUniformLocation(prog, "zab");

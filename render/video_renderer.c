@@ -67,6 +67,11 @@ int video_prepare(int width, int height)
     if (prep.running) return 0;
     if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
     gl_preinit();   /* sets the environment: before the thread starts */
+    /* Under an address-space limit the start-up waits for the renderer,
+     * which makes the context after the analysis: running beside it, the
+     * two would race for the room left, and llvmpipe crashes where an
+     * allocation fails (gl.h, gl_begin). */
+    if (gl_address_space_limited()) return 0;
     if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
     prep.running = 1;
     return 0;
