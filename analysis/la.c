@@ -3,12 +3,18 @@
 #include "analysis/la.h"
 
 #include <cblas.h>
+#include <dirent.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
 
 #define LA_DEFAULT_SEED 0x9E3779B97F4A7C15ULL
 
@@ -334,6 +340,108 @@ int la_set_blas_threads(int n)
     int prev = openblas_get_num_threads();
     openblas_set_num_threads(n < 1 ? 1 : n);
     return prev;
+}
+
+/* The address-space limit in bytes, or 0 when there is none. */
+static size_t as_limit(void)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_AS, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY)
+        return 0;
+    return rl.rlim_cur < 1 ? 1 : (size_t)rl.rlim_cur;
+}
+
+/* Whether `bytes` more of address space fit under the limit: maps them
+ * without access or backing store (the limit counts such mappings too) and
+ * unmaps them again. */
+static int as_room(size_t bytes)
+{
+    void *p = mmap(NULL, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (p == MAP_FAILED)
+        return 0;
+    munmap(p, bytes);
+    return 1;
+}
+
+static int as_short(size_t limit, size_t need, mr_err *err)
+{
+    return mr_err_set(err, MR_ENOMEM, NULL, 0,
+                      "out of memory: BLAS needs about %zu MB more address space than the "
+                      "limit (ulimit -v) of %zu MB leaves; raise it",
+                      (need >> 20) + 1, limit >> 20);
+}
+
+/* 1 when thread tid of this process sleeps (state S in its /proc stat). */
+static int thread_sleeps(const char *tid)
+{
+    char path[64], line[512];
+    snprintf(path, sizeof path, "/proc/self/task/%s/stat", tid);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    size_t n = fread(line, 1, sizeof line - 1, f);
+    fclose(f);
+    line[n] = '\0';
+    const char *e = strrchr(line, ')');   /* "tid (name) S ..." */
+    return e && e[1] == ' ' && e[2] == 'S';
+}
+
+/* 1 when every thread but the calling one sleeps, waiting up to 2 s for it.
+ * Called before the program starts threads of its own, those are
+ * OpenBLAS's, which sleep once they have mapped their buffer (and spun a
+ * moment for work); one retrying a buffer it cannot map never does. 0 on
+ * the deadline or without /proc. */
+static int library_threads_settled(void)
+{
+    char self[32];
+    snprintf(self, sizeof self, "%ld", (long)syscall(SYS_gettid));
+    for (int tries = 0; tries < 200; tries++) {
+        DIR *d = opendir("/proc/self/task");
+        if (!d)
+            return 0;
+        int awake = 0;
+        for (struct dirent *e; (e = readdir(d)) != NULL;)
+            if (e->d_name[0] != '.' && strcmp(e->d_name, self) != 0 && !thread_sleeps(e->d_name))
+                awake = 1;
+        closedir(d);
+        if (!awake)
+            return 1;
+        nanosleep(&(struct timespec){ 0, 10 * 1000 * 1000 }, NULL);
+    }
+    return 0;
+}
+
+int la_prepare(int callers, size_t extra, mr_err *err)
+{
+    size_t limit = as_limit();
+    if (!limit)
+        return 0;
+    /* OpenBLAS's own threads map their buffers when the library loads;
+     * until they are seen asleep, theirs count as still to be mapped, with
+     * the calling thread's: all of a threaded call's. */
+    int lib = openblas_get_num_threads();
+    size_t first = (size_t)(lib > 1 && !library_threads_settled() ? lib : 1) * LA_BLAS_BUFFER_BYTES;
+    size_t rest = (size_t)(callers > 1 ? callers - 1 : 0) * LA_BLAS_BUFFER_BYTES + extra;
+    if (!as_room(first))
+        return as_short(limit, first + rest, err);
+    /* A product large enough to run on all of OpenBLAS's threads: it maps
+     * the calling thread's buffer and returns only when the library's
+     * threads, past their own start-up, have done their parts. */
+    enum { N = 256 };
+    double *a = calloc((size_t)3 * N * N, sizeof *a);
+    if (!a)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, N, N, N, 1.0, a, N, a + N * N, N,
+                0.0, a + 2 * N * N, N);
+    free(a);
+    if (rest && !as_room(rest))
+        return as_short(limit, rest, err);
+    return 0;
+}
+
+int la_exit_would_hang(void)
+{
+    return as_limit() && !as_room(LA_BLAS_BUFFER_BYTES);
 }
 
 void *la_big_alloc(size_t bytes)

@@ -44,6 +44,34 @@ void la_mirror_upper(int n, double *A, int lda);
  * not compete for the cores (OpenBLAS threads spin while they wait). */
 int la_set_blas_threads(int n);
 
+/* The address space OpenBLAS needs per thread that calls it: one buffer of
+ * this many bytes, mapped on the thread's first call and kept for the rest
+ * of the process (OpenBLAS 0.3.21 on x86-64: BUFFER_SIZE, 32 << 22 bytes;
+ * seen as one mmap of exactly that size), plus a little for its bookkeeping.
+ * OpenBLAS's own threads map theirs when the library loads. */
+#define LA_BLAS_BUFFER_BYTES (((size_t)128 << 20) + ((size_t)1 << 20))
+
+/* Under an address-space limit (RLIMIT_AS, `ulimit -v`), makes sure that
+ * BLAS will find the buffers it needs: OpenBLAS 0.3.21 retries a buffer
+ * whose mmap fails forever, so a run that lacks the room would hang rather
+ * than fail. callers: how many of the caller's threads will call BLAS at
+ * once (>= 1); extra: bytes the run needs besides at the same time. Waits
+ * (up to 2 s) for the library's threads to have mapped their buffers (seen
+ * asleep in /proc; those it cannot see so count as still to be mapped),
+ * checks that the rest, the callers' buffers and extra fit under the limit,
+ * and has the buffers mapped now (one small product), so later BLAS calls
+ * from the calling thread map nothing. Process-wide: call it once, from
+ * main, before the program starts threads of its own. Without a limit it
+ * does nothing. Returns 0, or MR_ENOMEM with a message naming the limit. */
+int la_prepare(int callers, size_t extra, mr_err *err);
+
+/* 1 when the process runs under an address-space limit that leaves no room
+ * for one more BLAS buffer: an OpenBLAS thread may then be retrying its
+ * buffer forever, and the library's exit handler, which waits for its
+ * threads, would never return; the program should then flush its streams
+ * and leave with _exit. 0 otherwise. */
+int la_exit_would_hang(void);
+
 /* Squared Euclidean distances between the rows of A (na x d) and the rows of
  * B (nb x d) into D (na x nb, ldd >= na), via the Gram trick (one dgemm);
  * rounding can leave ~1e-13 relative errors, negative results are clamped to
