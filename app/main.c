@@ -3,27 +3,107 @@
  * failure, 2 bad usage, config or input, 128 + signal number when stopped by
  * SIGINT (130) or SIGTERM (143)). */
 #include <errno.h>
+#include <fcntl.h>
 #include <malloc.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include "app/cfg.h"
 #include "app/cli.h"
 #include "core/err.h"
 #include "app/pipeline.h"
+#include "analysis/la.h"
 
 /* The signal number of SIGINT/SIGTERM, 0 until one arrives: the pipeline
  * stops at the next frame or step and removes its temporary files, so an
  * interrupted run leaves nothing half-written behind; the exit status is then
  * 128 + the signal number, as a shell reports a process the signal killed. A
- * second signal kills at once (SA_RESETHAND). */
+ * second signal, when the run did not stop (stuck in a library), removes the
+ * staging folder and kills at once (second_signal). */
 static volatile sig_atomic_t interrupted;
+
+/* The run's staging folder, as stage.h names it ("<output>/.mocaprender.tmp-
+ * <pid>"), for second_signal; "" until the output folder is known. */
+static char staging[4096];
+
+/* Removes what the folder open as fd holds, with async-signal-safe calls
+ * only (no opendir: it allocates): getdents64, unlinkat, openat. Entries
+ * are read again until a pass removes nothing, as removing while reading
+ * may skip some. depth bounds the recursion. */
+static void clear_dir(int fd, int depth)
+{
+    char buf[4096];
+    for (int pass = 0, removed = 1; removed && pass < 64; pass++) {
+        removed = 0;
+        lseek(fd, 0, SEEK_SET);
+        long n;
+        while ((n = syscall(SYS_getdents64, fd, buf, sizeof buf)) > 0) {
+            for (long off = 0; off < n;) {
+                const char *e = buf + off;   /* ino 8, off 8, reclen 2, type 1, name */
+                unsigned short reclen;
+                memcpy(&reclen, e + 16, sizeof reclen);
+                off += reclen;
+                const char *name = e + 19;
+                if (name[0] == '.' && (!name[1] || (name[1] == '.' && !name[2]))) continue;
+                int sub = unlinkat(fd, name, 0) == 0 || depth > 16 ? -1
+                          : openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
+                if (sub >= 0) {
+                    clear_dir(sub, depth + 1);
+                    close(sub);
+                    unlinkat(fd, name, AT_REMOVEDIR);
+                }
+                removed = 1;
+            }
+        }
+    }
+}
+
+/* A second SIGINT / SIGTERM: the first only asked the run to stop at its
+ * next frame or step, and it has not (a library call that does not return,
+ * or the user insists). Removes the staging folder, then dies of the signal
+ * (default action, raised again: pending until this handler returns). */
+static void second_signal(int sig)
+{
+    /* Again while the run's threads, still going, add a file to it. */
+    for (int i = 0; staging[0] && i < 4 && rmdir(staging) != 0; i++) {
+        int fd = open(staging, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
+        if (fd < 0) break;
+        clear_dir(fd, 0);
+        close(fd);
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+/* Signals handled so far: lock-free, so of two arriving at once on two
+ * threads exactly one is the second. */
+static atomic_int nsignals;
 
 static void on_signal(int sig)
 {
+    if (atomic_fetch_add(&nsignals, 1) > 0) {
+        second_signal(sig);
+        return;
+    }
     interrupted = sig;
+}
+
+/* An exit handler, run before the libraries' own (on_exit: glibc; it sees
+ * the exit status). Under an address-space limit too tight for OpenBLAS, its
+ * thread may be retrying its buffer forever, and OpenBLAS's exit handler
+ * would wait for that thread: then leave without the libraries' handlers. */
+static void leave(int status, void *arg)
+{
+    (void)arg;
+    if (la_exit_would_hang()) {
+        fflush(NULL);
+        _exit(status);
+    }
 }
 
 int main(int argc, char **argv)
@@ -31,10 +111,11 @@ int main(int argc, char **argv)
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
-    sa.sa_flags = SA_RESETHAND;
+    sa.sa_flags = 0;   /* a second signal: second_signal */
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    on_exit(leave, NULL);
 
     /* llvmpipe allocates and frees megabytes per frame; glibc's heap
      * trimming makes that 2-3.6x slower (see TOOLCHAIN.md) */
@@ -70,6 +151,10 @@ int main(int argc, char **argv)
         return mr_err_exit_status(err.code);
     }
 
+    int sn = snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld",
+                      o.out_dir ? o.out_dir : c.out_dir, (long)getpid());
+    if (sn < 0 || (size_t)sn >= sizeof staging)
+        staging[0] = '\0';
     pipeline_opts po = {
         .out_dir = o.out_dir,
         .dry_run = o.dry_run,
@@ -78,7 +163,10 @@ int main(int argc, char **argv)
         .log = stderr,
         .cancel = &interrupted,
     };
-    int rc = pipeline_run(&c, &po, &err);
+    /* Under an address-space limit: fail now, not hang in BLAS later. */
+    int rc = o.dry_run ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);
+    if (rc == 0)
+        rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);
     if (rc < 0) {
         fprintf(stderr, "%s\n", err.msg);
