@@ -208,7 +208,7 @@ static int staging_has_files(void *arg)
 static void test_second_signal(void **state)
 {
     (void)state;
-    char cfg[sizeof tmp + 32], out[sizeof tmp + 32], log[sizeof tmp + 32];
+    char out[sizeof tmp + 32], cfg[sizeof out + 8], log[sizeof out + 8];
     snprintf(out, sizeof out, "%s/signal", tmp);
     snprintf(cfg, sizeof cfg, "%s.ini", out);
     snprintf(log, sizeof log, "%s.log", out);
