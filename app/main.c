@@ -3,28 +3,108 @@
  * failure, 2 bad usage, config or input, 128 + signal number when stopped by
  * SIGHUP (129), SIGINT (130) or SIGTERM (143)). */
 #include <errno.h>
+#include <fcntl.h>
 #include <malloc.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include "app/cfg.h"
 #include "app/cli.h"
 #include "core/err.h"
 #include "app/pipeline.h"
+#include "analysis/la.h"
 
 /* The signal number of SIGINT, SIGTERM or SIGHUP (a closed terminal or a
  * dropped ssh connection), 0 until one arrives: the pipeline stops at the
  * next frame or step and removes its temporary files, so an interrupted run
  * leaves nothing half-written behind; the exit status is then 128 + the
  * signal number, as a shell reports a process the signal killed. A second
- * signal kills at once (SA_RESETHAND). */
+ * signal, when the run did not stop (stuck in a library), removes the
+ * staging folder and kills at once (second_signal). */
 static volatile sig_atomic_t interrupted;
+
+/* The run's staging folder, as stage.h names it ("<output>/.mocaprender.tmp-
+ * <pid>"), for second_signal; "" until the output folder is known. */
+static char staging[4096];
+
+/* Removes what the folder open as fd holds, with async-signal-safe calls
+ * only (no opendir: it allocates): getdents64, unlinkat, openat. Entries
+ * are read again until a pass removes nothing, as removing while reading
+ * may skip some. depth bounds the recursion. */
+static void clear_dir(int fd, int depth)
+{
+    char buf[4096];
+    for (int pass = 0, removed = 1; removed && pass < 64; pass++) {
+        removed = 0;
+        lseek(fd, 0, SEEK_SET);
+        long n;
+        while ((n = syscall(SYS_getdents64, fd, buf, sizeof buf)) > 0) {
+            for (long off = 0; off < n;) {
+                const char *e = buf + off;   /* ino 8, off 8, reclen 2, type 1, name */
+                unsigned short reclen;
+                memcpy(&reclen, e + 16, sizeof reclen);
+                off += reclen;
+                const char *name = e + 19;
+                if (name[0] == '.' && (!name[1] || (name[1] == '.' && !name[2]))) continue;
+                int sub = unlinkat(fd, name, 0) == 0 || depth > 16 ? -1
+                          : openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
+                if (sub >= 0) {
+                    clear_dir(sub, depth + 1);
+                    close(sub);
+                    unlinkat(fd, name, AT_REMOVEDIR);
+                }
+                removed = 1;
+            }
+        }
+    }
+}
+
+/* A second SIGINT / SIGTERM / SIGHUP: the first only asked the run to stop at its
+ * next frame or step, and it has not (a library call that does not return,
+ * or the user insists). Removes the staging folder, then dies of the signal
+ * (default action, raised again: pending until this handler returns). */
+static void second_signal(int sig)
+{
+    /* Again while the run's threads, still going, add a file to it. */
+    for (int i = 0; staging[0] && i < 4 && rmdir(staging) != 0; i++) {
+        int fd = open(staging, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
+        if (fd < 0) break;
+        clear_dir(fd, 0);
+        close(fd);
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+/* Signals handled so far: lock-free, so of two arriving at once on two
+ * threads exactly one is the second. */
+static atomic_int nsignals;
 
 static void on_signal(int sig)
 {
+    if (atomic_fetch_add(&nsignals, 1) > 0) {
+        second_signal(sig);
+        return;
+    }
     interrupted = sig;
+}
+
+/* An exit handler, run before the libraries' own (on_exit: glibc; it sees
+ * the exit status). Under an address-space limit too tight for OpenBLAS, its
+ * thread may be retrying its buffer forever, and OpenBLAS's exit handler
+ * would wait for that thread: then leave without the libraries' handlers. */
+static void leave(int status, void *arg)
+{
+    (void)arg;
+    if (la_exit_would_hang()) {
+        fflush(NULL);
+        _exit(status);
+    }
 }
 
 static void catch_signals(void)
@@ -32,9 +112,10 @@ static void catch_signals(void)
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
-    /* no SA_RESTART: an open() or read() blocked on a FIFO or a terminal
-     * returns (EINTR), so the signal is acted on */
-    sa.sa_flags = SA_RESETHAND;
+    /* no SA_RESTART: an open() or read() blocked on a terminal returns
+     * (EINTR), so the signal is acted on; no SA_RESETHAND: a second signal
+     * comes here too (second_signal) */
+    sa.sa_flags = 0;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
@@ -43,6 +124,7 @@ static void catch_signals(void)
      * EFBIG ("File too large") and is reported like a full disk, the
      * staging folder removed, instead of SIGXFSZ killing the run. */
     signal(SIGXFSZ, SIG_IGN);
+    on_exit(leave, NULL);
 }
 
 /* A step's failure with code, its message printed; returns the exit
@@ -106,6 +188,10 @@ int main(int argc, char **argv)
     if (cfg_load(o.config, &c, &err) < 0)
         return fail(err.code, &err);
 
+    int sn = snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld",
+                      o.out_dir ? o.out_dir : c.out_dir, (long)getpid());
+    if (sn < 0 || (size_t)sn >= sizeof staging)
+        staging[0] = '\0';
     pipeline_opts po = {
         .out_dir = o.out_dir,
         .dry_run = o.dry_run,
@@ -114,7 +200,10 @@ int main(int argc, char **argv)
         .log = stderr,
         .cancel = &interrupted,
     };
-    int rc = pipeline_run(&c, &po, &err);
+    /* Under an address-space limit: fail now, not hang in BLAS later. */
+    int rc = o.dry_run ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);
+    if (rc == 0)
+        rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);
     return rc < 0 ? fail(rc, &err) : 0;
 }
