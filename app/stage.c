@@ -1,15 +1,22 @@
 /* stage: see stage.h. */
+#define _GNU_SOURCE /* renameat2 and RENAME_EXCHANGE (glibc 2.28+), utimensat */
 #include "app/stage.h"
-#include "core/path.h"
 
+#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
+
+#define STAGE_TAG ".mocaprender.tmp-"
 
 /* a/b into buf (PATH_MAX): committing and cleaning up allocate nothing, so
  * they work when memory has run out. 0, or -1 when too long. */
@@ -44,100 +51,445 @@ static void remove_tree(const char *path)
     }
 }
 
-int stage_open(const char *dir, stage *st, mr_err *err)
+/* ---- stale staging folders ---------------------------------------------- */
+
+/* When name is prefix<pid> of a process that no longer exists, and nobody
+ * holds the lock of the folder dir/name: a descriptor of that folder
+ * holding its lock (the caller removes the folder, then closes it). Else
+ * -1. The pid test covers the moment between a live run's mkdir and its
+ * flock; the lock covers runs whose pids this process cannot see. */
+static int lock_if_stale(const char *dir, const char *name, const char *prefix)
 {
-    int ret = 0;
-    memset(st, 0, sizeof *st);
-    if (!dir || !*dir)
-        return mr_err_set(err, MR_EARG, NULL, 0, "stage_open: empty path");
-    char *s = strdup(dir);
-    st->final_dir = strdup(dir);
-    if (!s || !st->final_dir)
-        goto nomem;
-    /* mkdir -p, one component at a time, remembering what it made */
-    for (char *p = s + 1;; p++) {
-        char c = *p;
-        if (c != '/' && c != 0)
+    size_t n = strlen(prefix);
+    if (strncmp(name, prefix, n) != 0 || !isdigit((unsigned char)name[n]))
+        return -1;
+    char *end;
+    errno = 0;
+    long pid = strtol(name + n, &end, 10);
+    if (*end || errno || pid <= 0 || pid > INT_MAX || pid == (long)getpid())
+        return -1;
+    if (kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+        return -1; /* alive (EPERM: someone else's live process) */
+    char p[PATH_MAX];
+    if (join_buf(p, dir, name) < 0)
+        return -1;
+    int fd = open(p, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        close(fd);
+        fd = -1;
+    }
+    return fd;
+}
+
+/* Removes the stale folders dir/prefix<pid> (see lock_if_stale). */
+static void remove_stale(const char *dir, const char *prefix)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    char p[PATH_MAX];
+    for (struct dirent *e; (e = readdir(d));) {
+        int fd = lock_if_stale(dir, e->d_name, prefix);
+        if (fd < 0)
+            continue;
+        if (join_buf(p, dir, e->d_name) == 0)
+            remove_tree(p);
+        close(fd);
+    }
+    closedir(d);
+}
+
+/* ---- opening ------------------------------------------------------------ */
+
+/* mkdir -p of every component of path but the last, remembering in st->made
+ * the folders it made. 0 or MR_ENOMEM; a folder that cannot be made is left
+ * to the checks that follow (they name the output folder). */
+static int make_parents(stage *st, char *path)
+{
+    for (char *p = path + 1; *p; p++) {
+        if (*p != '/')
             continue;
         *p = 0;
         /* room for the name first: a folder made must be on the list */
         char **m = realloc(st->made, sizeof *m * (size_t)(st->nmade + 1));
-        if (!m)
-            goto nomem;
-        st->made = m;
-        if (!(st->made[st->nmade] = strdup(s)))
-            goto nomem;
-        if (mkdir(s, 0777) == 0) {
-            st->nmade++;
-        } else if (errno != EEXIST) {
-            int e = errno;
-            free(st->made[st->nmade]);
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot create the output folder '%s': %s", s,
-                             strerror(e));
-            goto fail;
-        } else {
-            free(st->made[st->nmade]);
+        if (!m) {
+            *p = '/';
+            return MR_ENOMEM;
         }
-        *p = c;
-        if (c == 0)
-            break;
+        st->made = m;
+        if (!(st->made[st->nmade] = strdup(path))) {
+            *p = '/';
+            return MR_ENOMEM;
+        }
+        if (mkdir(path, 0777) == 0)
+            st->nmade++;
+        else
+            free(st->made[st->nmade]);
+        *p = '/';
     }
+    return 0;
+}
+
+/* The folder the swap replaces (see stage.h's target), new; NULL with
+ * errno set when it cannot be resolved or memory ran out. */
+static char *target_of(const char *dir)
+{
+    const char *slash = strrchr(dir, '/');
+    const char *base = slash ? slash + 1 : dir;
     struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
-        ret = mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' is not a folder", dir);
-        goto fail;
+    int resolve = !*base || !strcmp(base, ".") || !strcmp(base, "..") ||
+                  (lstat(dir, &sb) == 0 && S_ISLNK(sb.st_mode));
+    if (resolve)
+        return realpath(dir, NULL);
+    char *t = strdup(dir);
+    if (!t)
+        errno = ENOMEM;
+    return t;
+}
+
+/* The staging folder's name for st->target, into st->dir, and the parent
+ * folder it goes into (new, into *parent). 0, MR_ENOMEM or MR_EIO. */
+static int name_staging(stage *st, char **parent, mr_err *err)
+{
+    const char *t = st->target;
+    const char *slash = strrchr(t, '/');
+    const char *base = slash ? slash + 1 : t;
+    if (!*base) /* "/" */
+        return mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' cannot be replaced "
+                          "as a whole; use a folder inside it", st->final_dir);
+    size_t plen = slash ? (slash == t ? 1 : (size_t)(slash - t)) : 1;
+    size_t cap = plen + strlen(base) + sizeof STAGE_TAG + 32;
+    *parent = malloc(plen + 1);
+    st->dir = malloc(cap);
+    if (!*parent || !st->dir)
+        return MR_ENOMEM;
+    memcpy(*parent, slash ? t : ".", plen);
+    (*parent)[plen] = 0;
+    snprintf(st->dir, cap, "%s/.%s" STAGE_TAG "%ld", *parent, base, (long)getpid());
+    return 0;
+}
+
+/* What the output folder is: st->existed set, or MR_EIO when it is
+ * something else than a folder of the parent's file system. */
+static int check_target(stage *st, const char *parent, mr_err *err)
+{
+    struct stat sb, pb;
+    if (stat(parent, &pb) != 0 || !S_ISDIR(pb.st_mode))
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot create the output folder '%s': %s",
+                          st->final_dir, strerror(errno ? errno : ENOTDIR));
+    if (lstat(st->target, &sb) != 0) {
+        if (errno == ENOENT)
+            return 0;
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot create the output folder '%s': %s",
+                          st->final_dir, strerror(errno));
     }
-    char name[64];
-    snprintf(name, sizeof name, ".mocaprender.tmp-%ld", (long)getpid());
-    if (!(st->dir = path_join(dir, name)))
+    if (!S_ISDIR(sb.st_mode))
+        return mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' is not a folder",
+                          st->final_dir);
+    if (sb.st_dev != pb.st_dev)
+        return mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' is a mount point, which "
+                          "cannot be replaced as a whole; use a folder inside it", st->final_dir);
+    st->existed = 1;
+    return 0;
+}
+
+/* Whether folders under dir can be swapped in one step: 0 or an errno. */
+static int probe_exchange(const char *dir)
+{
+    char a[PATH_MAX], b[PATH_MAX];
+    if (join_buf(a, dir, "probe-a") < 0 || join_buf(b, dir, "probe-b") < 0)
+        return ENAMETOOLONG;
+    int e = 0;
+    if (mkdir(a, 0700) != 0 || mkdir(b, 0700) != 0 ||
+        renameat2(AT_FDCWD, a, AT_FDCWD, b, RENAME_EXCHANGE) != 0)
+        e = errno;
+    rmdir(a);
+    rmdir(b);
+    return e;
+}
+
+/* Makes st->dir beside the output folder and takes its lock. */
+static int make_staging(stage *st, const char *parent, mr_err *err)
+{
+    /* one left by an earlier process with this pid, killed hard, unless
+     * a process of another pid namespace holds it */
+    int fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd >= 0) {
+        if (flock(fd, LOCK_EX | LOCK_NB) == 0)
+            remove_tree(st->dir);
+        close(fd);
+    }
+    if (mkdir(st->dir, 0777) != 0)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot write into '%s', where the new output "
+                          "folder '%s' is made before it replaces the old one: %s", parent,
+                          st->final_dir, strerror(errno));
+    st->lock_fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (st->lock_fd < 0 || flock(st->lock_fd, LOCK_EX | LOCK_NB) != 0)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot lock the staging folder '%s': %s",
+                          st->dir, strerror(errno));
+    int e = probe_exchange(st->dir);
+    if (e == EINVAL || e == ENOSYS || e == EOPNOTSUPP)
+        return mr_err_set(err, MR_EIO, NULL, 0, "the file system of '%s' cannot swap two folders "
+                          "in one step (renameat2 RENAME_EXCHANGE: %s), which replacing the "
+                          "output folder '%s' as a whole needs; write to a local file system",
+                          parent, strerror(e), st->final_dir);
+    if (e)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot write into '%s': %s", st->dir,
+                          strerror(e));
+    return 0;
+}
+
+int stage_open(const char *dir, stage *st, mr_err *err)
+{
+    int ret = 0;
+    char *parent = NULL;
+    memset(st, 0, sizeof *st);
+    st->lock_fd = -1;
+    if (!dir || !*dir)
+        return mr_err_set(err, MR_EARG, NULL, 0, "stage_open: empty path");
+    if (!(st->final_dir = strdup(dir)))
         goto nomem;
-    remove_tree(st->dir); /* left by an earlier process with this pid, killed hard */
-    if (mkdir(st->dir, 0777) != 0) {
-        ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot write into the output folder '%s': %s", dir,
-                         strerror(errno));
-        free(st->dir);
-        st->dir = NULL;
+    for (size_t n = strlen(st->final_dir); n > 1 && st->final_dir[n - 1] == '/';)
+        st->final_dir[--n] = 0;
+    if ((ret = make_parents(st, st->final_dir)) < 0)
+        goto nomem;
+    if (!(st->target = target_of(st->final_dir))) {
+        if (errno == ENOMEM)
+            goto nomem;
+        ret = mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' is not a folder: %s",
+                         dir, strerror(errno));
         goto fail;
     }
-    free(s);
+    if ((ret = name_staging(st, &parent, err)) == MR_ENOMEM)
+        goto nomem;
+    if (ret < 0 || (ret = check_target(st, parent, err)) < 0)
+        goto fail;
+    /* the others of this output folder: the name without the pid */
+    char prefix[PATH_MAX];
+    const char *name = strrchr(st->dir, '/') + 1;
+    size_t k = strlen(name);
+    while (k && isdigit((unsigned char)name[k - 1]))
+        k--;
+    snprintf(prefix, sizeof prefix, "%.*s", (int)k, name);
+    remove_stale(parent, prefix);
+    if ((ret = make_staging(st, parent, err)) < 0)
+        goto fail;
+    free(parent);
     return 0;
 nomem:
     ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
 fail:
-    free(s);
+    free(parent);
     stage_close(st);
     return ret;
 }
 
-/* Moves the tree under src to dst (a folder that exists). */
-static int move_tree(const char *src, const char *dst, mr_err *err)
+/* ---- committing --------------------------------------------------------- */
+
+/* What keeping the old folder's entries needs to know. */
+typedef struct keep {
+    const stage *st;
+    size_t tlen;    /* strlen(st->target): an old path's relative name follows */
+    long delay_ms;  /* MR_TEST_COMMIT_DELAY, 0 without */
+} keep;
+
+/* The old folder's path old as the user names it (final_dir/...), in buf. */
+static const char *shown(const keep *k, const char *old, char *buf)
 {
-    int ret = 0;
-    DIR *d = opendir(src);
-    if (!d)
-        return mr_err_set(err, MR_EIO, NULL, 0, "cannot read '%s' (did the output folder "
-                          "disappear during the run?): %s", src, strerror(errno));
-    char s[PATH_MAX], t[PATH_MAX];
-    for (struct dirent *e; ret == 0 && (e = readdir(d));) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+    snprintf(buf, PATH_MAX, "%s%s", k->st->final_dir, old + k->tlen);
+    return buf;
+}
+
+/* A staging folder's name, ".<name>.mocaprender.tmp-<pid>" (or that of
+ * older versions, ".mocaprender.tmp-<pid>"): never carried over. */
+static int is_staging_name(const char *name)
+{
+    const char *t = name[0] == '.' ? strstr(name, STAGE_TAG) : NULL;
+    if (!t)
+        return 0;
+    t += sizeof STAGE_TAG - 1;
+    if (!*t)
+        return 0;
+    while (isdigit((unsigned char)*t))
+        t++;
+    return !*t;
+}
+
+/* Copies the file or symbolic link old to neu, keeping mode and times:
+ * where the file system refuses a hard link. 0, or -1 with errno set. */
+static int copy_entry(const char *old, const struct stat *os, const char *neu)
+{
+    if (S_ISLNK(os->st_mode)) {
+        char l[PATH_MAX];
+        ssize_t n = readlink(old, l, sizeof l - 1);
+        if (n < 0)
+            return -1;
+        l[n] = 0;
+        return symlink(l, neu);
+    }
+    if (!S_ISREG(os->st_mode))
+        return errno = EPERM, -1;
+    int in = open(old, O_RDONLY | O_NOFOLLOW | O_CLOEXEC), out = -1, ret = -1;
+    if (in < 0 || (out = open(neu, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600)) < 0)
+        goto done;
+    char buf[16384];
+    for (;;) {
+        ssize_t n = read(in, buf, sizeof buf);
+        if (n < 0 && errno == EINTR)
             continue;
-        struct stat sb;
-        if (join_buf(s, src, e->d_name) < 0 || join_buf(t, dst, e->d_name) < 0) {
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "path too long in '%s'", dst);
-        } else if (lstat(s, &sb) != 0) {
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s", s, strerror(errno));
-        } else if (S_ISDIR(sb.st_mode)) {
-            if (mkdir(t, 0777) != 0 && errno != EEXIST)
-                ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot create directory '%s': %s", t,
-                                 strerror(errno));
-            else
-                ret = move_tree(s, t, err);
-        } else if (rename(s, t) != 0) {
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot move '%s' into place: %s", t,
-                             strerror(errno));
+        if (n <= 0) {
+            ret = (int)n;
+            break;
         }
+        for (ssize_t w, off = 0; off < n; off += w)
+            if ((w = write(out, buf + off, (size_t)(n - off))) < 0) {
+                if (errno != EINTR)
+                    goto done;
+                w = 0;
+            }
+    }
+    struct timespec ts[2] = {os->st_atim, os->st_mtim};
+    if (ret == 0 && (fchmod(out, os->st_mode & 07777) != 0 || futimens(out, ts) != 0))
+        ret = -1;
+done:;
+    int e = errno;
+    if (out >= 0 && close(out) != 0 && ret == 0)
+        e = errno, ret = -1;
+    if (in >= 0)
+        close(in);
+    errno = e;
+    return ret;
+}
+
+static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *err);
+
+/* Puts the old folder's entry old, which the run did not write, at neu in
+ * the staging folder: a hard link (or a copy), or for a folder a new one
+ * with the same mode and times holding the same. */
+static int keep_entry(const keep *k, const char *old, const struct stat *os, const char *neu,
+                      mr_err *err)
+{
+    char b[PATH_MAX];
+    if (k->delay_ms > 0) {
+        struct timespec ts = {k->delay_ms / 1000, (k->delay_ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+    }
+    int ret = 0;
+    if (S_ISDIR(os->st_mode)) {
+        struct timespec ts[2] = {os->st_atim, os->st_mtim};
+        if (mkdir(neu, 0700) != 0)
+            goto fail;
+        if ((ret = keep_tree(k, old, neu, err)) < 0)
+            return ret;
+        if (chmod(neu, os->st_mode & 07777) != 0 || utimensat(AT_FDCWD, neu, ts, 0) != 0)
+            goto fail;
+        return 0;
+    }
+    if (linkat(AT_FDCWD, old, AT_FDCWD, neu, 0) == 0)
+        return 0;
+    if ((errno == EPERM || errno == EMLINK || errno == EXDEV) && copy_entry(old, os, neu) == 0)
+        return 0;
+fail:
+    return mr_err_set(err, MR_EIO, NULL, 0, "cannot keep '%s' in the new output folder: %s",
+                      shown(k, old, b), strerror(errno));
+}
+
+/* Brings into the staging folder neu every entry of the old folder old the
+ * run did not write (recursively); fails on a folder where the run wrote a
+ * file or the other way round. Changes nothing under old. */
+static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *err)
+{
+    char o[PATH_MAX], n[PATH_MAX], b[PATH_MAX];
+    DIR *d = opendir(old);
+    if (!d)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot read '%s': %s", shown(k, old, b),
+                          strerror(errno));
+    int ret = 0;
+    for (struct dirent *e; ret == 0 && (e = readdir(d));) {
+        const char *name = e->d_name;
+        if (!strcmp(name, ".") || !strcmp(name, "..") || is_staging_name(name))
+            continue;
+        struct stat os, ns;
+        if (join_buf(o, old, name) < 0 || join_buf(n, neu, name) < 0)
+            ret = mr_err_set(err, MR_EIO, NULL, 0, "path too long in '%s'", shown(k, old, b));
+        else if (lstat(o, &os) != 0)
+            ret = errno == ENOENT ? 0 /* removed meanwhile */
+                                  : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s",
+                                               shown(k, o, b), strerror(errno));
+        else if (lstat(n, &ns) != 0)
+            ret = errno == ENOENT ? keep_entry(k, o, &os, n, err)
+                                  : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s", n,
+                                               strerror(errno));
+        else if (S_ISDIR(os.st_mode) && S_ISDIR(ns.st_mode))
+            ret = keep_tree(k, o, n, err);
+        else if (S_ISDIR(os.st_mode) != S_ISDIR(ns.st_mode))
+            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot move '%s' into place: %s",
+                             shown(k, o, b), strerror(S_ISDIR(os.st_mode) ? EISDIR : ENOTDIR));
+        /* else the run's new file replaces the old one */
     }
     closedir(d);
+    return ret;
+}
+
+/* Takes the flock on the output folder that orders the commits of two runs
+ * into it: a descriptor holding it, or a negative code. Waits while another
+ * run commits, then locks the folder that run swapped in. */
+static int lock_output(const stage *st, mr_err *err)
+{
+    for (;;) {
+        struct stat a, b;
+        int fd = open(st->target, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (fd < 0)
+            return mr_err_set(err, MR_EIO, NULL, 0, "cannot replace the output folder '%s': %s",
+                              st->final_dir, strerror(errno));
+        if (flock(fd, LOCK_EX) != 0) {
+            int e = errno;
+            close(fd);
+            return e == EINTR ? mr_err_set(err, MR_EINTR, NULL, 0, "interrupted")
+                              : mr_err_set(err, MR_EIO, NULL, 0, "cannot lock the output folder "
+                                           "'%s': %s", st->final_dir, strerror(e));
+        }
+        if (fstat(fd, &a) == 0 && stat(st->target, &b) == 0 && a.st_dev == b.st_dev &&
+            a.st_ino == b.st_ino)
+            return fd;
+        close(fd);
+    }
+}
+
+/* MR_TEST_COMMIT_DELAY in ms (see stage.h), 0 when unset or out of range. */
+static long commit_delay(void)
+{
+    const char *s = getenv("MR_TEST_COMMIT_DELAY");
+    long ms = s ? strtol(s, NULL, 10) : 0;
+    return ms >= 1 && ms <= 1000 ? ms : 0;
+}
+
+/* The output folder exists: keep what the run did not write, then swap. */
+static int swap_in(stage *st, mr_err *err)
+{
+    struct stat sb;
+    int fd = lock_output(st, err);
+    if (fd < 0)
+        return fd;
+    keep k = {.st = st, .tlen = strlen(st->target), .delay_ms = commit_delay()};
+    int ret = keep_tree(&k, st->target, st->dir, err);
+    if (ret == 0 && (lstat(st->target, &sb) != 0 || chmod(st->dir, sb.st_mode & 07777) != 0))
+        ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot replace the output folder '%s': %s",
+                         st->final_dir, strerror(errno));
+    if (ret == 0 && renameat2(AT_FDCWD, st->dir, AT_FDCWD, st->target, RENAME_EXCHANGE) != 0)
+        ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot swap the new output folder in for '%s': "
+                         "%s", st->final_dir, strerror(errno));
+    if (ret == 0) {
+        /* the old tree is now under the staging name: carry over what
+         * appeared in it since keep_tree read it (a user's file written
+         * meanwhile), then remove it; when that fails it stays, stale */
+        mr_err scratch = {0};
+        keep late = {.st = st, .tlen = strlen(st->dir)};
+        st->committed = 1;
+        if (keep_tree(&late, st->dir, st->target, &scratch) == 0)
+            remove_tree(st->dir);
+    }
+    close(fd);
     return ret;
 }
 
@@ -145,18 +497,31 @@ int stage_commit(stage *st, mr_err *err)
 {
     if (!st || !st->dir)
         return mr_err_set(err, MR_EARG, NULL, 0, "stage_commit: no stage");
-    int ret = move_tree(st->dir, st->final_dir, err);
-    if (ret == 0)
-        st->committed = 1;
-    return ret;
+    struct stat sb;
+    if (lstat(st->target, &sb) == 0)
+        return S_ISDIR(sb.st_mode) ? swap_in(st, err)
+                                   : mr_err_set(err, MR_EIO, NULL, 0, "the output folder '%s' is "
+                                                "no longer a folder", st->final_dir);
+    if (errno != ENOENT || st->existed)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot replace the output folder '%s' (did it "
+                          "disappear during the run?): %s", st->final_dir, strerror(errno));
+    if (rename(st->dir, st->target) != 0)
+        return mr_err_set(err, MR_EIO, NULL, 0, "cannot move the new output folder into place "
+                          "as '%s': %s", st->final_dir, strerror(errno));
+    st->committed = 1;
+    return 0;
 }
 
 void stage_close(stage *st)
 {
     if (!st)
         return;
-    if (st->dir)
-        remove_tree(st->dir);
+    if (st->dir) {
+        if (!st->committed) /* after a commit swap_in has dealt with it */
+            remove_tree(st->dir);
+        if (st->lock_fd >= 0)
+            close(st->lock_fd);
+    }
     for (int i = st->nmade - 1; i >= 0; i--) {
         if (!st->committed)
             rmdir(st->made[i]); /* only when empty */
@@ -164,6 +529,7 @@ void stage_close(stage *st)
     }
     free(st->made);
     free(st->dir);
+    free(st->target);
     free(st->final_dir);
     memset(st, 0, sizeof *st);
 }

@@ -85,7 +85,8 @@ static void write_config(const char *path, int fps, const char *methods, const c
 static int staging_exists(const char *out_dir, pid_t pid)
 {
     char p[sizeof tmp + 300];
-    snprintf(p, sizeof p, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
+    snprintf(p, sizeof p, "%.*s.%s.mocaprender.tmp-%ld", (int)(strrchr(out_dir, '/') + 1 - out_dir),
+             out_dir, strrchr(out_dir, '/') + 1, (long)pid); /* beside out_dir */
     return file_exists(p);
 }
 
@@ -103,7 +104,8 @@ static int has_video_part(void *dir)
 static int wait_for_video_part(const char *out_dir, pid_t pid)
 {
     char d[sizeof tmp + 300];
-    snprintf(d, sizeof d, "%s/.mocaprender.tmp-%ld", out_dir, (long)pid);
+    snprintf(d, sizeof d, "%.*s.%s.mocaprender.tmp-%ld", (int)(strrchr(out_dir, '/') + 1 - out_dir),
+             out_dir, strrchr(out_dir, '/') + 1, (long)pid); /* beside out_dir */
     return wait_until(has_video_part, d, 60);
 }
 
@@ -190,22 +192,25 @@ static void test_disk_full(void **state)
                       "CAP_SYS_ADMIN)\n", strerror(errno));
         skip();
     }
-    /* run 1: the table and the plot fit */
-    write_config_out(cfg1, 30, "[pca]\ndims = 2 5", mnt, "amc = false", NULL);
+    /* run 1: the table and the plot fit; the output folder inside the
+     * mount point (a mount point itself cannot be swapped as a whole) */
+    char od[sizeof mnt + 8];
+    snprintf(od, sizeof od, "%s/o", mnt);
+    write_config_out(cfg1, 30, "[pca]\ndims = 2 5", od, "amc = false", NULL);
     const char *a1[] = {"-q", cfg1, NULL};
     int st = run(bin, a1, NULL, log);
     char csv[sizeof mnt + 32];
-    snprintf(csv, sizeof csv, "%s/errors.csv", mnt);
+    snprintf(csv, sizeof csv, "%s/errors.csv", od);
     char *before = slurp(csv, NULL);
-    char *list_before = list_dir(mnt);
+    char *list_before = list_dir(od);
     /* run 2: nine reconstructed motions (about 80 KB each) do not */
     write_config(cfg2, 30, "[pca]\ndims = 1 2 3\n[kpca]\ndims = 2 3 4\n[isomap]\ndims = 2 3 4",
-                 mnt, NULL);
+                 od, NULL);
     const char *a2[] = {"-q", cfg2, NULL};
     int st2 = run(bin, a2, NULL, log);
     char *out = slurp(log, NULL);
     char *after = slurp(csv, NULL);
-    char *list_after = list_dir(mnt);
+    char *list_after = list_dir(od);
     umount2(mnt, MNT_DETACH);
     assert_int_equal(st, 0);
     assert_non_null(before);
@@ -243,6 +248,7 @@ static void test_folder_disappears(void **state)
     snprintf(outd, sizeof outd, "%s/gone_out", tmp);
     snprintf(log, sizeof log, "%s/gone.log", tmp);
     write_long_config(cfgp, outd);
+    mkdir(outd, 0777); /* an output folder that exists, then disappears */
     const char *args[] = {"-q", cfgp, NULL};
     pid_t pid = start(args, log);
     int mid = wait_for_video_part(outd, pid);

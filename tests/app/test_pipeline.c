@@ -372,7 +372,7 @@ static void test_still_out_of_range(void **state)
 
 /* SIGINT mid-run: exit status 130 (128 + SIGINT), the message says so, and neither the MP4
  * nor any temporary file is left in the output folder. The signal comes
- * once the run's staging folder <out>/.mocaprender.tmp-<pid> exists: after
+ * once the run's staging folder <tmp>/.intr_out.mocaprender.tmp-<pid> exists: after
  * start-up and long before a 1280x720 video of 79 frames is done. */
 static void test_interrupt_leaves_nothing(void **state)
 {
@@ -395,7 +395,7 @@ static void test_interrupt_leaves_nothing(void **state)
     const char *args[] = {"-q", cfgp, NULL};
     pid_t pid = spawn(&(spawn_desc){ .prog = bin, .args = args, .err = logp });
     char staging[800];
-    snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld", outd, (long)pid);
+    snprintf(staging, sizeof staging, "%s/.intr_out.mocaprender.tmp-%ld", tmp, (long)pid);
     assert_true(wait_for_path(staging, 60));
     kill(pid, SIGINT);
     assert_int_equal(wait_exit(pid, 60), 130);
