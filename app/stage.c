@@ -161,8 +161,11 @@ static int name_staging(stage *st, char **parent, mr_err *err)
     size_t cap = plen + strlen(base) + sizeof STAGE_TAG + 32;
     *parent = malloc(plen + 1);
     st->dir = malloc(cap);
-    if (!*parent || !st->dir)
+    if (!*parent || !st->dir) {
+        free(st->dir);
+        st->dir = NULL;
         return MR_ENOMEM;
+    }
     memcpy(*parent, slash ? t : ".", plen);
     (*parent)[plen] = 0;
     snprintf(st->dir, cap, "%s/.%s" STAGE_TAG "%ld", *parent, base, (long)getpid());
@@ -213,16 +216,20 @@ static int make_staging(stage *st, const char *parent, mr_err *err)
 {
     /* one left by an earlier process with this pid, killed hard, unless
      * a process of another pid namespace holds it */
-    int fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    int ret, fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (fd >= 0) {
         if (flock(fd, LOCK_EX | LOCK_NB) == 0)
             remove_tree(st->dir);
         close(fd);
     }
-    if (mkdir(st->dir, 0777) != 0)
-        return mr_err_set(err, MR_EIO, NULL, 0, "cannot write into '%s', where the new output "
-                          "folder '%s' is made before it replaces the old one: %s", parent,
-                          st->final_dir, strerror(errno));
+    if (mkdir(st->dir, 0777) != 0) {
+        ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot write into '%s', where the new output "
+                         "folder '%s' is made before it replaces the old one: %s", parent,
+                         st->final_dir, strerror(errno));
+        free(st->dir); /* not made: not ours to remove */
+        st->dir = NULL;
+        return ret;
+    }
     st->lock_fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (st->lock_fd < 0 || flock(st->lock_fd, LOCK_EX | LOCK_NB) != 0)
         return mr_err_set(err, MR_EIO, NULL, 0, "cannot lock the staging folder '%s': %s",
@@ -262,8 +269,11 @@ int stage_open(const char *dir, stage *st, mr_err *err)
     }
     if ((ret = name_staging(st, &parent, err)) == MR_ENOMEM)
         goto nomem;
-    if (ret < 0 || (ret = check_target(st, parent, err)) < 0)
+    if (ret < 0 || (ret = check_target(st, parent, err)) < 0) {
+        free(st->dir); /* not made yet: not ours to remove */
+        st->dir = NULL;
         goto fail;
+    }
     /* the others of this output folder: the name without the pid */
     char prefix[PATH_MAX];
     const char *name = strrchr(st->dir, '/') + 1;
