@@ -296,8 +296,8 @@ static void test_kill_during_commit(void **state)
     user_files(outd, 100);
     char *old = snapshot(outd, 1), *old_names = snapshot(outd, 0);
 
-    /* 100 ms before each of the ~105 entries kept: about 10 s of commit */
-    pid_t pid = start(c2, "MR_TEST_COMMIT_DELAY=100", log);
+    /* 200 ms before each of the ~105 entries kept: about 20 s of commit */
+    pid_t pid = start(c2, "MR_TEST_COMMIT_DELAY=200", log);
     staging_of(stg, "kill_out", (long)pid);
     int mid = wait_until(holds_user_file, stg, 60);
     kill(pid, SIGKILL);
@@ -364,8 +364,8 @@ static void test_live_staging_kept(void **state)
     in_tmp(logb, "liveb.log");
     user_files(outd, 100);
 
-    /* run A in the middle of a slow commit (about 10 s to go) */
-    pid_t a = start(c1, "MR_TEST_COMMIT_DELAY=100", loga);
+    /* run A in the middle of a slow commit (about 20 s to go) */
+    pid_t a = start(c1, "MR_TEST_COMMIT_DELAY=200", loga);
     staging_of(sa, "live_out", (long)a);
     int mid = wait_until(holds_user_file, sa, 60);
     /* run B starts: its staging folder appears after it has removed the
