@@ -284,8 +284,8 @@ const cfg_key cfg_keys[] = {
       .type_doc = "string", .range_doc = "ends in `.mp4`, relative, no `..`",
       .help = "file name inside the output folder; it may name a subfolder "
               "(`sub/x.mp4`, made by the run), but may not lead out of the folder: no "
-              "`..` segment, and no symbolic link in the output folder on its way that "
-              "leads out (checked before the run, `--dry-run` too)." },
+              "`..` segment, and no symbolic link in the output folder on its way (the "
+              "folder is replaced as a whole; checked before the run, `--dry-run` too)." },
     { .scope = CFG_S_VIDEO, .name = "motion", .type = CFG_V_STRING, .off = C(video.motion),
       .def_doc = "the first motion that is reconstructed",
       .range_doc = "a motion name (file stem)",

@@ -28,8 +28,8 @@
  * staging folder and kills at once (second_signal). */
 static volatile sig_atomic_t interrupted;
 
-/* The run's staging folder, as stage.h names it ("<output>/.mocaprender.tmp-
- * <pid>"), for second_signal; "" until the output folder is known. */
+/* The run's staging folder (stage.h), for second_signal: "" until the
+ * pipeline has made it and copied its path here. */
 static char staging[4096];
 
 /* Removes what the folder open as fd holds, with async-signal-safe calls
@@ -188,10 +188,6 @@ int main(int argc, char **argv)
     if (cfg_load(o.config, &c, &err) < 0)
         return fail(err.code, &err);
 
-    int sn = snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld",
-                      o.out_dir ? o.out_dir : c.out_dir, (long)getpid());
-    if (sn < 0 || (size_t)sn >= sizeof staging)
-        staging[0] = '\0';
     pipeline_opts po = {
         .out_dir = o.out_dir,
         .dry_run = o.dry_run,
@@ -199,6 +195,8 @@ int main(int argc, char **argv)
         .progress = isatty(2) && o.verbosity >= 0,
         .log = stderr,
         .cancel = &interrupted,
+        .staging_path = staging,
+        .staging_cap = sizeof staging,
     };
     /* Under an address-space limit: fail now, not hang in BLAS later. */
     int rc = o.dry_run ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);

@@ -202,20 +202,8 @@ static int name_err(const ocheck *k, const oname *n, const char *fmt, ...)
     return mr_err_set(k->err, MR_ECONFIG, file, line, "%s: %s", key, msg);
 }
 
-/* Where the symbolic link at path leads: 0 to the output folder or below,
- * 1 out of it, -1 nowhere (it does not resolve). */
-static int link_leads(const ocheck *k, const char *path)
-{
-    char *r = realpath(path, NULL);
-    size_t n = strlen(k->real);
-    int out = !r ? -1 : !strcmp(k->real, "/") ? 0
-                      : strncmp(r, k->real, n) || (r[n] != '/' && r[n] != 0);
-    free(r);
-    return out;
-}
-
-/* What is at path (k->dir/<part of n's name>) may stay: not a symbolic link
- * that leads out, a folder when leaf is 0, not a folder when it is 1.
+/* What is at path (k->dir/<part of n's name>) may stay: not a symbolic link,
+ * a folder when leaf is 0, not a folder when it is 1.
  * *gone: nothing is there (nor, then, below). */
 static int check_entry(const ocheck *k, const oname *n, const char *path, int leaf, int *gone)
 {
@@ -223,17 +211,16 @@ static int check_entry(const ocheck *k, const oname *n, const char *path, int le
     *gone = lstat(path, &sb) != 0;
     if (*gone)
         return 0;
-    int leads = S_ISLNK(sb.st_mode) ? link_leads(k, path) : 0;
-    if (leads) {
+    if (S_ISLNK(sb.st_mode)) {
+        /* The output folder is replaced as a whole (stage.h): the run writes
+         * its files into a new folder, never through a link in the old one. */
         char to[PATH_MAX];
         ssize_t len = readlink(path, to, sizeof to - 1);
         to[len < 0 ? 0 : len] = 0;
-        if (leads < 0)
-            return name_err(k, n, "'%s' is a symbolic link to '%s', which does not resolve: "
-                            "the run would write '%s/%s' through it", path, to, k->dir, n->rel);
-        return name_err(k, n, "'%s' is a symbolic link to '%s', which leads out of the output "
-                        "folder '%s': the run would write '%s/%s' through it", path, to, k->dir,
-                        k->dir, n->rel);
+        return name_err(k, n, "'%s' is a symbolic link (to '%s') where the run writes '%s/%s': "
+                        "the output folder is replaced as a whole, so the run does not write "
+                        "through links in it; remove the link or write into another folder",
+                        path, to, k->dir, n->rel);
     }
     if (stat(path, &sb) != 0)
         return 0;

@@ -201,31 +201,56 @@ static void first_run(const char *name, char *c1, char *c2, char *outd, char *lo
 
 /* ---- a folder where the run puts a file ---------------------------------- */
 
-static void test_folder_in_the_way(void **state)
+/* A run refused with want in its log (a folder at errors.png): the output
+ * folder exactly as before, no new AMC file, no staging folder left. */
+static void expect_refused(const char *outd, const char *before, const char *log,
+                           const char *want)
 {
-    (void)state;
-    char c1[PATHCAP], c2[PATHCAP], outd[PATHCAP], log[PATHCAP], png[PATHCAP + 32],
-        amc[PATHCAP + 32];
-    first_run("way", c1, c2, outd, log);
-    snprintf(png, sizeof png, "%s/errors.png", outd);
-    assert_int_equal(unlink(png), 0);
-    assert_int_equal(mkdir(png, 0777), 0);
-    char *before = snapshot(outd, 1);
-
-    assert_int_equal(run_cfg(c2, log), 1);
-    char *msg = slurp(log, NULL), want[PATHCAP + 100];
-    snprintf(want, sizeof want, "cannot move '%s' into place: Is a directory", png);
+    char amc[PATHCAP + 32];
+    char *msg = slurp(log, NULL);
     if (!strstr(msg, want))
         fprintf(stderr, "output:\n%s\n", msg);
     assert_non_null(strstr(msg, want));
     char *after = snapshot(outd, 1);
-    assert_string_equal(before, after); /* every file as the first run left it */
+    assert_string_equal(before, after); /* every file as it was */
     snprintf(amc, sizeof amc, "%s/amc/07_01_pca_r3.amc", outd);
     assert_false(file_exists(amc));
     assert_int_equal(count_staging("way_out"), 0);
     free(msg);
-    free(before);
     free(after);
+}
+
+static void test_folder_in_the_way(void **state)
+{
+    (void)state;
+    char c1[PATHCAP], c2[PATHCAP], outd[PATHCAP], log[PATHCAP], png[PATHCAP + 32],
+        stg[PATHCAP], want[PATHCAP + 100];
+    first_run("way", c1, c2, outd, log);
+    snprintf(png, sizeof png, "%s/errors.png", outd);
+
+    /* there before the run: refused by the output check, before anything runs */
+    assert_int_equal(unlink(png), 0);
+    assert_int_equal(mkdir(png, 0777), 0);
+    char *before = snapshot(outd, 1);
+    assert_int_equal(run_cfg(c2, log), 2);
+    snprintf(want, sizeof want, "'%s' is a folder, where the run writes a file", png);
+    expect_refused(outd, before, log, want);
+    free(before);
+
+    /* made while the run works (after the check, before the commit): the
+     * commit finds it before anything visible changes */
+    assert_int_equal(rmdir(png), 0);
+    assert_int_equal(run_cfg(c1, log), 0);
+    pid_t pid = start(c2, "MR_TEST_COMMIT_DELAY=200", log);
+    staging_of(stg, "way_out", (long)pid);
+    assert_true(wait_for_path(stg, 60));
+    assert_int_equal(unlink(png), 0);
+    assert_int_equal(mkdir(png, 0777), 0);
+    before = snapshot(outd, 1);
+    assert_int_equal(wait_exit(pid, 120), 1);
+    snprintf(want, sizeof want, "cannot move '%s' into place: Is a directory", png);
+    expect_refused(outd, before, log, want);
+    free(before);
 }
 
 /* ---- a user's own files ------------------------------------------------- */

@@ -161,7 +161,7 @@ static void test_video_file_dotdot(void **state)
     refused(dir, "c.ini", line + 4, "'a/../x.mp4' has a '..' segment", "out");
 }
 
-static void test_symlink_leading_out(void **state)
+static void test_symlink_in_output(void **state)
 {
     (void)state;
     char dir[700], v[256], path[1024], link[1024];
@@ -171,27 +171,29 @@ static void test_symlink_leading_out(void **state)
     /* where the AMC files' folder goes: at [output] dir's line */
     assert_int_equal(symlink("../elsewhere", in(dir, "out/amc", link, sizeof link)), 0);
     int line = write_cfg(dir, "c.ini", TRAIN, "07_01.amc", NULL, NULL, NO_VIDEO);
-    refused(dir, "c.ini", line - 1, "[output] dir: 'out/amc' is a symbolic link to "
-            "'../elsewhere', which leads out of the output folder 'out'", "elsewhere");
+    refused(dir, "c.ini", line - 1, "[output] dir: 'out/amc' is a symbolic link (to "
+            "'../elsewhere') where the run writes", "elsewhere");
     unlink(link);
     /* where the video's subfolder goes: at [video] file's line */
     assert_int_equal(symlink("../elsewhere", in(dir, "out/sub", link, sizeof link)), 0);
     write_cfg(dir, "c.ini", TRAIN, "07_01.amc", NULL, NULL,
               video("file = sub/x.mp4\n", v, sizeof v));
-    refused(dir, "c.ini", line + 4, "[video] file: 'out/sub' is a symbolic link to "
-            "'../elsewhere'", "elsewhere");
+    refused(dir, "c.ini", line + 4, "[video] file: 'out/sub' is a symbolic link (to "
+            "'../elsewhere')", "elsewhere");
     unlink(link);
     /* where the file itself goes, a link that leads nowhere */
     assert_int_equal(symlink("../elsewhere/x.mp4", in(dir, "out/x.mp4", link, sizeof link)), 0);
     write_cfg(dir, "c.ini", TRAIN, "07_01.amc", NULL, NULL, video("file = x.mp4\n", v, sizeof v));
-    refused(dir, "c.ini", line + 4, "'out/x.mp4' is a symbolic link to '../elsewhere/x.mp4', "
-            "which does not resolve", "elsewhere");
+    refused(dir, "c.ini", line + 4, "'out/x.mp4' is a symbolic link (to '../elsewhere/x.mp4') "
+            "where the run writes", "elsewhere");
     unlink(link);
-    /* a link that stays inside the output folder is fine */
+    /* a link that stays inside the output folder is refused too: the folder
+     * is replaced as a whole, nothing is written through a link in it */
     assert_int_equal(make_dirs(in(dir, "out/amc_real", path, sizeof path)), 0);
     assert_int_equal(symlink("amc_real", in(dir, "out/amc", link, sizeof link)), 0);
     write_cfg(dir, "c.ini", TRAIN, "07_01.amc", NULL, NULL, NO_VIDEO);
-    works(dir, (const char *const[]){ "out/amc_real/07_01_pca_r2.amc", NULL });
+    refused(dir, "c.ini", line - 1, "[output] dir: 'out/amc' is a symbolic link (to "
+            "'amc_real') where the run writes", "out");
 }
 
 /* ---- outputs do not replace the run's inputs ----------------------------- */
@@ -394,7 +396,7 @@ int main(void)
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_video_file_dotdot),
-        cmocka_unit_test(test_symlink_leading_out),
+        cmocka_unit_test(test_symlink_in_output),
         cmocka_unit_test(test_amc_panel_is_own_output),
         cmocka_unit_test(test_training_file_is_output),
         cmocka_unit_test(test_config_is_output),

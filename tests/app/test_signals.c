@@ -162,7 +162,8 @@ static int signal_held(const char *const *args, int sig, const char *stage_of, c
     int ready = wait_until(caught_and_asleep, &p, 60);
     if (ready && stage_of) {
         char st[sizeof tmp + 300];
-        snprintf(st, sizeof st, "%s/.mocaprender.tmp-%ld", stage_of, (long)pid);
+        snprintf(st, sizeof st, "%s/.%s.mocaprender.tmp-%ld", tmp, strrchr(stage_of, '/') + 1,
+                 (long)pid);
         ready = wait_for_path(st, 60);
     }
     if (ready)
@@ -264,6 +265,9 @@ static void test_sighup(void **state)
     assert_interrupted("SIGHUP", st, 129, out);
     assert_string_equal(list, "./../errors.csv/");
     assert_string_equal(kept, "an earlier run's table\n");
+    char *beside = list_dir(tmp); /* the staging folder goes beside the output folder */
+    assert_null(strstr(beside, ".hup_out.mocaprender.tmp-"));
+    free(beside);
     free(out);
     free(list);
     free(kept);

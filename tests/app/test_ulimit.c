@@ -113,15 +113,17 @@ static int sweep(const char *name, const char *cfg, const long *limits, const ch
         remove_tree(out);
         const char *args[] = { "-q", "-o", out, cfg, NULL };
         st = wait_exit(start_limited(limits[i], args, log), DEADLINE_S);
-        char *text = slurp(log, NULL), *list = list_dir(out);
+        /* the staging folder would be beside the output folder (stage.h) */
+        char *text = slurp(log, NULL), *list = list_dir(out), *beside = list_dir(tmp);
         assert_non_null(text);
-        if (!(st == 0 || st == 1 || st == 127) || strstr(list, ".mocaprender.tmp-"))
+        if (!(st == 0 || st == 1 || st == 127) || strstr(beside, ".mocaprender.tmp-"))
             fprintf(stderr, "%s at %ld MB: status %d (%s), outputs \"%s\", output:\n%s\n", name,
                     limits[i], st, st == WAIT_TIMEOUT ? "hang" : st >= WAIT_SIGNALED ? "signal" : "exit",
                     list, text);
         assert_true(st != WAIT_TIMEOUT);
         assert_true(st < WAIT_SIGNALED);
-        assert_null(strstr(list, ".mocaprender.tmp-"));
+        assert_null(strstr(beside, ".mocaprender.tmp-"));
+        free(beside);
         if (st == 0) {
             assert_string_equal(list, expect);
         } else if (st == 1) {
@@ -218,7 +220,7 @@ static void test_second_signal(void **state)
     remove_tree(out);
     const char *args[] = { "-q", "-o", out, cfg, NULL };
     pid_t pid = spawn(&(spawn_desc){ .prog = bin, .args = args, .out = log, .err = log });
-    snprintf(staging, sizeof staging, "%s/.mocaprender.tmp-%ld", out, (long)pid);
+    snprintf(staging, sizeof staging, "%s/.signal.mocaprender.tmp-%ld", tmp, (long)pid);
     assert_true(wait_until(staging_has_files, NULL, DEADLINE_S));
     assert_int_equal(kill(pid, SIGSTOP), 0);
     assert_int_equal(kill(pid, SIGTERM), 0);
@@ -228,9 +230,7 @@ static void test_second_signal(void **state)
     /* killed by whichever of the two was handled second */
     assert_true(st == WAIT_SIGNALED + SIGINT || st == WAIT_SIGNALED + SIGTERM);
     assert_false(file_exists(staging));
-    char *list = list_dir(out);
-    assert_string_equal(list, "./../");
-    free(list);
+    assert_false(file_exists(out)); /* never committed: no output folder */
 }
 
 int main(void)
