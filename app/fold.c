@@ -259,7 +259,8 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
     d.threads = x->threads;
     double t0 = mr_now_s();
     if ((ret = reducer_fit(&d, mtr->X, mtr->n, mtr->n, mtr->d, &rd, err)) < 0) {
-        if (x->check && (ret == MR_ENUMERIC || ret == MR_EGRAPH)) /* name the section to change */
+        if ((x->check && (ret == MR_ENUMERIC || ret == MR_EGRAPH)) || /* name the section */
+            (ret == MR_ENOMEM && err && !err->file[0]))                       /* ... to change */
             ret = at_method(x, cm, ret, err);
         goto fail;
     }

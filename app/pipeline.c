@@ -77,6 +77,15 @@ static int interrupted(const run *R, mr_err *err)
     return 0;
 }
 
+/* stage_commit, its failures reported at the output folder. */
+static int commit(run *R, mr_err *err)
+{
+    int ret = stage_commit(&R->st, err);
+    if (ret == MR_EIO && err && !err->file[0])
+        return fold_err_at(err, ret, R->final_dir, 0, "");
+    return ret;
+}
+
 /* ---- loading ------------------------------------------------------------ */
 
 static int load_one(run *R, const cfg_file *f, loaded *L, mr_err *err)
@@ -93,8 +102,8 @@ static int load_one(run *R, const cfg_file *f, loaded *L, mr_err *err)
     if (R->c->fps > 0 && fabs(raw.fps - R->c->fps) > 1e-9 * R->c->fps) {
         ret = motion_resample(&raw, R->c->fps, &L->m, err);
         motion_free(&raw);
-        if (ret < 0)
-            return ret;
+        if (ret < 0) /* the library cannot know the file: name it here */
+            return fold_err_at(err, ret, f->path, 0, "cannot resample to the frame rate: ");
     } else {
         L->m = raw;
     }
@@ -466,7 +475,7 @@ static int run_single(run *R, mr_err *err)
         (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
-    if ((ret = interrupted(R, err)) < 0 || (ret = stage_commit(&R->st, err)) < 0)
+    if ((ret = interrupted(R, err)) < 0 || (ret = commit(R, err)) < 0)
         return ret;
     logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, mr_now_s() - t1,
           R->final_dir);
@@ -531,7 +540,7 @@ static int run_study(run *R, mr_err *err)
     if (ret == 0)
         ret = interrupted(R, err);
     if (ret == 0)
-        ret = stage_commit(&R->st, err);
+        ret = commit(R, err);
     return ret;
 }
 
@@ -539,9 +548,11 @@ static int run_study(run *R, mr_err *err)
 static int run_staged(run *R, mr_err *err)
 {
     int ret = open_stage(R, err);
-    if (ret < 0)
-        return ret;
-    return R->c->study.enabled ? run_study(R, err) : run_single(R, err);
+    if (ret == 0)
+        ret = R->c->study.enabled ? run_study(R, err) : run_single(R, err);
+    if (ret < 0) /* name the outputs as the user knows them */
+        stage_err_final(&R->st, err);
+    return ret;
 }
 
 int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)

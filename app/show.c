@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "analysis/metrics.h"
+#include "app/fold.h"
 #include "core/fileio.h"
 #include "core/path.h"
 #include "model/amc.h"
@@ -263,6 +264,8 @@ int show_write_video(show *S, const cfg *c, const char *dir,
         .cancel = cancel,
     };
     ret = video_render(&vd, err);
+    if (ret < 0 && ret != MR_EINTR && err && !err->file[0]) /* e.g. a grid the frame cannot hold */
+        ret = fold_err_at(err, ret, c->path, 0, "[video] ");
 fail:
     free(vp);
     free(labels);

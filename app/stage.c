@@ -543,3 +543,32 @@ void stage_close(stage *st)
     free(st->final_dir);
     memset(st, 0, sizeof *st);
 }
+
+/* s (a buffer of cap bytes) with every occurrence of from replaced by to,
+ * truncated to fit. */
+static void replace_all(char *s, size_t cap, const char *from, const char *to)
+{
+    size_t nf = strlen(from);
+    if (nf == 0)
+        return;
+    char out[1024];
+    size_t o = 0;
+    for (const char *p = s; *p && o + 1 < sizeof out;) {
+        if (!strncmp(p, from, nf)) {
+            o += (size_t)snprintf(out + o, sizeof out - o, "%s", to);
+            p += nf;
+        } else {
+            out[o++] = *p++;
+        }
+    }
+    out[o < sizeof out ? o : sizeof out - 1] = 0;
+    snprintf(s, cap, "%s", out);
+}
+
+void stage_err_final(const stage *st, mr_err *err)
+{
+    if (!st || !st->dir || !st->final_dir || !err)
+        return;
+    replace_all(err->file, sizeof err->file, st->dir, st->final_dir);
+    replace_all(err->msg, sizeof err->msg, st->dir, st->final_dir);
+}

@@ -79,4 +79,11 @@ int stage_commit(stage *st, mr_err *err);
  * is a no-op. */
 void stage_close(stage *st);
 
+/* Rewrites *err so that it names the run's outputs by their final names:
+ * every mention of the staging folder st->dir (in err->file and err->msg)
+ * becomes the output folder st->final_dir, so "out/amc/x.amc: error: ..."
+ * rather than a staging path that is gone once the run has failed. NULL st,
+ * err or a zeroed stage: nothing changes. */
+void stage_err_final(const stage *st, mr_err *err);
+
 #endif
