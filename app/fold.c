@@ -138,10 +138,12 @@ static int check_finite(const fold_ctx *x, const cfg_method *cm, const char *wha
 }
 
 /* A numerical failure of a projection or a reconstruction that carries no
- * location of its own is reported at the method's section (x->check). */
+ * location of its own is reported at the method's section (x->check), and
+ * so is running out of memory in one. */
 static int locate(const fold_ctx *x, const cfg_method *cm, int ret, mr_err *err)
 {
-    if (x->check && ret == MR_ENUMERIC && err->line == 0)
+    if ((x->check && ret == MR_ENUMERIC && err->line == 0) ||
+        (ret == MR_ENOMEM && err && !err->file[0]))
         return at_method(x, cm, ret, err);
     return ret;
 }

@@ -5,9 +5,11 @@
  *     knows no file): the message names the config and its [video] section;
  *   - a write that fails under a file size limit (RLIMIT_FSIZE, `ulimit -f`):
  *     the message names the output by its final name (<out>/amc/x.amc),
- *     never the staging folder the run wrote into (gone by then).
+ *     never the staging folder the run wrote into (gone by then);
+ *   - running out of memory in kernel PCA's pre-image (mocaprender-fault,
+ *     the n-th allocation failing): the message names the config's [kpca].
  *
- * $MR_TEST_BIN: the binary; scratch files under $MR_TEST_TMP/messages. Runs
+ * $MR_TEST_BIN, $MR_TEST_FAULT_BIN: the binaries; scratch files under $MR_TEST_TMP/messages. Runs
  * from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -27,6 +29,7 @@
 static char root[512];
 static char tmp[sizeof root + 200];
 static char bin[sizeof root + 200];
+static char fbin[sizeof root + 200];
 
 #define S07 "data/cmu/subjects/07/"
 
@@ -108,15 +111,60 @@ static void test_write_error_final_name(void **state)
     assert_false(file_exists(out));
 }
 
+static void test_oom_names_method(void **state)
+{
+    (void)state;
+    char cfg[1024], out[1024], dir[1100], env[1400], cnt[1200], log[1300], want[1200];
+    make_case("oom", "[kpca]\nsigma = median\ndims = 2\n", cfg, out, sizeof cfg);
+    snprintf(dir, sizeof dir, "%s/oom_sweep", tmp);
+    snprintf(cnt, sizeof cnt, "%s/oom.count", tmp);
+    remove_tree(dir);
+    /* how many allocations a whole run makes */
+    snprintf(env, sizeof env, "MR_FAULT_COUNT=%s", cnt);
+    const char *args[] = {"-q", cfg, NULL};
+    const char *env1[] = {env, NULL};
+    assert_int_equal(spawn_wait(&(spawn_desc){ .prog = fbin, .args = args, .env = env1,
+                                               .out = "/dev/null", .err = "/dev/null" }, 120), 0);
+    char *c = slurp(cnt, NULL);
+    long total = c ? atol(c) : 0;
+    free(c);
+    assert_true(total > 100);
+    /* most allocations of such a run are the pre-image's: 40 runs across
+     * them all, each failing one allocation */
+    long stride = total / 40 + 1;
+    assert_int_equal(make_dirs(dir), 0);
+    const char *sargs[] = {"-q", "-o", "out", cfg, NULL}; /* each into its own dir/<n>/out */
+    snprintf(env, sizeof env, "MR_FAULT_SWEEP=1:%ld:%ld:%s", total, stride, dir);
+    assert_int_equal(spawn_wait(&(spawn_desc){ .prog = fbin, .args = sargs, .env = env1,
+                                               .out = "/dev/null", .err = "/dev/null" }, 600), 0);
+    snprintf(want, sizeof want, "%s:5: error: [kpca] preimage_local_linear: out of memory", cfg);
+    int hits = 0;
+    for (long n = 1; n <= total; n += stride) {
+        snprintf(log, sizeof log, "%s/%ld/log", dir, n);
+        char *text = slurp(log, NULL);
+        assert_non_null(text);
+        if (strstr(text, "preimage_local_linear: out of memory")) {
+            if (!strstr(text, want))
+                fprintf(stderr, "allocation %ld: wanted \"%s\" in:\n%s\n", n, want, text);
+            assert_non_null(strstr(text, want));
+            hits++;
+        }
+        free(text);
+    }
+    assert_true(hits > 0);
+}
+
 int main(void)
 {
     if (!getcwd(root, sizeof root) ||
         !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin) ||
+        !env_path("MR_TEST_FAULT_BIN", "out/bin/mocaprender-fault", fbin, sizeof fbin) ||
         !scratch_dir("messages", tmp, sizeof tmp))
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grid_names_config),
         cmocka_unit_test(test_write_error_final_name),
+        cmocka_unit_test(test_oom_names_method),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
