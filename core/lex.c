@@ -355,3 +355,11 @@ int lex_check_text(const char *buf, size_t len, const char *name, const char *wh
                       "binary data (byte 0x%02x at offset %zu): not %s text file",
                       (unsigned char)buf[bad], bad, what);
 }
+
+void lex_skip_bom(const char **buf, size_t *len)
+{
+    if (*len >= 3 && memcmp(*buf, "\xEF\xBB\xBF", 3) == 0) {
+        *buf += 3;
+        *len -= 3;
+    }
+}

@@ -183,4 +183,8 @@ int lex_is_text(const char *buf, size_t len, size_t *bad_off);
 int lex_check_text(const char *buf, size_t len, const char *name, const char *what,
                    mr_err *err);
 
+/* Steps *buf and *len past a UTF-8 byte-order mark at the start, if there
+ * is one (it is not text to parse, and line 1 stays line 1). */
+void lex_skip_bom(const char **buf, size_t *len);
+
 #endif

@@ -265,10 +265,7 @@ int amc_parse(const char *buf, size_t len, const char *name, const mr_skel *s,
         return mr_err_set(err, MR_EARG, name, 0, "amc_parse: NULL argument");
     if (fps <= 0 || !isfinite(fps))
         fps = 120;
-    if (len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
-        buf += 3;
-        len -= 3;
-    }
+    lex_skip_bom(&buf, &len);
     if ((ret = lex_check_text(buf, len, name, "an AMC", err)) < 0)
         return ret;
     if (s->bvh)

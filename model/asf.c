@@ -571,10 +571,7 @@ int asf_parse(const char *buf, size_t len, const char *name, mr_skel **out, mr_e
     st.err = err;
     if (!out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "asf_parse: NULL argument");
-    if (len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
-        buf += 3;
-        len -= 3;
-    }
+    lex_skip_bom(&buf, &len);
     if ((ret = lex_check_text(buf, len, name, "an ASF", err)) < 0)
         return ret;
     static const char root[] = "root";

@@ -363,10 +363,7 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
         memset(out, 0, sizeof *out);
     if (!skel || !out || (!buf && len))
         return mr_err_set(err, MR_EARG, name, 0, "bvh_parse: NULL argument");
-    if (len >= 3 && memcmp(buf, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte order mark */
-        buf += 3;
-        len -= 3;
-    }
+    lex_skip_bom(&buf, &len);
     if ((ret = lex_check_text(buf, len, name, "a BVH", err)) < 0)
         return ret;
     if (!(cm_per_unit > 0) || !isfinite(cm_per_unit))

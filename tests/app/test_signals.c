@@ -79,15 +79,13 @@ static pid_t launch(const child *c)
 }
 
 /* 1 when the process pid has its handler for signal sig installed (its
- * SigCgt mask in /proc) and, with want_sleep, is asleep in a system call:
- * mocaprender then cannot end before the test lets it. */
+ * SigCgt mask in /proc). */
 typedef struct probe {
     pid_t pid;
     int sig;
-    int want_sleep;
 } probe;
 
-static int caught_and_asleep(void *arg)
+static int caught(void *arg)
 {
     const probe *p = arg;
     char path[64], line[256];
@@ -95,16 +93,14 @@ static int caught_and_asleep(void *arg)
     FILE *f = fopen(path, "r");
     if (!f)
         return 0;
-    int asleep = 0, caught = 0;
+    int has = 0;
     while (fgets(line, sizeof line, f)) {
         unsigned long long mask;
-        if (!strncmp(line, "State:", 6))
-            asleep = strchr(line, 'S') != NULL && strstr(line, "sleeping") != NULL;
-        else if (sscanf(line, "SigCgt: %llx", &mask) == 1)
-            caught = (int)((mask >> (p->sig - 1)) & 1);
+        if (sscanf(line, "SigCgt: %llx", &mask) == 1)
+            has = (int)((mask >> (p->sig - 1)) & 1);
     }
     fclose(f);
-    return caught && (asleep || !p->want_sleep);
+    return has;
 }
 
 /* A pipe with its buffer full: whoever writes to fds[1] blocks until the
@@ -159,7 +155,7 @@ static int signal_held(const char *const *args, int sig, const char *stage_of, c
     pid_t pid = launch(&(child){ .args = args, .fd = fds[1] });
     close(fds[1]);
     probe p = { .pid = pid, .sig = sig };
-    int ready = wait_until(caught_and_asleep, &p, 60);
+    int ready = wait_until(caught, &p, 60);
     if (ready && stage_of) {
         char st[sizeof tmp + 300];
         snprintf(st, sizeof st, "%s/.%s.mocaprender.tmp-%ld", tmp, strrchr(stage_of, '/') + 1,
