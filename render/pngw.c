@@ -15,7 +15,27 @@ typedef struct writer {
     png_structp png;
     png_infop info;
     png_bytep *rows;
+    char msg[128];  /* libpng's message, kept for ours instead of printed */
+    int errno_;     /* errno when libpng gave up (a failed fwrite's reason) */
 } writer;
+
+/* libpng's error callback: prints nothing (by default libpng writes
+ * "libpng error: ..." to stderr before our message), keeps the message and
+ * errno for the caller's, and jumps back to write_file. */
+static void on_png_error(png_structp png, png_const_charp msg)
+{
+    writer *w = png_get_error_ptr(png);
+    w->errno_ = errno;
+    snprintf(w->msg, sizeof w->msg, "%s", msg ? msg : "");
+    png_longjmp(png, 1);
+}
+
+/* Warnings are not errors of the run: nothing is printed. */
+static void on_png_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg;
+}
 
 static int write_file(writer *w, const uint8_t *pixels, int width, int height,
                       int bottom_up)
@@ -57,19 +77,26 @@ int pngw_write_bgra(const char *path, const uint8_t *pixels, int width, int heig
     w.rows = malloc(sizeof *w.rows * (size_t)height);
     if (!tmp || !w.rows) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "png: out of memory"); goto fail; }
     if (fio_temp_name(path, tmp, tn) < 0) { ret = mr_err_set(err, MR_EARG, path, 0, "cannot form a temporary name"); goto fail; }
-    w.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    w.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &w, on_png_error, on_png_warning);
     w.info = w.png ? png_create_info_struct(w.png) : NULL;
     if (!w.png || !w.info) { ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "png: out of memory"); goto fail; }
     if (!(w.f = fopen(tmp, "wb"))) {
         ret = mr_err_set(err, MR_EIO, path, 0, "cannot write the PNG");
         goto fail;
     }
+    errno = 0;
     int r = write_file(&w, pixels, width, height, bottom_up);
     int c = fclose(w.f);
+    int ce = errno;
     w.f = NULL;
     if (r < 0 || c != 0) {
+        int e = r < 0 ? w.errno_ : ce;
         remove(tmp);
-        ret = mr_err_set(err, MR_EIO, path, 0, "cannot write the PNG");
+        if (e)
+            ret = mr_err_set(err, MR_EIO, path, 0, "cannot write the PNG: %s", strerror(e));
+        else
+            ret = mr_err_set(err, MR_EIO, path, 0, "cannot write the PNG: %s",
+                             w.msg[0] ? w.msg : "libpng failed");
         goto fail;
     }
     if (rename(tmp, path) != 0) {

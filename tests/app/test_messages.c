@@ -6,6 +6,8 @@
  *   - a write that fails under a file size limit (RLIMIT_FSIZE, `ulimit -f`):
  *     the message names the output by its final name (<out>/amc/x.amc),
  *     never the staging folder the run wrote into (gone by then);
+ *   - a still that cannot be written under the same limit: one message, the
+ *     errno's reason at the still's final name, nothing from libpng before it;
  *   - running out of memory in kernel PCA's pre-image (mocaprender-fault,
  *     the n-th allocation failing): the message names the config's [kpca].
  *
@@ -111,6 +113,24 @@ static void test_write_error_final_name(void **state)
     assert_false(file_exists(out));
 }
 
+static void test_png_write_error(void **state)
+{
+    (void)state;
+    char cfg[1024], out[1024], log[1100], want[1200];
+    /* a 640x360 still is larger than 16 KiB; the MP4 is still tiny at frame 1 */
+    make_case("pngfsize", "[pca]\ndims = 2\n[video]\nwidth = 640\nheight = 360\nstills = 1\n"
+              "[output]\namc = false\ntable = false\nplot = false\n", cfg, out, sizeof cfg);
+    snprintf(log, sizeof log, "%s/pngfsize.log", tmp);
+    assert_int_equal(run(cfg, log, 16 * 1024), 1);
+    snprintf(want, sizeof want,
+             "%s/stills/comparison_1.png: error: cannot write the PNG: File too large", out);
+    expect_in_log(log, want);
+    char *text = slurp(log, NULL);
+    assert_null(strstr(text, "libpng")); /* libpng's own line is not printed */
+    free(text);
+    assert_false(file_exists(out));
+}
+
 static void test_oom_names_method(void **state)
 {
     (void)state;
@@ -164,6 +184,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grid_names_config),
         cmocka_unit_test(test_write_error_final_name),
+        cmocka_unit_test(test_png_write_error),
         cmocka_unit_test(test_oom_names_method),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
