@@ -32,7 +32,7 @@ endif
 # pkg-config names, per wing (core/ and model/ need libc only). The flags are
 # read once into $(O)/pkg.mk, after tools/deps.sh has made sure the packages
 # are installed.
-PKG_APP      := inih libcjson
+PKG_APP      := inih libcjson nettle
 PKG_ANALYSIS := openblas lapacke
 PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
 PKG_TEST     := cmocka
@@ -51,9 +51,12 @@ $(O)/pkg.mk: Makefile tools/deps.sh
 	                 RENDER) p="$(PKG_RENDER)";; TEST) p="$(PKG_TEST)";; esac; \
 	     echo "PC_CFLAGS_$$w := $$(pkg-config --cflags $$p)"; \
 	     echo "PC_LIBS_$$w := $$(pkg-config --libs $$p)"; \
-	   done; } > $@.tmp && mv $@.tmp $@
+	   done; \
+	   echo "PC_INIH_VERSION := $$(pkg-config --modversion inih)"; } > $@.tmp && mv $@.tmp $@
 
+# inih has no version call: app/versions.c gets pkg-config's at build time.
 CFLAGS_ALL = -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(SAN) -I. -MMD -MP \
+             -DMR_INIH_VERSION='"$(PC_INIH_VERSION)"' \
              $(PC_CFLAGS_APP) $(PC_CFLAGS_ANALYSIS) $(PC_CFLAGS_RENDER) $(PC_CFLAGS_TEST)
 LDFLAGS_ALL = $(SAN)
 

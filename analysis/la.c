@@ -464,3 +464,18 @@ void la_big_free(void *p)
 {
     free(p);
 }
+
+/* ---- versions ------------------------------------------------------------ */
+
+const char *la_blas_version(void)
+{
+    const char *s = openblas_get_config();
+    return s ? s : "OpenBLAS (no configuration string)";
+}
+
+void la_lapack_version(char *buf, size_t cap)
+{
+    lapack_int major = 0, minor = 0, patch = 0;
+    LAPACKE_ilaver(&major, &minor, &patch);
+    snprintf(buf, cap, "%d.%d.%d", (int)major, (int)minor, (int)patch);
+}

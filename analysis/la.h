@@ -141,4 +141,13 @@ double la_select(double *v, size_t n, size_t k);
  * *state (updated; a zero state is replaced by a fixed constant). */
 void la_randn(unsigned long long *state, double *out, size_t n);
 
+/* The OpenBLAS the program runs with: openblas_get_config() ("OpenBLAS
+ * 0.3.21 DYNAMIC_ARCH NO_AFFINITY Haswell MAX_THREADS=64"), a string the
+ * library owns. */
+const char *la_blas_version(void);
+
+/* The LAPACK version the program runs with ("3.11.0", LAPACKE_ilaver()),
+ * into buf of cap bytes. */
+void la_lapack_version(char *buf, size_t cap);
+
 #endif

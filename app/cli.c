@@ -3,8 +3,7 @@
 
 #include <string.h>
 
-#include <cJSON.h>
-#include <ini.h>
+#include "app/versions.h"
 
 #define PROG "mocaprender"
 #define HINT "\ntry '" PROG " --help'"
@@ -139,7 +138,5 @@ void cli_usage(FILE *f)
 
 void cli_version(FILE *f)
 {
-    fprintf(f, PROG " " MR_VERSION "\n");
-    fprintf(f, "libraries: cJSON %s, inih (line buffer %d characters)\n", cJSON_Version(),
-            ini_max_line);
+    versions_print(f);
 }

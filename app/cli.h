@@ -10,7 +10,7 @@
  *
  * Usage: mocaprender [options] config.ini
  *   -h, --help          usage, then exit 0
- *       --version       version (and the src-wing library versions), exit 0
+ *       --version       version and the libraries' versions (app/versions.h), exit 0
  *       --config-reference  every config key as Markdown (README's reference), exit 0
  *   -n, --dry-run       load and validate everything, print the plan, write nothing
  *   -o, --output DIR    output folder (overrides [output] dir); also -oDIR, --output=DIR
@@ -51,7 +51,7 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err);
 /* Writes the usage text (every option) to f. */
 void cli_usage(FILE *f);
 
-/* Writes "mocaprender 0.1.0" and a line of library versions to f. */
+/* Writes "mocaprender 0.1.0" and the library versions (app/versions.h) to f. */
 void cli_version(FILE *f);
 
 #endif

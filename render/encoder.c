@@ -1,4 +1,5 @@
 /* encoder: see encoder.h. */
+#define _GNU_SOURCE /* dl_iterate_phdr */
 #include "render/encoder.h"
 #include "core/fileio.h"
 
@@ -10,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <errno.h>
+#include <link.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -307,4 +309,50 @@ void enc_close(enc **pe)
     free(e->tmp);
     free(e);
     *pe = NULL;
+}
+
+/* ---- versions ------------------------------------------------------------ */
+
+void enc_version_avcodec(char *buf, size_t cap)
+{
+    unsigned v = avcodec_version();
+    snprintf(buf, cap, "%u.%u.%u (FFmpeg %s)", v >> 16, (v >> 8) & 0xff, v & 0xff,
+             av_version_info());
+}
+
+void enc_version_avformat(char *buf, size_t cap)
+{
+    unsigned v = avformat_version();
+    snprintf(buf, cap, "%u.%u.%u", v >> 16, (v >> 8) & 0xff, v & 0xff);
+}
+
+/* dl_iterate_phdr's callback: the first object whose file name holds
+ * "libx264.so." copied into the buffer of ud. */
+typedef struct x264_find {
+    char *buf;
+    size_t cap;
+    int found;
+} x264_find;
+
+static int find_x264(struct dl_phdr_info *info, size_t size, void *ud)
+{
+    (void)size;
+    x264_find *f = ud;
+    const char *name = info->dlpi_name ? strrchr(info->dlpi_name, '/') : NULL;
+    name = name ? name + 1 : info->dlpi_name;
+    if (!name || strncmp(name, "libx264.so.", 11) != 0)
+        return 0;
+    int build = atoi(name + 11);
+    snprintf(f->buf, f->cap, "build %d (%s)", build, name);
+    f->found = 1;
+    return 1;
+}
+
+int enc_version_x264(char *buf, size_t cap)
+{
+    x264_find f = {.buf = buf, .cap = cap};
+    dl_iterate_phdr(find_x264, &f);
+    if (!f.found)
+        snprintf(buf, cap, "not loaded");
+    return f.found ? 0 : -1;
 }

@@ -91,4 +91,19 @@ int enc_frames(const enc *e);
  * temporary file is removed. NULL or *e NULL is a no-op. */
 void enc_close(enc **e);
 
+/* Versions of the encoding libraries the program runs with (for --version
+ * and the manifest), each written into buf (cap bytes), truncated to fit:
+ * libavcodec's and libavformat's "major.minor.micro" at run time
+ * (avcodec_version(), avformat_version()), the former followed by FFmpeg's
+ * release (av_version_info()). */
+void enc_version_avcodec(char *buf, size_t cap);
+void enc_version_avformat(char *buf, size_t cap);
+
+/* libx264's build number (X264_BUILD, "164") and its file name, read from
+ * the soname of the libx264 loaded into the process (libavcodec links it;
+ * x264 has no version call and the program does not include x264.h):
+ * "build 164 (libx264.so.164)". Returns 0, or -1 with "not loaded" in buf
+ * when no libx264 is mapped (an FFmpeg built without it). */
+int enc_version_x264(char *buf, size_t cap);
+
 #endif

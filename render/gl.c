@@ -293,3 +293,16 @@ void gl_shutdown(void)
     g.ctx = NULL;
     g.max_samples = 0;
 }
+
+#define GL_STR_(x) #x
+#define GL_STR(x) GL_STR_(x)
+
+const char *gl_osmesa_version(void)
+{
+#ifdef OSMESA_PATCH_VERSION
+    return GL_STR(OSMESA_MAJOR_VERSION) "." GL_STR(OSMESA_MINOR_VERSION) "." GL_STR(
+        OSMESA_PATCH_VERSION);
+#else
+    return GL_STR(OSMESA_MAJOR_VERSION) "." GL_STR(OSMESA_MINOR_VERSION);
+#endif
+}

@@ -109,4 +109,10 @@ int gl_generation(void);
  * one. A no-op when there is none. */
 void gl_shutdown(void);
 
+/* The OSMesa API version the program was built against ("11.2.0", from
+ * GL/osmesa.h's OSMESA_*_VERSION): OSMesa has no run-time version query
+ * short of making a context and reading GL_VERSION, too costly for
+ * --version. A string constant. */
+const char *gl_osmesa_version(void);
+
 #endif

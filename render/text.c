@@ -196,3 +196,8 @@ void text_overlay_destroy(text_overlay *o)
     free(o->title_text);
     free(o);
 }
+
+const char *text_cairo_version(void)
+{
+    return cairo_version_string();
+}

@@ -43,4 +43,7 @@ int text_overlay_apply(text_overlay *o, const char *right_text, uint8_t *frame, 
 /* NULL is a no-op. */
 void text_overlay_destroy(text_overlay *o);
 
+/* The cairo version the program runs with (cairo_version_string()). */
+const char *text_cairo_version(void);
+
 #endif

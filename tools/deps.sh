@@ -6,7 +6,8 @@ set -eu
 
 PACKAGES="pkg-config libosmesa6-dev libavcodec-dev libavformat-dev libavutil-dev
 libswscale-dev libopenblas-dev liblapacke-dev libcmocka-dev libinih-dev
-libcairo2-dev libpng-dev libfreetype-dev libcjson-dev fonts-dejavu-core valgrind"
+libcairo2-dev libpng-dev libfreetype-dev libcjson-dev nettle-dev fonts-dejavu-core
+valgrind"
 
 missing=""
 for p in $PACKAGES; do
