@@ -24,6 +24,7 @@
 #include "core/path.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/manifest.h"
 #include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
@@ -77,10 +78,14 @@ static int interrupted(const run *R, mr_err *err)
     return 0;
 }
 
-/* stage_commit, its failures reported at the output folder. */
+/* The run's manifest.json into the staging folder (its files are all
+ * there, nothing of the old folder yet), then stage_commit, its failures
+ * reported at the output folder. */
 static int commit(run *R, mr_err *err)
 {
-    int ret = stage_commit(&R->st, err);
+    int ret = manifest_write(R->st.dir, R->c, err);
+    if (ret == 0)
+        ret = stage_commit(&R->st, err);
     if (ret == MR_EIO && err && !err->file[0])
         return fold_err_at(err, ret, R->final_dir, 0, "");
     return ret;

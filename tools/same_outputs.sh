@@ -5,7 +5,8 @@
 # two output folders file by file: MP4s, stills, plots and AMC files byte for
 # byte, CSV and JSON files too except for the run's timings (CSV columns and
 # JSON keys whose names end in "_s", such as fit_s and time_s), which no two
-# runs share.
+# runs share, and so for the sizes and hashes manifest.json gives the CSV and
+# JSON files.
 #
 #   tools/same_outputs.sh REV [CONFIG...]
 #   tools/same_outputs.sh --before DIR [CONFIG...]
@@ -111,7 +112,15 @@ def timeless(path):
                 return [strip(x) for x in v]
             return v
         with open(path) as f:
-            return strip(json.load(f))
+            v = strip(json.load(f))
+        if path.endswith('/manifest.json'):
+            # the sizes and hashes of the run's tables change with their
+            # timings; their contents are compared without them above
+            for e in v.get('files', []):
+                if e.get('path', '').endswith(('.csv', '.json')):
+                    e.pop('size', None)
+                    e.pop('sha256', None)
+        return v
     with open(path, newline='') as f:
         rows = list(csv.reader(f))
     keep = [i for i, h in enumerate(rows[0]) if not h.endswith('_s')] if rows else []
