@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "app/manifest.h"
 #include "app/study_table.h"
 #include "core/path.h"
 
@@ -37,6 +38,10 @@ typedef struct ocheck {
     int from_cli;
     oname *names; int nnames, cap;
     oinput *in; int nin;
+    strmap owned;      /* the files the folder's manifest.json lists (app/manifest.h) */
+    int has_manifest;  /* 1: the folder has one */
+    int owner_pass;    /* 1: the second pass, which checks only that no
+                          existing output is a file of the user's */
     mr_err *err;
 } ocheck;
 
@@ -232,11 +237,16 @@ static int check_entry(const ocheck *k, const oname *n, const char *path, int le
     return 0;
 }
 
+static int check_owner(const ocheck *k, const oname *n, const char *path);
+
 /* The file at path (output n) may be written: checked as an entry, and not
- * one of the run's inputs. */
+ * one of the run's inputs (in the owner pass: not a file of the user's). */
+
 static int check_leaf(const ocheck *k, const oname *n, const char *path)
 {
     struct stat sb;
+    if (k->owner_pass)
+        return lstat(path, &sb) == 0 ? check_owner(k, n, path) : 0;
     int gone, ret = check_entry(k, n, path, 1, &gone);
     if (ret < 0 || gone || stat(path, &sb) != 0)
         return ret;
@@ -254,6 +264,23 @@ static int check_leaf(const ocheck *k, const oname *n, const char *path)
                           "input of the same run (write into another output folder, or move "
                           "the input)", in->key, in->path, path);
     }
+    return 0;
+}
+
+/* The existing file at path (output n) is the earlier run's: a run owns
+ * the files its predecessor's manifest lists; any other is the user's and
+ * is never overwritten. */
+static int check_owner(const ocheck *k, const oname *n, const char *path)
+{
+    const char *rel = path + strlen(k->dir);
+    while (*rel == '/')
+        rel++;
+    if (strmap_get(&k->owned, rel, strlen(rel)) < 0)
+        return name_err(k, n, "'%s' is in the way: %s, so it is not an earlier run's output, "
+                        "and a run never overwrites a file it did not write; move it away (or "
+                        "delete it), or write into another folder", path,
+                        k->has_manifest ? "the folder's " MANIFEST_NAME " does not list it"
+                                        : "the folder has no " MANIFEST_NAME);
     return 0;
 }
 
@@ -313,8 +340,12 @@ int outputs_check(const cfg *c, const char *out_dir, int from_cli, mr_err *err)
     /* A folder the run makes holds nothing yet; one that cannot be made or
      * is no folder, stage_open reports. */
     if (stat(out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode) ||
-        !(k.real = realpath(out_dir, NULL)) || (ret = list_inputs(&k)) < 0)
+        !(k.real = realpath(out_dir, NULL)) || (ret = list_inputs(&k)) < 0 ||
+        (ret = manifest_owned(out_dir, out_dir, &k.owned, &k.has_manifest, err)) < 0)
         goto done;
+    for (int i = 0; ret == 0 && i < k.nnames; i++)
+        ret = check_name(&k, &k.names[i]);
+    k.owner_pass = 1; /* after every other check, whose messages say more */
     for (int i = 0; ret == 0 && i < k.nnames; i++)
         ret = check_name(&k, &k.names[i]);
 done:
@@ -323,5 +354,6 @@ done:
     free(k.names);
     free(k.in);
     free(k.real);
+    strmap_free(&k.owned);
     return ret;
 }

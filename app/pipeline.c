@@ -83,7 +83,21 @@ static int interrupted(const run *R, mr_err *err)
  * reported at the output folder. */
 static int commit(run *R, mr_err *err)
 {
-    int ret = manifest_write(R->st.dir, R->c, err);
+    /* the earlier run's files this run reads (an `amc:` panel) stay */
+    manifest_input *in = NULL;
+    const char **paths = NULL;
+    int nin = 0, ret = manifest_inputs(R->c, &in, &nin);
+    if (ret < 0 || !(paths = malloc(sizeof *paths * (size_t)(nin ? nin : 1)))) {
+        free(in);
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    }
+    for (int i = 0; i < nin; i++)
+        paths[i] = in[i].path;
+    ret = stage_keep_inputs(&R->st, paths, nin, err);
+    free(paths);
+    free(in);
+    if (ret == 0)
+        ret = manifest_write(R->st.dir, R->c, err);
     if (ret == 0)
         ret = stage_commit(&R->st, err);
     if (ret == MR_EIO && err && !err->file[0])

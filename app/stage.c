@@ -1,6 +1,7 @@
 /* stage: see stage.h. */
 #define _GNU_SOURCE /* renameat2 and RENAME_EXCHANGE (glibc 2.28+), utimensat */
 #include "app/stage.h"
+#include "app/manifest.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -301,7 +302,25 @@ typedef struct keep {
     const stage *st;
     size_t tlen;    /* strlen(st->target): an old path's relative name follows */
     long delay_ms;  /* MR_TEST_COMMIT_DELAY, 0 without */
+    const strmap *owned; /* the files the old folder's manifest lists: the
+                            earlier run's, replaced (not kept) */
+    int found;      /* 1: the old folder had a manifest */
+    int late;       /* 1: the pass after the swap (nothing can be refused) */
 } keep;
+
+/* 1 when the old folder's entry old (lstat: os) is a file the earlier
+ * run's manifest lists and not an input of this run: it goes with the old
+ * set. */
+static int owned_by_predecessor(const keep *k, const char *old, const struct stat *os)
+{
+    const char *rel = old + k->tlen + 1;
+    if (!S_ISREG(os->st_mode) || strmap_get(k->owned, rel, strlen(rel)) < 0)
+        return 0;
+    for (int i = 0; i < k->st->ninputs; i++)
+        if (k->st->inputs[i].dev == os->st_dev && k->st->inputs[i].ino == os->st_ino)
+            return 0;
+    return 1;
+}
 
 /* The old folder's path old as the user names it (final_dir/...), in buf. */
 static const char *shown(const keep *k, const char *old, char *buf)
@@ -373,6 +392,33 @@ done:;
 
 static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *err);
 
+/* Whether the old folder old has anything to keep: it is empty (a folder
+ * of the user's), or holds something the earlier run's manifest does not
+ * list. A folder that held only the earlier run's files (stills/, amc/)
+ * goes with them. */
+static int keepable(const keep *k, const char *old)
+{
+    DIR *d = opendir(old);
+    if (!d)
+        return 1; /* keep_tree reports it */
+    int any = 0, keep_it = 0;
+    char o[PATH_MAX];
+    for (struct dirent *e; !keep_it && (e = readdir(d));) {
+        struct stat os;
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || is_staging_name(e->d_name))
+            continue;
+        any = 1;
+        if (join_buf(o, old, e->d_name) < 0 || lstat(o, &os) != 0)
+            keep_it = 1; /* keep_tree reports it */
+        else if (S_ISDIR(os.st_mode))
+            keep_it = keepable(k, o);
+        else
+            keep_it = !owned_by_predecessor(k, o, &os);
+    }
+    closedir(d);
+    return !any || keep_it;
+}
+
 /* Puts the old folder's entry old, which the run did not write, at neu in
  * the staging folder: a hard link (or a copy), or for a folder a new one
  * with the same mode and times holding the same. */
@@ -387,6 +433,8 @@ static int keep_entry(const keep *k, const char *old, const struct stat *os, con
     int ret = 0;
     if (S_ISDIR(os->st_mode)) {
         struct timespec ts[2] = {os->st_atim, os->st_mtim};
+        if (!keepable(k, old))
+            return 0;
         if (mkdir(neu, 0700) != 0)
             goto fail;
         if ((ret = keep_tree(k, old, neu, err)) < 0)
@@ -426,6 +474,8 @@ static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *er
             ret = errno == ENOENT ? 0 /* removed meanwhile */
                                   : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s",
                                                shown(k, o, b), strerror(errno));
+        else if (owned_by_predecessor(k, o, &os))
+            continue; /* the earlier run's: replaced by this run's set */
         else if (lstat(n, &ns) != 0)
             ret = errno == ENOENT ? keep_entry(k, o, &os, n, err)
                                   : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s", n,
@@ -435,7 +485,13 @@ static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *er
         else if (S_ISDIR(os.st_mode) != S_ISDIR(ns.st_mode))
             ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot move '%s' into place: %s",
                              shown(k, o, b), strerror(S_ISDIR(os.st_mode) ? EISDIR : ENOTDIR));
-        /* else the run's new file replaces the old one */
+        else if (!k->late) /* a file of the user's, made during the run */
+            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot replace '%s': %s, so it is not an "
+                             "earlier run's output and is not overwritten; move it away, or "
+                             "write into another folder", shown(k, o, b),
+                             k->found ? "the folder's " MANIFEST_NAME " does not list it"
+                                      : "the folder has no " MANIFEST_NAME);
+        /* else (after the swap) the run's new file stays */
     }
     closedir(d);
     return ret;
@@ -478,11 +534,16 @@ static long commit_delay(void)
 static int swap_in(stage *st, mr_err *err)
 {
     struct stat sb;
-    int fd = lock_output(st, err);
+    strmap owned = {0};
+    int found = 0, fd = lock_output(st, err);
     if (fd < 0)
         return fd;
-    keep k = {.st = st, .tlen = strlen(st->target), .delay_ms = commit_delay()};
-    int ret = keep_tree(&k, st->target, st->dir, err);
+    /* read under the lock: the manifest of the set this commit replaces */
+    int ret = manifest_owned(st->target, st->final_dir, &owned, &found, err);
+    keep k = {.st = st, .tlen = strlen(st->target), .delay_ms = commit_delay(),
+              .owned = &owned, .found = found};
+    if (ret == 0)
+        ret = keep_tree(&k, st->target, st->dir, err);
     if (ret == 0 && (lstat(st->target, &sb) != 0 || chmod(st->dir, sb.st_mode & 07777) != 0))
         ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot replace the output folder '%s': %s",
                          st->final_dir, strerror(errno));
@@ -494,13 +555,30 @@ static int swap_in(stage *st, mr_err *err)
          * appeared in it since keep_tree read it (a user's file written
          * meanwhile), then remove it; when that fails it stays, stale */
         mr_err scratch = {0};
-        keep late = {.st = st, .tlen = strlen(st->dir)};
+        keep late = {.st = st, .tlen = strlen(st->dir), .owned = &owned, .found = found,
+                     .late = 1};
         st->committed = 1;
         if (keep_tree(&late, st->dir, st->target, &scratch) == 0)
             remove_tree(st->dir);
     }
+    strmap_free(&owned);
     close(fd);
     return ret;
+}
+
+int stage_keep_inputs(stage *st, const char *const *paths, int n, mr_err *err)
+{
+    struct stage_id *v = realloc(st->inputs, sizeof *v * (size_t)(n > 0 ? n : 1));
+    if (!v)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    st->inputs = v;
+    st->ninputs = 0;
+    for (int i = 0; i < n; i++) {
+        struct stat sb;
+        if (paths[i] && stat(paths[i], &sb) == 0)
+            v[st->ninputs++] = (struct stage_id){sb.st_dev, sb.st_ino};
+    }
+    return 0;
 }
 
 int stage_commit(stage *st, mr_err *err)
@@ -538,6 +616,7 @@ void stage_close(stage *st)
         free(st->made[i]);
     }
     free(st->made);
+    free(st->inputs);
     free(st->dir);
     free(st->target);
     free(st->final_dir);

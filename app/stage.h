@@ -16,10 +16,17 @@
  * <parent>/<name>: on the same file system, so the swap is one
  * renameat2(RENAME_EXCHANGE). stage_commit first puts into st.dir a hard
  * link (or, where linking is refused, a copy) of every file of the output
- * folder the run does not rewrite, recreating its subfolders with their
- * modes and times, so a user's own files and earlier outputs stay as they
- * are (the same inodes, mostly). Every check that can fail (a folder where
- * the run puts a file, a file it cannot keep, ...) fails before the swap.
+ * folder that is the user's, recreating its subfolders with their modes and
+ * times, so a user's own files stay as they are (the same inodes, mostly).
+ * What is the user's: every file the output folder's manifest.json (the
+ * earlier run's, app/manifest.h, read under the commit lock) does not list.
+ * The files it lists are the earlier run's and go with the old set, unless
+ * one is an input of this run (stage_keep_inputs); a folder that held only
+ * such files goes too. A file of the user's where the run writes one is
+ * refused, never overwritten (app/outputs.c refuses it before the run; this
+ * catches one made during it). Every check that can fail (a folder where
+ * the run puts a file, a file of the user's there, a file it cannot keep, a
+ * manifest it cannot read, ...) fails before the swap.
  * When the output folder does not exist yet, a plain rename puts st.dir in
  * its place; stage_open creates only the missing parents.
  *
@@ -34,11 +41,14 @@
  * a run in the middle of its commit. It only slows the commit down.
  *
  * Errors: MR_EIO (message names the folder and strerror), MR_ENOMEM,
- * MR_EINTR (a signal while waiting for another run's commit). Nothing here
- * prints or exits.
+ * MR_EINTR (a signal while waiting for another run's commit), MR_ECONFIG (a
+ * manifest.json in the output folder that cannot be read, named). Nothing
+ * here prints or exits.
  */
 #ifndef MR_STAGE_H
 #define MR_STAGE_H
+
+#include <sys/types.h>
 
 #include "core/err.h"
 
@@ -53,6 +63,8 @@ typedef struct stage {
                          dir is set: a zeroed stage has none) */
     int existed;      /* 1 when the output folder existed at stage_open */
     int committed;    /* 1 after a successful stage_commit */
+    struct stage_id { dev_t dev; ino_t ino; } *inputs; /* stage_keep_inputs' files */
+    int ninputs;
 } stage;
 
 /* Creates the missing parents of dir (mkdir -p) and the staging folder
@@ -62,6 +74,12 @@ typedef struct stage {
  * On failure removes whatever it created, leaves *st zeroed and returns
  * MR_EIO or MR_ENOMEM. */
 int stage_open(const char *dir, stage *st, mr_err *err);
+
+/* Names the run's input files (paths), which stage_commit never drops
+ * from the output folder even when the earlier run's manifest lists them
+ * (an earlier run's AMC file shown in a panel): compared by device and
+ * inode. A path that cannot be stat'ed is skipped. 0 or MR_ENOMEM. */
+int stage_keep_inputs(stage *st, const char *const *paths, int n, mr_err *err);
 
 /* Makes st->dir the output folder: the old folder's entries the run did not
  * write are linked in (see above), then one rename swaps the two folders

@@ -284,11 +284,12 @@ static void test_user_files_kept(void **state)
     assert_true(d1.st_ino == d0.st_ino && d1.st_nlink == 1);
     assert_int_equal(m1.st_mode & 07777, 0750);
     assert_true(m1.st_mtim.tv_sec == m0.st_mtim.tv_sec && m1.st_mtim.tv_nsec == m0.st_mtim.tv_nsec);
-    /* the second run's outputs are there, beside the first run's it did not redo */
+    /* the second run's outputs are there; the first run's it did not redo
+     * went with the first run's set (its manifest.json listed them) */
     snprintf(amc, sizeof amc, "%s/amc/07_01_pca_r3.amc", outd);
     assert_true(file_exists(amc));
     snprintf(amc, sizeof amc, "%s/amc/07_01_pca_r2.amc", outd);
-    assert_true(file_exists(amc));
+    assert_false(file_exists(amc));
     assert_int_equal(count_staging("user_out"), 0);
     free(t);
     free(u);
@@ -296,15 +297,15 @@ static void test_user_files_kept(void **state)
 
 /* ---- SIGKILL during the commit ------------------------------------------ */
 
-/* Whether the tree listing names (snapshot(dir, 0)) is old's plus the
- * second run's new AMC file, and its table is the second run's. */
+/* Whether the tree listing names (snapshot(dir, 0)) is old's with the
+ * second run's new AMC file in place of the first run's r2 (which the
+ * first run's manifest.json listed), and its table is the second run's. */
 static int is_new_set(const char *outd, const char *old_names)
 {
     char *names = snapshot(outd, 0), want[1 << 14], json[PATHCAP + 32];
-    /* amc/07_01_pca_r3.amc sorts after amc/07_01_pca_r2.amc */
-    const char *at = strstr(old_names, "amc/07_01_pca_r5.amc");
+    const char *at = strstr(old_names, "amc/07_01_pca_r2.amc f\n");
     snprintf(want, sizeof want, "%.*samc/07_01_pca_r3.amc f\n%s", at ? (int)(at - old_names) : 0,
-             old_names, at ? at : "");
+             old_names, at ? at + 23 : "");
     snprintf(json, sizeof json, "%s/errors.json", outd);
     char *j = slurp(json, NULL);
     int ok = !strcmp(names, want) && j && strstr(j, "\"dim\":\t3");

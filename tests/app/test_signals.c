@@ -249,9 +249,9 @@ static void test_sighup(void **state)
     (void)state;
     scratch s = walk_case("hup");
     char keep[sizeof s.out + 16];
-    snprintf(keep, sizeof keep, "%s/errors.csv", s.out);
+    snprintf(keep, sizeof keep, "%s/notes.txt", s.out);
     assert_int_equal(make_dirs(s.out), 0);
-    write_file(keep, "an earlier run's table\n");
+    write_file(keep, "a user's file\n");
     /* held on its first line of output (the plan, after the analysis,
      * before the table, the plot and the commit) */
     const char *args[] = {s.cfg, NULL};
@@ -259,8 +259,8 @@ static void test_sighup(void **state)
     int st = signal_held(args, SIGHUP, s.out, &out);
     char *list = list_dir(s.out), *kept = slurp(keep, NULL);
     assert_interrupted("SIGHUP", st, 129, out);
-    assert_string_equal(list, "./../errors.csv/");
-    assert_string_equal(kept, "an earlier run's table\n");
+    assert_string_equal(list, "./../notes.txt/");
+    assert_string_equal(kept, "a user's file\n");
     char *beside = list_dir(tmp); /* the staging folder goes beside the output folder */
     assert_null(strstr(beside, ".hup_out.mocaprender.tmp-"));
     free(beside);
