@@ -2,6 +2,7 @@
 #define _GNU_SOURCE /* renameat2 and RENAME_EXCHANGE (glibc 2.28+), utimensat */
 #include "app/stage.h"
 #include "app/manifest.h"
+#include "app/stage_keep.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -17,16 +18,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#define STAGE_TAG ".mocaprender.tmp-"
-
-/* a/b into buf (PATH_MAX): committing and cleaning up allocate nothing, so
- * they work when memory has run out. 0, or -1 when too long. */
-static int join_buf(char *buf, const char *a, const char *b)
-{
-    int n = snprintf(buf, PATH_MAX, "%s/%s", a, b);
-    return n < 0 || n >= PATH_MAX ? -1 : 0;
-}
-
 /* rm -r without following symbolic links; errors are ignored (it cleans up
  * after a failure, and a folder that is already gone is fine). */
 static void remove_tree(const char *path)
@@ -41,7 +32,7 @@ static void remove_tree(const char *path)
             for (struct dirent *e; (e = readdir(d));) {
                 if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
                     continue;
-                if (join_buf(p, path, e->d_name) == 0)
+                if (stage_join(p, path, e->d_name) == 0)
                     remove_tree(p);
             }
             closedir(d);
@@ -72,7 +63,7 @@ static int lock_if_stale(const char *dir, const char *name, const char *prefix)
     if (kill((pid_t)pid, 0) == 0 || errno != ESRCH)
         return -1; /* alive (EPERM: someone else's live process) */
     char p[PATH_MAX];
-    if (join_buf(p, dir, name) < 0)
+    if (stage_join(p, dir, name) < 0)
         return -1;
     int fd = open(p, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -93,7 +84,7 @@ static void remove_stale(const char *dir, const char *prefix)
         int fd = lock_if_stale(dir, e->d_name, prefix);
         if (fd < 0)
             continue;
-        if (join_buf(p, dir, e->d_name) == 0)
+        if (stage_join(p, dir, e->d_name) == 0)
             remove_tree(p);
         close(fd);
     }
@@ -201,7 +192,7 @@ static int check_target(stage *st, const char *parent, mr_err *err)
 static int probe_exchange(const char *dir)
 {
     char a[PATH_MAX], b[PATH_MAX];
-    if (join_buf(a, dir, "probe-a") < 0 || join_buf(b, dir, "probe-b") < 0)
+    if (stage_join(a, dir, "probe-a") < 0 || stage_join(b, dir, "probe-b") < 0)
         return ENAMETOOLONG;
     int e = 0;
     if (mkdir(a, 0700) != 0 || mkdir(b, 0700) != 0 ||
@@ -297,206 +288,6 @@ fail:
 
 /* ---- committing --------------------------------------------------------- */
 
-/* What keeping the old folder's entries needs to know. */
-typedef struct keep {
-    const stage *st;
-    size_t tlen;    /* strlen(st->target): an old path's relative name follows */
-    long delay_ms;  /* MR_TEST_COMMIT_DELAY, 0 without */
-    const strmap *owned; /* the files the old folder's manifest lists: the
-                            earlier run's, replaced (not kept) */
-    int found;      /* 1: the old folder had a manifest */
-    int late;       /* 1: the pass after the swap (nothing can be refused) */
-} keep;
-
-/* 1 when the old folder's entry old (lstat: os) is a file the earlier
- * run's manifest lists and not an input of this run: it goes with the old
- * set. */
-static int owned_by_predecessor(const keep *k, const char *old, const struct stat *os)
-{
-    const char *rel = old + k->tlen + 1;
-    if (!S_ISREG(os->st_mode) || strmap_get(k->owned, rel, strlen(rel)) < 0)
-        return 0;
-    for (int i = 0; i < k->st->ninputs; i++)
-        if (k->st->inputs[i].dev == os->st_dev && k->st->inputs[i].ino == os->st_ino)
-            return 0;
-    return 1;
-}
-
-/* The old folder's path old as the user names it (final_dir/...), in buf. */
-static const char *shown(const keep *k, const char *old, char *buf)
-{
-    snprintf(buf, PATH_MAX, "%s%s", k->st->final_dir, old + k->tlen);
-    return buf;
-}
-
-/* A staging folder's name, ".<name>.mocaprender.tmp-<pid>" (or that of
- * older versions, ".mocaprender.tmp-<pid>"): never carried over. */
-static int is_staging_name(const char *name)
-{
-    const char *t = name[0] == '.' ? strstr(name, STAGE_TAG) : NULL;
-    if (!t)
-        return 0;
-    t += sizeof STAGE_TAG - 1;
-    if (!*t)
-        return 0;
-    while (isdigit((unsigned char)*t))
-        t++;
-    return !*t;
-}
-
-/* Copies the file or symbolic link old to neu, keeping mode and times:
- * where the file system refuses a hard link. 0, or -1 with errno set. */
-static int copy_entry(const char *old, const struct stat *os, const char *neu)
-{
-    if (S_ISLNK(os->st_mode)) {
-        char l[PATH_MAX];
-        ssize_t n = readlink(old, l, sizeof l - 1);
-        if (n < 0)
-            return -1;
-        l[n] = 0;
-        return symlink(l, neu);
-    }
-    if (!S_ISREG(os->st_mode))
-        return errno = EPERM, -1;
-    int in = open(old, O_RDONLY | O_NOFOLLOW | O_CLOEXEC), out = -1, ret = -1;
-    if (in < 0 || (out = open(neu, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600)) < 0)
-        goto done;
-    char buf[16384];
-    for (;;) {
-        ssize_t n = read(in, buf, sizeof buf);
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0) {
-            ret = (int)n;
-            break;
-        }
-        for (ssize_t w, off = 0; off < n; off += w)
-            if ((w = write(out, buf + off, (size_t)(n - off))) < 0) {
-                if (errno != EINTR)
-                    goto done;
-                w = 0;
-            }
-    }
-    struct timespec ts[2] = {os->st_atim, os->st_mtim};
-    if (ret == 0 && (fchmod(out, os->st_mode & 07777) != 0 || futimens(out, ts) != 0))
-        ret = -1;
-done:;
-    int e = errno;
-    if (out >= 0 && close(out) != 0 && ret == 0)
-        e = errno, ret = -1;
-    if (in >= 0)
-        close(in);
-    errno = e;
-    return ret;
-}
-
-static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *err);
-
-/* Whether the old folder old has anything to keep: it is empty (a folder
- * of the user's), or holds something the earlier run's manifest does not
- * list. A folder that held only the earlier run's files (stills/, amc/)
- * goes with them. */
-static int keepable(const keep *k, const char *old)
-{
-    DIR *d = opendir(old);
-    if (!d)
-        return 1; /* keep_tree reports it */
-    int any = 0, keep_it = 0;
-    char o[PATH_MAX];
-    for (struct dirent *e; !keep_it && (e = readdir(d));) {
-        struct stat os;
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || is_staging_name(e->d_name))
-            continue;
-        any = 1;
-        if (join_buf(o, old, e->d_name) < 0 || lstat(o, &os) != 0)
-            keep_it = 1; /* keep_tree reports it */
-        else if (S_ISDIR(os.st_mode))
-            keep_it = keepable(k, o);
-        else
-            keep_it = !owned_by_predecessor(k, o, &os);
-    }
-    closedir(d);
-    return !any || keep_it;
-}
-
-/* Puts the old folder's entry old, which the run did not write, at neu in
- * the staging folder: a hard link (or a copy), or for a folder a new one
- * with the same mode and times holding the same. */
-static int keep_entry(const keep *k, const char *old, const struct stat *os, const char *neu,
-                      mr_err *err)
-{
-    char b[PATH_MAX];
-    if (k->delay_ms > 0) {
-        struct timespec ts = {k->delay_ms / 1000, (k->delay_ms % 1000) * 1000000L};
-        nanosleep(&ts, NULL);
-    }
-    int ret = 0;
-    if (S_ISDIR(os->st_mode)) {
-        struct timespec ts[2] = {os->st_atim, os->st_mtim};
-        if (!keepable(k, old))
-            return 0;
-        if (mkdir(neu, 0700) != 0)
-            goto fail;
-        if ((ret = keep_tree(k, old, neu, err)) < 0)
-            return ret;
-        if (chmod(neu, os->st_mode & 07777) != 0 || utimensat(AT_FDCWD, neu, ts, 0) != 0)
-            goto fail;
-        return 0;
-    }
-    if (linkat(AT_FDCWD, old, AT_FDCWD, neu, 0) == 0)
-        return 0;
-    if ((errno == EPERM || errno == EMLINK || errno == EXDEV) && copy_entry(old, os, neu) == 0)
-        return 0;
-fail:
-    return mr_err_set(err, MR_EIO, NULL, 0, "cannot keep '%s' in the new output folder: %s",
-                      shown(k, old, b), strerror(errno));
-}
-
-/* Brings into the staging folder neu every entry of the old folder old the
- * run did not write (recursively); fails on a folder where the run wrote a
- * file or the other way round. Changes nothing under old. */
-static int keep_tree(const keep *k, const char *old, const char *neu, mr_err *err)
-{
-    char o[PATH_MAX], n[PATH_MAX], b[PATH_MAX];
-    DIR *d = opendir(old);
-    if (!d)
-        return mr_err_set(err, MR_EIO, NULL, 0, "cannot read '%s': %s", shown(k, old, b),
-                          strerror(errno));
-    int ret = 0;
-    for (struct dirent *e; ret == 0 && (e = readdir(d));) {
-        const char *name = e->d_name;
-        if (!strcmp(name, ".") || !strcmp(name, "..") || is_staging_name(name))
-            continue;
-        struct stat os, ns;
-        if (join_buf(o, old, name) < 0 || join_buf(n, neu, name) < 0)
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "path too long in '%s'", shown(k, old, b));
-        else if (lstat(o, &os) != 0)
-            ret = errno == ENOENT ? 0 /* removed meanwhile */
-                                  : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s",
-                                               shown(k, o, b), strerror(errno));
-        else if (owned_by_predecessor(k, o, &os))
-            continue; /* the earlier run's: replaced by this run's set */
-        else if (lstat(n, &ns) != 0)
-            ret = errno == ENOENT ? keep_entry(k, o, &os, n, err)
-                                  : mr_err_set(err, MR_EIO, NULL, 0, "cannot stat '%s': %s", n,
-                                               strerror(errno));
-        else if (S_ISDIR(os.st_mode) && S_ISDIR(ns.st_mode))
-            ret = keep_tree(k, o, n, err);
-        else if (S_ISDIR(os.st_mode) != S_ISDIR(ns.st_mode))
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot move '%s' into place: %s",
-                             shown(k, o, b), strerror(S_ISDIR(os.st_mode) ? EISDIR : ENOTDIR));
-        else if (!k->late) /* a file of the user's, made during the run */
-            ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot replace '%s': %s, so it is not an "
-                             "earlier run's output and is not overwritten; move it away, or "
-                             "write into another folder", shown(k, o, b),
-                             k->found ? "the folder's " MANIFEST_NAME " does not list it"
-                                      : "the folder has no " MANIFEST_NAME);
-        /* else (after the swap) the run's new file stays */
-    }
-    closedir(d);
-    return ret;
-}
-
 /* Takes the flock on the output folder that orders the commits of two runs
  * into it: a descriptor holding it, or a negative code. Waits while another
  * run commits, then locks the folder that run swapped in. */
@@ -540,10 +331,10 @@ static int swap_in(stage *st, mr_err *err)
         return fd;
     /* read under the lock: the manifest of the set this commit replaces */
     int ret = manifest_owned(st->target, st->final_dir, &owned, &found, err);
-    keep k = {.st = st, .tlen = strlen(st->target), .delay_ms = commit_delay(),
+    stage_keep k = {.st = st, .tlen = strlen(st->target), .delay_ms = commit_delay(),
               .owned = &owned, .found = found};
     if (ret == 0)
-        ret = keep_tree(&k, st->target, st->dir, err);
+        ret = stage_keep_tree(&k, st->target, st->dir, err);
     if (ret == 0 && (lstat(st->target, &sb) != 0 || chmod(st->dir, sb.st_mode & 07777) != 0))
         ret = mr_err_set(err, MR_EIO, NULL, 0, "cannot replace the output folder '%s': %s",
                          st->final_dir, strerror(errno));
@@ -555,10 +346,10 @@ static int swap_in(stage *st, mr_err *err)
          * appeared in it since keep_tree read it (a user's file written
          * meanwhile), then remove it; when that fails it stays, stale */
         mr_err scratch = {0};
-        keep late = {.st = st, .tlen = strlen(st->dir), .owned = &owned, .found = found,
+        stage_keep late = {.st = st, .tlen = strlen(st->dir), .owned = &owned, .found = found,
                      .late = 1};
         st->committed = 1;
-        if (keep_tree(&late, st->dir, st->target, &scratch) == 0)
+        if (stage_keep_tree(&late, st->dir, st->target, &scratch) == 0)
             remove_tree(st->dir);
     }
     strmap_free(&owned);
