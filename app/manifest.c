@@ -175,20 +175,25 @@ static int cmp_str(const void *a, const void *b)
 /* ---- writing -------------------------------------------------------------- */
 
 /* {"path": ..., ["role": ...,] "size": ..., "sha256": ...} of the file at
- * path (named name in the manifest) added to arr. */
+ * path (named name in the manifest) added to arr. An input (role given)
+ * that is no longer there, or never was a file (a config parsed from
+ * memory), gets null size and hash rather than failing a run that has
+ * succeeded; the run's own files must hash. */
 static int add_hashed(cJSON *arr, const char *role, const char *name, const char *path,
                       mr_err *err)
 {
     char hex[65];
     long long size;
-    int ret = manifest_sha256_file(path, hex, &size, err);
-    if (ret < 0)
+    int ret = manifest_sha256_file(path, hex, &size, err), gone = 0;
+    if (ret < 0 && role && access(path, F_OK) != 0 && errno == ENOENT)
+        gone = 1;
+    else if (ret < 0)
         return ret;
     cJSON *o = cJSON_CreateObject();
     if (!o || !cJSON_AddItemToArray(arr, o) || (role && !cJSON_AddStringToObject(o, "role", role)) ||
         !cJSON_AddStringToObject(o, "path", name) ||
-        !cJSON_AddNumberToObject(o, "size", (double)size) ||
-        !cJSON_AddStringToObject(o, "sha256", hex))
+        !(gone ? cJSON_AddNullToObject(o, "size") : cJSON_AddNumberToObject(o, "size", (double)size)) ||
+        !(gone ? cJSON_AddNullToObject(o, "sha256") : cJSON_AddStringToObject(o, "sha256", hex)))
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     return 0;
 }
@@ -228,10 +233,16 @@ static int build(const char *dir, const cfg *c, const flist *files, cJSON *root,
     /* the config: its path as given, the hash of its text */
     char hex[65];
     long long size;
-    if ((ret = manifest_sha256_file(c->path, hex, &size, err)) < 0)
-        goto done;
+    int gone = 0;
+    if ((ret = manifest_sha256_file(c->path, hex, &size, err)) < 0) {
+        if (access(c->path, F_OK) == 0 || errno != ENOENT)
+            goto done;
+        gone = 1; /* see add_hashed */
+        ret = 0;
+    }
     if (!cJSON_AddStringToObject(config, "path", c->path) ||
-        !cJSON_AddStringToObject(config, "sha256", hex)) {
+        !(gone ? cJSON_AddNullToObject(config, "sha256")
+               : cJSON_AddStringToObject(config, "sha256", hex))) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto done;
     }

@@ -224,7 +224,7 @@ static void test_disk_full(void **state)
     assert_non_null(after);
     assert_string_equal(before, after);
     assert_string_equal(list_before, list_after);
-    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/");
+    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/manifest.json/");
     free(before);
     free(after);
     free(out);
@@ -267,7 +267,7 @@ static void test_folder_disappears(void **state)
     free(out);
 }
 
-/* An interrupted run: exit 128 + sig, the message says so, earlier outputs
+/* An interrupted run: exit 128 + sig, the message says so, a user's file
  * untouched, no temporary file or half-written video. */
 static void interrupt_case(int sig, int want_status)
 {
@@ -275,11 +275,11 @@ static void interrupt_case(int sig, int want_status)
     snprintf(cfgp, sizeof cfgp, "%s/sig%d.ini", tmp, sig);
     snprintf(outd, sizeof outd, "%s/sig%d_out", tmp, sig);
     snprintf(log, sizeof log, "%s/sig%d.log", tmp, sig);
-    /* an earlier output in the folder */
+    /* a user's file in the folder */
     mkdir(outd, 0777);
     char keep[sizeof outd + 32];
-    snprintf(keep, sizeof keep, "%s/errors.csv", outd);
-    write_file(keep, "an earlier run's table\n");
+    snprintf(keep, sizeof keep, "%s/notes.txt", outd);
+    write_file(keep, "a user's file\n");
     write_long_config(cfgp, outd);
     const char *args[] = {"-q", cfgp, NULL};
     pid_t pid = start(args, log);
@@ -294,8 +294,8 @@ static void interrupt_case(int sig, int want_status)
     assert_true(mid);
     assert_int_equal(st, want_status);
     assert_non_null(strstr(out, "error: interrupted"));
-    assert_string_equal(list, "./../errors.csv/");
-    assert_string_equal(kept, "an earlier run's table\n");
+    assert_string_equal(list, "./../notes.txt/");
+    assert_string_equal(kept, "a user's file\n");
     assert_false(staging_exists(outd, pid));
     free(out);
     free(list);

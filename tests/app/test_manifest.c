@@ -3,7 +3,8 @@
  *
  *   - the manifest lists every file the run wrote, with its size and a
  *     SHA-256 equal to sha256sum's, and nothing else; its inputs are the
- *     config, the skeleton and every motion, with their hashes;
+ *     config, the skeleton and every motion, with their hashes; the study
+ *     writes one too;
  *   - a re-run replaces exactly the files the earlier manifest lists: dims
  *     2 5 then 3 5 leaves r3 and r5, not r2, and no stills or video of the
  *     first run (their folder goes too);
@@ -281,6 +282,36 @@ static void test_hashes(void **state)
     cJSON_Delete(m);
 }
 
+/* The study gets a manifest too (it commits through the same step). */
+static void test_study(void **state)
+{
+    (void)state;
+    char c[PATHCAP], log[PATHCAP], outd[PATHCAP], p[PATHCAP + 300], text[4096];
+    snprintf(text, sizeof text,
+             "[data]\nskeleton = %s/data/cmu/subjects/07/07.asf\n"
+             "train = %s/data/cmu/subjects/07/07_01.amc %s/data/cmu/subjects/07/07_02.amc\n"
+             "train = %s/data/cmu/subjects/07/07_03.amc\nfps = 30\nleave_one_out = true\n"
+             "[study]\ninner_folds = 2\nthreads = 1\n[pca]\ndims = 2\n"
+             "[output]\ndir = %s/study_out\namc = false\n[video]\nenabled = false\n",
+             root, root, root, root, tmp);
+    write_file(in_tmp(c, "study.ini"), text);
+    assert_int_equal(run_cfg(c, in_tmp(log, "study.log")), 0);
+    cJSON *m = read_manifest(in_tmp(outd, "study_out"));
+    char *names = listed(m);
+    assert_non_null(strstr(names, "study.csv\n"));
+    const cJSON *e;
+    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(m, "files")) {
+        snprintf(p, sizeof p, "%s/%s", outd, entry_path(e));
+        expect_hashed(e, p);
+    }
+    int n = 0;
+    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(m, "inputs"))
+        n++;
+    assert_int_equal(n, 5); /* the config, the skeleton, three walks */
+    free(names);
+    cJSON_Delete(m);
+}
+
 /* ---- re-running into the folder -------------------------------------------- */
 
 /* The tree under dir with sizes, inodes and mtimes (tree_of), into buf. */
@@ -533,6 +564,7 @@ int main(void)
         return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hashes),
+        cmocka_unit_test(test_study),
         cmocka_unit_test(test_stale_replaced),
         cmocka_unit_test(test_user_files_untouched),
         cmocka_unit_test(test_refuses_overwrite),
