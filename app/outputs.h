@@ -5,7 +5,11 @@
  * goes. And no output may replace one of the same run's inputs (the config,
  * the skeleton, a training or test motion, an `amc:` panel), compared by
  * device and inode, not by name, so another spelling, a hard link or a
- * symbolic link to the same file counts too.
+ * symbolic link to the same file counts too. And no output may replace a
+ * file of the user's: an existing file at an output's name must be one the
+ * folder's manifest.json lists (the earlier run's, app/manifest.h); without
+ * a manifest every file there is the user's. A manifest that cannot be
+ * read is an error too.
  *
  *     if (outputs_check(&cfg, "out/walk", 0, &err) < 0) ... // exit 2, nothing written
  *
@@ -18,8 +22,8 @@
  * Errors: MR_ECONFIG (exit status 2) with the config line of the key at
  * fault: the input's key ([data] train, [video] panels, ...) for an output
  * that would replace it, [video] file for the video's own path, otherwise
- * [output] dir (or "-o" when the folder came from the command line);
- * MR_ENOMEM. Nothing here prints, writes or creates anything.
+ * [output] dir (or "-o" when the folder came from the command line); a
+ * corrupt manifest is MR_ECONFIG naming it; MR_ENOMEM. Nothing here prints, writes or creates anything.
  */
 #ifndef MR_OUTPUTS_H
 #define MR_OUTPUTS_H
