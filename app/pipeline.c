@@ -24,6 +24,7 @@
 #include "core/path.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/manifest.h"
 #include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
@@ -77,10 +78,28 @@ static int interrupted(const run *R, mr_err *err)
     return 0;
 }
 
-/* stage_commit, its failures reported at the output folder. */
+/* The run's manifest.json into the staging folder (its files are all
+ * there, nothing of the old folder yet), then stage_commit, its failures
+ * reported at the output folder. */
 static int commit(run *R, mr_err *err)
 {
-    int ret = stage_commit(&R->st, err);
+    /* the earlier run's files this run reads (an `amc:` panel) stay */
+    manifest_input *in = NULL;
+    const char **paths = NULL;
+    int nin = 0, ret = manifest_inputs(R->c, &in, &nin);
+    if (ret < 0 || !(paths = malloc(sizeof *paths * (size_t)(nin ? nin : 1)))) {
+        free(in);
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    }
+    for (int i = 0; i < nin; i++)
+        paths[i] = in[i].path;
+    ret = stage_keep_inputs(&R->st, paths, nin, err);
+    free(paths);
+    free(in);
+    if (ret == 0)
+        ret = manifest_write(R->st.dir, R->c, err);
+    if (ret == 0)
+        ret = stage_commit(&R->st, err);
     if (ret == MR_EIO && err && !err->file[0])
         return fold_err_at(err, ret, R->final_dir, 0, "");
     return ret;
