@@ -65,11 +65,13 @@ void cfg_free(cfg *c)
     for (int i = 0; i < c->ntrain; i++) {
         free(c->train[i].path);
         free(c->train[i].stem);
+        free(c->train[i].skeleton);
     }
     free(c->train);
     for (int i = 0; i < c->ntest; i++) {
         free(c->test[i].path);
         free(c->test[i].stem);
+        free(c->test[i].skeleton);
     }
     free(c->test);
     for (int i = 0; i < c->nmethods; i++) {
@@ -84,8 +86,10 @@ void cfg_free(cfg *c)
     free(c->out_dir);
     free(c->video.file);
     free(c->video.motion);
-    for (int i = 0; i < c->video.npanels; i++)
+    for (int i = 0; i < c->video.npanels; i++) {
         free(c->video.panels[i].amc_path);
+        free(c->video.panels[i].asf_path);
+    }
     free(c->video.panels);
     free(c->video.preset);
     free(c->video.stills);

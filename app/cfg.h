@@ -59,12 +59,25 @@ typedef enum cfg_preimage {
  * MMAT_SINCOS). */
 typedef enum cfg_encoding { CFG_ENC_EULER = 0, CFG_ENC_SINCOS } cfg_encoding;
 
+/* Where an AMC motion's skeleton path came from (cfg_file.skeleton_from). */
+typedef enum cfg_skel_from {
+    CFG_SKEL_NONE = 0, /* a BVH motion: it carries its own skeleton */
+    CFG_SKEL_NAMED,    /* the motion's own `file.amc@file.asf` */
+    CFG_SKEL_AUTO,     /* [data] skeleton = auto: NN.asf beside NN_MM.amc */
+    CFG_SKEL_DATA      /* [data] skeleton = <file.asf> */
+} cfg_skel_from;
+
 /* One motion file named in [data] train / test. */
 typedef struct cfg_file {
     char *path;   /* resolved: relative to the current directory (or absolute) */
     char *stem;   /* file name without folder and extension: "07_01" */
     int line;     /* config line of the key that named it */
     int is_bvh;   /* 1: ".bvh" (carries its own skeleton), 0: ".amc" */
+    char *skeleton;     /* AMC: the motion's ASF, resolved like path (never NULL
+                           after parsing); BVH: NULL */
+    int skeleton_line;  /* config line of the key that named the ASF: the
+                           motion's own line (`@`, auto) or [data] skeleton's */
+    cfg_skel_from skeleton_from; /* which rule gave skeleton */
 } cfg_file;
 
 /* One [pca], [kpca], [isomap] or [<type>.<suffix>] section. Fields that do
@@ -102,7 +115,9 @@ typedef struct cfg_method {
 typedef struct cfg_panel {
     int method; /* index into cfg.methods, -1 = the original motion,
                    CFG_PANEL_AMC = the motion in amc_path */
-    char *amc_path; /* `amc:<file>` panels: resolved path (needs [data] skeleton), else NULL */
+    char *amc_path; /* `amc:<file>` panels: resolved path, else NULL */
+    char *asf_path; /* `amc:<file>.amc@<file>.asf`: the ASF it is read against,
+                       resolved; NULL: the shown motion's own skeleton */
     int dim;    /* one of that method's dims; 0 for the original, and 0 for a
                    var_fraction pca method given without a dim (the pipeline
                    uses the dimension it chose) */
@@ -114,13 +129,16 @@ typedef struct cfg {
     char *base_dir;      /* folder relative paths were resolved against ("." if none) */
 
     /* [data] */
-    char *skeleton;      /* resolved ASF path, NULL if not given */
+    char *skeleton;      /* [data] skeleton = <file.asf>: resolved ASF path for every
+                            AMC motion without its own, NULL if not given or auto */
+    int skeleton_auto;   /* 1: [data] skeleton = auto (NN.asf beside NN_MM.amc) */
     int skeleton_line;   /* 0 if not given */
     cfg_file *train; int ntrain;  /* in the order given; ntrain >= 1 */
     cfg_file *test;  int ntest;   /* may be 0 */
     double fps;                   /* analysis frame rate, 0 = keep source rate */
     int leave_one_out;            /* 1: every training motion is held out in turn */
-    int allow_mixed_skeletons;    /* 1: motions on different (layout-identical) skeletons may mix */
+    int allow_mixed_skeletons;    /* 1: motions on different (layout-identical) BVH
+                                     skeletons may mix (ASF skeletons always may) */
 
     /* [features] */
     int root_xz;                  /* 1: root TX, TZ are features too */
@@ -193,8 +211,9 @@ int cfg_parse(const char *text, size_t len, const char *name,
               const char *base_dir, cfg *out, mr_err *err);
 
 /* Reads the file at path, parses it with base_dir = its folder, then checks
- * that the skeleton and every motion file can be opened for reading
- * (MR_ENOENT naming the key's line). Same result rules as cfg_parse. */
+ * that every motion file and every AMC motion's skeleton can be opened for
+ * reading (MR_ENOENT naming the key's line, and for a skeleton the rule
+ * that gave its path). Same result rules as cfg_parse. */
 int cfg_load(const char *path, cfg *out, mr_err *err);
 
 /* Frees everything *c owns and zeroes it. NULL is a no-op. */

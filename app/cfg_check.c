@@ -11,17 +11,45 @@
 
 /* ---- [data] ------------------------------------------------------------ */
 
-static int check_skeleton_needed(cfg_pstate *p)
+/* `auto`: "<folder of f>/<f's stem up to its first '_'>.asf". A new string
+ * or NULL (out of memory). */
+static char *auto_skeleton(const cfg_file *f)
+{
+    const char *slash = strrchr(f->path, '/');
+    size_t dn = slash ? (size_t)(slash - f->path) + 1 : 0;
+    size_t sn = strcspn(f->stem, "_");
+    char *s = malloc(dn + sn + sizeof ".asf");
+    if (s) {
+        memcpy(s, f->path, dn);
+        memcpy(s + dn, f->stem, sn);
+        strcpy(s + dn + sn, ".asf");
+    }
+    return s;
+}
+
+/* Every AMC motion's skeleton: its own (`file.amc@file.asf`), else [data]
+ * skeleton's file, else by the `auto` rule; none of them is an error. */
+static int resolve_skeletons(cfg_pstate *p)
 {
     cfg *c = p->c;
     for (int s = 0; s < 2; s++) {
         cfg_file *f = s ? c->test : c->train;
         int n = s ? c->ntest : c->ntrain;
-        for (int i = 0; i < n; i++)
-            if (!f[i].is_bvh && !c->skeleton)
+        for (int i = 0; i < n; i++) {
+            if (f[i].is_bvh || f[i].skeleton)
+                continue;
+            if (!c->skeleton && !c->skeleton_auto)
                 return cfg_perr(p, MR_ECONFIG, f[i].line, "[data] %s: '%s' is an AMC motion; "
-                                "give [data] skeleton = <file.asf>", s ? "test" : "train",
-                                f[i].path);
+                                "give [data] skeleton = <file.asf> (for every AMC motion), "
+                                "[data] skeleton = auto (NN.asf beside each NN_MM.amc), or "
+                                "name its own as '<file.amc>@<file.asf>'",
+                                s ? "test" : "train", f[i].path);
+            f[i].skeleton = c->skeleton ? strdup(c->skeleton) : auto_skeleton(&f[i]);
+            if (!f[i].skeleton)
+                return cfg_oom(p);
+            f[i].skeleton_from = c->skeleton ? CFG_SKEL_DATA : CFG_SKEL_AUTO;
+            f[i].skeleton_line = c->skeleton ? c->skeleton_line : f[i].line;
+        }
     }
     return 0;
 }
@@ -65,7 +93,7 @@ static int check_files(cfg_pstate *p)
         return cfg_perr(p, MR_ECONFIG, c->train[0].line,
                         "[data] leave_one_out needs at least 2 training motions (%d given)",
                         c->ntrain);
-    return check_skeleton_needed(p) || check_stems(p) ? p->code : 0;
+    return resolve_skeletons(p) || check_stems(p) ? p->code : 0;
 }
 
 /* ---- methods ----------------------------------------------------------- */
@@ -193,16 +221,19 @@ static int resolve_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
     if (strncmp(tok, "amc:", 4))
         return method_panel(p, tok, line, pn);
     /* a motion read back from an AMC file (e.g. an earlier run's
-     * reconstruction), relative to the config */
-    if (!cfg_ends_with_ci(tok + 4, ".amc"))
+     * reconstruction), relative to the config, on the shown motion's
+     * skeleton or the one after an '@' */
+    char *asf = cfg_split_asf(tok + 4);
+    if (!cfg_ends_with_ci(tok + 4, ".amc") || (asf && !cfg_ends_with_ci(asf, ".asf"))) {
+        if (asf)
+            asf[-1] = '@';
         return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s': expected "
-                        "'amc:<file>.amc'", tok);
-    if (!p->c->skeleton)
-        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s' needs [data] skeleton = "
-                        "<file.asf> to be read", tok);
+                        "'amc:<file>.amc' or 'amc:<file>.amc@<file>.asf'", tok);
+    }
     pn->method = CFG_PANEL_AMC;
     pn->dim = 0;
-    if (!(pn->amc_path = path_join_norm(p->base, tok + 4)))
+    if (!(pn->amc_path = path_join_norm(p->base, tok + 4)) ||
+        (asf && !(pn->asf_path = path_join_norm(p->base, asf))))
         return cfg_oom(p);
     return 0;
 }
@@ -264,6 +295,23 @@ static int pick_motion(cfg_pstate *p)
                     f[0].stem);
 }
 
+/* An `amc:` panel is measured against the shown motion, joint angle by joint
+ * angle: that motion must be an AMC motion too (a BVH skeleton has another
+ * DOF layout). */
+static int check_amc_panels(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    const cfg_file *f = c->video.motion_test >= 0 ? &c->test[c->video.motion_test]
+                                                  : &c->train[c->video.motion_train];
+    for (int i = 0; i < c->video.npanels; i++)
+        if (c->video.panels[i].method == CFG_PANEL_AMC && f->is_bvh)
+            return cfg_perr(p, MR_ECONFIG, c->video.panels[i].line, "[video] panels: panel %d "
+                            "'%s' is an AMC motion, but the shown motion '%s' is a BVH motion "
+                            "(an AMC panel is measured against the shown motion on an ASF "
+                            "skeleton)", i + 1, c->video.panels[i].amc_path, f->stem);
+    return 0;
+}
+
 static int check_video(cfg_pstate *p)
 {
     cfg *c = p->c;
@@ -275,7 +323,9 @@ static int check_video(cfg_pstate *p)
                         "[video] rows x cols = %d x %d holds fewer than the %d panels",
                         c->video.rows, c->video.cols, c->video.npanels);
     }
-    return pick_motion(p);
+    if (pick_motion(p))
+        return p->code;
+    return check_amc_panels(p);
 }
 
 /* ---- names written into the outputs ------------------------------------ */

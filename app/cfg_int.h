@@ -84,9 +84,16 @@ int cfg_ends_with_ci(const char *s, const char *suffix);
 int cfg_value_set(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,
                   const char *val);
 
+/* Cuts tok at its last '@' and returns what follows it ("" when the '@'
+ * ends tok), or NULL (tok unchanged) when it has none: a motion's own ASF
+ * in "<file.amc>@<file.asf>". */
+char *cfg_split_asf(char *tok);
+
 /* The typed parsers the table names (see cfg_table.h's cfg_parse_fn). */
 int cfg_value_files(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,
                     const char *val);   /* [data] train, test: .amc/.bvh, appended */
+int cfg_value_skeleton(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,
+                       const char *val);  /* [data] skeleton: auto or an .asf path */
 int cfg_value_panels(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,
                      const char *val);  /* [video] panels: kept raw for cfg_check */
 int cfg_value_sigma(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,

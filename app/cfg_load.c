@@ -383,21 +383,39 @@ done:
     return 0;
 }
 
-static int check_readable(cfg *c, const char *key, const char *path, int line, mr_err *err)
+/* path can be opened for reading; else MR_ENOENT at line, the message
+ * "<key>: cannot read '<path>': <why><hint>". */
+static int check_readable(cfg *c, const char *key, const char *path, int line,
+                          const char *hint, mr_err *err)
 {
     struct stat st;
-    if (stat(path, &st) != 0)
-        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: cannot read '%s': %s",
-                          key, path, strerror(errno));
+    FILE *f = NULL;
+    if (stat(path, &st) != 0 || (S_ISREG(st.st_mode) && !(f = fopen(path, "rb"))))
+        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: cannot read '%s': %s%s",
+                          key, path, strerror(errno), hint);
     if (!S_ISREG(st.st_mode))
-        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: '%s' is not a file",
-                          key, path);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: cannot read '%s': %s",
-                          key, path, strerror(errno));
+        return mr_err_set(err, MR_ENOENT, c->path, line, "%s: '%s' is not a file%s",
+                          key, path, hint);
     fclose(f);
     return 0;
+}
+
+/* The skeleton of an AMC motion whose own line named it (`@`, auto), with
+ * the rule that gave its path and what to set. */
+static int check_motion_skeleton(cfg *c, const char *key, const cfg_file *f, mr_err *err)
+{
+    if (f->skeleton_from != CFG_SKEL_NAMED && f->skeleton_from != CFG_SKEL_AUTO)
+        return 0; /* none (BVH), or [data] skeleton's, checked at its line */
+    char what[600], hint[400];
+    snprintf(what, sizeof what, "%s: the skeleton of '%s'", key, f->stem);
+    if (f->skeleton_from == CFG_SKEL_AUTO)
+        snprintf(hint, sizeof hint, " (from [data] skeleton = auto, which takes NN.asf beside "
+                 "NN_MM.amc: put the subject's ASF there, name it as '<file.amc>@<file.asf>', "
+                 "or set [data] skeleton = <file.asf>)");
+    else
+        snprintf(hint, sizeof hint, " (named after the '@' of '%s@...': give an ASF file that "
+                 "exists, relative to the config)", f->stem);
+    return check_readable(c, what, f->skeleton, f->skeleton_line, hint, err);
 }
 
 /* Every file the config names can be opened for reading. */
@@ -405,18 +423,25 @@ static int check_files_readable(cfg *c, mr_err *err)
 {
     int ret = 0;
     if (c->skeleton &&
-        (ret = check_readable(c, "[data] skeleton", c->skeleton, c->skeleton_line, err)) < 0)
+        (ret = check_readable(c, "[data] skeleton", c->skeleton, c->skeleton_line, "", err)) < 0)
         return ret;
     for (int i = 0; i < c->ntrain; i++)
-        if ((ret = check_readable(c, "[data] train", c->train[i].path, c->train[i].line, err)) < 0)
+        if ((ret = check_readable(c, "[data] train", c->train[i].path, c->train[i].line, "",
+                                  err)) < 0 ||
+            (ret = check_motion_skeleton(c, "[data] train", &c->train[i], err)) < 0)
             return ret;
     for (int i = 0; c->video.enabled && i < c->video.npanels; i++)
-        if (c->video.panels[i].amc_path &&
-            (ret = check_readable(c, "[video] panels", c->video.panels[i].amc_path,
-                                  c->video.panels[i].line, err)) < 0)
+        if ((c->video.panels[i].amc_path &&
+             (ret = check_readable(c, "[video] panels", c->video.panels[i].amc_path,
+                                   c->video.panels[i].line, "", err)) < 0) ||
+            (c->video.panels[i].asf_path &&
+             (ret = check_readable(c, "[video] panels", c->video.panels[i].asf_path,
+                                   c->video.panels[i].line, "", err)) < 0))
             return ret;
     for (int i = 0; i < c->ntest; i++)
-        if ((ret = check_readable(c, "[data] test", c->test[i].path, c->test[i].line, err)) < 0)
+        if ((ret = check_readable(c, "[data] test", c->test[i].path, c->test[i].line, "",
+                                  err)) < 0 ||
+            (ret = check_motion_skeleton(c, "[data] test", &c->test[i], err)) < 0)
             return ret;
     return 0;
 }

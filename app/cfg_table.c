@@ -80,20 +80,29 @@ const int cfg_nsections = (int)(sizeof cfg_sections / sizeof cfg_sections[0]);
 
 const cfg_key cfg_keys[] = {
     /* ---- [data] ---- */
-    { .scope = CFG_S_DATA, .name = "skeleton", .type = CFG_V_PATH, .off = C(skeleton),
-      .range_doc = "an `.asf` file",
-      .help = "the ASF skeleton for every `.amc` motion. Required when any motion is `.amc`; "
-              "not needed when all motions are `.bvh` (each BVH carries its own skeleton). "
-              "Example: `skeleton = ../data/cmu/subjects/07/07.asf`" },
+    { .scope = CFG_S_DATA, .name = "skeleton", .type = CFG_V_CUSTOM,
+      .parse = cfg_value_skeleton, .type_doc = "path or `auto`",
+      .range_doc = "an `.asf` file, or `auto`",
+      .help = "the ASF skeleton of every `.amc` motion that does not name its own "
+              "(`train = 35/35_01.amc@35/35.asf`, the ASF after an `@`, relative to the "
+              "config). `auto`: each `.amc` motion's `NN.asf` beside it in its own folder, "
+              "`NN` being its file name up to the first `_` (`35/35_01.amc` -> "
+              "`35/35.asf`), as CMU lays out its files. An `.amc` motion needs one of the "
+              "three; `.bvh` motions carry their own skeleton. Every motion is measured, "
+              "written and drawn on its own skeleton. Example: "
+              "`skeleton = ../data/cmu/subjects/07/07.asf`" },
     { .scope = CFG_S_DATA, .name = "train", .type = CFG_V_CUSTOM, .flags = CFG_F_REPEAT,
       .off = C(train), .off_n = C(ntrain), .parse = cfg_value_files,
-      .type_doc = "list of paths, repeatable", .range_doc = "`.amc` or `.bvh` files",
+      .type_doc = "list of paths, repeatable",
+      .range_doc = "`.amc` (optionally `@<file>.asf`) or `.bvh` files",
       .help = "the motions the pose space is learned from, in order. At least one is "
-              "required (two with `leave_one_out`). Example: `train = "
+              "required (two with `leave_one_out`). An `.amc` file may name its own "
+              "skeleton after an `@` (see `skeleton`). Example: `train = "
               "../data/cmu/subjects/07/07_02.amc ../data/cmu/subjects/07/07_03.amc`" },
     { .scope = CFG_S_DATA, .name = "test", .type = CFG_V_CUSTOM, .flags = CFG_F_REPEAT,
       .off = C(test), .off_n = C(ntest), .parse = cfg_value_files,
-      .type_doc = "list of paths, repeatable", .range_doc = "`.amc` or `.bvh` files",
+      .type_doc = "list of paths, repeatable",
+      .range_doc = "`.amc` (optionally `@<file>.asf`) or `.bvh` files",
       .help = "the motions to reconstruct through the space learned on `train`. They may "
               "be held out (not in `train`) or also be training motions. Optional: without "
               "test motions (and without `leave_one_out`) the training motions themselves "
@@ -112,10 +121,12 @@ const cfg_key cfg_keys[] = {
               "mode." },
     { .scope = CFG_S_DATA, .name = "allow_mixed_skeletons", .type = CFG_V_BOOL,
       .off = C(allow_mixed_skeletons), .def = "false",
-      .help = "motions on different skeletons (e.g. two BVH files, each with its own) are "
-              "refused unless this is `true` and their DOF layouts match (same bone names, "
-              "same DOFs in the same order). Each motion is then decoded and measured on "
-              "its own skeleton." },
+      .help = "BVH motions on different skeletons (e.g. two BVH files, each with its own) "
+              "are refused unless this is `true` and their DOF layouts match (same bone "
+              "names, same DOFs in the same order). AMC motions on different ASF skeletons "
+              "(several subjects) need no switch: they share the motion matrix whenever "
+              "their DOF layouts match, as CMU's subjects' do. Each motion is decoded, "
+              "measured, written and drawn on its own skeleton." },
 
     /* ---- [features] ---- */
     { .scope = CFG_S_FEATURES, .name = "root_xz", .type = CFG_V_BOOL, .off = C(root_xz),
@@ -301,8 +312,9 @@ const cfg_key cfg_keys[] = {
               "dim must be one of that method's dims), `<method id>` alone (its largest "
               "dim; for a `var_fraction` PCA, the chosen one), or `amc:<file>.amc` (a "
               "motion read back from an AMC file, relative to the config, e.g. an earlier "
-              "run's `amc/` output; it needs `[data] skeleton`, is read at the analysis "
-              "frame rate and must have the shown motion's frame count; its label gives "
+              "run's `amc/` output; it is read on the shown motion's skeleton, which must "
+              "be an ASF, or on the one named after an `@`: `amc:<file>.amc@<file>.asf`; "
+              "it is read at the analysis frame rate and must have the shown motion's frame count; its label gives "
               "its error against the original). Example: "
               "`panels = original pca:2 pca:5 pca:10 kpca:20 isomap:10`" },
     { .scope = CFG_S_VIDEO, .name = "rows", .type = CFG_V_INT, .lo = 0, .hi = CFG_MAX_PANELS,

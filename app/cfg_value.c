@@ -322,10 +322,36 @@ typedef struct files_acc {
     int *n;
 } files_acc;
 
-/* One motion file: an .amc or .bvh path, appended. */
+char *cfg_split_asf(char *tok)
+{
+    char *at = strrchr(tok, '@');
+    if (!at)
+        return NULL;
+    *at = 0;
+    return at + 1;
+}
+
+/* The `@<file.asf>` of a motion token: none, or an .asf after an .amc. */
+static int file_asf(cfg_pstate *p, const cfg_key *k, const char *sec, const char *tok,
+                    const char *asf, int is_bvh)
+{
+    if (!asf)
+        return 0;
+    if (is_bvh)
+        return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s@%s': a BVH file carries its own "
+                        "skeleton; name an ASF only after an .amc file", sec, k->name, tok, asf);
+    if (!cfg_ends_with_ci(asf, ".asf"))
+        return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s@%s': expected "
+                        "'<file.amc>@<file.asf>'", sec, k->name, tok, asf);
+    return 0;
+}
+
+/* One motion file: an .amc or .bvh path, with an .amc's own skeleton after
+ * an '@' ("35/35_01.amc@35/35.asf"), appended. */
 static int file_item(cfg_pstate *p, const cfg_key *k, const char *sec, void *ctx, char *tok)
 {
     files_acc *a = ctx;
+    char *asf = cfg_split_asf(tok);
     int is_bvh = cfg_ends_with_ci(tok, ".bvh");
     if (!is_bvh && !cfg_ends_with_ci(tok, ".amc")) {
         cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s: '%s' is neither an .amc nor a .bvh file",
@@ -333,22 +359,28 @@ static int file_item(cfg_pstate *p, const cfg_key *k, const char *sec, void *ctx
         free(tok);
         return p->code;
     }
-    if (cfg_append_room(a->arr, *a->n, sizeof **a->arr)) {
+    if (file_asf(p, k, sec, tok, asf, is_bvh) || cfg_append_room(a->arr, *a->n, sizeof **a->arr)) {
         free(tok);
-        return cfg_oom(p);
+        return p->code ? p->code : cfg_oom(p);
     }
     cfg_file *f = &(*a->arr)[*a->n];
     memset(f, 0, sizeof *f);
     f->path = path_join_norm(p->base, tok);
     f->stem = f->path ? path_stem(f->path) : NULL;
+    f->skeleton = asf ? path_join_norm(p->base, asf) : NULL;
     free(tok);
-    if (!f->path || !f->stem) {
+    if (!f->path || !f->stem || (asf && !f->skeleton)) {
         free(f->path);
         free(f->stem);
+        free(f->skeleton);
         return cfg_oom(p);
     }
     f->line = p->line;
     f->is_bvh = is_bvh;
+    if (asf) {
+        f->skeleton_line = p->line;
+        f->skeleton_from = CFG_SKEL_NAMED;
+    }
     (*a->n)++;
     return 0;
 }
@@ -358,6 +390,28 @@ int cfg_value_files(cfg_pstate *p, const cfg_key *k, void *base, const char *sec
 {
     files_acc a = { (cfg_file **)((char *)base + k->off), (int *)((char *)base + k->off_n) };
     return each_token(p, k, sec, val, file_item, &a);
+}
+
+/* [data] skeleton: `auto` or an ASF path. */
+int cfg_value_skeleton(cfg_pstate *p, const cfg_key *k, void *base, const char *sec,
+                       const char *val)
+{
+    cfg *c = base;
+    if (!strcmp(val, "auto")) {
+        free(c->skeleton);
+        c->skeleton = NULL;
+        c->skeleton_auto = 1;
+        return 0;
+    }
+    if (!*val)
+        return cfg_perr(p, MR_ECONFIG, p->line, "[%s] %s is empty", sec, k->name);
+    char *s = path_join_norm(p->base, val);
+    if (!s)
+        return cfg_oom(p);
+    free(c->skeleton);
+    c->skeleton = s;
+    c->skeleton_auto = 0;
+    return 0;
 }
 
 /* One panel entry, kept as written. */

@@ -12,7 +12,7 @@
 mmat_desc fold_matrix_desc(const cfg *c, int encoding)
 {
     return (mmat_desc){ .root_xz = c->root_xz, .encoding = encoding,
-                        .allow_mixed = c->allow_mixed_skeletons, .carry_ty = !c->root_y };
+                        .allow_mixed = 1 /* app/pipeline.c checks the skeletons */, .carry_ty = !c->root_y };
 }
 
 reducer_desc fold_method_desc(const cfg_method *cm, int r)

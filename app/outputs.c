@@ -156,19 +156,27 @@ static void add_input(ocheck *k, const char *path, const char *key, int line)
 static int list_inputs(ocheck *k)
 {
     const cfg *c = k->c;
-    k->in = calloc((size_t)(2 + c->ntrain + c->ntest + c->video.npanels), sizeof *k->in);
+    k->in = calloc((size_t)(2 + 2 * (c->ntrain + c->ntest + c->video.npanels)), sizeof *k->in);
     if (!k->in)
         return nomem(k);
     add_input(k, c->path, NULL, 0);
     if (c->skeleton)
         add_input(k, c->skeleton, "[data] skeleton", c->skeleton_line);
-    for (int i = 0; i < c->ntrain; i++)
-        add_input(k, c->train[i].path, "[data] train", c->train[i].line);
-    for (int i = 0; i < c->ntest; i++)
-        add_input(k, c->test[i].path, "[data] test", c->test[i].line);
-    for (int i = 0; c->video.enabled && i < c->video.npanels; i++)
+    for (int s = 0; s < 2; s++) {
+        const cfg_file *f = s ? c->test : c->train;
+        const char *key = s ? "[data] test" : "[data] train";
+        for (int i = 0; i < (s ? c->ntest : c->ntrain); i++) {
+            add_input(k, f[i].path, key, f[i].line);
+            if (f[i].skeleton_from == CFG_SKEL_NAMED || f[i].skeleton_from == CFG_SKEL_AUTO)
+                add_input(k, f[i].skeleton, key, f[i].skeleton_line); /* the motion's own ASF */
+        }
+    }
+    for (int i = 0; c->video.enabled && i < c->video.npanels; i++) {
         if (c->video.panels[i].amc_path)
             add_input(k, c->video.panels[i].amc_path, "[video] panels", c->video.panels[i].line);
+        if (c->video.panels[i].asf_path)
+            add_input(k, c->video.panels[i].asf_path, "[video] panels", c->video.panels[i].line);
+    }
     return 0;
 }
 

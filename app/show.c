@@ -9,6 +9,8 @@
 #include "core/fileio.h"
 #include "core/path.h"
 #include "model/amc.h"
+#include "model/asf.h"
+#include "model/mmat.h"
 #include "model/skel.h"
 #include "render/video.h"
 
@@ -26,9 +28,11 @@ int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err
 
 void show_free(show *s)
 {
-    for (int p = 0; s->panel && p < s->npanels; p++)
+    for (int p = 0; s->panel && p < s->npanels; p++) {
         if (!s->panel[p].shared)
             free(s->panel[p].pos);
+        skel_destroy(s->panel[p].own_asf);
+    }
     free(s->panel);
     free(s->orig);
     *s = (show){0};
@@ -70,19 +74,44 @@ static const char *method_label(cfg_method_type t)
     return t == CFG_PCA ? "PCA" : t == CFG_KPCA ? "Kernel PCA" : "Isomap";
 }
 
-/* An `amc:<file>` panel: a motion read back from an AMC file (an earlier
- * run's reconstruction, say) at the analysis frame rate, measured against
- * the shown motion with its root path put back. */
-static int load_amc_panel(show *S, const cfg *c, const mr_skel *asf, const cfg_panel *cp, int p,
+/* The skeleton an `amc:` panel is read on: the shown motion's, or the
+ * panel's own `@<file>.asf` (loaded into sp->own_asf), which must have the
+ * shown skeleton's DOF layout and bone hierarchy (the panel is measured
+ * against the shown motion and drawn with its bones). */
+static int amc_panel_skel(show *S, const cfg *c, const cfg_panel *cp, int p, const mr_skel **out,
                           mr_err *err)
 {
-    mr_motion m = {0};
-    int ret;
-    if (!asf || S->skel != asf)
+    show_panel *sp = &S->panel[p];
+    if (S->skel->bvh) /* cfg_check refuses it; a fault of the program if it comes here */
         return mr_err_set(err, MR_ECONFIG, c->path, cp->line,
-                          "panel %d: '%s' is an AMC motion, but the shown motion '%s' is not on "
-                          "[data] skeleton", p + 1, cp->amc_path, c->video.motion);
-    if ((ret = amc_load(cp->amc_path, asf, S->fps, &m, err)) < 0)
+                          "panel %d: '%s' is an AMC motion, but the shown motion '%s' is a BVH "
+                          "motion", p + 1, cp->amc_path, c->video.motion);
+    *out = S->skel;
+    if (!cp->asf_path)
+        return 0;
+    int ret = asf_load(cp->asf_path, &sp->own_asf, err);
+    if (ret < 0)
+        return ret;
+    if (!show_same_topology(S->skel, sp->own_asf))
+        return mr_err_set(err, MR_ESKEL, c->path, cp->line,
+                          "panel %d: skeleton '%s' does not have the bones of the shown "
+                          "motion's skeleton '%s' (same names, DOFs and parents)", p + 1,
+                          cp->asf_path, S->skel->name ? S->skel->name : "?");
+    *out = sp->own_asf;
+    return 0;
+}
+
+/* An `amc:<file>` panel: a motion read back from an AMC file (an earlier
+ * run's reconstruction, say) at the analysis frame rate, on the shown
+ * motion's skeleton or its own, measured against the shown motion with its
+ * root path put back. */
+static int load_amc_panel(show *S, const cfg *c, const cfg_panel *cp, int p, mr_err *err)
+{
+    mr_motion m = {0};
+    const mr_skel *asf = NULL;
+    int ret;
+    if ((ret = amc_panel_skel(S, c, cp, p, &asf, err)) < 0 ||
+        (ret = amc_load(cp->amc_path, asf, S->fps, &m, err)) < 0)
         return ret;
     if (m.nframes != S->nframes) {
         ret = mr_err_set(err, MR_ECONFIG, c->path, cp->line,
@@ -125,12 +154,24 @@ static int stills_frames(const show *S, const cfg *c, int *stills, mr_err *err)
     return 0;
 }
 
-int show_prepare(show *S, const cfg *c, const mr_skel *asf, mr_err *err)
+int show_same_topology(const mr_skel *a, const mr_skel *b)
+{
+    if (a == b)
+        return 1;
+    if (mmat_layout_diff(a, b))
+        return 0;
+    for (int j = 0; j < a->nbones; j++)
+        if (a->bones[j].parent != b->bones[j].parent)
+            return 0;
+    return 1;
+}
+
+int show_prepare(show *S, const cfg *c, mr_err *err)
 {
     int ret = stills_frames(S, c, NULL, err);
     for (int p = 0; ret == 0 && p < c->video.npanels; p++)
         if (c->video.panels[p].method == CFG_PANEL_AMC)
-            ret = load_amc_panel(S, c, asf, &c->video.panels[p], p, err);
+            ret = load_amc_panel(S, c, &c->video.panels[p], p, err);
     return ret;
 }
 

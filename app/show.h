@@ -4,7 +4,7 @@
  *
  *     show s = {0};
  *     if (show_init(&s, &cfg, motion, fps, &err) < 0 ||
- *         show_prepare(&s, &cfg, asf_skel, &err) < 0) ...   // before the analysis
+ *         show_prepare(&s, &cfg, &err) < 0) ...   // before the analysis
  *     ... for each reconstruction: show_take(&s, &cfg, name, method, rank, &recon);
  *     show_write_video(&s, &cfg, dir, progress_log, cancel, &err);
  *     show_free(&s);
@@ -32,6 +32,7 @@ typedef struct show_panel {
     double ang;   /* angle RMS (degrees) */
     int dim;      /* the dimension shown */
     int shared;   /* 1: pos is an earlier panel's (the same reconstruction twice) */
+    struct mr_skel *own_asf; /* `amc:<file>.amc@<file>.asf`: that ASF (owned), else NULL */
 } show_panel;
 
 typedef struct show {
@@ -50,10 +51,15 @@ int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err
 
 /* What the video needs besides the reconstructions, checked and read before
  * the analysis (in a dry run too): the stills within the video's frames, and
- * the `amc:` panels, read against asf (the [data] skeleton, or NULL) and
- * measured. MR_ERANGE, MR_ECONFIG (a panel whose motion is not on the
- * skeleton or has another frame count) or the AMC reader's error. */
-int show_prepare(show *s, const cfg *c, const mr_skel *asf, mr_err *err);
+ * the `amc:` panels, read on the shown motion's skeleton (or the panel's
+ * own `@<file>.asf`) and measured. MR_ERANGE, MR_ECONFIG (a panel whose
+ * motion has another frame count), MR_ESKEL (a panel ASF with other bones)
+ * or the ASF and AMC readers' errors. */
+int show_prepare(show *s, const cfg *c, mr_err *err);
+
+/* 1 when skeletons a and b can be drawn as one figure topology: the same
+ * DOF layout (mmat_layout_diff) and the same parent of every bone. */
+int show_same_topology(const mr_skel *a, const mr_skel *b);
 
 /* Offers the reconstruction r of motion `motion` by config method `method`
  * (fitted at rank components: a panel without a dim shows that one). Every

@@ -51,10 +51,7 @@ static const char *mname(const mr_motion *m, int k, char *buf, size_t n)
     return buf;
 }
 
-/* 0 when a and b have the same bones (names) with the same DOFs in the
- * same order; otherwise the index of the first differing bone + 1 (or
- * nbones + 1 when only the bone counts differ). */
-static int layout_diff(const mr_skel *a, const mr_skel *b)
+int mmat_layout_diff(const mr_skel *a, const mr_skel *b)
 {
     int n = a->nbones < b->nbones ? a->nbones : b->nbones;
     for (int i = 0; i < n; i++) {
@@ -169,7 +166,7 @@ static int check_motions(const mr_motion *const *motions, int nmotions, const mm
                               "'%s' uses skeleton '%s' (set [data] allow_mixed_skeletons = true "
                               "to mix skeletons with the same DOF layout)",
                               mname(m, k, b2, sizeof b2), sb, base_name, sa);
-        int diff = layout_diff(base, m->skel);
+        int diff = mmat_layout_diff(base, m->skel);
         if (diff) {
             const char *bn = diff <= m->skel->nbones ? m->skel->bones[diff - 1].name : "(end)";
             return mr_err_set(err, MR_ESKEL, NULL, 0, "motion '%s' (skeleton '%s') and motion "

@@ -115,6 +115,13 @@ int mmat_build(const struct mr_motion *const *motions, int nmotions,
 int mmat_decode(const mmat *m, int k, const double *Xhat, int ldx,
                 const char *name, struct mr_motion *out, mr_err *err);
 
+/* 0 when skeletons a and b have the same DOF layout (the same bones, by
+ * name, with the same DOFs in the same order: their frame vectors line up
+ * and they may share one matrix with allow_mixed); otherwise the index of
+ * the first differing bone + 1 (nbones + 1 when only the bone counts
+ * differ). */
+int mmat_layout_diff(const struct mr_skel *a, const struct mr_skel *b);
+
 /* Frees everything m owns and zeroes it. NULL is a no-op. */
 void mmat_free(mmat *m);
 
