@@ -109,8 +109,9 @@ static int frame_start(amc_state *st, const char *ts, const char *te)
                               "frame %d has no line for bone '%s'", st->prev_num, s->bones[b].name);
         if (num != (long)st->prev_num + 1)
             return mr_err_set(st->err, MR_EFRAME, st->name, st->line,
-                              "frame %ld follows frame %d (expected %d)", num, st->prev_num,
-                              st->prev_num + 1);
+                              "frame %ld follows frame %d (expected %d): AMC frame numbers "
+                              "must be contiguous (they may start at any number)", num,
+                              st->prev_num, st->prev_num + 1);
     } else {
         st->first_num = (int)num;
     }
