@@ -405,6 +405,36 @@ static void test_other_layout(void **state)
         "cannot share one motion matrix", NULL });
 }
 
+/* ---- --dry-run catches what would stop the run after the analysis ---------- */
+
+/* A still past the video's last frame (09_06 at 30 fps makes 36 frames) and
+ * an `amc:` panel shown beside a BVH motion: refused by the dry run, at the
+ * key's line, before anything is written. */
+static void test_dryrun_video(void **state)
+{
+    (void)state;
+    char dir[700], path[800];
+    case_dir("dryrun", dir);
+    write_config(dir, "[data]\nskeleton = auto\ntrain = @D/07/07_01.amc @D/07/07_02.amc\n"
+                      "test = @D/09/09_06.amc\nfps = 30\n[pca]\ndims = 2\n[output]\ndir = out\n"
+                      "[video]\nfps = 30\nwidth = 160\nstills = 1 36 40\n");
+    expect_refused(dir, "--dry-run config.ini", (const char *const[]){
+        "config.ini:13: error: [video] stills: frame 40 is past the video's last frame (36)",
+        NULL });
+    snprintf(path, sizeof path, "%s/out", dir);
+    assert_false(file_exists(path));
+    write_config(dir, "[data]\nskeleton = auto\ntrain = @D/../bvh/131_01.bvh\nfps = 30\n"
+                      "[pca]\ndims = 2\n[output]\ndir = out\n[video]\n"
+                      "panels = original\npanels = amc:@D/07/07_01.amc\n");
+    expect_refused(dir, "--dry-run config.ini", (const char *const[]){
+        "config.ini:11: error: [video] panels: panel 2", "07_01.amc' is an AMC motion, but the "
+        "shown motion '131_01' is a BVH motion", NULL });
+    assert_false(file_exists(path));
+    /* the same config without --dry-run stops at the same place, before the analysis */
+    expect_refused(dir, "config.ini", (const char *const[]){ "config.ini:11: error:", NULL });
+    assert_false(file_exists(path));
+}
+
 int main(void)
 {
     assert_non_null(abs_path("data/cmu/subjects", data, sizeof data));
@@ -414,6 +444,7 @@ int main(void)
         cmocka_unit_test(test_no_skeleton),
         cmocka_unit_test(test_auto_missing),
         cmocka_unit_test(test_other_layout),
+        cmocka_unit_test(test_dryrun_video),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
