@@ -121,7 +121,10 @@ typedef struct cfg_panel {
     int dim;    /* one of that method's dims; 0 for the original, and 0 for a
                    var_fraction pca method given without a dim (the pipeline
                    uses the dimension it chose) */
-    int line;   /* config line of the `panels =` key */
+    int line;   /* config line of the `panels =` key ([video]'s for default panels) */
+    int motion; /* original panels without a method section (cfg.render_only): the
+                   motion shown, an index into train then test (train[motion], or
+                   test[motion - ntrain]); -1: the [video] motion */
 } cfg_panel;
 
 typedef struct cfg {
@@ -147,7 +150,10 @@ typedef struct cfg {
     cfg_encoding encoding;
 
     /* method sections, in file order */
-    cfg_method *methods; int nmethods;   /* nmethods >= 1 */
+    cfg_method *methods; int nmethods;   /* nmethods >= 1, or 0 with render_only */
+    int render_only;              /* 1: no method section, a [video] section: the
+                                     motions are only rendered (no analysis; no
+                                     AMC, table or plot: write_* are 0) */
 
     /* [output] */
     char *out_dir;                /* resolved; default "out/<config stem>" (cwd-relative) */
@@ -178,7 +184,8 @@ typedef struct cfg {
         char *file;               /* relative to out_dir, ends in ".mp4", no ".." segment */
         int file_line;            /* line of [video] file, 0 if not given */
         char *motion;             /* stem of the motion shown (never NULL after parsing) */
-        int motion_test;          /* its index in test[], or -1 */
+        int motion_test;          /* its index in test[], or -1 (render_only: any
+                                     motion, in train[] or test[]) */
         int motion_train;         /* its index in train[], or -1: with leave_one_out
                                      (held out in turn), or without test motions
                                      (reconstructed in-sample) */

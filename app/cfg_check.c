@@ -98,12 +98,33 @@ static int check_files(cfg_pstate *p)
 
 /* ---- methods ----------------------------------------------------------- */
 
+/* No method, a [video] section: the motions are rendered as they are. There
+ * is nothing to hold out, study, write as AMC or tabulate. */
+static int render_only(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    if (c->study.enabled)
+        return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] compares methods: add [pca], "
+                        "[kpca] or [isomap] with dims = ...");
+    if (c->leave_one_out)
+        return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, "data", "leave_one_out"),
+                        "[data] leave_one_out holds motions out of a method's training set; "
+                        "without a method section the motions are only rendered: remove it "
+                        "or add a method");
+    c->render_only = 1;
+    c->write_amc = c->write_table = c->write_plot = 0;
+    return 0;
+}
+
 static int check_methods(cfg_pstate *p)
 {
     cfg *c = p->c;
-    if (c->nmethods < 1)
+    if (c->nmethods < 1 && (!p->video_line || !c->video.enabled))
         return cfg_perr(p, MR_ECONFIG, 0,
-                        "no method sections: add [pca], [kpca] or [isomap] with dims = ...");
+                        "no method sections: add [pca], [kpca] or [isomap] with dims = ... "
+                        "(or a [video] section to render the motions as they are)");
+    if (c->nmethods < 1)
+        return render_only(p);
     for (int i = 0; i < c->nmethods; i++) {
         cfg_method *m = &c->methods[i];
         if (m->type == CFG_PCA && m->var_fraction > 0 && m->ndims > 0)
@@ -209,14 +230,48 @@ static int method_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
     return 0;
 }
 
-/* One `panels` entry: "original", "amc:<file>.amc" or a method's. */
+/* The index of the motion named stem in train then test, or -1. */
+static int find_motion(const cfg *c, const char *stem)
+{
+    for (int i = 0; i < c->ntrain + c->ntest; i++)
+        if (!strcmp(i < c->ntrain ? c->train[i].stem : c->test[i - c->ntrain].stem, stem))
+            return i;
+    return -1;
+}
+
+/* Without a method: one original panel per motion, train then test (a test
+ * motion that is also a training motion once), the first CFG_MAX_PANELS. */
+static int motion_panels(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    int n = 0;
+    for (int i = 0; i < c->ntrain + c->ntest && n < CFG_MAX_PANELS; i++) {
+        if (i >= c->ntrain && find_motion(c, c->test[i - c->ntrain].stem) < c->ntrain)
+            continue;
+        c->video.panels[n++] = (cfg_panel){ .method = -1, .motion = i, .line = p->video_line };
+    }
+    c->video.npanels = n;
+    return 0;
+}
+
+/* One `panels` entry: "original", "amc:<file>.amc" or a method's; without a
+ * method section, a motion's name too. */
 static int resolve_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
 {
     pn->line = line;
+    pn->motion = -1;
     if (!strcmp(tok, "original")) {
         pn->method = -1;
         pn->dim = 0;
         return 0;
+    }
+    if (p->c->render_only && strncmp(tok, "amc:", 4)) { /* a motion by its name */
+        pn->method = -1;
+        if ((pn->motion = find_motion(p->c, tok)) >= 0)
+            return 0;
+        return cfg_perr(p, MR_ECONFIG, line, "[video] panels: '%s' names no motion (without a "
+                        "method section a panel is 'original', a motion's name such as '%s', "
+                        "or 'amc:<file>.amc')", tok, p->c->train[0].stem);
     }
     if (strncmp(tok, "amc:", 4))
         return method_panel(p, tok, line, pn);
@@ -243,15 +298,19 @@ static int resolve_panel(cfg_pstate *p, char *tok, int line, cfg_panel *pn)
 static int make_panels(cfg_pstate *p)
 {
     cfg *c = p->c;
-    int n = p->npanels ? p->npanels : 1 + c->nmethods;
+    int n = p->npanels ? p->npanels : c->render_only ? c->ntrain + c->ntest : 1 + c->nmethods;
     if (n > CFG_MAX_PANELS)
         n = CFG_MAX_PANELS;
     c->video.panels = calloc((size_t)n, sizeof *c->video.panels);
     if (!c->video.panels)
         return cfg_oom(p);
+    if (!p->npanels && c->render_only)
+        return motion_panels(p);
     if (!p->npanels) {
         c->video.panels[0].method = -1;
+        c->video.panels[0].motion = -1;
         for (int i = 1; i < n; i++) {
+            c->video.panels[i].motion = -1;
             c->video.panels[i].method = i - 1;
             c->video.panels[i].dim = largest_dim(&c->methods[i - 1]);
         }
@@ -266,12 +325,35 @@ static int make_panels(cfg_pstate *p)
     return 0;
 }
 
+/* Without a method the shown motion (`original`, the video's title, the
+ * path every panel follows) is any motion: by default the first panel's. */
+static int pick_any_motion(cfg_pstate *p)
+{
+    cfg *c = p->c;
+    int i = c->video.motion ? find_motion(c, c->video.motion)
+          : c->video.panels[0].motion >= 0 ? c->video.panels[0].motion : 0;
+    if (i < 0)
+        return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, "video", "motion"),
+                        "[video] motion: '%s' is not a training or test motion (give a file "
+                        "stem such as '%s')", c->video.motion, c->train[0].stem);
+    if (i < c->ntrain)
+        c->video.motion_train = i;
+    else
+        c->video.motion_test = i - c->ntrain;
+    if (c->video.motion)
+        return 0;
+    c->video.motion = strdup(i < c->ntrain ? c->train[i].stem : c->test[i - c->ntrain].stem);
+    return c->video.motion ? 0 : cfg_oom(p);
+}
+
 /* Which motion is shown: one the pipeline reconstructs. With leave_one_out
  * those are the training motions (each held out in turn); otherwise the
  * test motions, or without any, the training motions (in-sample). */
 static int pick_motion(cfg_pstate *p)
 {
     cfg *c = p->c;
+    if (c->render_only)
+        return pick_any_motion(p);
     int from_train = c->leave_one_out || c->ntest == 0;
     const cfg_file *f = from_train ? c->train : c->test;
     int n = from_train ? c->ntrain : c->ntest, *idx;

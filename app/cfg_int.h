@@ -44,6 +44,7 @@ typedef struct cfg_pstate {
 
     cfg_seen *seen; int nseen;
     cfg_raw_panel *panels; int npanels;
+    int video_line;        /* line of the first [video] header, 0 if none */
 } cfg_pstate;
 
 /* Reports an error at line (0: none) unless one was reported already;

@@ -137,6 +137,8 @@ static void section_begin(cfg_pstate *p, const char *name)
         c->study.enabled = 1;
         c->study.line = p->line;
     }
+    if (!strcmp(name, "video") && !p->video_line)
+        p->video_line = p->line;
     if (cfg_section_find(name))
         return;
     int t = method_type_of(name);

@@ -74,7 +74,11 @@ const cfg_section cfg_sections[] = {
     { "output", CFG_S_OUTPUT, -1, "files written", NULL,
       "Every file is written under a temporary name and renamed when complete, so a "
       "failed run leaves no half-written output." },
-    { "video", CFG_S_VIDEO, -1, "the comparison video", NULL, NULL },
+    { "video", CFG_S_VIDEO, -1, "the comparison video",
+      "Without any method section a `[video]` section makes the run a video of the motions "
+      "as they are: one panel per motion, each on its own skeleton, the video as long as the "
+      "longest motion (shorter ones hold their last frame), every figure on the `motion`'s "
+      "ground path; nothing else is written and no analysis runs.", NULL },
 };
 const int cfg_nsections = (int)(sizeof cfg_sections / sizeof cfg_sections[0]);
 
@@ -306,7 +310,8 @@ const cfg_key cfg_keys[] = {
               "`motion = 07_01`" },
     { .scope = CFG_S_VIDEO, .name = "panels", .type = CFG_V_CUSTOM, .flags = CFG_F_REPEAT,
       .parse = cfg_value_panels, .type_doc = "list, repeatable",
-      .def_doc = "`original`, then each method at its largest dim",
+      .def_doc = "`original`, then each method at its largest dim; without a method "
+                 "section one per motion (train, then test; the first 12)",
       .range_doc = "1 … 12 entries",
       .help = "one panel per entry, in reading order: `original`, `<method id>:<dim>` (the "
               "dim must be one of that method's dims), `<method id>` alone (its largest "
@@ -314,8 +319,9 @@ const cfg_key cfg_keys[] = {
               "motion read back from an AMC file, relative to the config, e.g. an earlier "
               "run's `amc/` output; it is read on the shown motion's skeleton, which must "
               "be an ASF, or on the one named after an `@`: `amc:<file>.amc@<file>.asf`; "
-              "it is read at the analysis frame rate and must have the shown motion's frame count; its label gives "
-              "its error against the original). Example: "
+              "it is read at the analysis frame rate and must have the shown motion's "
+              "frame count; its label gives its error against the original). Without a "
+              "method section a motion's name (file stem) is a panel too. Example: "
               "`panels = original pca:2 pca:5 pca:10 kpca:20 isomap:10`" },
     { .scope = CFG_S_VIDEO, .name = "rows", .type = CFG_V_INT, .lo = 0, .hi = CFG_MAX_PANELS,
       .off = C(video.rows), .def = "0",

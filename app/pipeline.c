@@ -233,8 +233,15 @@ static int load_all(run *R, mr_err *err)
     if (c->video.enabled) {
         const mr_motion *m = c->video.motion_test >= 0 ? &R->test[c->video.motion_test].m
                                                        : &R->train[c->video.motion_train].m;
-        if ((ret = show_init(&R->show, c, m, R->fps, err)) < 0 ||
-            (ret = show_prepare(&R->show, c, err)) < 0)
+        const mr_motion **all = calloc((size_t)(c->ntrain + c->ntest), sizeof *all);
+        for (int i = 0; all && i < c->ntrain + c->ntest; i++)
+            all[i] = i < c->ntrain ? &R->train[i].m : &R->test[i - c->ntrain].m;
+        ret = all ? show_init(&R->show, c, m, R->fps, err)
+                  : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        if (ret == 0)
+            ret = show_prepare(&R->show, c, all, err);
+        free(all);
+        if (ret < 0)
             return ret;
     }
     R->tr = calloc((size_t)c->ntrain + 1, sizeof *R->tr);
@@ -601,12 +608,33 @@ static int run_study(run *R, mr_err *err)
     return ret;
 }
 
-/* The run proper, into the staging folder: the study or the single run. */
+/* Without a method section: the motions rendered as they are, no analysis;
+ * committed when the video is written. */
+static int run_render(run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    print_plan(R);
+    double t1 = mr_now_s();
+    int ret = show_write_video(&R->show, c, R->out_dir, R->o->progress ? R->o->log : NULL,
+                               R->o->cancel, err);
+    if (ret == 0)
+        ret = interrupted(R, err);
+    if (ret == 0)
+        ret = commit(R, err);
+    if (ret == 0)
+        logf_(R, 0, "video %.2f s; outputs in %s/\n", mr_now_s() - t1, R->final_dir);
+    return ret;
+}
+
+/* The run proper, into the staging folder: the study, the single run or
+ * (without a method) the video alone. */
 static int run_staged(run *R, mr_err *err)
 {
     int ret = open_stage(R, err);
     if (ret == 0)
-        ret = R->c->study.enabled ? run_study(R, err) : run_single(R, err);
+        ret = R->c->study.enabled ? run_study(R, err)
+            : R->c->render_only   ? run_render(R, err)
+                                  : run_single(R, err);
     if (ret < 0) /* name the outputs as the user knows them */
         stage_err_final(&R->st, err);
     return ret;

@@ -113,10 +113,11 @@ static int load_amc_panel(show *S, const cfg *c, const cfg_panel *cp, int p, mr_
     if ((ret = amc_panel_skel(S, c, cp, p, &asf, err)) < 0 ||
         (ret = amc_load(cp->amc_path, asf, S->fps, &m, err)) < 0)
         return ret;
-    if (m.nframes != S->nframes) {
+    if (m.nframes != S->motion->nframes) {
         ret = mr_err_set(err, MR_ECONFIG, c->path, cp->line,
                          "panel %d: '%s' has %d frames, the shown motion '%s' has %d at %g fps",
-                         p + 1, cp->amc_path, m.nframes, c->video.motion, S->nframes, S->fps);
+                         p + 1, cp->amc_path, m.nframes, c->video.motion, S->motion->nframes,
+                         S->fps);
         motion_free(&m);
         return ret;
     }
@@ -130,6 +131,7 @@ static int load_amc_panel(show *S, const cfg *c, const cfg_panel *cp, int p, mr_
     metrics_positions(S->orig, pos, S->nframes, S->njoints, &sp->err, &mean);
     sp->ang = motion_angle_rms(S->motion, &m);
     sp->pos = pos;
+    sp->nframes = m.nframes;
     motion_free(&m);
     return 0;
 }
@@ -166,13 +168,85 @@ int show_same_topology(const mr_skel *a, const mr_skel *b)
     return 1;
 }
 
-int show_prepare(show *S, const cfg *c, mr_err *err)
+/* A motion panel (a config without methods): motion m's joint positions,
+ * drawn with the shown motion's bones, so its skeleton must have them. */
+static int load_motion_panel(show *S, const cfg *c, const cfg_panel *cp, int p,
+                             const mr_motion *m, mr_err *err)
 {
-    int ret = stills_frames(S, c, NULL, err);
-    for (int p = 0; ret == 0 && p < c->video.npanels; p++)
-        if (c->video.panels[p].method == CFG_PANEL_AMC)
-            ret = load_amc_panel(S, c, &c->video.panels[p], p, err);
-    return ret;
+    if (!show_same_topology(S->skel, m->skel))
+        return mr_err_set(err, MR_ESKEL, c->path, cp->line,
+                          "[video] panel %d: motion '%s' is on skeleton '%s', whose bones differ "
+                          "from those of '%s' (skeleton '%s'): the panels of one video share one "
+                          "bone hierarchy", p + 1, m->name, m->skel->name ? m->skel->name : "?",
+                          S->motion->name, S->skel->name ? S->skel->name : "?");
+    if (!(S->panel[p].pos = motion_fk(m, NULL)))
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    S->panel[p].nframes = m->nframes;
+    S->panel[p].motion = m;
+    return 0;
+}
+
+/* *pos (have frames of nj joints) made n frames long, the last frame held. */
+static int hold_last(double **pos, int have, int n, int nj)
+{
+    if (have >= n)
+        return 0;
+    size_t fsz = 3 * (size_t)nj;
+    double *q = realloc(*pos, sizeof(double) * fsz * (size_t)n);
+    if (!q)
+        return -1;
+    for (int f = have; f < n; f++)
+        memcpy(q + (size_t)f * fsz, q + (size_t)(have - 1) * fsz, sizeof(double) * fsz);
+    *pos = q;
+    return 0;
+}
+
+/* Without a method, panels of motions of different lengths: the video runs
+ * to the longest, a shorter motion holds its last frame; and every motion
+ * panel follows the shown motion's ground path (its root's x, z), as a
+ * reconstruction does, so that the one camera keeps every figure in view. */
+static int align_motion_panels(show *S, const cfg *c, mr_err *err)
+{
+    int n = S->nframes, nj = S->njoints;
+    for (int p = 0; p < S->npanels; p++)
+        if (S->panel[p].pos && S->panel[p].nframes > n)
+            n = S->panel[p].nframes;
+    if (hold_last(&S->orig, S->nframes, n, nj) < 0)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    for (int p = 0; p < S->npanels; p++) {
+        show_panel *sp = &S->panel[p];
+        if (!sp->pos || hold_last(&sp->pos, sp->nframes, n, nj) < 0) {
+            if (sp->pos)
+                return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+            continue;
+        }
+        for (int f = 0; c->video.panels[p].motion >= 0 && f < n; f++) {
+            double *q = sp->pos + (size_t)f * 3 * nj;
+            const double *o = S->orig + (size_t)f * 3 * nj;
+            double dx = o[0] - q[0], dz = o[2] - q[2];
+            for (int j = 0; j < nj; j++) {
+                q[3 * j] += dx;
+                q[3 * j + 2] += dz;
+            }
+        }
+    }
+    S->nframes = n;
+    return 0;
+}
+
+int show_prepare(show *S, const cfg *c, const mr_motion *const *motions, mr_err *err)
+{
+    int ret = 0;
+    for (int p = 0; ret == 0 && p < c->video.npanels; p++) {
+        const cfg_panel *cp = &c->video.panels[p];
+        if (cp->method == CFG_PANEL_AMC)
+            ret = load_amc_panel(S, c, cp, p, err);
+        else if (cp->method < 0 && cp->motion >= 0)
+            ret = load_motion_panel(S, c, cp, p, motions[cp->motion], err);
+    }
+    if (ret == 0 && c->render_only)
+        ret = align_motion_panels(S, c, err);
+    return ret ? ret : stills_frames(S, c, NULL, err);
 }
 
 /* The video's panels in config order, with their labels. */
@@ -189,8 +263,14 @@ static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[1
                      S->panel[p].err, S->panel[p].ang);
             free(stem);
         } else if (cp->method < 0) {
-            snprintf(labels[p], sizeof labels[p], "original");
-            vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_ORIGINAL, .joints = S->orig };
+            const mr_motion *m = cp->motion >= 0 ? S->panel[p].motion : S->motion;
+            if (c->render_only)
+                snprintf(labels[p], sizeof labels[p], "%s   skeleton %s", m->name,
+                         m->skel->name ? m->skel->name : "?");
+            else
+                snprintf(labels[p], sizeof labels[p], "original");
+            vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_ORIGINAL,
+                                   .joints = cp->motion >= 0 ? S->panel[p].pos : S->orig };
             continue;
         } else {
             const cfg_method *cm = &c->methods[cp->method];
@@ -215,6 +295,14 @@ static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[1
 static void video_title(const show *S, const cfg *c, char *title, size_t cap)
 {
     int in_train = 0;
+    if (c->render_only) { /* "07_01", or "3 motions on the path of 07_01" */
+        if (c->video.npanels > 1)
+            snprintf(title, cap, "%d motions on the path of %s", c->video.npanels,
+                     c->video.motion);
+        else
+            snprintf(title, cap, "%s", c->video.motion);
+        return;
+    }
     for (int i = 0; i < c->ntrain; i++)
         in_train |= strcmp(c->train[i].path, S->motion->name) == 0 ||
                     strcmp(c->train[i].stem, c->video.motion) == 0;

@@ -4,7 +4,7 @@
  *
  *     show s = {0};
  *     if (show_init(&s, &cfg, motion, fps, &err) < 0 ||
- *         show_prepare(&s, &cfg, &err) < 0) ...   // before the analysis
+ *         show_prepare(&s, &cfg, motions, &err) < 0) ...   // before the analysis
  *     ... for each reconstruction: show_take(&s, &cfg, name, method, rank, &recon);
  *     show_write_video(&s, &cfg, dir, progress_log, cancel, &err);
  *     show_free(&s);
@@ -33,6 +33,9 @@ typedef struct show_panel {
     int dim;      /* the dimension shown */
     int shared;   /* 1: pos is an earlier panel's (the same reconstruction twice) */
     struct mr_skel *own_asf; /* `amc:<file>.amc@<file>.asf`: that ASF (owned), else NULL */
+    int nframes;  /* frames in pos as read (an `amc:` or motion panel), before the video's
+                     length is reached by holding the last one */
+    const mr_motion *motion; /* a motion panel's motion (no method section), else NULL */
 } show_panel;
 
 typedef struct show {
@@ -50,12 +53,16 @@ typedef struct show {
 int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err);
 
 /* What the video needs besides the reconstructions, checked and read before
- * the analysis (in a dry run too): the stills within the video's frames, and
- * the `amc:` panels, read on the shown motion's skeleton (or the panel's
- * own `@<file>.asf`) and measured. MR_ERANGE, MR_ECONFIG (a panel whose
+ * the analysis (in a dry run too): the stills within the video's frames, the
+ * `amc:` panels, read on the shown motion's skeleton (or the panel's own
+ * `@<file>.asf`) and measured, and without a method section (c->render_only)
+ * the motion panels: motions holds every motion, train then test (as
+ * cfg_panel.motion counts them; NULL is fine with methods). Without a
+ * method the video runs to the longest panel (shorter ones hold their last
+ * frame) and every motion panel follows the shown motion's ground path. MR_ERANGE, MR_ECONFIG (a panel whose
  * motion has another frame count), MR_ESKEL (a panel ASF with other bones)
  * or the ASF and AMC readers' errors. */
-int show_prepare(show *s, const cfg *c, mr_err *err);
+int show_prepare(show *s, const cfg *c, const mr_motion *const *motions, mr_err *err);
 
 /* 1 when skeletons a and b can be drawn as one figure topology: the same
  * DOF layout (mmat_layout_diff) and the same parent of every bone. */

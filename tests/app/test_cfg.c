@@ -209,7 +209,7 @@ static void test_every_example_loads(void **state)
         mr_err err = {0};
         if (cfg_load(g.gl_pathv[i], &c, &err))
             fail_msg("%s", err.msg);
-        assert_true(c.ntrain >= 1 && c.nmethods >= 1);
+        assert_true(c.ntrain >= 1 && (c.nmethods >= 1 || c.render_only));
         cfg_free(&c);
     }
     globfree(&g);

@@ -27,49 +27,12 @@
 #include "model/asf.h"
 #include "model/motion.h"
 #include "model/skel.h"
+#include "tests/app/data_cases.h"
 #include "tests/common/testutil.h"
 
-static char data[600];  /* absolute path of data/cmu/subjects */
-static char bin[600];
-
-/* A fresh folder for case name into dir (700 bytes). */
 static void case_dir(const char *name, char *dir)
 {
-    char rel[200];
-    snprintf(rel, sizeof rel, "subjects/%s", name);
-    assert_non_null(scratch_dir(rel, dir, 700));
-}
-
-/* Runs the binary with args in dir; the exit status, and stdout + stderr in
- * *out (caller frees). */
-static int run_in(const char *dir, const char *args, char **out)
-{
-    char log[800];
-    snprintf(log, sizeof log, "%s/run.log", dir);
-    int code = spawn_wait(&(spawn_desc){ .prog = bin, .argline = args, .cwd = dir, .out = log,
-                                         .err = log }, 300);
-    *out = slurp(log, NULL);
-    assert_non_null(*out);
-    return code;
-}
-
-/* Writes dir/config.ini from fmt, every "@D" in it replaced by data. */
-static void write_config(const char *dir, const char *text)
-{
-    char path[800], buf[8192];
-    size_t o = 0;
-    for (const char *p = text; *p; p++) {
-        if (p[0] == '@' && p[1] == 'D') {
-            o += (size_t)snprintf(buf + o, sizeof buf - o, "%s", data);
-            p++;
-        } else {
-            buf[o++] = *p;
-        }
-        assert_true(o < sizeof buf - 1);
-    }
-    buf[o] = 0;
-    snprintf(path, sizeof path, "%s/config.ini", dir);
-    write_file(path, buf);
+    case_dir_in("subjects", name, dir);
 }
 
 /* ---- the test's own Acclaim FK (model/skel.h's header states it) --------- */
@@ -305,15 +268,6 @@ static void test_cross_subject(void **state)
 
 /* ---- the skeleton rules and their messages -------------------------------- */
 
-/* The text of data/cmu/subjects/<rel> (caller frees). */
-static char *read_data(const char *rel)
-{
-    char src[800];
-    snprintf(src, sizeof src, "%s/%s", data, rel);
-    char *text = slurp(src, NULL);
-    assert_non_null(text);
-    return text;
-}
 
 /* Runs dir/config.ini with args; expects exit 2 and every want string in
  * the output. */
@@ -437,8 +391,7 @@ static void test_dryrun_video(void **state)
 
 int main(void)
 {
-    assert_non_null(abs_path("data/cmu/subjects", data, sizeof data));
-    assert_non_null(env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin));
+    data_cases_init();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cross_subject),
         cmocka_unit_test(test_no_skeleton),
