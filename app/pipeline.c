@@ -24,18 +24,12 @@
 #include "core/path.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/load.h"
 #include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
 #include "app/stage.h"
 #include "app/study.h"
-
-/* One loaded motion file, resampled to the analysis rate. */
-typedef struct loaded {
-    const cfg_file *file;
-    mr_skel *own_skel;  /* BVH files carry their own skeleton; NULL for AMC */
-    mr_motion m;
-} loaded;
 
 typedef struct run {
     const cfg *c;
@@ -44,10 +38,8 @@ typedef struct run {
     const char *out_dir;    /* where outputs are written: final_dir, then from
                                stage_open on the staging folder inside it */
     stage st;               /* moved into final_dir when the whole run succeeded */
-    mr_skel **asf;          /* the distinct ASF skeletons of the AMC motions, each */
-    char **asf_path;        /* loaded once (by resolved path), in first-use order */
-    int nasf;
-    loaded *train; int ntrain;
+    load_set ls;            /* the motions and their skeletons (app/load.h) */
+    loaded *train; int ntrain;  /* ls's, for short */
     loaded *test; int ntest;
     const mr_motion **tr;   /* ntrain + 1 slots: the training motions, or a fold's */
     const mr_motion **te;   /* the test motions */
@@ -90,144 +82,18 @@ static int commit(run *R, mr_err *err)
 
 /* ---- loading ------------------------------------------------------------ */
 
-/* The ASF at path, loaded on first use: every motion on one ASF file
- * points at the same skeleton. */
-static int asf_get(run *R, const char *path, const mr_skel **out, mr_err *err)
-{
-    for (int i = 0; i < R->nasf; i++)
-        if (!strcmp(R->asf_path[i], path)) {
-            *out = R->asf[i];
-            return 0;
-        }
-    mr_skel **a = realloc(R->asf, sizeof *a * (size_t)(R->nasf + 1));
-    char **p = a ? realloc(R->asf_path, sizeof *p * (size_t)(R->nasf + 1)) : NULL;
-    if (a)
-        R->asf = a;
-    if (p)
-        R->asf_path = p;
-    if (!a || !p || !(R->asf_path[R->nasf] = strdup(path)))
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    int ret = asf_load(path, &R->asf[R->nasf], err);
-    if (ret < 0) {
-        free(R->asf_path[R->nasf]);
-        return ret;
-    }
-    *out = R->asf[R->nasf++];
-    return 0;
-}
-
-static int load_one(run *R, const cfg_file *f, loaded *L, mr_err *err)
-{
-    int ret;
-    mr_motion raw = {0};
-    const mr_skel *asf = NULL;
-    L->file = f;
-    if (f->is_bvh)
-        ret = bvh_load(f->path, &L->own_skel, &raw, err);
-    else if ((ret = asf_get(R, f->skeleton, &asf, err)) == 0)
-        ret = amc_load(f->path, asf, 120, &raw, err);
-    if (ret < 0)
-        return ret;
-    if (R->c->fps > 0 && fabs(raw.fps - R->c->fps) > 1e-9 * R->c->fps) {
-        ret = motion_resample(&raw, R->c->fps, &L->m, err);
-        motion_free(&raw);
-        if (ret < 0) /* the library cannot know the file: name it here */
-            return fold_err_at(err, ret, f->path, 0, "cannot resample to the frame rate: ");
-    } else {
-        L->m = raw;
-    }
-    return 0;
-}
-
-static int load_set(run *R, const cfg_file *files, int n, loaded **out, mr_err *err)
-{
-    *out = calloc((size_t)(n ? n : 1), sizeof **out);
-    if (!*out)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < n; i++) {
-        int ret = load_one(R, &files[i], &(*out)[i], err);
-        if (ret < 0)
-            return ret;
-    }
-    return 0;
-}
-
-/* Motion m (of file f, in set `key`) may share the first training motion
- * m0's matrix: ASF skeletons of the same DOF layout always may (each
- * subject has their own ASF); BVH skeletons, each file's own, only with
- * [data] allow_mixed_skeletons. Checked here, so that the error names the
- * config line of the motion that differs. */
-static int check_skeleton(const run *R, const mr_motion *m, const cfg_file *f, const char *key,
-                          mr_err *err)
-{
-    const cfg *c = R->c;
-    const mr_motion *m0 = &R->train[0].m;
-    const char *n0 = m0->skel->name ? m0->skel->name : "?";
-    const char *n1 = m->skel->name ? m->skel->name : "?";
-    if (m->skel == m0->skel)
-        return 0;
-    if ((m->skel->bvh || m0->skel->bvh) && !c->allow_mixed_skeletons)
-        return mr_err_set(err, MR_ESKEL, c->path, f->line,
-                          "[data] %s: motion '%s' uses skeleton '%s', but '%s' uses '%s' "
-                          "(a motion for another skeleton; set [data] "
-                          "allow_mixed_skeletons = true to mix skeletons with the same "
-                          "DOF layout)", key, f->stem, n1, R->train[0].file->stem, n0);
-    int diff = mmat_layout_diff(m0->skel, m->skel);
-    if (diff)
-        return mr_err_set(err, MR_ESKEL, c->path, f->line,
-                          "[data] %s: motion '%s' (skeleton '%s') and '%s' (skeleton '%s') "
-                          "have different DOF layouts (from bone '%s' on): they cannot share "
-                          "one motion matrix", key, f->stem, n1, R->train[0].file->stem, n0,
-                          diff <= m->skel->nbones ? m->skel->bones[diff - 1].name : "(end)");
-    return 0;
-}
-
-/* Every motion must share the first training motion's matrix (its
- * skeleton's DOF layout) and frame rate. */
-static int check_motions(const run *R, mr_err *err)
-{
-    const cfg *c = R->c;
-    const mr_motion *m0 = &R->train[0].m;
-    for (int s = 0; s < 2; s++) {
-        const loaded *set = s ? R->test : R->train;
-        int n = s ? R->ntest : R->ntrain;
-        for (int i = 0; i < n; i++) {
-            const mr_motion *m = &set[i].m;
-            const cfg_file *f = set[i].file;
-            const char *key = s ? "test" : "train";
-            int ret = check_skeleton(R, m, f, key, err);
-            if (ret < 0)
-                return ret;
-            if (fabs(m->fps - m0->fps) > 1e-9 * m0->fps)
-                return mr_err_set(err, MR_ECONFIG, c->path, f->line,
-                                  "[data] %s: motion '%s' is at %g fps, but '%s' is at %g fps; set "
-                                  "[data] fps to resample them to one rate", key, f->stem, m->fps,
-                                  R->train[0].file->stem, m0->fps);
-        }
-    }
-    return 0;
-}
-
-static void free_set(loaded *s, int n)
-{
-    for (int i = 0; s && i < n; i++) {
-        motion_free(&s[i].m);
-        skel_destroy(s[i].own_skel);
-    }
-    free(s);
-}
-
-/* The skeleton and every motion, checked; the video's motion; the motion
+/* Every motion and its skeleton, checked; the video's motion; the motion
  * lists (tr holds every training motion). */
 static int load_all(run *R, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
-    R->ntrain = c->ntrain;
-    R->ntest = c->ntest;
-    if ((ret = load_set(R, c->train, c->ntrain, &R->train, err)) < 0 ||
-        (ret = load_set(R, c->test, c->ntest, &R->test, err)) < 0 ||
-        (ret = check_motions(R, err)) < 0)
+    ret = load_motions(c, &R->ls, err);
+    R->train = R->ls.train;
+    R->ntrain = R->ls.ntrain;
+    R->test = R->ls.test;
+    R->ntest = R->ls.ntest;
+    if (ret < 0)
         return ret;
     R->fps = R->train[0].m.fps;
     if (c->video.enabled) {
@@ -262,14 +128,7 @@ static void run_free(run *R)
     free(R->te);
     show_free(&R->show);
     results_free(&R->res);
-    free_set(R->train, R->ntrain);
-    free_set(R->test, R->ntest);
-    for (int i = 0; i < R->nasf; i++) {
-        skel_destroy(R->asf[i]);
-        free(R->asf_path[i]);
-    }
-    free(R->asf);
-    free(R->asf_path);
+    load_free(&R->ls);
 }
 
 /* ---- plan --------------------------------------------------------------- */
