@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "app/cfg.h"
 #include "tests/app/data_cases.h"
 #include "tests/common/testutil.h"
 #include "tests/render/helpers.h"
@@ -168,6 +169,42 @@ static void test_rules(void **state)
     }
 }
 
+/* The default panels: one per motion, train then test, a test motion that
+ * is also a training motion once, the first 12 of more. */
+static void test_default_panels(void **state)
+{
+    (void)state;
+    char text[2048];
+    size_t o = (size_t)snprintf(text, sizeof text, "[data]\nskeleton = s.asf\n");
+    for (int i = 1; i <= 13; i++)
+        o += (size_t)snprintf(text + o, sizeof text - o, "train = m_%02d.amc\n", i);
+    snprintf(text + o, sizeof text - o, "test = m_02.amc t_01.amc\n[video]\n");
+    cfg c;
+    mr_err err = {0};
+    if (cfg_parse(text, strlen(text), "x.ini", NULL, &c, &err))
+        fail_msg("%s", err.msg);
+    assert_true(c.render_only);
+    assert_int_equal(c.nmethods, 0);
+    assert_int_equal(c.write_amc + c.write_table + c.write_plot, 0);
+    assert_int_equal(c.video.npanels, 12);
+    for (int p = 0; p < 12; p++) {
+        assert_int_equal(c.video.panels[p].method, -1);
+        assert_int_equal(c.video.panels[p].motion, p);
+    }
+    assert_string_equal(c.video.motion, "m_01");
+    cfg_free(&c);
+    /* two training motions and the same two as test motions, one new */
+    const char *t2 = "[data]\nskeleton = s.asf\ntrain = a_1.amc b_1.amc\n"
+                     "test = b_1.amc c_1.amc\n[video]\nmotion = c_1\n";
+    if (cfg_parse(t2, strlen(t2), "x.ini", NULL, &c, &err))
+        fail_msg("%s", err.msg);
+    assert_int_equal(c.video.npanels, 3);
+    assert_int_equal(c.video.panels[2].motion, 3); /* test[1], c_1 */
+    assert_int_equal(c.video.motion_test, 1);
+    assert_int_equal(c.video.motion_train, -1);
+    cfg_free(&c);
+}
+
 int main(void)
 {
     data_cases_init();
@@ -175,6 +212,7 @@ int main(void)
         cmocka_unit_test(test_twins),
         cmocka_unit_test(test_given_panels),
         cmocka_unit_test(test_rules),
+        cmocka_unit_test(test_default_panels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -331,13 +331,11 @@ static void test_auto_missing(void **state)
         "config.ini:2: error: [data] train:", "a BVH file carries its own skeleton", NULL });
 }
 
-/* Subjects' ASFs mix when their DOF layouts match; an ASF with another
- * layout (one bone more) is refused at the motion's line. */
-static void test_other_layout(void **state)
+/* dir/name: subject 10's ASF with one bone more (a "hat" on the head, no
+ * DOFs): the AMC files still read on it, but its DOF layout differs. */
+static void hat_asf(const char *dir, const char *name)
 {
-    (void)state;
-    char dir[700], path[800];
-    case_dir("layout", dir);
+    char path[800];
     char *asf = read_data("10/10.asf");
     char *bd = strstr(asf, ":bonedata\n"), *hier = strstr(asf, ":hierarchy\n  begin\n");
     assert_true(bd && hier);
@@ -348,10 +346,20 @@ static void test_other_layout(void **state)
     snprintf(text, strlen(asf) + 400, "%.*s  begin\n     id 99\n     name hat\n"
              "     direction 0 1 0\n     length 1\n     axis 0 0 0 XYZ\n  end\n%.*s"
              "    head hat\n%s", (int)nb, asf, (int)(nh - nb), asf + nb, asf + nh);
-    snprintf(path, sizeof path, "%s/10hat.asf", dir);
+    snprintf(path, sizeof path, "%s/%s", dir, name);
     write_file(path, text);
     free(text);
     free(asf);
+}
+
+/* Subjects' ASFs mix when their DOF layouts match; an ASF with another
+ * layout (one bone more) is refused at the motion's line. */
+static void test_other_layout(void **state)
+{
+    (void)state;
+    char dir[700];
+    case_dir("layout", dir);
+    hat_asf(dir, "10hat.asf");
     write_config(dir, "[data]\nskeleton = auto\ntrain = @D/07/07_01.amc @D/08/08_01.amc\n"
                       "test = @D/10/10_04.amc@10hat.asf\n[pca]\ndims = 2\n");
     expect_refused(dir, "--dry-run config.ini", (const char *const[]){
@@ -389,6 +397,34 @@ static void test_dryrun_video(void **state)
     assert_false(file_exists(path));
 }
 
+/* `amc:<file>.amc@<file>.asf`: an AMC panel on its own ASF, which must have
+ * the shown motion's bones (the same DOFs and parents). */
+static void test_amc_panel_asf(void **state)
+{
+    (void)state;
+    char dir[700], path[800], *out;
+    case_dir("amc_panel", dir);
+    write_config(dir, "[data]\nskeleton = auto\ntrain = @D/07/07_01.amc @D/08/08_01.amc\n"
+                      "test = @D/10/10_04.amc\n[pca]\ndims = 2\n[output]\ndir = out\n"
+                      "amc = false\nplot = false\n[video]\nwidth = 160\nheight = 120\n"
+                      "preset = ultrafast\npanels = original pca:2\n"
+                      "panels = amc:@D/10/10_04.amc@@D/08/08.asf\n");
+    int code = run_in(dir, "config.ini", &out);
+    if (code != 0)
+        fail_msg("exit %d:\n%s", code, out);
+    free(out);
+    snprintf(path, sizeof path, "%s/out/comparison.mp4", dir);
+    assert_true(file_exists(path));
+    /* an ASF with one bone more */
+    hat_asf(dir, "other.asf");
+    write_config(dir, "[data]\nskeleton = auto\ntrain = @D/07/07_01.amc\n"
+                      "test = @D/10/10_04.amc\nfps = 30\n[pca]\ndims = 2\n[video]\n"
+                      "panels = original amc:@D/10/10_04.amc@other.asf\n");
+    expect_refused(dir, "--dry-run config.ini", (const char *const[]){
+        "config.ini:9: error: panel 2: skeleton 'other.asf' does not have the bones of the "
+        "shown motion's skeleton '10'", NULL });
+}
+
 int main(void)
 {
     data_cases_init();
@@ -398,6 +434,7 @@ int main(void)
         cmocka_unit_test(test_auto_missing),
         cmocka_unit_test(test_other_layout),
         cmocka_unit_test(test_dryrun_video),
+        cmocka_unit_test(test_amc_panel_asf),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
