@@ -52,11 +52,14 @@ int manifest_inputs(const cfg *c, manifest_input **out, int *n)
     if (ret == 0)
         ret = add_input(&l, "skeleton", c->skeleton);
     for (int i = 0; ret == 0 && i < c->ntrain; i++)
-        ret = add_input(&l, "train", c->train[i].path);
+        if ((ret = add_input(&l, "train", c->train[i].path)) == 0)
+            ret = add_input(&l, "skeleton", c->train[i].skeleton);
     for (int i = 0; ret == 0 && i < c->ntest; i++)
-        ret = add_input(&l, "test", c->test[i].path);
+        if ((ret = add_input(&l, "test", c->test[i].path)) == 0)
+            ret = add_input(&l, "skeleton", c->test[i].skeleton);
     for (int i = 0; ret == 0 && c->video.enabled && i < c->video.npanels; i++)
-        ret = add_input(&l, "panel", c->video.panels[i].amc_path);
+        if ((ret = add_input(&l, "panel", c->video.panels[i].amc_path)) == 0)
+            ret = add_input(&l, "skeleton", c->video.panels[i].asf_path);
     strmap_free(&l.seen);
     if (ret < 0) {
         free(l.v);

@@ -24,19 +24,13 @@
 #include "core/path.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/load.h"
 #include "app/manifest.h"
 #include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
 #include "app/stage.h"
 #include "app/study.h"
-
-/* One loaded motion file, resampled to the analysis rate. */
-typedef struct loaded {
-    const cfg_file *file;
-    mr_skel *own_skel;  /* BVH files carry their own skeleton; NULL for AMC */
-    mr_motion m;
-} loaded;
 
 typedef struct run {
     const cfg *c;
@@ -45,8 +39,8 @@ typedef struct run {
     const char *out_dir;    /* where outputs are written: final_dir, then from
                                stage_open on the staging folder inside it */
     stage st;               /* moved into final_dir when the whole run succeeded */
-    mr_skel *skel;          /* the ASF skeleton, NULL when every motion is BVH */
-    loaded *train; int ntrain;
+    load_set ls;            /* the motions and their skeletons (app/load.h) */
+    loaded *train; int ntrain;  /* ls's, for short */
     loaded *test; int ntest;
     const mr_motion **tr;   /* ntrain + 1 slots: the training motions, or a fold's */
     const mr_motion **te;   /* the test motions */
@@ -107,101 +101,32 @@ static int commit(run *R, mr_err *err)
 
 /* ---- loading ------------------------------------------------------------ */
 
-static int load_one(run *R, const cfg_file *f, loaded *L, mr_err *err)
-{
-    int ret;
-    mr_motion raw = {0};
-    L->file = f;
-    if (f->is_bvh)
-        ret = bvh_load(f->path, &L->own_skel, &raw, err);
-    else
-        ret = amc_load(f->path, R->skel, 120, &raw, err);
-    if (ret < 0)
-        return ret;
-    if (R->c->fps > 0 && fabs(raw.fps - R->c->fps) > 1e-9 * R->c->fps) {
-        ret = motion_resample(&raw, R->c->fps, &L->m, err);
-        motion_free(&raw);
-        if (ret < 0) /* the library cannot know the file: name it here */
-            return fold_err_at(err, ret, f->path, 0, "cannot resample to the frame rate: ");
-    } else {
-        L->m = raw;
-    }
-    return 0;
-}
-
-static int load_set(run *R, const cfg_file *files, int n, loaded **out, mr_err *err)
-{
-    *out = calloc((size_t)(n ? n : 1), sizeof **out);
-    if (!*out)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < n; i++) {
-        int ret = load_one(R, &files[i], &(*out)[i], err);
-        if (ret < 0)
-            return ret;
-    }
-    return 0;
-}
-
-/* Every motion must share the first training motion's skeleton (unless
- * mixing is allowed) and frame rate: checked here, so that the error names
- * the config line of the motion that differs. */
-static int check_motions(const run *R, mr_err *err)
-{
-    const cfg *c = R->c;
-    const mr_motion *m0 = &R->train[0].m;
-    for (int s = 0; s < 2; s++) {
-        const loaded *set = s ? R->test : R->train;
-        int n = s ? R->ntest : R->ntrain;
-        for (int i = 0; i < n; i++) {
-            const mr_motion *m = &set[i].m;
-            const cfg_file *f = set[i].file;
-            const char *key = s ? "test" : "train";
-            if (m->skel != m0->skel && !c->allow_mixed_skeletons)
-                return mr_err_set(err, MR_ESKEL, c->path, f->line,
-                                  "[data] %s: motion '%s' uses skeleton '%s', but '%s' uses '%s' "
-                                  "(a motion for another skeleton; set [data] "
-                                  "allow_mixed_skeletons = true to mix skeletons with the same "
-                                  "DOF layout)", key, f->stem, m->skel->name ? m->skel->name : "?",
-                                  R->train[0].file->stem, m0->skel->name ? m0->skel->name : "?");
-            if (fabs(m->fps - m0->fps) > 1e-9 * m0->fps)
-                return mr_err_set(err, MR_ECONFIG, c->path, f->line,
-                                  "[data] %s: motion '%s' is at %g fps, but '%s' is at %g fps; set "
-                                  "[data] fps to resample them to one rate", key, f->stem, m->fps,
-                                  R->train[0].file->stem, m0->fps);
-        }
-    }
-    return 0;
-}
-
-static void free_set(loaded *s, int n)
-{
-    for (int i = 0; s && i < n; i++) {
-        motion_free(&s[i].m);
-        skel_destroy(s[i].own_skel);
-    }
-    free(s);
-}
-
-/* The skeleton and every motion, checked; the video's motion; the motion
+/* Every motion and its skeleton, checked; the video's motion; the motion
  * lists (tr holds every training motion). */
 static int load_all(run *R, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
-    if (c->skeleton && (ret = asf_load(c->skeleton, &R->skel, err)) < 0)
-        return ret;
-    R->ntrain = c->ntrain;
-    R->ntest = c->ntest;
-    if ((ret = load_set(R, c->train, c->ntrain, &R->train, err)) < 0 ||
-        (ret = load_set(R, c->test, c->ntest, &R->test, err)) < 0 ||
-        (ret = check_motions(R, err)) < 0)
+    ret = load_motions(c, &R->ls, err);
+    R->train = R->ls.train;
+    R->ntrain = R->ls.ntrain;
+    R->test = R->ls.test;
+    R->ntest = R->ls.ntest;
+    if (ret < 0)
         return ret;
     R->fps = R->train[0].m.fps;
     if (c->video.enabled) {
         const mr_motion *m = c->video.motion_test >= 0 ? &R->test[c->video.motion_test].m
                                                        : &R->train[c->video.motion_train].m;
-        if ((ret = show_init(&R->show, c, m, R->fps, err)) < 0 ||
-            (ret = show_prepare(&R->show, c, R->skel, err)) < 0)
+        const mr_motion **all = calloc((size_t)(c->ntrain + c->ntest), sizeof *all);
+        for (int i = 0; all && i < c->ntrain + c->ntest; i++)
+            all[i] = i < c->ntrain ? &R->train[i].m : &R->test[i - c->ntrain].m;
+        ret = all ? show_init(&R->show, c, m, R->fps, err)
+                  : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        if (ret == 0)
+            ret = show_prepare(&R->show, c, all, err);
+        free(all);
+        if (ret < 0)
             return ret;
     }
     R->tr = calloc((size_t)c->ntrain + 1, sizeof *R->tr);
@@ -222,9 +147,7 @@ static void run_free(run *R)
     free(R->te);
     show_free(&R->show);
     results_free(&R->res);
-    free_set(R->train, R->ntrain);
-    free_set(R->test, R->ntest);
-    skel_destroy(R->skel);
+    load_free(&R->ls);
 }
 
 /* ---- plan --------------------------------------------------------------- */
@@ -563,12 +486,33 @@ static int run_study(run *R, mr_err *err)
     return ret;
 }
 
-/* The run proper, into the staging folder: the study or the single run. */
+/* Without a method section: the motions rendered as they are, no analysis;
+ * committed when the video is written. */
+static int run_render(run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    print_plan(R);
+    double t1 = mr_now_s();
+    int ret = show_write_video(&R->show, c, R->out_dir, R->o->progress ? R->o->log : NULL,
+                               R->o->cancel, err);
+    if (ret == 0)
+        ret = interrupted(R, err);
+    if (ret == 0)
+        ret = commit(R, err);
+    if (ret == 0)
+        logf_(R, 0, "video %.2f s; outputs in %s/\n", mr_now_s() - t1, R->final_dir);
+    return ret;
+}
+
+/* The run proper, into the staging folder: the study, the single run or
+ * (without a method) the video alone. */
 static int run_staged(run *R, mr_err *err)
 {
     int ret = open_stage(R, err);
     if (ret == 0)
-        ret = R->c->study.enabled ? run_study(R, err) : run_single(R, err);
+        ret = R->c->study.enabled ? run_study(R, err)
+            : R->c->render_only   ? run_render(R, err)
+                                  : run_single(R, err);
     if (ret < 0) /* name the outputs as the user knows them */
         stage_err_final(&R->st, err);
     return ret;
