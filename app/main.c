@@ -70,9 +70,21 @@ static void clear_dir(int fd, int depth)
  * (default action, raised again: pending until this handler returns). */
 static void second_signal(int sig)
 {
-    /* Again while the run's threads, still going, add a file to it. */
-    for (int i = 0; staging[0] && i < 4 && rmdir(staging) != 0; i++) {
-        int fd = open(staging, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
+    /* The folder is first renamed: the run's threads, still going, make
+     * their files by path, so from here on they cannot add one to it (a
+     * file already open has no name once removed). Then it is cleared,
+     * again should a file have been added all the same. */
+    static char gone[sizeof staging + 8];
+    const char *dir = staging;
+    size_t n = strlen(staging);
+    if (n && n + sizeof ".gone" <= sizeof gone) {
+        memcpy(gone, staging, n);
+        memcpy(gone + n, ".gone", sizeof ".gone");
+        if (rename(staging, gone) == 0)
+            dir = gone;
+    }
+    for (int i = 0; dir[0] && i < 4 && rmdir(dir) != 0; i++) {
+        int fd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW);
         if (fd < 0) break;
         clear_dir(fd, 0);
         close(fd);

@@ -437,26 +437,13 @@ static int make_subdir(const char *dir, const char *rel, size_t n, mr_err *err)
     return ret;
 }
 
-/* Copies the staging folder's path to o->staging_path for main's signal
- * handler: the rest first, the first byte last, so the handler never reads
- * a half-copied path. */
-static void publish_staging(const pipeline_opts *o, const char *dir)
-{
-    size_t n = strlen(dir);
-    if (!o->staging_path || n == 0 || n >= o->staging_cap)
-        return;
-    memcpy(o->staging_path + 1, dir + 1, n);
-    o->staging_path[0] = dir[0];
-}
-
 /* Every output goes into a staging folder, moved into place only when the
  * whole run has succeeded: a failure leaves nothing behind. */
 static int open_stage(run *R, mr_err *err)
 {
     const cfg *c = R->c;
-    int ret = stage_open(R->final_dir, &R->st, err);
-    if (ret == 0)
-        publish_staging(R->o, R->st.dir);
+    /* main's signal handler learns the staging folder's path before it exists */
+    int ret = stage_open(R->final_dir, &R->st, R->o->staging_path, R->o->staging_cap, err);
     if (ret == MR_EIO) /* a bad output folder is a usage or config error */
         return R->o->out_dir ? fold_err_at(err, MR_EUSAGE, "mocaprender", 0, "-o: ")
                              : fold_err_at(err, MR_ECONFIG, c->path, c->out_dir_line,

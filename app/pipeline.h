@@ -30,9 +30,10 @@ typedef struct pipeline_opts {
     const volatile sig_atomic_t *cancel; /* non-NULL: once non-zero (a signal handler), the run
                                             stops with MR_EINTR between steps and mid-video,
                                             leaving no partial output */
-    char *staging_path;  /* non-NULL: once the staging folder exists, its path is copied here
-                            (staging_cap bytes, its first byte written last), for a signal
-                            handler that must remove it; left "" when it does not fit */
+    char *staging_path;  /* non-NULL: the staging folder's path is copied here before the
+                            folder is made (staging_cap bytes, its first byte written
+                            last), for a signal handler that must remove it; left ""
+                            when it does not fit */
     size_t staging_cap;
 } pipeline_opts;
 

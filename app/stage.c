@@ -238,7 +238,18 @@ static int make_staging(stage *st, const char *parent, mr_err *err)
     return 0;
 }
 
-int stage_open(const char *dir, stage *st, mr_err *err)
+/* Copies path to publish for a signal handler: the rest first, the first
+ * byte last, so the handler never reads a half-copied path. */
+static void publish_path(char *publish, size_t cap, const char *path)
+{
+    size_t n = strlen(path);
+    if (!publish || n == 0 || n >= cap)
+        return;
+    memcpy(publish + 1, path + 1, n);
+    __atomic_store_n(&publish[0], path[0], __ATOMIC_RELEASE);
+}
+
+int stage_open(const char *dir, stage *st, char *publish, size_t cap, mr_err *err)
 {
     int ret = 0;
     char *parent = NULL;
@@ -274,6 +285,7 @@ int stage_open(const char *dir, stage *st, mr_err *err)
         k--;
     snprintf(prefix, sizeof prefix, "%.*s", (int)k, name);
     remove_stale(parent, prefix);
+    publish_path(publish, cap, st->dir);
     if ((ret = make_staging(st, parent, err)) < 0)
         goto fail;
     free(parent);

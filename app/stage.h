@@ -72,8 +72,12 @@ typedef struct stage {
  * exists and is not a folder or is a mount point (it cannot be swapped),
  * or when its file system cannot exchange two folders (RENAME_EXCHANGE).
  * On failure removes whatever it created, leaves *st zeroed and returns
- * MR_EIO or MR_ENOMEM. */
-int stage_open(const char *dir, stage *st, mr_err *err);
+ * MR_EIO or MR_ENOMEM. publish (NULL: none) gets a copy of the staging
+ * folder's path, NUL-terminated, BEFORE the folder is made, its first byte
+ * written last (so a signal handler reading it never sees half a path, and
+ * never misses a folder that exists); left as it was when the path does not
+ * fit in cap bytes. */
+int stage_open(const char *dir, stage *st, char *publish, size_t cap, mr_err *err);
 
 /* Names the run's input files (paths), which stage_commit never drops
  * from the output folder even when the earlier run's manifest lists them
