@@ -121,6 +121,8 @@ typedef struct cfg {
     double fps;                   /* analysis frame rate, 0 = keep source rate */
     int leave_one_out;            /* 1: every training motion is held out in turn */
     int allow_mixed_skeletons;    /* 1: motions on different (layout-identical) skeletons may mix */
+    int bvh_units;                /* [data] bvh_units: 0 = not given (the loader then checks
+                                     the cgspeed height), else 1 + a bvh_unit (model/bvh.h) */
 
     /* [features] */
     int root_xz;                  /* 1: root TX, TZ are features too */

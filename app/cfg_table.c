@@ -25,6 +25,9 @@ static const int v_kpca_pre[] = { CFG_PRE_KWOK_TSANG, CFG_PRE_FIXED_POINT, CFG_P
 static const char *const w_iso_pre[] = { "barycentric", "learned", NULL };
 static const int v_iso_pre[] = { CFG_PRE_BARYCENTRIC, CFG_PRE_LEARNED };
 static const char *const w_camera[] = { "follow", "fixed", NULL };
+/* in model/bvh.h's bvh_unit order, stored as 1 + the unit (0: not given) */
+static const char *const w_bvh_units[] = { "cgspeed", "cm", "mm", "m", "inch", NULL };
+static const int v_bvh_units[] = { 1, 2, 3, 4, 5 };
 
 const cfg_section cfg_sections[] = {
     { "data", CFG_S_DATA, -1, "which motions", NULL,
@@ -116,6 +119,15 @@ const cfg_key cfg_keys[] = {
               "refused unless this is `true` and their DOF layouts match (same bone names, "
               "same DOFs in the same order). Each motion is then decoded and measured on "
               "its own skeleton." },
+    { .scope = CFG_S_DATA, .name = "bvh_units", .type = CFG_V_WORD, .words = w_bvh_units,
+      .wvals = v_bvh_units, .off = C(bvh_units),
+      .def_doc = "none: the height check",
+      .help = "the length unit of every `.bvh` file's OFFSETs and root translation (BVH "
+              "files do not say): `cgspeed` (the CMU cgspeed conversions, 1 unit = 1/0.45 "
+              "inch = 5.644 cm), `cm`, `mm`, `m` or `inch`. Without it each BVH is read as "
+              "`cgspeed` if its skeleton is then 100 to 230 cm tall (the rest pose's "
+              "extent along its longest axis), and refused otherwise with the height "
+              "under each unit. Example: `bvh_units = cm`" },
 
     /* ---- [features] ---- */
     { .scope = CFG_S_FEATURES, .name = "root_xz", .type = CFG_V_BOOL, .off = C(root_xz),

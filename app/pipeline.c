@@ -22,6 +22,7 @@
 #include "core/clock.h"
 #include "core/fileio.h"
 #include "core/path.h"
+#include "app/bvh_input.h"
 #include "app/cfg.h"
 #include "app/fold.h"
 #include "app/outputs.h"
@@ -94,7 +95,7 @@ static int load_one(run *R, const cfg_file *f, loaded *L, mr_err *err)
     mr_motion raw = {0};
     L->file = f;
     if (f->is_bvh)
-        ret = bvh_load(f->path, &L->own_skel, &raw, err);
+        ret = bvh_input_load(R->c, f, &L->own_skel, &raw, err);
     else
         ret = amc_load(f->path, R->skel, 120, &raw, err);
     if (ret < 0)

@@ -411,6 +411,12 @@ int bvh_parse(const char *buf, size_t len, const char *name, mr_skel **skel, mr_
 
 int bvh_load(const char *path, mr_skel **skel, mr_motion *out, mr_err *err)
 {
+    return bvh_load_ex(path, 0, skel, out, err);
+}
+
+int bvh_load_ex(const char *path, double cm_per_unit, mr_skel **skel, mr_motion *out,
+                mr_err *err)
+{
     char *buf = NULL;
     size_t len = 0;
     if (skel)
@@ -420,7 +426,62 @@ int bvh_load(const char *path, mr_skel **skel, mr_motion *out, mr_err *err)
     int ret = fio_read_file(path, &buf, &len, err);
     if (ret < 0)
         return ret;
-    ret = bvh_parse(buf, len, path, skel, out, err);
+    ret = bvh_parse_ex(buf, len, path, cm_per_unit, skel, out, err);
     free(buf);
     return ret;
+}
+
+/* ---- units ------------------------------------------------------------------ */
+
+static const struct {
+    const char *name;
+    double cm;
+} units[BVH_NUNITS] = {
+    [BVH_UNIT_CGSPEED] = {"cgspeed", BVH_CGSPEED_CM_PER_UNIT},
+    [BVH_UNIT_CM] = {"cm", 1.0},
+    [BVH_UNIT_MM] = {"mm", 0.1},
+    [BVH_UNIT_M] = {"m", 100.0},
+    [BVH_UNIT_INCH] = {"inch", 2.54},
+};
+
+double bvh_unit_cm(bvh_unit u)
+{
+    return (int)u >= 0 && u < BVH_NUNITS ? units[u].cm : 0;
+}
+
+const char *bvh_unit_name(bvh_unit u)
+{
+    return (int)u >= 0 && u < BVH_NUNITS ? units[u].name : "?";
+}
+
+int bvh_rest_height(const mr_skel *s, double *h)
+{
+    if (h)
+        *h = 0;
+    if (!s || !h || !(s->cm_per_unit > 0) || s->nbones < 1)
+        return MR_EARG;
+    double *zero = calloc((size_t)s->ndof + 1, sizeof *zero);
+    double *pos = malloc(sizeof *pos * 3 * (size_t)s->nbones);
+    if (!zero || !pos) {
+        free(zero);
+        free(pos);
+        return MR_ENOMEM;
+    }
+    skel_fk(s, zero, pos);
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; a++)
+        lo[a] = hi[a] = pos[a];
+    for (int i = 1; i < s->nbones; i++)
+        for (int a = 0; a < 3; a++) {
+            double v = pos[3 * i + a];
+            lo[a] = v < lo[a] ? v : lo[a];
+            hi[a] = v > hi[a] ? v : hi[a];
+        }
+    double ext = 0;
+    for (int a = 0; a < 3; a++)
+        ext = hi[a] - lo[a] > ext ? hi[a] - lo[a] : ext;
+    *h = ext / s->cm_per_unit;
+    free(zero);
+    free(pos);
+    return 0;
 }

@@ -13,9 +13,12 @@
  * is its CHANNELS (Xposition -> MR_TX, Zrotation -> MR_RZ, ...); each End
  * Site is a bone with no DOF named "<parent joint>_End".
  *
- * Units: the cgspeed CMU conversions keep the ASF length units (offsets equal
- * ASF direction x length), so cm_per_unit defaults to 2.54/0.45 (the cgspeed
- * convention); bvh_parse_ex can set another scale.
+ * Units: BVH has no unit field. The cgspeed CMU conversions keep the ASF
+ * length units (offsets equal ASF direction x length; 1 unit = 1/0.45 inch =
+ * 5.644 cm), so cm_per_unit defaults to 2.54/0.45; bvh_parse_ex and
+ * bvh_load_ex take another scale (bvh_unit_cm), and bvh_rest_height gives
+ * the figure's size in file units, so a caller can check a declared or
+ * assumed unit against the size of a person.
  */
 #ifndef MR_BVH_H
 #define MR_BVH_H
@@ -44,5 +47,36 @@ int bvh_parse_ex(const char *buf, size_t len, const char *name, double cm_per_un
 
 /* Reads and parses a file; the name in errors is path as given. */
 int bvh_load(const char *path, mr_skel **skel, mr_motion *out, mr_err *err);
+
+/* bvh_load with an explicit scale, as bvh_parse_ex. */
+int bvh_load_ex(const char *path, double cm_per_unit, mr_skel **skel, mr_motion *out,
+                mr_err *err);
+
+/* The length units a BVH file's OFFSETs and position channels may be in. */
+typedef enum bvh_unit {
+    BVH_UNIT_CGSPEED, /* the CMU cgspeed conversion: 1 unit = 1/0.45 inch = 5.644 cm */
+    BVH_UNIT_CM,
+    BVH_UNIT_MM,
+    BVH_UNIT_M,
+    BVH_UNIT_INCH,
+    BVH_NUNITS
+} bvh_unit;
+
+/* Centimetres per unit u (2.54/0.45, 1, 0.1, 100, 2.54); 0 for a value
+ * outside 0 .. BVH_NUNITS - 1. */
+double bvh_unit_cm(bvh_unit u);
+
+/* The unit's name ("cgspeed", "cm", "mm", "m", "inch"), "?" outside. */
+const char *bvh_unit_name(bvh_unit u);
+
+/* The skeleton's standing height in its file's length units: the extent,
+ * along its longest axis, of the rest pose (every channel 0: the joints and
+ * End Sites at their OFFSETs), i.e. from the toes' End Sites to the head's
+ * for an upright figure (a T-pose's arm span is about its height, so a
+ * figure lying along another axis measures about the same). Multiply by
+ * bvh_unit_cm for centimetres. Works for any skeleton (positions are
+ * divided by s->cm_per_unit). Returns 0; MR_EARG for NULL arguments or a
+ * skeleton without a positive cm_per_unit; MR_ENOMEM. */
+int bvh_rest_height(const mr_skel *s, double *units);
 
 #endif
