@@ -273,11 +273,17 @@ const cfg_key cfg_keys[] = {
       .help = "output folder, created if needed. Relative to the config's folder when "
               "given. The command line's `-o DIR` overrides it. Example: "
               "`dir = ../out/walk_study`" },
+    { .scope = CFG_S_OUTPUT, .name = "motions", .type = CFG_V_BOOL, .off = C(write_amc),
+      .def = "true",
+      .help = "write every reconstruction in its input's format: an `.amc` motion as "
+              "`<dir>/amc/<motion>_<method>_r<dim>.amc` (on the ASF skeleton), a `.bvh` "
+              "motion as `<dir>/bvh/<motion>_<method>_r<dim>.bvh` (the input's hierarchy, "
+              "channel order and units, at the analysis frame rate). A folder is made only "
+              "for a kind that is written." },
     { .scope = CFG_S_OUTPUT, .name = "amc", .type = CFG_V_BOOL, .off = C(write_amc),
       .def = "true",
-      .help = "write every reconstruction as AMC: "
-              "`<dir>/amc/<motion>_<method>_r<dim>.amc` (AMC needs an ASF skeleton; BVH "
-              "motions are skipped)." },
+      .help = "the earlier name of `motions`, still read: the same switch (give one of "
+              "the two; with both, the later line wins)." },
     { .scope = CFG_S_OUTPUT, .name = "table", .type = CFG_V_BOOL, .off = C(write_table),
       .def = "true",
       .help = "`<dir>/errors.csv` and `<dir>/errors.json`: one row per method, dimension, "

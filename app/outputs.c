@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "app/motion_out.h"
 #include "app/study_table.h"
 #include "core/path.h"
 
@@ -17,6 +18,7 @@
 typedef struct oname {
     char *rel;        /* "amc/07_01_pca_r2.amc", "errors.csv", "sub/x.mp4" */
     int any_dim;      /* 1: rel is "amc/<motion>_<id>_r" and any "<digits>.amc" may follow
+                         (".bvh" when rel starts "bvh/")
                          (a var_fraction PCA: its dim is chosen by the fit) */
     int video;        /* 1: the video's own path ([video] file) */
 } oname;
@@ -77,20 +79,21 @@ static int add_name(ocheck *k, int any_dim, int video, const char *fmt, ...)
 }
 
 /* amc/<motion>_<method>_r<dim>.amc of every reconstructed motion on the
- * ASF skeleton (BVH motions get none), as app/pipeline.c writes them. */
+ * ASF skeleton, bvh/...bvh of every BVH one, as app/motion_out.c writes
+ * them. */
 static int amc_names(ocheck *k)
 {
     const cfg *c = k->c;
-    int from_train = c->leave_one_out || c->ntest == 0;
-    const cfg_file *f = from_train ? c->train : c->test;
-    int n = from_train ? c->ntrain : c->ntest;
+    int n = 0;
+    const cfg_file *f = motion_out_reconstructed(c, &n);
     for (int i = 0; i < n; i++) {
-        for (int mi = 0; !f[i].is_bvh && mi < c->nmethods; mi++) {
+        const char *ext = f[i].is_bvh ? "bvh" : "amc";
+        for (int mi = 0; mi < c->nmethods; mi++) {
             const cfg_method *m = &c->methods[mi];
-            if (!m->ndims && add_name(k, 1, 0, "amc/%s_%s_r", f[i].stem, m->id))
+            if (!m->ndims && add_name(k, 1, 0, "%s/%s_%s_r", ext, f[i].stem, m->id))
                 return MR_ENOMEM;
             for (int d = 0; d < m->ndims; d++)
-                if (add_name(k, 0, 0, "amc/%s_%s_r%d.amc", f[i].stem, m->id, m->dims[d]))
+                if (add_name(k, 0, 0, "%s/%s_%s_r%d.%s", ext, f[i].stem, m->id, m->dims[d], ext))
                     return MR_ENOMEM;
         }
     }
@@ -130,8 +133,8 @@ static int list_names(ocheck *k)
     return ret;
 }
 
-/* 1 when name (a file name, no folder) is "<base><digits>.amc". */
-static int dim_match(const char *base, const char *name)
+/* 1 when name (a file name, no folder) is "<base><digits><ext>". */
+static int dim_match(const char *base, const char *name, const char *ext)
 {
     size_t n = strlen(base);
     if (strncmp(name, base, n))
@@ -139,7 +142,7 @@ static int dim_match(const char *base, const char *name)
     const char *p = name + n, *q = p;
     while (*q >= '0' && *q <= '9')
         q++;
-    return q > p && !strcmp(q, ".amc");
+    return q > p && !strcmp(q, ext);
 }
 
 /* ---- the inputs ----------------------------------------------------------- */
@@ -279,7 +282,7 @@ static int check_name(const ocheck *k, const oname *n)
     *slash = 0;
     DIR *d = opendir(path);
     for (struct dirent *e; d && ret == 0 && (e = readdir(d));)
-        if (dim_match(slash + 1, e->d_name) &&
+        if (dim_match(slash + 1, e->d_name, strncmp(n->rel, "bvh/", 4) ? ".amc" : ".bvh") &&
             snprintf(file, sizeof file, "%s/%s", path, e->d_name) < (int)sizeof file)
             ret = check_leaf(k, n, file);
     if (d)

@@ -1,8 +1,8 @@
 /* pipeline: the run as a whole: the motions loaded and checked, the plan,
  * the staging folder, and then either the study (app/study.h) or the single
  * run: every method fitted on every fold (app/fold.h), its reconstructions
- * written as AMC files and measured into the results table (app/results.h)
- * and the comparison video (app/show.h). See pipeline.h. */
+ * written as AMC or BVH files (app/motion_out.h) and measured into the
+ * results table (app/results.h) and the comparison video (app/show.h). See pipeline.h. */
 #include "app/pipeline.h"
 
 #include <math.h>
@@ -25,6 +25,7 @@
 #include "app/bvh_input.h"
 #include "app/cfg.h"
 #include "app/fold.h"
+#include "app/motion_out.h"
 #include "app/outputs.h"
 #include "app/results.h"
 #include "app/show.h"
@@ -235,8 +236,7 @@ static void print_plan(const run *R)
         fprintf(L, "\n");
     }
     fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
-    if (c->write_amc)
-        fprintf(L, "  amc/<motion>_<method>_r<dim>.amc (reconstructed motions)\n");
+    motion_out_plan(c, L);
     if (c->write_table)
         fprintf(L, "  errors.csv, errors.json\n");
     if (c->write_plot)
@@ -308,22 +308,7 @@ static int on_fit(void *ud, const reducer *rd, double fit_s, mr_err *err)
     return 0;
 }
 
-static int write_amc(const run *R, const mr_motion *rec, const char *motion,
-                     const cfg_method *cm, int dim, mr_err *err)
-{
-    if (!R->c->write_amc || rec->skel->bvh)
-        return 0;
-    char name[512];
-    snprintf(name, sizeof name, "amc/%s_%s_r%d.amc", motion, cm->id, dim);
-    char *path = path_join(R->out_dir, name);
-    if (!path)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    int ret = amc_save(path, rec, err);
-    free(path);
-    return ret;
-}
-
-/* A reconstruction: its row of the table, its AMC file, and the video's
+/* A reconstruction: its row of the table, its AMC or BVH file, and the video's
  * panel when it shows this motion. */
 static int on_recon(void *ud, fold_recon *r, mr_err *err)
 {
@@ -336,7 +321,8 @@ static int on_recon(void *ud, fold_recon *r, mr_err *err)
                    .fit_s = u->fit_s, .evr = r->dim <= u->rank ? u->evr[r->dim - 1] : NAN };
     if ((ret = results_add(&R->res, &row, err)) < 0)
         return ret;
-    if ((ret = write_amc(R, &r->rec, orig->name, &R->c->methods[u->mi], r->dim, err)) < 0)
+    if ((ret = motion_out_write(R->c, R->out_dir, &r->rec, orig->name, &R->c->methods[u->mi],
+                                r->dim, err)) < 0)
         return ret;
     show_take(&R->show, R->c, orig->name, u->mi, u->rank, r);
     return 0;
@@ -523,12 +509,11 @@ static int open_stage(run *R, mr_err *err)
     if (ret < 0)
         return ret;
     R->out_dir = R->st.dir;
-    /* the folders of the AMC files and of the video (`file = sub/x.mp4`),
-     * made before the analysis */
+    /* the folders of the AMC and BVH files and of the video (`file =
+     * sub/x.mp4`), made before the analysis */
     const char *video = c->video.enabled ? c->video.file : NULL;
     const char *slash = video ? strrchr(video, '/') : NULL;
-    if (c->write_amc)
-        ret = make_subdir(R->out_dir, "amc", 3, err);
+    ret = motion_out_dirs(c, R->out_dir, err);
     if (ret == 0 && slash)
         ret = make_subdir(R->out_dir, video, (size_t)(slash - video), err);
     return ret;

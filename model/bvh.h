@@ -13,6 +13,19 @@
  * is its CHANNELS (Xposition -> MR_TX, Zrotation -> MR_RZ, ...); each End
  * Site is a bone with no DOF named "<parent joint>_End".
  *
+ * Writing (bvh_format, bvh_save; model/bvh_write.c): a motion on a BVH
+ * skeleton as plain BVH: HIERARCHY with the skeleton's ROOT, JOINT and End
+ * Site names (a bone "<joint>_End" without channels or children is written
+ * as that joint's End Site), each OFFSET (dir x length, in the skeleton's
+ * length units: the file's own) and CHANNELS in the bone's DOF order, then
+ * MOTION, Frames:, Frame Time: 1/fps and one line per frame, the values in
+ * the order of the joints in the hierarchy. Tabs indent (at most
+ * BVH_MAX_INDENT), LF ends lines. Every number has BVH_DIGITS significant
+ * digits, so parse -> write -> parse reproduces every value within half a
+ * unit in the 8th significant digit (|x - x'| <= 5e-8 |x|; OFFSETs, angles
+ * in degrees, positions in file units), and writing the re-parsed motion
+ * again gives identical bytes.
+ *
  * Units: BVH has no unit field. The cgspeed CMU conversions keep the ASF
  * length units (offsets equal ASF direction x length; 1 unit = 1/0.45 inch =
  * 5.644 cm), so cm_per_unit defaults to 2.54/0.45; bvh_parse_ex and
@@ -30,6 +43,9 @@
 #include "model/skel.h"
 
 #define BVH_CGSPEED_CM_PER_UNIT (2.54 / 0.45)
+
+#define BVH_DIGITS 8      /* significant digits written per number ("%.8g") */
+#define BVH_MAX_INDENT 32 /* tabs: deeper joints are indented like depth 32 */
 
 /* Parses len bytes of BVH text. name: file name in errors; its stem names
  * the skeleton and the motion (NULL -> "<bvh>"). On success *skel is a new
@@ -51,6 +67,17 @@ int bvh_load(const char *path, mr_skel **skel, mr_motion *out, mr_err *err);
 /* bvh_load with an explicit scale, as bvh_parse_ex. */
 int bvh_load_ex(const char *path, double cm_per_unit, mr_skel **skel, mr_motion *out,
                 mr_err *err);
+
+/* Formats m (on a BVH skeleton, skel->bvh == 1) as BVH text into a new
+ * buffer *buf of *len bytes (NUL-terminated, not counted; caller frees).
+ * Returns 0; MR_ESKEL for an Acclaim skeleton (its FK differs), one with an
+ * `l` DOF, or bones the root does not reach; MR_ENONFINITE (a value or
+ * OFFSET is NaN/inf, message names frame and joint); MR_EEMPTY (no frames:
+ * BVH readers need one); MR_EARG; MR_ENOMEM. */
+int bvh_format(const mr_motion *m, char **buf, size_t *len, mr_err *err);
+
+/* bvh_format + fio_write_atomic (the file appears complete or not at all). */
+int bvh_save(const char *path, const mr_motion *m, mr_err *err);
 
 /* The length units a BVH file's OFFSETs and position channels may be in. */
 typedef enum bvh_unit {
