@@ -136,7 +136,8 @@ typedef struct cfg {
     /* [output] */
     char *out_dir;                /* resolved; default "out/<config stem>" (cwd-relative) */
     int out_dir_line;             /* line of [output] dir, 0 if not given */
-    int write_amc, write_table, write_plot;
+    int write_amc, write_table, write_plot; /* write_amc: [output] motions (alias amc) */
+    int write_positions;          /* [output] positions: joint positions as .npy (app/positions.h) */
 
     /* [study]: leave-one-motion-out study with baselines and inner-CV parameter choice */
     struct {

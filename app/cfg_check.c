@@ -133,6 +133,9 @@ static int check_study(cfg_pstate *p)
     if (c->write_amc)
         return cfg_perr(p, MR_ECONFIG, c->study.line, "[study] writes tables and plots, no AMC "
                         "files: set [output] amc = false");
+    if (c->write_positions)
+        return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, "output", "positions"), "[study] writes "
+                        "tables and plots, no joint positions: set [output] positions = false");
     if (!c->study.nencodings) { /* derived default: the [features] encoding */
         c->study.encodings[0] = c->encoding;
         c->study.nencodings = 1;

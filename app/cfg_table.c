@@ -284,6 +284,15 @@ const cfg_key cfg_keys[] = {
       .def = "true",
       .help = "the earlier name of `motions`, still read: the same switch (give one of "
               "the two; with both, the later line wins)." },
+    { .scope = CFG_S_OUTPUT, .name = "positions", .type = CFG_V_BOOL,
+      .off = C(write_positions), .def = "false",
+      .help = "`true`: joint positions as NumPy `.npy` files (float64, frames × joints × 3, "
+              "cm, Y up, at the analysis frame rate): `<dir>/positions/<motion>.npy` for each "
+              "reconstructed motion's original, `<dir>/positions/<motion>_<method>_r<dim>.npy` "
+              "for each reconstruction (with the original's root path, the positions the "
+              "errors are measured on), and `<dir>/positions/joints.json` naming, per file, "
+              "the motion, method, dim, frame rate, skeleton, joint names and parent indices. "
+              "Not in study mode." },
     { .scope = CFG_S_OUTPUT, .name = "table", .type = CFG_V_BOOL, .off = C(write_table),
       .def = "true",
       .help = "`<dir>/errors.csv` and `<dir>/errors.json`: one row per method, dimension, "

@@ -34,6 +34,9 @@ void motion_out_plan(const cfg *c, FILE *L)
         fprintf(L, "  amc/<motion>_<method>_r<dim>.amc (reconstructed motions)\n");
     if (bvh)
         fprintf(L, "  bvh/<motion>_<method>_r<dim>.bvh (reconstructed motions)\n");
+    if (c->write_positions && !c->study.enabled)
+        fprintf(L, "  positions/<motion>.npy, positions/<motion>_<method>_r<dim>.npy, "
+                   "positions/joints.json (joint positions, cm)\n");
 }
 
 static int make_dir(const char *dir, const char *sub, mr_err *err)
@@ -52,6 +55,8 @@ int motion_out_dirs(const cfg *c, const char *dir, mr_err *err)
         ret = make_dir(dir, "amc", err);
     if (ret == 0 && bvh)
         ret = make_dir(dir, "bvh", err);
+    if (ret == 0 && c->write_positions && !c->study.enabled)
+        ret = make_dir(dir, "positions", err);
     return ret;
 }
 

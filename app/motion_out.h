@@ -30,10 +30,11 @@ const cfg_file *motion_out_reconstructed(const cfg *c, int *n);
  * [output] motions on and a reconstructed motion of that kind. */
 void motion_out_kinds(const cfg *c, int *amc, int *bvh);
 
-/* The plan's lines naming the reconstruction files, to L. */
+/* The plan's lines naming the reconstruction files (and, with [output]
+ * positions, the joint positions of app/positions.h), to L. */
 void motion_out_plan(const cfg *c, FILE *L);
 
-/* Makes the folders (amc/, bvh/) of the kinds written, in dir. */
+/* Makes the folders (amc/, bvh/, positions/) of the kinds written, in dir. */
 int motion_out_dirs(const cfg *c, const char *dir, mr_err *err);
 
 /* Writes reconstruction rec of motion `motion` by method cm at dim into

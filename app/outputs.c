@@ -18,7 +18,7 @@
 typedef struct oname {
     char *rel;        /* "amc/07_01_pca_r2.amc", "errors.csv", "sub/x.mp4" */
     int any_dim;      /* 1: rel is "amc/<motion>_<id>_r" and any "<digits>.amc" may follow
-                         (".bvh" when rel starts "bvh/")
+                         (".bvh", ".npy" in bvh/, positions/)
                          (a var_fraction PCA: its dim is chosen by the fit) */
     int video;        /* 1: the video's own path ([video] file) */
 } oname;
@@ -78,22 +78,26 @@ static int add_name(ocheck *k, int any_dim, int video, const char *fmt, ...)
     return 0;
 }
 
-/* amc/<motion>_<method>_r<dim>.amc of every reconstructed motion on the
- * ASF skeleton, bvh/...bvh of every BVH one, as app/motion_out.c writes
- * them. */
-static int amc_names(ocheck *k)
+/* Per reconstructed motion and method dim, "<folder>/<motion>_<method>_r<dim>.<ext>",
+ * as app/motion_out.c and app/positions.c write them: folder NULL gives
+ * amc/...amc for AMC motions and bvh/...bvh for BVH ones; "positions"
+ * gives .npy files for both, with the originals' <motion>.npy. */
+static int recon_names(ocheck *k, const char *folder)
 {
     const cfg *c = k->c;
     int n = 0;
     const cfg_file *f = motion_out_reconstructed(c, &n);
     for (int i = 0; i < n; i++) {
-        const char *ext = f[i].is_bvh ? "bvh" : "amc";
+        const char *dir = folder ? folder : f[i].is_bvh ? "bvh" : "amc";
+        const char *ext = folder ? "npy" : dir;
+        if (folder && add_name(k, 0, 0, "%s/%s.%s", dir, f[i].stem, ext))
+            return MR_ENOMEM;
         for (int mi = 0; mi < c->nmethods; mi++) {
             const cfg_method *m = &c->methods[mi];
-            if (!m->ndims && add_name(k, 1, 0, "%s/%s_%s_r", ext, f[i].stem, m->id))
+            if (!m->ndims && add_name(k, 1, 0, "%s/%s_%s_r", dir, f[i].stem, m->id))
                 return MR_ENOMEM;
             for (int d = 0; d < m->ndims; d++)
-                if (add_name(k, 0, 0, "%s/%s_%s_r%d.%s", ext, f[i].stem, m->id, m->dims[d], ext))
+                if (add_name(k, 0, 0, "%s/%s_%s_r%d.%s", dir, f[i].stem, m->id, m->dims[d], ext))
                     return MR_ENOMEM;
         }
     }
@@ -113,7 +117,10 @@ static int list_names(ocheck *k)
                 return MR_ENOMEM;
         return 0;
     }
-    if (c->write_amc && amc_names(k))
+    if (c->write_amc && recon_names(k, NULL))
+        return MR_ENOMEM;
+    if (c->write_positions &&
+        (recon_names(k, "positions") || add_name(k, 0, 0, "positions/joints.json")))
         return MR_ENOMEM;
     if (c->write_table && (add_name(k, 0, 0, "errors.csv") || add_name(k, 0, 0, "errors.json")))
         return MR_ENOMEM;
@@ -260,6 +267,12 @@ static int check_leaf(const ocheck *k, const oname *n, const char *path)
     return 0;
 }
 
+/* The extension after an any_dim name's digits, by its folder. */
+static const char *any_dim_ext(const char *rel)
+{
+    return !strncmp(rel, "bvh/", 4) ? ".bvh" : !strncmp(rel, "positions/", 10) ? ".npy" : ".amc";
+}
+
 /* Output n: every folder on its way, then the file (for any_dim, every
  * file in its folder the fit may write). */
 static int check_name(const ocheck *k, const oname *n)
@@ -282,7 +295,7 @@ static int check_name(const ocheck *k, const oname *n)
     *slash = 0;
     DIR *d = opendir(path);
     for (struct dirent *e; d && ret == 0 && (e = readdir(d));)
-        if (dim_match(slash + 1, e->d_name, strncmp(n->rel, "bvh/", 4) ? ".amc" : ".bvh") &&
+        if (dim_match(slash + 1, e->d_name, any_dim_ext(n->rel)) &&
             snprintf(file, sizeof file, "%s/%s", path, e->d_name) < (int)sizeof file)
             ret = check_leaf(k, n, file);
     if (d)

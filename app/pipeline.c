@@ -27,6 +27,7 @@
 #include "app/fold.h"
 #include "app/motion_out.h"
 #include "app/outputs.h"
+#include "app/positions.h"
 #include "app/results.h"
 #include "app/show.h"
 #include "app/stage.h"
@@ -54,6 +55,7 @@ typedef struct run {
     double fps;             /* the analysis frame rate (the first training motion's) */
     int nfeatures;          /* feature columns of the training matrix */
     results res;
+    positions pos;          /* [output] positions: the .npy files written */
     show show;              /* the video's motion, when there is a video */
 } run;
 
@@ -205,6 +207,7 @@ static void run_free(run *R)
     free(R->te);
     show_free(&R->show);
     results_free(&R->res);
+    positions_free(&R->pos);
     free_set(R->train, R->ntrain);
     free_set(R->test, R->ntest);
     skel_destroy(R->skel);
@@ -322,7 +325,8 @@ static int on_recon(void *ud, fold_recon *r, mr_err *err)
     if ((ret = results_add(&R->res, &row, err)) < 0)
         return ret;
     if ((ret = motion_out_write(R->c, R->out_dir, &r->rec, orig->name, &R->c->methods[u->mi],
-                                r->dim, err)) < 0)
+                                r->dim, err)) < 0 ||
+        (ret = positions_add(&R->pos, R->c, R->out_dir, orig, &R->c->methods[u->mi], r, err)) < 0)
         return ret;
     show_take(&R->show, R->c, orig->name, u->mi, u->rank, r);
     return 0;
@@ -452,6 +456,8 @@ static int run_single(run *R, mr_err *err)
 
     if (c->write_table &&
         (ret = results_write_table(&R->res, c, R->fps, R->nfeatures, R->out_dir, err)) < 0)
+        return ret;
+    if ((ret = positions_finish(&R->pos, R->out_dir, err)) < 0)
         return ret;
     if (c->write_plot && R->res.n &&
         (ret = results_write_plot(&R->res, c, R->ntest == 1 ? R->test[0].m.name : NULL,
