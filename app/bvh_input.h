@@ -15,8 +15,8 @@
  * the file that names the height under every unit, the config line of the
  * motion and the key to set:
  *
- *     x.bvh: error: the skeleton is 987.6 cm tall if its units are cgspeed
- *     (175.0 cm if cm, 17.5 cm if mm, 17500.0 cm if m, 444.5 cm if inch), not
+ *     x.bvh: error: the skeleton is 773.1 cm tall if its units are cgspeed
+ *     (137.0 cm if cm, 13.7 cm if mm, 13697.4 cm if m, 347.9 cm if inch), not
  *     the 100 to 230 cm of a person: set [data] bvh_units (configs/x.ini:4
  *     names the motion)
  *

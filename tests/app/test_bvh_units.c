@@ -5,8 +5,9 @@
  * cgspeed file with `bvh_units = cgspeed` and on the centimetre file with
  * `bvh_units = cm`: errors.csv gives the same angle and position errors to
  * the printed digits. The centimetre file without the key is refused (exit
- * 2) with the height under each unit and the key to set, at the file and
- * naming the config line of the motion; the cgspeed file without it runs.
+ * 2, by a dry run too) with the height under each unit and the key to set,
+ * at the file and naming the config line of the motion; the cgspeed file
+ * without it runs; a millimetre file is refused, and runs when declared.
  *
  * The config's features are angles only (`root_y = false`): the root
  * translation, when it is a feature, is one in the file's units, so its
@@ -219,6 +220,17 @@ static void test_units_undeclared_refused(void **state)
     free(log);
     snprintf(outd, sizeof outd, "%s/out_cm", dir);
     assert_false(file_exists(outd));
+    /* a dry run stops there too */
+    char ini[800], logp[800];
+    snprintf(ini, sizeof ini, "%s/cm.ini", dir);
+    snprintf(logp, sizeof logp, "%s/dry.log", dir);
+    const char *args[] = {"-n", ini, NULL};
+    assert_int_equal(spawn_wait(&(spawn_desc){ .prog = bin, .args = args, .out = logp,
+                                               .err = logp }, 0), 2);
+    log = slurp(logp, NULL);
+    assert_non_null(log);
+    assert_string_equal(log, want);
+    free(log);
 
     /* a millimetre file: 1370 mm, 7731.4 cm if cgspeed */
     char mm[800];
