@@ -4,8 +4,9 @@
  * as numbers within the stated precision), channel order, frame count and
  * rate, every value within 5e-8 relative, the same joint positions; the
  * second write is byte-identical to the first; the written numbers are the
- * file's own units whatever scale it was read at. Plus the refusals: an
- * ASF skeleton, a non-finite value, no frames. */
+ * file's own units whatever scale it was read at. A small layout is written
+ * back as its own text, a 5000-joint chain without recursion. Plus the
+ * refusals: an ASF skeleton, a non-finite value, no frames. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -152,7 +153,8 @@ static void test_small_layout(void **state)
 {
     (void)state;
     static const char in[] =
-        "HIERARCHY\nROOT r\n{\n\tOFFSET 1 2 3\n\tCHANNELS 4 Yrotation Xposition Zposition Yposition\n"
+        "HIERARCHY\nROOT r\n{\n\tOFFSET 1 2 3\n"
+        "\tCHANNELS 4 Yrotation Xposition Zposition Yposition\n"
         "\tJOINT a\n\t{\n\t\tOFFSET 0 -10 0.5\n\t\tCHANNELS 0\n"
         "\t\tJOINT b\n\t\t{\n\t\t\tOFFSET 0 -1e-05 0\n\t\t\tCHANNELS 2 Xrotation Zrotation\n"
         "\t\t\tEnd Site\n\t\t\t{\n\t\t\t\tOFFSET 0 -2 0\n\t\t\t}\n\t\t}\n"
@@ -191,6 +193,52 @@ static void test_small_layout(void **state)
     skel_destroy(s);
 }
 
+/* A chain of 5000 joints: written without recursion, indented at most
+ * BVH_MAX_INDENT tabs, and read back as the same chain. */
+static void test_deep_chain(void **state)
+{
+    (void)state;
+    enum { N = 5000 };
+    size_t cap = (size_t)N * 80 + 200, n = 0;
+    char *in = malloc(cap);
+    assert_non_null(in);
+    n += (size_t)snprintf(in + n, cap - n,
+                          "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n");
+    for (int i = 1; i < N; i++)
+        n += (size_t)snprintf(in + n, cap - n,
+                              "JOINT j%d\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n", i);
+    for (int i = 0; i < N; i++)
+        n += (size_t)snprintf(in + n, cap - n, "}\n");
+    n += (size_t)snprintf(in + n, cap - n, "MOTION\nFrames: 1\nFrame Time: 0.01\n");
+    for (int i = 0; i < N; i++)
+        n += (size_t)snprintf(in + n, cap - n, i ? " 1" : "1");
+    n += (size_t)snprintf(in + n, cap - n, "\n");
+    assert_true(n < cap);
+    mr_skel *s = NULL, *s2 = NULL;
+    mr_motion m = {0}, m2 = {0};
+    mr_err err = {0};
+    assert_int_equal(bvh_parse(in, n, "deep.bvh", &s, &m, &err), 0);
+    char *b = NULL;
+    size_t bl = 0;
+    assert_int_equal(bvh_format(&m, &b, &bl, &err), 0);
+    int run = 0, most = 0;
+    for (size_t i = 0; i < bl; i++) {
+        run = b[i] == '\t' ? run + 1 : 0;
+        most = run > most ? run : most;
+    }
+    assert_int_equal(most, BVH_MAX_INDENT);
+    assert_int_equal(bvh_parse(b, bl, "deep2.bvh", &s2, &m2, &err), 0);
+    assert_int_equal(s2->nbones, N);
+    assert_int_equal(s2->bones[N - 1].parent, N - 2);
+    assert_memory_equal(m.data, m2.data, sizeof(double) * N);
+    free(b);
+    free(in);
+    motion_free(&m);
+    motion_free(&m2);
+    skel_destroy(s);
+    skel_destroy(s2);
+}
+
 static void test_refuses_asf(void **state)
 {
     (void)state;
@@ -216,6 +264,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_131_01),
         cmocka_unit_test(test_round_trip_131_03),
         cmocka_unit_test(test_small_layout),
+        cmocka_unit_test(test_deep_chain),
         cmocka_unit_test(test_refuses_asf),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
