@@ -142,6 +142,8 @@ typedef struct cfg {
     int leave_one_out;            /* 1: every training motion is held out in turn */
     int allow_mixed_skeletons;    /* 1: motions on different (layout-identical) BVH
                                      skeletons may mix (ASF skeletons always may) */
+    int bvh_units;                /* [data] bvh_units: 0 = not given (the loader then checks
+                                     the cgspeed height), else 1 + a bvh_unit (model/bvh.h) */
 
     /* [features] */
     int root_xz;                  /* 1: root TX, TZ are features too */
@@ -158,7 +160,8 @@ typedef struct cfg {
     /* [output] */
     char *out_dir;                /* resolved; default "out/<config stem>" (cwd-relative) */
     int out_dir_line;             /* line of [output] dir, 0 if not given */
-    int write_amc, write_table, write_plot;
+    int write_amc, write_table, write_plot; /* write_amc: [output] motions (alias amc) */
+    int write_positions;          /* [output] positions: joint positions as .npy (app/positions.h) */
 
     /* [study]: leave-one-motion-out study with baselines and inner-CV parameter choice */
     struct {

@@ -25,6 +25,9 @@ static const int v_kpca_pre[] = { CFG_PRE_KWOK_TSANG, CFG_PRE_FIXED_POINT, CFG_P
 static const char *const w_iso_pre[] = { "barycentric", "learned", NULL };
 static const int v_iso_pre[] = { CFG_PRE_BARYCENTRIC, CFG_PRE_LEARNED };
 static const char *const w_camera[] = { "follow", "fixed", NULL };
+/* in model/bvh.h's bvh_unit order, stored as 1 + the unit (0: not given) */
+static const char *const w_bvh_units[] = { "cgspeed", "cm", "mm", "m", "inch", NULL };
+static const int v_bvh_units[] = { 1, 2, 3, 4, 5 };
 
 const cfg_section cfg_sections[] = {
     { "data", CFG_S_DATA, -1, "which motions", NULL,
@@ -131,6 +134,15 @@ const cfg_key cfg_keys[] = {
               "(several subjects) need no switch: they share the motion matrix whenever "
               "their DOF layouts match, as CMU's subjects' do. Each motion is decoded, "
               "measured, written and drawn on its own skeleton." },
+    { .scope = CFG_S_DATA, .name = "bvh_units", .type = CFG_V_WORD, .words = w_bvh_units,
+      .wvals = v_bvh_units, .off = C(bvh_units),
+      .def_doc = "none: the height check",
+      .help = "the length unit of every `.bvh` file's OFFSETs and root translation (BVH "
+              "files do not say): `cgspeed` (the CMU cgspeed conversions, 1 unit = 1/0.45 "
+              "inch = 5.644 cm), `cm`, `mm`, `m` or `inch`. Without it each BVH is read as "
+              "`cgspeed` if its skeleton is then 100 to 230 cm tall (the rest pose's "
+              "extent along its longest axis), and refused otherwise with the height "
+              "under each unit. Example: `bvh_units = cm`" },
 
     /* ---- [features] ---- */
     { .scope = CFG_S_FEATURES, .name = "root_xz", .type = CFG_V_BOOL, .off = C(root_xz),
@@ -276,11 +288,26 @@ const cfg_key cfg_keys[] = {
       .help = "output folder, created if needed. Relative to the config's folder when "
               "given. The command line's `-o DIR` overrides it. Example: "
               "`dir = ../out/walk_study`" },
+    { .scope = CFG_S_OUTPUT, .name = "motions", .type = CFG_V_BOOL, .off = C(write_amc),
+      .def = "true",
+      .help = "write every reconstruction in its input's format: an `.amc` motion as "
+              "`<dir>/amc/<motion>_<method>_r<dim>.amc` (on the ASF skeleton), a `.bvh` "
+              "motion as `<dir>/bvh/<motion>_<method>_r<dim>.bvh` (the input's hierarchy, "
+              "channel order and units, at the analysis frame rate). A folder is made only "
+              "for a kind that is written." },
     { .scope = CFG_S_OUTPUT, .name = "amc", .type = CFG_V_BOOL, .off = C(write_amc),
       .def = "true",
-      .help = "write every reconstruction as AMC: "
-              "`<dir>/amc/<motion>_<method>_r<dim>.amc` (AMC needs an ASF skeleton; BVH "
-              "motions are skipped)." },
+      .help = "the earlier name of `motions`, still read: the same switch (give one of "
+              "the two; with both, the later line wins)." },
+    { .scope = CFG_S_OUTPUT, .name = "positions", .type = CFG_V_BOOL,
+      .off = C(write_positions), .def = "false",
+      .help = "`true`: joint positions as NumPy `.npy` files (float64, frames × joints × 3, "
+              "cm, Y up, at the analysis frame rate): `<dir>/positions/<motion>.npy` for each "
+              "reconstructed motion's original, `<dir>/positions/<motion>_<method>_r<dim>.npy` "
+              "for each reconstruction (with the original's root path, the positions the "
+              "errors are measured on), and `<dir>/positions/joints.json` naming, per file, "
+              "the motion, method, dim, frame rate, skeleton, joint names and parent indices. "
+              "Not in study mode." },
     { .scope = CFG_S_OUTPUT, .name = "table", .type = CFG_V_BOOL, .off = C(write_table),
       .def = "true",
       .help = "`<dir>/errors.csv` and `<dir>/errors.json`: one row per method, dimension, "

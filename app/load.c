@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "app/bvh_input.h"
 #include "app/fold.h"
 #include "model/amc.h"
 #include "model/asf.h"
@@ -44,7 +45,7 @@ static int load_one(load_set *R, const cfg *c, const cfg_file *f, loaded *L, mr_
     const mr_skel *asf = NULL;
     L->file = f;
     if (f->is_bvh)
-        ret = bvh_load(f->path, &L->own_skel, &raw, err);
+        ret = bvh_input_load(c, f, &L->own_skel, &raw, err);
     else if ((ret = asf_get(R, f->skeleton, &asf, err)) == 0)
         ret = amc_load(f->path, asf, 120, &raw, err);
     if (ret < 0)
