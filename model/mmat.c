@@ -231,11 +231,17 @@ static void euler_column(mmat *out, int j, int set_ref, const double *src, size_
             dst[f] += shift;
 }
 
+double mmat_length_scale(const mr_skel *s)
+{
+    return s && s->cm_per_unit > 0 ? s->cm_per_unit / MMAT_CM_PER_LENGTH : 1.0;
+}
+
 /* Motion k's rows: its carried DOFs and its feature columns. */
 static void fill_motion(mmat *out, const mr_motion *m, int k, int set_ref)
 {
     size_t nn = (size_t)out->n, nd = (size_t)out->ndof;
     int s0 = out->start[k], cnt = out->count[k];
+    double ts = mmat_length_scale(m->skel);
     for (int c = 0; c < out->ncarry; c++) {
         double *dst = out->carry + (size_t)c * nn + (size_t)s0;
         int fv = out->carry_dof[c];
@@ -256,7 +262,7 @@ static void fill_motion(mmat *out, const mr_motion *m, int k, int set_ref)
             euler_column(out, j, set_ref, src, nd, cnt, dst);
         } else {
             for (int f = 0; f < cnt; f++)
-                dst[f] = src[(size_t)f * nd];
+                dst[f] = src[(size_t)f * nd] * ts;
         }
     }
 }
@@ -318,6 +324,7 @@ int mmat_decode(const mmat *m, int k, const double *Xhat, int ldx, const char *n
         return ret;
     size_t nd = (size_t)m->ndof, nn = (size_t)m->n, ld = (size_t)ldx;
     size_t s0 = (size_t)m->start[k];
+    double ts = mmat_length_scale(s);
     for (int c = 0; c < m->ncarry; c++) {
         const double *src = m->carry + (size_t)c * nn + s0;
         int fv = m->carry_dof[c];
@@ -341,7 +348,7 @@ int mmat_decode(const mmat *m, int k, const double *Xhat, int ldx, const char *n
                 out->data[(size_t)f * nd + (size_t)ch->fv] = mmat_wrap180(src[f]);
         } else {
             for (int f = 0; f < cnt; f++)
-                out->data[(size_t)f * nd + (size_t)ch->fv] = src[f];
+                out->data[(size_t)f * nd + (size_t)ch->fv] = src[f] / ts;
         }
     }
     return 0;

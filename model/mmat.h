@@ -18,9 +18,14 @@
  * root TX and TZ (the ground-plane path), which are "carried" alongside
  * unchanged unless root_xz is set (and root TY too with carry_ty). Euler encoding: one column per DOF,
  * angles in degrees, unwrapped over time (see below). Sincos encoding: two
- * columns per rotational DOF (sin, then cos, unitless), translations plain
- * (ASF length units, or BVH units). Nothing else is dropped; constant
- * columns stay.
+ * columns per rotational DOF (sin, then cos, unitless), translations plain.
+ * Length features (translations, `l`) are in one unit whatever the file's:
+ * CMU's ASF length unit, MMAT_CM_PER_LENGTH cm (1/0.45 inch), so the same
+ * motion gives the same matrix from an ASF, a cgspeed BVH or a BVH in
+ * centimetres, and motions of files in different units share a matrix on
+ * equal terms (decoding converts back to each skeleton's own units; CMU's
+ * ASF and cgspeed files scale by exactly 1). Carried DOFs are copied as
+ * they are. Nothing else is dropped; constant columns stay.
  *
  * Wrap handling (Euler): AMC angles wrap at +-180 degrees. Within each motion
  * every rotational column is unwrapped over time (a step larger than 180
@@ -49,6 +54,14 @@
 
 struct mr_skel;
 struct mr_motion;
+
+/* The length unit of the length feature columns, in cm: CMU's (ASF `length
+ * 0.45`, 1/0.45 inch), in which its ASF and cgspeed BVH files are. */
+#define MMAT_CM_PER_LENGTH (2.54 / 0.45)
+
+/* The factor from skeleton s's length units to the feature unit:
+ * s->cm_per_unit / MMAT_CM_PER_LENGTH (1 when s has no scale). */
+double mmat_length_scale(const struct mr_skel *s);
 
 /* Encodings (numerically equal to cfg_encoding's CFG_ENC_*). */
 enum { MMAT_EULER = 0, MMAT_SINCOS = 1 };

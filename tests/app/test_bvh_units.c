@@ -9,9 +9,10 @@
  * at the file and naming the config line of the motion; the cgspeed file
  * without it runs; a millimetre file is refused, and runs when declared.
  *
- * The config's features are angles only (`root_y = false`): the root
- * translation, when it is a feature, is one in the file's units, so its
- * weight among the features (and hence the fit) depends on the unit.
+ * Both with angle-only features (`root_y = false`) and with the whole root
+ * translation as features (`root_xz = true`): length features are in one
+ * unit whatever the file's (model/mmat.h), so the fit does not depend on
+ * the file's unit either.
  *
  * Scratch files: $MR_TEST_TMP/bvh_units/. Runs from the repository root;
  * the binary is $MR_TEST_BIN. */
@@ -110,6 +111,9 @@ static void check_same_figure(const char *orig, const char *cm)
     skel_destroy(b);
 }
 
+/* The [features] lines of run_config's configs. */
+static const char *features = "root_y = false";
+
 /* Runs the binary on dir/name.ini (train = bvh, bvh_units line `units`,
  * "" for none) into dir/out_<name>; the exit status, the log in *log. */
 static int run_config(const char *dir, const char *name, const char *bvh, const char *units,
@@ -118,10 +122,10 @@ static int run_config(const char *dir, const char *name, const char *bvh, const 
     char ini[800], text[1024], logp[800];
     snprintf(ini, sizeof ini, "%s/%s.ini", dir, name);
     snprintf(text, sizeof text,
-             "[data]\ntrain = %s\nfps = 30\n%s\n[features]\nroot_y = false\n"
+             "[data]\ntrain = %s\nfps = 30\n%s\n[features]\n%s\n"
              "[pca]\ndims = 2 5\n[kpca]\ndims = 5\n"
              "[output]\ndir = out_%s\namc = false\nplot = false\n[video]\nenabled = false\n",
-             bvh, units, name);
+             bvh, units, features, name);
     write_file(ini, text);
     snprintf(logp, sizeof logp, "%s/%s.log", dir, name);
     const char *args[] = {"-q", ini, NULL};
@@ -178,29 +182,34 @@ static void test_units_declared_same_errors(void **state)
     free(orig);
     check_same_figure(BVH131, cm);
 
-    char *log = NULL;
-    assert_int_equal(run_config(dir, "cgspeed", "131_01.bvh", "bvh_units = cgspeed", &log), 0);
-    free(log);
-    assert_int_equal(run_config(dir, "cm", "131_01cm.bvh", "bvh_units = cm", &log), 0);
-    free(log);
-    char *a = errors_without_time(dir, "cgspeed"), *b = errors_without_time(dir, "cm");
-    /* the motion's name differs: compare the rows with it blanked */
-    for (char *q; (q = strstr(b, "131_01cm"));)
-        memmove(q + 6, q + 8, strlen(q + 8) + 1);
-    assert_string_equal(a, b);
-    assert_non_null(strstr(a, "\npca,pca,linear,2,0,131_01,"));
-    assert_non_null(strstr(a, "\nkpca,kpca,kwok_tsang,5,0,131_01,"));
-    free(a);
-    free(b);
-
-    /* the cgspeed file needs no key: it is 137.0 cm tall in cgspeed units */
-    assert_int_equal(run_config(dir, "nokey", "131_01.bvh", "", &log), 0);
-    free(log);
-    a = errors_without_time(dir, "cgspeed");
-    b = errors_without_time(dir, "nokey");
-    assert_string_equal(a, b);
-    free(a);
-    free(b);
+    char *log = NULL, *a, *b;
+    static const char *const feats[] = { "root_y = false", "root_xz = true" };
+    for (int k = 0; k < 2; k++) {
+        features = feats[k];
+        assert_int_equal(run_config(dir, "cgspeed", "131_01.bvh", "bvh_units = cgspeed", &log), 0);
+        free(log);
+        assert_int_equal(run_config(dir, "cm", "131_01cm.bvh", "bvh_units = cm", &log), 0);
+        free(log);
+        a = errors_without_time(dir, "cgspeed");
+        b = errors_without_time(dir, "cm");
+        /* the motion's name differs: compare the rows with it blanked */
+        for (char *q; (q = strstr(b, "131_01cm"));)
+            memmove(q + 6, q + 8, strlen(q + 8) + 1);
+        assert_string_equal(a, b);
+        assert_non_null(strstr(a, "\npca,pca,linear,2,0,131_01,"));
+        assert_non_null(strstr(a, "\nkpca,kpca,kwok_tsang,5,0,131_01,"));
+        free(a);
+        free(b);
+        /* the cgspeed file needs no key: it is 137.0 cm tall in cgspeed units */
+        assert_int_equal(run_config(dir, "nokey", "131_01.bvh", "", &log), 0);
+        free(log);
+        a = errors_without_time(dir, "cgspeed");
+        b = errors_without_time(dir, "nokey");
+        assert_string_equal(a, b);
+        free(a);
+        free(b);
+    }
+    features = feats[0];
 }
 
 static void test_units_undeclared_refused(void **state)
