@@ -130,8 +130,12 @@ void cli_usage(FILE *f)
           "  -n, --dry-run       load and check everything, print what would be\n"
           "                      produced, write nothing\n"
           "  -o, --output DIR    write the outputs to DIR (overrides [output] dir)\n"
-          "  -q, --quiet         print errors only\n"
+          "  -q, --quiet         nothing on stderr but errors (the results table\n"
+          "                      still goes to stdout)\n"
           "  -v, --verbose       print more detail\n"
+          "\n"
+          "The results table goes to stdout; the plan, progress, the verbose log\n"
+          "and errors go to stderr.\n"
           "\n"
           "exit status: 0 success, 1 runtime failure, 2 bad usage, config or input,\n"
           "129 / 130 / 143 stopped by SIGHUP / SIGINT / SIGTERM (nothing left behind)\n", f);

@@ -229,7 +229,7 @@ static int reconstruct(const fold_ctx *x, const fold_job *j, const reducer *rd, 
  * method can learn a pose space from them, and each would otherwise fail
  * its own way (PCA with no components, kernel PCA with no kernel width,
  * Isomap with no positive eigenvalue), with different exit statuses. */
-static int check_poses_differ(const fold_ctx *x, const mmat *mtr, mr_err *err)
+int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err)
 {
     for (int j = 0; j < mtr->d; j++) {
         const double *col = mtr->X + (size_t)j * (size_t)mtr->n;
@@ -255,7 +255,7 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
     double *Y = NULL, *Xh = NULL;
     int ret;
     if ((ret = fold_check_r(x, cm, j->desc.r, mtr, err)) < 0 ||
-        (ret = check_poses_differ(x, mtr, err)) < 0)
+        (ret = fold_check_poses(x, mtr, err)) < 0)
         return ret;
     reducer_desc d = j->desc;
     d.threads = x->threads;

@@ -107,6 +107,11 @@ int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
  * components than features, or not fewer than poses); 0 when it can. */
 int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr, mr_err *err);
 
+/* MR_ECONFIG at the config's [data] train when the training poses of mtr
+ * are all one pose (nothing to learn); 0 otherwise. fold_eval checks it;
+ * a dry run calls it without a fit. */
+int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err);
+
 /* Joint positions of each of the n motions (motion_fk, cm), as a new array
  * of new arrays; NULL when out of memory. Free with fold_fk_free. */
 double **fold_fk_all(const mr_motion *const *m, int n);

@@ -193,6 +193,7 @@ int main(int argc, char **argv)
         .dry_run = o.dry_run,
         .verbosity = o.verbosity,
         .progress = isatty(2) && o.verbosity >= 0,
+        .out = stdout, /* the results table; everything else on stderr */
         .log = stderr,
         .cancel = &interrupted,
         .staging_path = staging,
@@ -203,5 +204,8 @@ int main(int argc, char **argv)
     if (rc == 0)
         rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);
-    return rc < 0 ? fail(rc, &err) : 0;
+    if (rc < 0)
+        return fail(rc, &err);
+    errno = 0; /* a failed write of the table: in ferror(stdout), or fclose's errno */
+    return close_stdout("the results table", &err);
 }

@@ -234,6 +234,13 @@ static void print_plan(const run *R)
         fprintf(L, "\n");
     }
     fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
+    if (c->study.enabled) { /* app/study_table.h */
+        if (c->write_table)
+            fprintf(L, "  study.csv, study_folds.csv, study.json\n");
+        if (c->write_plot)
+            fprintf(L, "  study_<encoding>.png\n");
+        return;
+    }
     if (c->write_amc)
         fprintf(L, "  amc/<motion>_<method>_r<dim>.amc (reconstructed motions)\n");
     if (c->write_table)
@@ -252,27 +259,115 @@ static fold_ctx single_ctx(const run *R)
     return (fold_ctx){ .c = R->c, .encoding = (int)R->c->encoding, .check = 1 };
 }
 
-/* --dry-run: the matrices (skeleton layouts, frame rates) and the dims
- * checked against the feature count without fitting anything; then the
- * plan. */
-static int dry_run(run *R, mr_err *err)
+/* One fold of the single run: fold (0 without leave-one-out, else 1-based),
+ * its training motions tr and held-out (or reconstructed) motions te. */
+typedef int (*fold_fn)(run *R, int fold, const mr_motion *const *tr, int ntr,
+                       const mr_motion *const *te, int nte, mr_err *err);
+
+/* fn on every fold of the single run, in order, as the analysis runs them:
+ * without leave-one-out one fold (the test motions, or without them the
+ * training motions reconstructed in-sample); with it one per training
+ * motion held out. */
+static int each_fold(run *R, fold_fn fn, mr_err *err)
 {
     const cfg *c = R->c;
+    int ret;
+    if (!c->leave_one_out)
+        return fn(R, 0, R->tr, c->ntrain, c->ntest ? R->te : R->tr,
+                  c->ntest ? c->ntest : c->ntrain, err);
+    for (int h = 0; h < c->ntrain; h++) {
+        int n = 0;
+        for (int i = 0; i < c->ntrain; i++)
+            if (i != h)
+                R->tr[n++] = &R->train[i].m;
+        const mr_motion *held = &R->train[h].m;
+        if ((ret = fn(R, h + 1, R->tr, n, &held, 1, err)) < 0)
+            return ret;
+    }
+    return 0;
+}
+
+/* Neighbourhoods larger than the training set: k must be < N. */
+static int check_neighbours(const run *R, const cfg_method *cm, int n, mr_err *err)
+{
+    int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
+    const char *kkey = "neighbors";
+    if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
+        kn = cm->preimage_k;
+        kkey = "preimage_k";
+    }
+    if (kn >= n)
+        return mr_err_set(err, MR_ERANGE, R->c->path, cm->line,
+                          "[%s] %s: %d, but there are only %d training poses (k must be "
+                          "smaller than N)", cm->id, kkey, kn, n);
+    return 0;
+}
+
+/* What fit_method and fold_eval check before a fit, for method cm on the
+ * fold's training matrix mtr, in their order. */
+static int check_method(const run *R, const cfg_method *cm, const mmat *mtr, mr_err *err)
+{
+    fold_ctx x = single_ctx(R);
+    int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
+    if ((ret = fold_check_r(&x, cm, rmax, mtr, err)) < 0 ||
+        (ret = check_neighbours(R, cm, mtr->n, err)) < 0 ||
+        (ret = fold_check_poses(&x, mtr, err)) < 0)
+        return ret;
+    return 0;
+}
+
+/* A fold checked as the analysis will find it, without fitting: its
+ * matrices (skeleton layouts), and every method's dims and neighbourhoods
+ * against the fold's poses and features. */
+static int check_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
+                      const mr_motion *const *te, int nte, mr_err *err)
+{
     fold_ctx x = single_ctx(R);
     mmat mtr = {0}, mte = {0};
-    int ret = fold_matrices(&x, R->tr, c->ntrain, R->te, c->ntest, &mtr, &mte, err);
+    int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
     if (ret < 0)
         return ret;
-    R->nfeatures = mtr.d;
-    for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
-        const cfg_method *cm = &c->methods[mi];
-        if (cm->ndims && cm->dims[cm->ndims - 1] > mtr.d)
-            ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
-                             "[%s] dims: %d exceeds the %d features", cm->id,
-                             cm->dims[cm->ndims - 1], mtr.d);
-    }
+    if (fold <= 1)
+        R->nfeatures = mtr.d;
+    for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
+        ret = check_method(R, &R->c->methods[mi], &mtr, err);
     mmat_free(&mtr);
     mmat_free(&mte);
+    return ret;
+}
+
+/* The study's matrices, one per [study] encoding over every training
+ * motion, and the methods' dims against their features. */
+static int check_study(run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    int ret = 0;
+    for (int e = 0; ret == 0 && e < c->study.nencodings; e++) {
+        fold_ctx x = { .c = c, .encoding = (int)c->study.encodings[e] };
+        mmat mtr = {0}, mte = {0};
+        if ((ret = fold_matrices(&x, R->tr, c->ntrain, NULL, 0, &mtr, &mte, err)) < 0)
+            return ret;
+        if (e == 0)
+            R->nfeatures = mtr.d;
+        for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
+            const cfg_method *cm = &c->methods[mi];
+            if (cm->ndims && cm->dims[cm->ndims - 1] > mtr.d)
+                ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
+                                 "[%s] dims: %d exceeds the %d features", cm->id,
+                                 cm->dims[cm->ndims - 1], mtr.d);
+        }
+        mmat_free(&mtr);
+        mmat_free(&mte);
+    }
+    return ret;
+}
+
+/* Before the analysis, in a dry run and a real one alike: everything that
+ * can be checked without a fit, each error at its config line; then the
+ * plan (on the log). */
+static int check_all(run *R, mr_err *err)
+{
+    int ret = R->c->study.enabled ? check_study(R, err) : each_fold(R, check_fold, err);
     if (ret == 0)
         print_plan(R);
     return ret;
@@ -341,22 +436,6 @@ static int on_recon(void *ud, fold_recon *r, mr_err *err)
     return 0;
 }
 
-/* Neighbourhoods larger than the training set: k must be < N. */
-static int check_neighbours(const run *R, const cfg_method *cm, int n, mr_err *err)
-{
-    int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
-    const char *kkey = "neighbors";
-    if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
-        kn = cm->preimage_k;
-        kkey = "preimage_k";
-    }
-    if (kn >= n)
-        return mr_err_set(err, MR_ERANGE, R->c->path, cm->line,
-                          "[%s] %s: %d, but there are only %d training poses (k must be "
-                          "smaller than N)", cm->id, kkey, kn, n);
-    return 0;
-}
-
 /* One line, redrawn: the fit in progress (terminals only). */
 static void progress_line(const run *R, int fold, int mi, int r, int n)
 {
@@ -376,8 +455,7 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     const cfg_method *cm = &R->c->methods[mi];
     int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
     fold_ctx x = single_ctx(R);
-    if ((ret = interrupted(R, err)) < 0 || (ret = fold_check_r(&x, cm, rmax, mtr, err)) < 0 ||
-        (ret = check_neighbours(R, cm, mtr->n, err)) < 0)
+    if ((ret = interrupted(R, err)) < 0 || (ret = check_method(R, cm, mtr, err)) < 0)
         return ret;
     logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
     progress_line(R, fold, mi, rmax, mtr->n);
@@ -399,6 +477,8 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     fold_ctx x = single_ctx(R);
     mmat mtr = {0}, mte = {0};
     double **pos = NULL;
+    if (fold)
+        logf_(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
     int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
     if (ret < 0)
         return ret;
@@ -411,29 +491,6 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     mmat_free(&mte);
     mmat_free(&mtr);
     return ret;
-}
-
-/* The analysis proper: every fold's fits, reconstructions and errors. */
-static int run_analysis(run *R, mr_err *err)
-{
-    const cfg *c = R->c;
-    int ret;
-    if (!c->leave_one_out)
-        /* Without test motions the training motions are reconstructed
-         * (in-sample). */
-        return run_fold(R, 0, R->tr, c->ntrain, c->ntest ? R->te : R->tr,
-                        c->ntest ? c->ntest : c->ntrain, err);
-    for (int h = 0; h < c->ntrain; h++) {
-        int n = 0;
-        for (int i = 0; i < c->ntrain; i++)
-            if (i != h)
-                R->tr[n++] = &R->train[i].m;
-        const mr_motion *held = &R->train[h].m;
-        logf_(R, 1, "fold %d/%d: holding out %s\n", h + 1, c->ntrain, held->name);
-        if ((ret = run_fold(R, h + 1, R->tr, n, &held, 1, err)) < 0)
-            return ret;
-    }
-    return 0;
 }
 
 /* The single run after the staging folder is open: the analysis, then the
@@ -452,7 +509,7 @@ static int run_single(run *R, mr_err *err)
         nposes += R->train[i].m.nframes;
     int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
     double t0 = mr_now_s();
-    ret = run_analysis(R, err);
+    ret = each_fold(R, run_fold, err);
     if (blas_prev > 0)
         la_set_blas_threads(blas_prev);
     if (ret < 0)
@@ -460,8 +517,6 @@ static int run_single(run *R, mr_err *err)
     double t_analysis = mr_now_s() - t0;
     if (R->o->progress && R->o->log && R->o->verbosity == 0)
         fprintf(R->o->log, "\r%-78s\r", "");
-    print_plan(R);
-    results_print(&R->res, c, R->o->verbosity < 0 ? NULL : R->o->log);
 
     if (c->write_table &&
         (ret = results_write_table(&R->res, c, R->fps, R->nfeatures, R->out_dir, err)) < 0)
@@ -477,6 +532,9 @@ static int run_single(run *R, mr_err *err)
         return ret;
     if ((ret = interrupted(R, err)) < 0 || (ret = commit(R, err)) < 0)
         return ret;
+    /* the table once every output is in place: stdout holds one only when
+     * the run succeeded */
+    results_print(&R->res, c, R->o->out);
     logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, mr_now_s() - t1,
           R->final_dir);
     return 0;
@@ -571,8 +629,10 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
     ret = load_all(&R, err);
-    if (ret == 0)
-        ret = R.o->dry_run ? dry_run(&R, err) : run_staged(&R, err);
+    if (ret == 0) /* the checks and the plan, before the analysis */
+        ret = check_all(&R, err);
+    if (ret == 0 && !R.o->dry_run)
+        ret = run_staged(&R, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
         ret = interrupted(&R, err);
     video_prepare_wait();

@@ -8,7 +8,12 @@
  * plot and the comparison video. All outputs are written into a staging
  * folder and moved into place only when the whole run has succeeded.
  *
- *     pipeline_opts o = { .log = stderr, .progress = isatty(2) };
+ * Two streams: `out` takes the results table (the single run's or the
+ * study's summary) and nothing else, once the analysis has succeeded; `log`
+ * takes the plan (before the analysis starts), progress, the verbose log and
+ * the closing summary. Errors are the caller's to print (from *err).
+ *
+ *     pipeline_opts o = { .out = stdout, .log = stderr, .progress = isatty(2) };
  *     if (pipeline_run(&cfg, &o, &err) < 0) { ... err.msg ... }
  */
 #ifndef MR_PIPELINE_H
@@ -24,9 +29,11 @@ struct cfg;
 typedef struct pipeline_opts {
     const char *out_dir; /* overrides the config's output folder; NULL keeps it */
     int dry_run;         /* 1: load and validate everything, print the plan, write nothing */
-    int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
+    int verbosity;       /* -1 quiet (nothing on `log`), 0 normal, 1 verbose; `out` is
+                            written whatever the verbosity */
     int progress;        /* 1: progress line on `log` (the caller checks isatty) */
-    FILE *log;           /* where the summary and progress go; NULL: nowhere */
+    FILE *out;           /* where the results table goes (not in a dry run); NULL: nowhere */
+    FILE *log;           /* where the plan, progress and summary go; NULL: nowhere */
     const volatile sig_atomic_t *cancel; /* non-NULL: once non-zero (a signal handler), the run
                                             stops with MR_EINTR between steps and mid-video,
                                             leaving no partial output */

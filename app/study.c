@@ -167,7 +167,8 @@ int study_run(const cfg *c, const pipeline_opts *o, const char *dir,
     if (ret < 0)
         goto fail;
     study_table_sort(&all);
-    ret = study_table_report(&all, c, total, P.o->verbosity < 0 ? NULL : P.o->log, dir, err);
+    ret = study_table_report(&all, c, total, P.o->out, P.o->verbosity < 0 ? NULL : P.o->log,
+                             dir, err);
 fail:
     for (int t = 0; P.tasks && t < P.ntasks; t++)
         study_table_free(&P.tasks[t].rows);

@@ -239,24 +239,30 @@ static int summarise(const study_table *t, const cfg *c, cell **out, int *nout, 
     return ret;
 }
 
-static void print_summary(const cfg *c, const cell *cs, int nc, double total_s, FILE *L)
+/* The summary table on out; its title and the study's time on log (either
+ * NULL: nowhere). */
+static void print_summary(const cfg *c, const cell *cs, int nc, double total_s, FILE *out,
+                          FILE *log)
 {
     char label[256];
-    fprintf(L, "%s: study, %d folds (leave one motion out), %d inner folds\n", c->path,
-            c->ntrain, c->study.inner_folds);
-    fprintf(L, "%-7s %-52s %4s  %16s  %16s  %s\n", "enc", "method", "r", "position (cm)",
-            "angle (deg)", "chosen");
-    for (int i = 0; i < nc; i++) {
+    if (log)
+        fprintf(log, "%s: study, %d folds (leave one motion out), %d inner folds\n", c->path,
+                c->ntrain, c->study.inner_folds);
+    if (out)
+        fprintf(out, "%-7s %-52s %4s  %16s  %16s  %s\n", "enc", "method", "r", "position (cm)",
+                "angle (deg)", "chosen");
+    for (int i = 0; out && i < nc; i++) {
         const cell *x = &cs[i];
         row_label(c, x->method, label, sizeof label);
         char r[16] = "-";
         if (x->dim)
             snprintf(r, sizeof r, "%d", x->dim);
-        fprintf(L, "%-7s %-52s %4s  %7.3f +- %5.3f  %7.3f +- %5.3f  %s\n",
+        fprintf(out, "%-7s %-52s %4s  %7.3f +- %5.3f  %7.3f +- %5.3f  %s\n",
                 study_table_encoding(c, x->enc), label, r, x->pos_mean, x->pos_std, x->ang_mean,
                 x->ang_std, x->chosen);
     }
-    fprintf(L, "study %.2f s\n", total_s);
+    if (log)
+        fprintf(log, "study %.2f s\n", total_s);
 }
 
 /* ---- tables -------------------------------------------------------------- */
@@ -455,14 +461,14 @@ fail:
     return ret;
 }
 
-int study_table_report(const study_table *t, const cfg *c, double total_s, FILE *log,
-                       const char *dir, mr_err *err)
+int study_table_report(const study_table *t, const cfg *c, double total_s, FILE *out,
+                       FILE *log, const char *dir, mr_err *err)
 {
     cell *cs = NULL;
     int nc = 0;
     int ret = summarise(t, c, &cs, &nc, err);
-    if (ret == 0 && log)
-        print_summary(c, cs, nc, total_s, log);
+    if (ret == 0 && (out || log))
+        print_summary(c, cs, nc, total_s, out, log);
     if (ret == 0 && c->write_table)
         ret = write_tables(t, c, cs, nc, total_s, dir, err);
     if (ret == 0 && c->write_plot)

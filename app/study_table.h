@@ -7,7 +7,7 @@
  *     study_table t = {0};
  *     study_table_add(&t, &(study_row){ .method = STUDY_MEAN_POSE, ... }, &err);
  *     study_table_sort(&t);
- *     study_table_report(&t, &cfg, seconds, stderr, dir, &err);
+ *     study_table_report(&t, &cfg, seconds, stdout, stderr, dir, &err);
  *     study_table_free(&t);
  *
  * Rows point at the config and at the motions' names: keep both alive as
@@ -63,11 +63,12 @@ int study_table_add(study_table *t, const study_row *r, mr_err *err);
  * ascending, folds. */
 void study_table_sort(study_table *t);
 
-/* Summarises the (sorted) rows over the folds, prints the summary on log
- * (NULL: nowhere) with the study's total_s seconds, and writes the tables
- * (when c->write_table) and the plots (c->write_plot) into dir. */
-int study_table_report(const study_table *t, const cfg *c, double total_s, FILE *log,
-                       const char *dir, mr_err *err);
+/* Summarises the (sorted) rows over the folds, prints the summary table on
+ * out and its title and the study's total_s seconds on log (either NULL:
+ * nowhere), and writes the tables (when c->write_table) and the plots
+ * (c->write_plot) into dir. */
+int study_table_report(const study_table *t, const cfg *c, double total_s, FILE *out,
+                       FILE *log, const char *dir, mr_err *err);
 
 /* The name of [study] encoding number enc: "euler" or "sincos". */
 const char *study_table_encoding(const cfg *c, int enc);

@@ -226,7 +226,9 @@ static void test_full_run_outputs(void **state)
     small_config(cfgp, "small.ini", "small_out", "stills = 2\n");
     snprintf(outd, sizeof outd, "%s/small_out", tmp);
     assert_int_equal(run_cfg("-q", cfgp, &out), 0);
-    assert_string_equal(out, ""); /* quiet and not a terminal: nothing */
+    /* quiet and not a terminal: the table (stdout) only */
+    assert_int_equal(strncmp(out, "method ", 7), 0);
+    assert_null(strstr(out, "writing into"));
     free(out);
 
     const char *files[] = { "errors.csv", "errors.json", "errors.png", "comparison.mp4",
