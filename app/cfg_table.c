@@ -271,7 +271,9 @@ const cfg_key cfg_keys[] = {
       .help = "`<dir>/errors.csv` and `<dir>/errors.json`: one row per method, dimension, "
               "fold and motion with the RMS angle error (degrees), the RMS and mean "
               "per-joint position errors (cm, measured after FK with the original root "
-              "path), the fit time and, for PCA, the explained variance." },
+              "path), the fit time and, for PCA, the explained variance; a held-out run "
+              "adds the baselines' rows (`mean_pose`, `nn_feature`, `nn_position`) per "
+              "fold and held-out motion." },
     { .scope = CFG_S_OUTPUT, .name = "plot", .type = CFG_V_BOOL, .off = C(write_plot),
       .def = "true",
       .help = "`<dir>/errors.png`: error against dimension, one line per method." },

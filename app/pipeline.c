@@ -22,6 +22,7 @@
 #include "core/clock.h"
 #include "core/fileio.h"
 #include "core/path.h"
+#include "app/baseline.h"
 #include "app/cfg.h"
 #include "app/fold.h"
 #include "app/outputs.h"
@@ -436,6 +437,17 @@ static int on_recon(void *ud, fold_recon *r, mr_err *err)
     return 0;
 }
 
+/* A baseline's row of the table (baseline_job.on_meas). */
+static int on_baseline(void *ud, int b, int t, const fold_meas *m, double time_s, mr_err *err)
+{
+    (void)time_s;
+    const method_fit *u = ud;
+    result row = { .method = -1 - b, .fold = u->fold, .motion = u->te[t]->name,
+                   .angle_rms = m->ang, .pos_rms = m->pos, .mpjpe = m->mpjpe, .fit_s = NAN,
+                   .evr = NAN };
+    return results_add(&u->R->res, &row, err);
+}
+
 /* One line, redrawn: the fit in progress (terminals only). */
 static void progress_line(const run *R, int fold, int mi, int r, int n)
 {
@@ -485,6 +497,13 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     R->nfeatures = mtr.d;
     if (!(pos = fold_fk_all(te, nte)))
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    if (ret == 0 && (fold || R->c->ntest)) /* held out, not in-sample: what to beat */
+        ret = baseline_eval(&x, &(baseline_job){ .train = &mtr, .test = &mte,
+                                                 .train_motions = tr, .ntrain = ntr,
+                                                 .motions = te, .pos = pos,
+                                                 .on_meas = on_baseline,
+                                                 .ud = &(method_fit){ .R = R, .fold = fold,
+                                                                      .te = te } }, err);
     for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
         ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
     fold_fk_free(pos, nte);

@@ -10,6 +10,7 @@
 #include "core/path.h"
 #include "core/vec.h"
 #include "render/plot.h"
+#include "app/baseline.h"
 #include "app/sbuf.h"
 #include "app/table.h"
 
@@ -35,8 +36,14 @@ void results_print(const results *t, const cfg *c, FILE *log)
             "pos RMS", "MPJPE(cm)", "fit(s)");
     for (int i = 0; i < t->n; i++) {
         const result *r = &t->v[i];
-        fprintf(log, "%-14s %4d  %-8s %10.3f %10.3f %10.3f %8.3f\n", c->methods[r->method].id,
-                r->dim, r->motion, r->angle_rms, r->pos_rms, r->mpjpe, r->fit_s);
+        if (r->method < 0) /* a baseline: no dim, no fit */
+            fprintf(log, "%-14s %4s  %-8s %10.3f %10.3f %10.3f %8s\n",
+                    baseline_name(-1 - r->method), "-", r->motion, r->angle_rms, r->pos_rms,
+                    r->mpjpe, "-");
+        else
+            fprintf(log, "%-14s %4d  %-8s %10.3f %10.3f %10.3f %8.3f\n",
+                    c->methods[r->method].id, r->dim, r->motion, r->angle_rms, r->pos_rms,
+                    r->mpjpe, r->fit_s);
     }
 }
 
@@ -50,16 +57,20 @@ static const table_col cols[] = {
 };
 enum { NCOLS = sizeof cols / sizeof cols[0] };
 
+/* A baseline's row: type "baseline", no pre-image, dim, fit time or
+ * explained variance. */
 static void row_cells(const cfg *c, const result *r, table_cell *v)
 {
-    const cfg_method *cm = &c->methods[r->method];
-    int pca = cm->type == CFG_PCA;
+    const cfg_method *cm = r->method >= 0 ? &c->methods[r->method] : NULL;
+    int pca = cm && cm->type == CFG_PCA;
+    table_cell none = table_n_if(0, 0);
     table_cell row[NCOLS] = {
-        table_s(cm->id), table_s(cfg_method_type_name(cm->type)),
-        table_s(pca ? "linear" : cfg_preimage_name(cm->preimage)),
-        table_n(r->dim), table_n(r->fold), table_s(r->motion),
-        table_n(r->angle_rms), table_n(r->pos_rms), table_n(r->mpjpe), table_n(r->fit_s),
-        table_n_if(pca && isfinite(r->evr), r->evr),
+        table_s(cm ? cm->id : baseline_name(-1 - r->method)),
+        table_s(cm ? cfg_method_type_name(cm->type) : "baseline"),
+        !cm ? none : table_s(pca ? "linear" : cfg_preimage_name(cm->preimage)),
+        table_n_if(cm != NULL, r->dim), table_n(r->fold), table_s(r->motion),
+        table_n(r->angle_rms), table_n(r->pos_rms), table_n(r->mpjpe),
+        table_n_if(cm != NULL, r->fit_s), table_n_if(pca && isfinite(r->evr), r->evr),
     };
     memcpy(v, row, sizeof row);
 }

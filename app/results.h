@@ -1,5 +1,6 @@
 /* results: the single run's measurements, one row per (method, dim, fold,
- * motion), and what is made of them: the summary printed at the end of a
+ * motion) and, in a held-out run, per (baseline, fold, motion) (see
+ * app/baseline.h), and what is made of them: the summary printed at the end of a
  * run, errors.csv, errors.json and the error plot errors.png.
  *
  *     results t = {0};
@@ -21,14 +22,15 @@
 
 /* One row of the results table. */
 typedef struct result {
-    int method;        /* index into cfg.methods */
-    int dim;
+    int method;        /* index into cfg.methods, or -1 - b for baseline b (BASELINE_*) */
+    int dim;           /* 0 for a baseline */
     int fold;          /* leave-one-out fold, or 0 */
     const char *motion;
     double angle_rms;  /* degrees, over every rotational DOF */
     double pos_rms;    /* cm, RMS over frames and joints of |p - p^| */
     double mpjpe;      /* cm, mean over frames and joints of |p - p^| */
-    double fit_s;      /* seconds for the fit (at the method's largest dim) */
+    double fit_s;      /* seconds for the fit (at the method's largest dim); a baseline's
+                          is not reported */
     double evr;        /* cumulative explained-variance share at dim (PCA; else unused) */
 } result;
 
@@ -49,7 +51,8 @@ int results_write_table(const results *t, const cfg *c, double fps, int nfeature
                         const char *dir, mr_err *err);
 
 /* errors.png in dir: mean position RMS over motions and folds against dim,
- * one line per method. only_test: the name of the one test motion (the
+ * one line per method (the baselines have no dim: they are in the tables
+ * only). only_test: the name of the one test motion (the
  * title names it), or NULL. */
 int results_write_plot(const results *t, const cfg *c, const char *only_test, const char *dir,
                        mr_err *err);

@@ -6,126 +6,35 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis/knn.h"
 #include "core/clock.h"
+#include "app/baseline.h"
 
 /* ---- baselines ----------------------------------------------------------- */
 
-/* FK of every frame of m with the carried root DOFs (TX, TZ, and TY when
- * carried) set to 0: positions that differ from the placed ones by one
- * translation per frame, the same for any pose given that frame's path. */
-static double *fk_unplaced(const mr_motion *m, const mmat *ref)
+/* A baseline's row of the held-out motion. */
+static int add_baseline(void *ud, int b, int t, const fold_meas *m, double time_s, mr_err *err)
 {
-    int nv = m->skel->ndof;
-    mr_motion z = {0};
-    if (motion_alloc(&z, m->skel, m->name, m->nframes, m->fps, NULL) < 0)
-        return NULL;
-    memcpy(z.data, m->data, sizeof(double) * (size_t)nv * (size_t)m->nframes);
-    for (int f = 0; f < m->nframes; f++)
-        for (int cc = 0; cc < ref->ncarry; cc++)
-            z.data[(size_t)f * nv + ref->carry_dof[cc]] = 0;
-    double *pos = motion_fk(&z, NULL);
-    motion_free(&z);
-    return pos;
-}
-
-/* The joint positions (root path removed, the root left out with
- * skip_root) of the training poses into Ptr (mtr->n x pd) and of the test
- * poses into Pte (mte->n x pd), one row per pose. */
-static int positions(const study_fold *f, const mmat *mtr, const mmat *mte, double *Ptr,
-                     double *Pte, mr_err *err)
-{
-    int nj = f->test->skel->nbones, j0 = f->x.skip_root ? 1 : 0, pd = 3 * (nj - j0);
-    int row = 0;
-    for (int k = 0; k <= f->ntrain; k++) {
-        const mr_motion *mm = k < f->ntrain ? f->train[k] : f->test;
-        double *P = fk_unplaced(mm, mtr);
-        if (!P)
-            return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        double *dst = k < f->ntrain ? Ptr : Pte;
-        int ld = k < f->ntrain ? mtr->n : mte->n, r0 = k < f->ntrain ? row : 0;
-        for (int fr = 0; fr < mm->nframes; fr++)
-            for (int c = 0; c < pd; c++)
-                dst[r0 + fr + (size_t)c * ld] = P[(size_t)fr * 3 * nj + 3 * j0 + c];
-        if (k < f->ntrain)
-            row += mm->nframes;
-        free(P);
-    }
-    return 0;
-}
-
-/* Baseline b's reconstruction of the test poses into Xh (mte->n x d). */
-static int baseline(const study_fold *f, int b, const mmat *mtr, const mmat *mte, double *Xh,
-                    int *idx, double *Ptr, double *Pte, mr_err *err)
-{
-    int n = mtr->n, d = mtr->d, m = mte->n, ret;
-    if (b == 0) { /* the mean training pose (in feature space) */
-        for (int j = 0; j < d; j++) {
-            double s = 0;
-            for (int i = 0; i < n; i++)
-                s += mtr->X[i + (size_t)j * n];
-            for (int q = 0; q < m; q++)
-                Xh[q + (size_t)j * m] = s / n;
-        }
-        return 0;
-    }
-    if (b == 1) {
-        ret = knn_query(mtr->X, n, n, d, mte->X, m, m, 1, idx, NULL, err);
-    } else {
-        int nj = f->test->skel->nbones, pd = 3 * (nj - (f->x.skip_root ? 1 : 0));
-        ret = positions(f, mtr, mte, Ptr, Pte, err);
-        if (ret == 0)
-            ret = knn_query(Ptr, n, n, pd, Pte, m, m, 1, idx, NULL, err);
-    }
-    if (ret < 0)
-        return ret;
-    for (int j = 0; j < d; j++)
-        for (int q = 0; q < m; q++)
-            Xh[q + (size_t)j * m] = mtr->X[idx[q] + (size_t)j * n];
-    return 0;
+    (void)t;
+    const study_fold *f = ud;
+    study_row r = { .enc = f->enc, .method = -1 - b, .dim = 0, .fold = f->fold,
+                    .motion = f->test->name, .frames = f->test->nframes, .m = *m,
+                    .time_s = time_s };
+    return study_table_add(f->rows, &r, err);
 }
 
 int study_fold_baselines(const study_fold *f, mr_err *err)
 {
-    int ret = 0;
     mmat mtr = {0}, mte = {0};
-    double *Xh = NULL, *Ptr = NULL, *Pte = NULL;
-    int *idx = NULL;
-    if ((ret = fold_matrices(&f->x, f->train, f->ntrain, &f->test, 1, &mtr, &mte, err)) < 0)
-        goto fail;
-    int n = mtr.n, d = mtr.d, m = mte.n;
-    int pd = 3 * (f->test->skel->nbones - (f->x.skip_root ? 1 : 0));
-    Xh = malloc(sizeof *Xh * (size_t)m * d);
-    idx = malloc(sizeof *idx * (size_t)m);
-    Ptr = malloc(sizeof *Ptr * (size_t)n * pd);
-    Pte = malloc(sizeof *Pte * (size_t)m * pd);
-    if (!Xh || !idx || !Ptr || !Pte) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        goto fail;
-    }
-    for (int b = 0; b < STUDY_NBASE; b++) {
-        double t0 = mr_now_s();
-        if ((ret = baseline(f, b, &mtr, &mte, Xh, idx, Ptr, Pte, err)) < 0)
-            goto fail;
-        study_row r = { .enc = f->enc, .method = -1 - b, .dim = 0, .fold = f->fold,
-                        .motion = f->test->name, .frames = f->test->nframes };
-        fold_recon rec = {0};
-        ret = fold_measure(&f->x, &mte, 0, Xh, m, NULL, f->test, f->test_pos, &rec, err);
-        r.m = rec.m;
-        fold_recon_free(&rec);
-        if (ret < 0)
-            goto fail;
-        r.time_s = mr_now_s() - t0;
-        if ((ret = study_table_add(f->rows, &r, err)) < 0)
-            goto fail;
-    }
-fail:
+    int ret = fold_matrices(&f->x, f->train, f->ntrain, &f->test, 1, &mtr, &mte, err);
+    if (ret < 0)
+        return ret;
+    double *pos[1] = { f->test_pos };
+    baseline_job j = { .train = &mtr, .test = &mte, .train_motions = f->train,
+                       .ntrain = f->ntrain, .motions = &f->test, .pos = pos,
+                       .on_meas = add_baseline, .ud = (void *)f };
+    ret = baseline_eval(&f->x, &j, err);
     mmat_free(&mtr);
     mmat_free(&mte);
-    free(Xh);
-    free(idx);
-    free(Ptr);
-    free(Pte);
     return ret;
 }
 

@@ -11,6 +11,7 @@
 #include "core/path.h"
 #include "core/vec.h"
 #include "render/plot.h"
+#include "app/baseline.h"
 #include "app/sbuf.h"
 #include "app/table.h"
 
@@ -57,8 +58,7 @@ const char *study_table_encoding(const cfg *c, int enc)
 
 static const char *row_id(const cfg *c, int method)
 {
-    static const char *const base[STUDY_NBASE] = { "mean_pose", "nn_feature", "nn_position" };
-    return method < 0 ? base[-1 - method] : c->methods[method].id;
+    return method < 0 ? baseline_name(-1 - method) : c->methods[method].id;
 }
 
 /* The row label with its parameters: "kernel PCA (sigma auto x median,

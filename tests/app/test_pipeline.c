@@ -246,7 +246,8 @@ static void test_full_run_outputs(void **state)
         assert_null(strstr(e->d_name, ".tmp"));
     closedir(d);
 
-    /* the CSV: one row per (method, dim, motion), errors fall with r */
+    /* the CSV: one row per (method, dim, motion) and per baseline, errors
+     * fall with r */
     char *csv;
     size_t len;
     snprintf(path, sizeof path, "%s/errors.csv", outd);
@@ -254,7 +255,7 @@ static void test_full_run_outputs(void **state)
     int rows = 0;
     for (const char *p = csv; (p = strchr(p, '\n')); p++)
         rows++;
-    assert_int_equal(rows, 1 + 3);
+    assert_int_equal(rows, 1 + 3 + 3);
     double a2, a10, ai;
     double e2 = csv_pos_rms(csv, "pca", 2, &a2);
     double e10 = csv_pos_rms(csv, "pca", 10, &a10);

@@ -140,6 +140,7 @@ static void expect_table(const char *out, const char *const *want, int nwant)
 }
 
 static const char *const held_rows[] = {
+    "mean_pose - 07_01", "nn_feature - 07_01", "nn_position - 07_01",
     "pca 2 07_01", "pca 5 07_01", "isomap 4 07_01",
 };
 enum { NHELD = sizeof held_rows / sizeof *held_rows };
