@@ -299,8 +299,8 @@ static void test_full_run_outputs(void **state)
     cJSON *root = cJSON_Parse(js);
     assert_non_null(root);
     cJSON *res = cJSON_GetObjectItem(root, "results");
-    assert_int_equal(cJSON_GetArraySize(res), 3);
-    cJSON *r0 = cJSON_GetArrayItem(res, 0);
+    assert_int_equal(cJSON_GetArraySize(res), 3 + 3);
+    cJSON *r0 = cJSON_GetArrayItem(res, 3); /* after the baselines */
     assert_string_equal(cJSON_GetObjectItem(r0, "method")->valuestring, "pca");
     assert_true(fabs(cJSON_GetObjectItem(r0, "pos_rms_cm")->valuedouble - e2) < 1e-5);
     double ev = cJSON_GetObjectItem(r0, "explained_variance")->valuedouble;
