@@ -166,6 +166,9 @@ typedef struct cfg {
                                      (reconstructed in-sample) */
         cfg_panel *panels; int npanels;  /* 1..12 */
         int rows, cols;           /* 0 = automatic */
+        int grid_line;            /* the line to change when the grid does not fit the frame:
+                                     [video] rows, cols, width, height or panels, the first
+                                     given; 0 if none */
         int width, height;        /* even pixels */
         double fps;               /* video frame rate (frames/s) */
         int crf;                  /* 1..51 */

@@ -384,6 +384,9 @@ int cfg_check(cfg_pstate *p)
     c->out_dir_line = cfg_seen_line(p, "output", "dir");
     c->video.file_line = cfg_seen_line(p, "video", "file");
     c->video.stills_line = cfg_seen_line(p, "video", "stills");
+    static const char *const grid_keys[] = { "rows", "cols", "width", "height", "panels" };
+    for (int i = 0; i < 5 && !c->video.grid_line; i++)
+        c->video.grid_line = cfg_seen_line(p, "video", grid_keys[i]);
     if (check_files(p) || check_methods(p) || check_study(p) || check_video(p) ||
         check_text_names(p) || default_out_dir(p))
         return p->code;

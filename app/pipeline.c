@@ -12,6 +12,7 @@
 
 #include "analysis/la.h"
 #include "analysis/reducer.h"
+#include "render/layout.h"
 #include "render/video_renderer.h"
 #include "model/amc.h"
 #include "model/asf.h"
@@ -363,12 +364,27 @@ static int check_study(run *R, mr_err *err)
     return ret;
 }
 
+/* The video's panel grid in its frame, as the renderer will lay it out
+ * (render/layout.h): found here, at the config line to change, not after
+ * the analysis. */
+static int check_grid(const run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    layout L;
+    int ret = layout_compute(&(layout_desc){ .width = c->video.width, .height = c->video.height,
+                                             .npanels = c->video.npanels, .rows = c->video.rows,
+                                             .cols = c->video.cols }, &L, err);
+    return ret < 0 ? fold_err_at(err, ret, c->path, c->video.grid_line, "[video] ") : 0;
+}
+
 /* Before the analysis, in a dry run and a real one alike: everything that
  * can be checked without a fit, each error at its config line; then the
  * plan (on the log). */
 static int check_all(run *R, mr_err *err)
 {
     int ret = R->c->study.enabled ? check_study(R, err) : each_fold(R, check_fold, err);
+    if (ret == 0 && R->c->video.enabled)
+        ret = check_grid(R, err);
     if (ret == 0)
         print_plan(R);
     return ret;
@@ -625,6 +641,8 @@ static int run_study(run *R, mr_err *err)
 static int run_staged(run *R, mr_err *err)
 {
     int ret = open_stage(R, err);
+    if (ret == 0) /* the checks and the plan, before the analysis */
+        ret = check_all(R, err);
     if (ret == 0)
         ret = R->c->study.enabled ? run_study(R, err) : run_single(R, err);
     if (ret < 0) /* name the outputs as the user knows them */
@@ -648,10 +666,8 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
     ret = load_all(&R, err);
-    if (ret == 0) /* the checks and the plan, before the analysis */
-        ret = check_all(&R, err);
-    if (ret == 0 && !R.o->dry_run)
-        ret = run_staged(&R, err);
+    if (ret == 0)
+        ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
         ret = interrupted(&R, err);
     video_prepare_wait();

@@ -1,8 +1,9 @@
 /* Error messages through the real binary: every error a user can meet says
  * which input or output it is about, by the name the user knows.
  *
- *   - a video grid the frame cannot hold (found by the renderer, which
- *     knows no file): the message names the config and its [video] section;
+ *   - a video grid the frame cannot hold (found before the analysis, with
+ *     the renderer's layout): the message names the config line and its
+ *     [video] section;
  *   - a write that fails under a file size limit (RLIMIT_FSIZE, `ulimit -f`):
  *     the message names the output by its final name (<out>/amc/x.amc),
  *     never the staging folder the run wrote into (gone by then);
@@ -90,7 +91,8 @@ static void test_grid_names_config(void **state)
               cfg, out, sizeof cfg);
     snprintf(log, sizeof log, "%s/grid.log", tmp);
     assert_int_equal(run(cfg, log, 0), 2);
-    snprintf(want, sizeof want, "%s: error: [video] frame 64x64 is too small for a 9 x 1 grid", cfg);
+    snprintf(want, sizeof want, "%s:10: error: [video] frame 64x64 is too small for a 9 x 1 grid",
+             cfg);
     expect_in_log(log, want);
     assert_false(file_exists(out));
 }
