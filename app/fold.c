@@ -66,16 +66,65 @@ int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
     return ret;
 }
 
+int fold_check_features(const fold_ctx *x, const cfg_method *cm, int r, int d, mr_err *err)
+{
+    if (r > d)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] dims: %d exceeds the %d features", cm->id, r, d);
+    return 0;
+}
+
 int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr, mr_err *err)
 {
-    if (r > mtr->d)
-        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
-                          "[%s] dims: %d exceeds the %d features", cm->id, r, mtr->d);
+    int ret = fold_check_features(x, cm, r, mtr->d, err);
+    if (ret < 0)
+        return ret;
     if (r >= mtr->n)
         return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
                           "[%s] dims: %d needs more than %d training poses (at most %d dims)",
                           cm->id, r, mtr->n, mtr->n - 1);
     return 0;
+}
+
+/* Neighbourhoods larger than the training set of n poses: k must be < N. */
+static int check_neighbours(const fold_ctx *x, const cfg_method *cm, int n, mr_err *err)
+{
+    int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
+    const char *kkey = "neighbors";
+    if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
+        kn = cm->preimage_k;
+        kkey = "preimage_k";
+    }
+    if (kn >= n)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] %s: %d, but there are only %d training poses (k must be "
+                          "smaller than N)", cm->id, kkey, kn, n);
+    return 0;
+}
+
+int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err)
+{
+    int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
+    if ((ret = fold_check_r(x, cm, rmax, mtr, err)) < 0 ||
+        (ret = check_neighbours(x, cm, mtr->n, err)) < 0 ||
+        (ret = fold_check_poses(x, mtr, err)) < 0)
+        return ret;
+    return 0;
+}
+
+int fold_check(const fold_ctx *x, const mr_motion *const *tr, int ntr,
+               const mr_motion *const *te, int nte, int *nfeatures, mr_err *err)
+{
+    mmat mtr = {0}, mte = {0};
+    int ret = fold_matrices(x, tr, ntr, te, nte, &mtr, &mte, err);
+    if (ret < 0)
+        return ret;
+    *nfeatures = mtr.d;
+    for (int mi = 0; ret == 0 && mi < x->c->nmethods; mi++)
+        ret = fold_check_method(x, &x->c->methods[mi], &mtr, err);
+    mmat_free(&mtr);
+    mmat_free(&mte);
+    return ret;
 }
 
 double **fold_fk_all(const mr_motion *const *m, int n)

@@ -103,6 +103,10 @@ int fold_uses_ridge(const cfg_method *cm);
 int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
                   const mr_motion *const *te, int nte, mmat *mtr, mmat *mte, mr_err *err);
 
+/* MR_ERANGE naming cm's dims when r is more components than the d
+ * features; 0 otherwise. */
+int fold_check_features(const fold_ctx *x, const cfg_method *cm, int r, int d, mr_err *err);
+
 /* MR_ERANGE naming cm's dims when a fit at r cannot be made on mtr (more
  * components than features, or not fewer than poses); 0 when it can. */
 int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr, mr_err *err);
@@ -111,6 +115,18 @@ int fold_check_r(const fold_ctx *x, const cfg_method *cm, int r, const mmat *mtr
  * are all one pose (nothing to learn); 0 otherwise. fold_eval checks it;
  * a dry run calls it without a fit. */
 int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err);
+
+/* What a fit of cm on mtr needs and can be checked without fitting, in
+ * the order a run meets it: cm's largest dim against mtr (fold_check_r),
+ * Isomap's neighbors and the pre-image's preimage_k against mtr's poses
+ * (MR_ERANGE at cm's section), poses that are all one (fold_check_poses). */
+int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err);
+
+/* One fold checked without fitting, as a dry run does: its matrices built
+ * (skeleton layouts; the training matrix's feature count into *nfeatures)
+ * and fold_check_method for every method of the config. */
+int fold_check(const fold_ctx *x, const mr_motion *const *tr, int ntr,
+               const mr_motion *const *te, int nte, int *nfeatures, mr_err *err);
 
 /* Joint positions of each of the n motions (motion_fk, cm), as a new array
  * of new arrays; NULL when out of memory. Free with fold_fk_free. */

@@ -289,78 +289,15 @@ static int each_fold(run *R, fold_fn fn, mr_err *err)
     return 0;
 }
 
-/* Neighbourhoods larger than the training set: k must be < N. */
-static int check_neighbours(const run *R, const cfg_method *cm, int n, mr_err *err)
-{
-    int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
-    const char *kkey = "neighbors";
-    if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
-        kn = cm->preimage_k;
-        kkey = "preimage_k";
-    }
-    if (kn >= n)
-        return mr_err_set(err, MR_ERANGE, R->c->path, cm->line,
-                          "[%s] %s: %d, but there are only %d training poses (k must be "
-                          "smaller than N)", cm->id, kkey, kn, n);
-    return 0;
-}
-
-/* What fit_method and fold_eval check before a fit, for method cm on the
- * fold's training matrix mtr, in their order. */
-static int check_method(const run *R, const cfg_method *cm, const mmat *mtr, mr_err *err)
-{
-    fold_ctx x = single_ctx(R);
-    int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
-    if ((ret = fold_check_r(&x, cm, rmax, mtr, err)) < 0 ||
-        (ret = check_neighbours(R, cm, mtr->n, err)) < 0 ||
-        (ret = fold_check_poses(&x, mtr, err)) < 0)
-        return ret;
-    return 0;
-}
-
-/* A fold checked as the analysis will find it, without fitting: its
- * matrices (skeleton layouts), and every method's dims and neighbourhoods
- * against the fold's poses and features. */
+/* A fold checked as the analysis will find it, without fitting
+ * (fold_check); the first fold's feature count is the plan's. */
 static int check_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                       const mr_motion *const *te, int nte, mr_err *err)
 {
     fold_ctx x = single_ctx(R);
-    mmat mtr = {0}, mte = {0};
-    int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
-    if (ret < 0)
-        return ret;
+    int d = 0, ret = fold_check(&x, tr, ntr, te, nte, &d, err);
     if (fold <= 1)
-        R->nfeatures = mtr.d;
-    for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
-        ret = check_method(R, &R->c->methods[mi], &mtr, err);
-    mmat_free(&mtr);
-    mmat_free(&mte);
-    return ret;
-}
-
-/* The study's matrices, one per [study] encoding over every training
- * motion, and the methods' dims against their features. */
-static int check_study(run *R, mr_err *err)
-{
-    const cfg *c = R->c;
-    int ret = 0;
-    for (int e = 0; ret == 0 && e < c->study.nencodings; e++) {
-        fold_ctx x = { .c = c, .encoding = (int)c->study.encodings[e] };
-        mmat mtr = {0}, mte = {0};
-        if ((ret = fold_matrices(&x, R->tr, c->ntrain, NULL, 0, &mtr, &mte, err)) < 0)
-            return ret;
-        if (e == 0)
-            R->nfeatures = mtr.d;
-        for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
-            const cfg_method *cm = &c->methods[mi];
-            if (cm->ndims && cm->dims[cm->ndims - 1] > mtr.d)
-                ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
-                                 "[%s] dims: %d exceeds the %d features", cm->id,
-                                 cm->dims[cm->ndims - 1], mtr.d);
-        }
-        mmat_free(&mtr);
-        mmat_free(&mte);
-    }
+        R->nfeatures = d;
     return ret;
 }
 
@@ -382,7 +319,8 @@ static int check_grid(const run *R, mr_err *err)
  * plan (on the log). */
 static int check_all(run *R, mr_err *err)
 {
-    int ret = R->c->study.enabled ? check_study(R, err) : each_fold(R, check_fold, err);
+    int ret = R->c->study.enabled ? study_check(R->c, R->tr, R->c->ntrain, &R->nfeatures, err)
+                                  : each_fold(R, check_fold, err);
     if (ret == 0 && R->c->video.enabled)
         ret = check_grid(R, err);
     if (ret == 0)
@@ -483,7 +421,7 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     const cfg_method *cm = &R->c->methods[mi];
     int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
     fold_ctx x = single_ctx(R);
-    if ((ret = interrupted(R, err)) < 0 || (ret = check_method(R, cm, mtr, err)) < 0)
+    if ((ret = interrupted(R, err)) < 0 || (ret = fold_check_method(&x, cm, mtr, err)) < 0)
         return ret;
     logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
     progress_line(R, fold, mi, rmax, mtr->n);

@@ -134,6 +134,28 @@ static int first_failure(const pool *P, mr_err *err)
     return 0;
 }
 
+int study_check(const cfg *c, const mr_motion *const *motions, int n, int *nfeatures,
+                mr_err *err)
+{
+    int ret = 0;
+    for (int e = 0; ret == 0 && e < c->study.nencodings; e++) {
+        fold_ctx x = { .c = c, .encoding = (int)c->study.encodings[e] };
+        mmat mtr = {0}, mte = {0};
+        if ((ret = fold_matrices(&x, motions, n, NULL, 0, &mtr, &mte, err)) < 0)
+            return ret;
+        if (e == 0)
+            *nfeatures = mtr.d;
+        for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
+            const cfg_method *cm = &c->methods[mi];
+            if (cm->ndims)
+                ret = fold_check_features(&x, cm, cm->dims[cm->ndims - 1], mtr.d, err);
+        }
+        mmat_free(&mtr);
+        mmat_free(&mte);
+    }
+    return ret;
+}
+
 int study_run(const cfg *c, const pipeline_opts *o, const char *dir,
               const mr_motion *const *motions, int n, mr_err *err)
 {

@@ -17,6 +17,13 @@
 #include "app/cfg.h"
 #include "app/pipeline.h"
 
+/* What a dry run of the study checks (and the real one, before it starts):
+ * the n training motions' matrix in each [study] encoding, and every
+ * method's largest dim against its features (MR_ERANGE at the method's
+ * section). The first encoding's feature count into *nfeatures. */
+int study_check(const cfg *c, const mr_motion *const *motions, int n, int *nfeatures,
+                mr_err *err);
+
 /* Runs the study over the n training motions (loaded and resampled) and
  * writes study.csv, study.json, study_folds.csv and study_<encoding>.png
  * into dir (which must exist). o: the run's options (log, progress,
