@@ -2,7 +2,8 @@
  * results table and nothing else (the single run's rows, the study's
  * summary), stderr the plan (printed before the analysis starts), progress,
  * the verbose log and errors; -q silences stderr but for errors; a dry run
- * and a failed run leave stdout empty.
+ * and a failed run leave stdout empty; a stdout that cannot take the table
+ * is a runtime failure.
  *
  * The binary is $MR_TEST_BIN (the Makefile sets it); scratch files go under
  * $MR_TEST_TMP/streams. Runs from the repository root. */
@@ -254,6 +255,29 @@ static void test_study_table_on_stdout(void **state)
     streams_free(&s);
 }
 
+/* A stdout that cannot be written (a full disk): the outputs are in place,
+ * but the exit status is 1 with a message on stderr. */
+static void test_stdout_full(void **state)
+{
+    (void)state;
+    if (access("/dev/full", W_OK) != 0)
+        skip();
+    char cfgp[700], errp[600], csv[800];
+    write_cfg(cfgp, "full", 0, NULL);
+    snprintf(errp, sizeof errp, "%s/full.stderr", tmp);
+    const char *args[] = { "-q", cfgp, NULL };
+    int st = spawn_wait(&(spawn_desc){ .prog = bin, .args = args, .out = "/dev/full",
+                                       .err = errp }, 300);
+    char *err = slurp(errp, NULL);
+    assert_non_null(err);
+    if (st != 1 || !strstr(err, "mocaprender: error: cannot write the results table: No space "
+                                "left on device"))
+        fail_msg("status %d, stderr:\n%s", st, err);
+    snprintf(csv, sizeof csv, "%s/full_out/errors.csv", tmp);
+    assert_true(file_exists(csv));
+    free(err);
+}
+
 int main(void)
 {
     if (!getcwd(root, sizeof root) || !scratch_dir("streams", tmp, sizeof tmp) ||
@@ -265,6 +289,7 @@ int main(void)
         cmocka_unit_test(test_dry_run_plan_only),
         cmocka_unit_test(test_failure_on_stderr),
         cmocka_unit_test(test_study_table_on_stdout),
+        cmocka_unit_test(test_stdout_full),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
