@@ -12,6 +12,7 @@
 
 #include "analysis/la.h"
 #include "analysis/reducer.h"
+#include "render/layout.h"
 #include "render/video_renderer.h"
 #include "model/amc.h"
 #include "model/asf.h"
@@ -22,6 +23,7 @@
 #include "core/clock.h"
 #include "core/fileio.h"
 #include "core/path.h"
+#include "app/baseline.h"
 #include "app/cfg.h"
 #include "app/fold.h"
 #include "app/load.h"
@@ -167,9 +169,13 @@ static void print_plan(const run *R)
         ntrf += R->train[i].m.nframes;
     for (int i = 0; i < R->ntest; i++)
         ntef += R->test[i].m.nframes;
-    fprintf(L, "%s: %d training motions (%d poses), %d test motions (%d poses), %g fps, %d features%s\n",
-            c->path, R->ntrain, ntrf, R->ntest, ntef, R->fps, R->nfeatures,
-            c->leave_one_out ? ", leave-one-motion-out" : "");
+    if (c->render_only)
+        fprintf(L, "%s: %d motions (%d poses), %g fps, no method: the motions as they are\n",
+                c->path, R->ntrain + R->ntest, ntrf + ntef, R->fps);
+    else
+        fprintf(L, "%s: %d training motions (%d poses), %d test motions (%d poses), %g fps, "
+                "%d features%s\n", c->path, R->ntrain, ntrf, R->ntest, ntef, R->fps,
+                R->nfeatures, c->leave_one_out ? ", leave-one-motion-out" : "");
     for (int mi = 0; mi < c->nmethods; mi++) {
         const cfg_method *cm = &c->methods[mi];
         fprintf(L, "  method %-12s %-6s dims", cm->id, cfg_method_type_name(cm->type));
@@ -180,6 +186,14 @@ static void print_plan(const run *R)
         fprintf(L, "\n");
     }
     fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
+    fprintf(L, "  " MANIFEST_NAME " (every file written, with its SHA-256, and the inputs)\n");
+    if (c->study.enabled) { /* app/study_table.h */
+        if (c->write_table)
+            fprintf(L, "  study.csv, study_folds.csv, study.json\n");
+        if (c->write_plot)
+            fprintf(L, "  study_<encoding>.png\n");
+        return;
+    }
     motion_out_plan(c, L);
     if (c->write_table)
         fprintf(L, "  errors.csv, errors.json\n");
@@ -197,27 +211,69 @@ static fold_ctx single_ctx(const run *R)
     return (fold_ctx){ .c = R->c, .encoding = (int)R->c->encoding, .check = 1 };
 }
 
-/* --dry-run: the matrices (skeleton layouts, frame rates) and the dims
- * checked against the feature count without fitting anything; then the
- * plan. */
-static int dry_run(run *R, mr_err *err)
+/* One fold of the single run: fold (0 without leave-one-out, else 1-based),
+ * its training motions tr and held-out (or reconstructed) motions te. */
+typedef int (*fold_fn)(run *R, int fold, const mr_motion *const *tr, int ntr,
+                       const mr_motion *const *te, int nte, mr_err *err);
+
+/* fn on every fold of the single run, in order, as the analysis runs them:
+ * without leave-one-out one fold (the test motions, or without them the
+ * training motions reconstructed in-sample); with it one per training
+ * motion held out. */
+static int each_fold(run *R, fold_fn fn, mr_err *err)
 {
     const cfg *c = R->c;
-    fold_ctx x = single_ctx(R);
-    mmat mtr = {0}, mte = {0};
-    int ret = fold_matrices(&x, R->tr, c->ntrain, R->te, c->ntest, &mtr, &mte, err);
-    if (ret < 0)
-        return ret;
-    R->nfeatures = mtr.d;
-    for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
-        const cfg_method *cm = &c->methods[mi];
-        if (cm->ndims && cm->dims[cm->ndims - 1] > mtr.d)
-            ret = mr_err_set(err, MR_ERANGE, c->path, cm->line,
-                             "[%s] dims: %d exceeds the %d features", cm->id,
-                             cm->dims[cm->ndims - 1], mtr.d);
+    int ret;
+    if (!c->leave_one_out)
+        return fn(R, 0, R->tr, c->ntrain, c->ntest ? R->te : R->tr,
+                  c->ntest ? c->ntest : c->ntrain, err);
+    for (int h = 0; h < c->ntrain; h++) {
+        int n = 0;
+        for (int i = 0; i < c->ntrain; i++)
+            if (i != h)
+                R->tr[n++] = &R->train[i].m;
+        const mr_motion *held = &R->train[h].m;
+        if ((ret = fn(R, h + 1, R->tr, n, &held, 1, err)) < 0)
+            return ret;
     }
-    mmat_free(&mtr);
-    mmat_free(&mte);
+    return 0;
+}
+
+/* A fold checked as the analysis will find it, without fitting
+ * (fold_check); the first fold's feature count is the plan's. */
+static int check_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
+                      const mr_motion *const *te, int nte, mr_err *err)
+{
+    fold_ctx x = single_ctx(R);
+    int d = 0, ret = fold_check(&x, tr, ntr, te, nte, &d, err);
+    if (fold <= 1)
+        R->nfeatures = d;
+    return ret;
+}
+
+/* The video's panel grid in its frame, as the renderer will lay it out
+ * (render/layout.h): found here, at the config line to change, not after
+ * the analysis. */
+static int check_grid(const run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    layout L;
+    int ret = layout_compute(&(layout_desc){ .width = c->video.width, .height = c->video.height,
+                                             .npanels = c->video.npanels, .rows = c->video.rows,
+                                             .cols = c->video.cols }, &L, err);
+    return ret < 0 ? fold_err_at(err, ret, c->path, c->video.grid_line, "[video] ") : 0;
+}
+
+/* Before the analysis, in a dry run and a real one alike: everything that
+ * can be checked without a fit, each error at its config line; then the
+ * plan (on the log). */
+static int check_all(run *R, mr_err *err)
+{
+    int ret = R->c->study.enabled ? study_check(R->c, R->tr, R->c->ntrain, &R->nfeatures, err)
+            : R->c->render_only   ? 0 /* no analysis: no matrix to check */
+                                  : each_fold(R, check_fold, err);
+    if (ret == 0 && R->c->video.enabled)
+        ret = check_grid(R, err);
     if (ret == 0)
         print_plan(R);
     return ret;
@@ -273,20 +329,15 @@ static int on_recon(void *ud, fold_recon *r, mr_err *err)
     return 0;
 }
 
-/* Neighbourhoods larger than the training set: k must be < N. */
-static int check_neighbours(const run *R, const cfg_method *cm, int n, mr_err *err)
+/* A baseline's row of the table (baseline_job.on_meas). */
+static int on_baseline(void *ud, int b, int t, const fold_meas *m, double time_s, mr_err *err)
 {
-    int kn = cm->type == CFG_ISOMAP ? cm->neighbors : 0;
-    const char *kkey = "neighbors";
-    if (cm->type != CFG_PCA && cm->preimage != CFG_PRE_LEARNED && cm->preimage_k > kn) {
-        kn = cm->preimage_k;
-        kkey = "preimage_k";
-    }
-    if (kn >= n)
-        return mr_err_set(err, MR_ERANGE, R->c->path, cm->line,
-                          "[%s] %s: %d, but there are only %d training poses (k must be "
-                          "smaller than N)", cm->id, kkey, kn, n);
-    return 0;
+    (void)time_s;
+    const method_fit *u = ud;
+    result row = { .method = -1 - b, .fold = u->fold, .motion = u->te[t]->name,
+                   .angle_rms = m->ang, .pos_rms = m->pos, .mpjpe = m->mpjpe, .fit_s = NAN,
+                   .evr = NAN };
+    return results_add(&u->R->res, &row, err);
 }
 
 /* One line, redrawn: the fit in progress (terminals only). */
@@ -308,8 +359,7 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     const cfg_method *cm = &R->c->methods[mi];
     int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
     fold_ctx x = single_ctx(R);
-    if ((ret = interrupted(R, err)) < 0 || (ret = fold_check_r(&x, cm, rmax, mtr, err)) < 0 ||
-        (ret = check_neighbours(R, cm, mtr->n, err)) < 0)
+    if ((ret = interrupted(R, err)) < 0 || (ret = fold_check_method(&x, cm, mtr, err)) < 0)
         return ret;
     logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
     progress_line(R, fold, mi, rmax, mtr->n);
@@ -331,41 +381,27 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     fold_ctx x = single_ctx(R);
     mmat mtr = {0}, mte = {0};
     double **pos = NULL;
+    if (fold)
+        logf_(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
     int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
     if (ret < 0)
         return ret;
     R->nfeatures = mtr.d;
     if (!(pos = fold_fk_all(te, nte)))
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    if (ret == 0 && (fold || R->c->ntest)) /* held out, not in-sample: what to beat */
+        ret = baseline_eval(&x, &(baseline_job){ .train = &mtr, .test = &mte,
+                                                 .train_motions = tr, .ntrain = ntr,
+                                                 .motions = te, .pos = pos,
+                                                 .on_meas = on_baseline,
+                                                 .ud = &(method_fit){ .R = R, .fold = fold,
+                                                                      .te = te } }, err);
     for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
         ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
     fold_fk_free(pos, nte);
     mmat_free(&mte);
     mmat_free(&mtr);
     return ret;
-}
-
-/* The analysis proper: every fold's fits, reconstructions and errors. */
-static int run_analysis(run *R, mr_err *err)
-{
-    const cfg *c = R->c;
-    int ret;
-    if (!c->leave_one_out)
-        /* Without test motions the training motions are reconstructed
-         * (in-sample). */
-        return run_fold(R, 0, R->tr, c->ntrain, c->ntest ? R->te : R->tr,
-                        c->ntest ? c->ntest : c->ntrain, err);
-    for (int h = 0; h < c->ntrain; h++) {
-        int n = 0;
-        for (int i = 0; i < c->ntrain; i++)
-            if (i != h)
-                R->tr[n++] = &R->train[i].m;
-        const mr_motion *held = &R->train[h].m;
-        logf_(R, 1, "fold %d/%d: holding out %s\n", h + 1, c->ntrain, held->name);
-        if ((ret = run_fold(R, h + 1, R->tr, n, &held, 1, err)) < 0)
-            return ret;
-    }
-    return 0;
 }
 
 /* The single run after the staging folder is open: the analysis, then the
@@ -384,7 +420,7 @@ static int run_single(run *R, mr_err *err)
         nposes += R->train[i].m.nframes;
     int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
     double t0 = mr_now_s();
-    ret = run_analysis(R, err);
+    ret = each_fold(R, run_fold, err);
     if (blas_prev > 0)
         la_set_blas_threads(blas_prev);
     if (ret < 0)
@@ -392,8 +428,6 @@ static int run_single(run *R, mr_err *err)
     double t_analysis = mr_now_s() - t0;
     if (R->o->progress && R->o->log && R->o->verbosity == 0)
         fprintf(R->o->log, "\r%-78s\r", "");
-    print_plan(R);
-    results_print(&R->res, c, R->o->verbosity < 0 ? NULL : R->o->log);
 
     if (c->write_table &&
         (ret = results_write_table(&R->res, c, R->fps, R->nfeatures, R->out_dir, err)) < 0)
@@ -411,6 +445,9 @@ static int run_single(run *R, mr_err *err)
         return ret;
     if ((ret = interrupted(R, err)) < 0 || (ret = commit(R, err)) < 0)
         return ret;
+    /* the table once every output is in place: stdout holds one only when
+     * the run succeeded */
+    results_print(&R->res, c, R->o->out);
     logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, mr_now_s() - t1,
           R->final_dir);
     return 0;
@@ -469,7 +506,6 @@ static int run_study(run *R, mr_err *err)
 static int run_render(run *R, mr_err *err)
 {
     const cfg *c = R->c;
-    print_plan(R);
     double t1 = mr_now_s();
     int ret = show_write_video(&R->show, c, R->out_dir, R->o->progress ? R->o->log : NULL,
                                R->o->cancel, err);
@@ -487,6 +523,8 @@ static int run_render(run *R, mr_err *err)
 static int run_staged(run *R, mr_err *err)
 {
     int ret = open_stage(R, err);
+    if (ret == 0) /* the checks and the plan, before the analysis */
+        ret = check_all(R, err);
     if (ret == 0)
         ret = R->c->study.enabled ? run_study(R, err)
             : R->c->render_only   ? run_render(R, err)
@@ -513,7 +551,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         video_prepare(c->video.width, c->video.height);
     ret = load_all(&R, err);
     if (ret == 0)
-        ret = R.o->dry_run ? dry_run(&R, err) : run_staged(&R, err);
+        ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
         ret = interrupted(&R, err);
     video_prepare_wait();

@@ -226,7 +226,9 @@ static void test_full_run_outputs(void **state)
     small_config(cfgp, "small.ini", "small_out", "stills = 2\n");
     snprintf(outd, sizeof outd, "%s/small_out", tmp);
     assert_int_equal(run_cfg("-q", cfgp, &out), 0);
-    assert_string_equal(out, ""); /* quiet and not a terminal: nothing */
+    /* quiet and not a terminal: the table (stdout) only */
+    assert_int_equal(strncmp(out, "method ", 7), 0);
+    assert_null(strstr(out, "writing into"));
     free(out);
 
     const char *files[] = { "errors.csv", "errors.json", "errors.png", "comparison.mp4",
@@ -244,7 +246,8 @@ static void test_full_run_outputs(void **state)
         assert_null(strstr(e->d_name, ".tmp"));
     closedir(d);
 
-    /* the CSV: one row per (method, dim, motion), errors fall with r */
+    /* the CSV: one row per (method, dim, motion) and per baseline, errors
+     * fall with r */
     char *csv;
     size_t len;
     snprintf(path, sizeof path, "%s/errors.csv", outd);
@@ -252,7 +255,7 @@ static void test_full_run_outputs(void **state)
     int rows = 0;
     for (const char *p = csv; (p = strchr(p, '\n')); p++)
         rows++;
-    assert_int_equal(rows, 1 + 3);
+    assert_int_equal(rows, 1 + 3 + 3);
     double a2, a10, ai;
     double e2 = csv_pos_rms(csv, "pca", 2, &a2);
     double e10 = csv_pos_rms(csv, "pca", 10, &a10);
@@ -296,8 +299,8 @@ static void test_full_run_outputs(void **state)
     cJSON *root = cJSON_Parse(js);
     assert_non_null(root);
     cJSON *res = cJSON_GetObjectItem(root, "results");
-    assert_int_equal(cJSON_GetArraySize(res), 3);
-    cJSON *r0 = cJSON_GetArrayItem(res, 0);
+    assert_int_equal(cJSON_GetArraySize(res), 3 + 3);
+    cJSON *r0 = cJSON_GetArrayItem(res, 3); /* after the baselines */
     assert_string_equal(cJSON_GetObjectItem(r0, "method")->valuestring, "pca");
     assert_true(fabs(cJSON_GetObjectItem(r0, "pos_rms_cm")->valuedouble - e2) < 1e-5);
     double ev = cJSON_GetObjectItem(r0, "explained_variance")->valuedouble;
