@@ -92,7 +92,7 @@ static void test_twins(void **state)
     /* nothing but the video and its still */
     snprintf(path, sizeof path, "%s/out", dir);
     char *names = list_dir(path);
-    assert_string_equal(names, "./../comparison.mp4/stills/");
+    assert_string_equal(names, "./../comparison.mp4/manifest.json/stills/");
     free(names);
     /* 10_04: 452 frames at 120 fps, 113 at 30; 08_01 (70 at 30) holds its last frame */
     dec_info info;
