@@ -319,6 +319,23 @@ const cfg_key cfg_keys[] = {
     { .scope = CFG_S_OUTPUT, .name = "plot", .type = CFG_V_BOOL, .off = C(write_plot),
       .def = "true",
       .help = "`<dir>/errors.png`: error against dimension, one line per method." },
+    { .scope = CFG_S_OUTPUT, .name = "report", .type = CFG_V_BOOL, .off = C(write_report),
+      .def = "true",
+      .help = "`<dir>/report.html`, a self-contained page (provenance, the results table, "
+              "the plot, the video, the stills, each panel's error over time) that opens "
+              "from disk, and `<dir>/results.xml`, the results as JUnit test cases (one per "
+              "method, dimension, fold and motion; a failure for each regression against "
+              "`--baseline`). Not in study mode or without a method." },
+    { .scope = CFG_S_OUTPUT, .name = "tolerance_abs", .type = CFG_V_NUM, .lo = 0, .hi = 1e6,
+      .off = C(tol_abs), .def = "0.01",
+      .help = "with `--baseline DIR`: a metric (`angle_rms_deg`, `pos_rms_cm`, `mpjpe_cm`) "
+              "that grew by more than `tolerance_abs + tolerance_rel × its baseline value` "
+              "is a regression (exit status 3). In the metric's unit (cm or degrees). "
+              "The command line's `--tolerance ABS,REL` overrides both." },
+    { .scope = CFG_S_OUTPUT, .name = "tolerance_rel", .type = CFG_V_NUM, .lo = 0, .hi = 1e6,
+      .off = C(tol_rel), .def = "0.02",
+      .help = "the relative part of the regression tolerance: a fraction of the "
+              "baseline's value (`0.02` = 2 %)." },
 
     /* ---- [video] ---- */
     { .scope = CFG_S_VIDEO, .name = "enabled", .type = CFG_V_BOOL, .off = C(video.enabled),

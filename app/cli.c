@@ -1,6 +1,7 @@
 /* cli: argument parsing for mocaprender. See cli.h. */
 #include "app/cli.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "app/versions.h"
@@ -13,6 +14,56 @@ static int usage_err(mr_err *err, const char *what, const char *arg)
     if (arg)
         return mr_err_set(err, MR_EUSAGE, PROG, 0, "%s '%s'" HINT, what, arg);
     return mr_err_set(err, MR_EUSAGE, PROG, 0, "%s" HINT, what);
+}
+
+/* --tolerance ABS,REL: two numbers >= 0 (cm or degrees, and a fraction). */
+static int parse_tolerance(cli_opts *o, const char *v, mr_err *err)
+{
+    char *end;
+    double a = strtod(v, &end), r = -1;
+    if (end != v && *end == ',') {
+        const char *q = end + 1;
+        r = strtod(q, &end);
+        if (end == q)
+            r = -1;
+    }
+    if (!(a >= 0 && r >= 0 && a < 1e9 && r < 1e9) || *end)
+        return usage_err(err, "option '--tolerance' needs ABS,REL (two numbers >= 0, e.g. "
+                              "0.01,0.02), not", v);
+    o->tol_abs = a;
+    o->tol_rel = r;
+    o->tolerance = 1;
+    return 0;
+}
+
+/* --NAME VALUE or --NAME=VALUE for the options with a value: 1 when a is
+ * one (its value taken, *i advanced past it), 0 when not, or the error. */
+static int long_value(int argc, char **argv, int *i, const char *name, cli_opts *o,
+                      mr_err *err)
+{
+    static const char *const names[] = { "output", "baseline", "tolerance" };
+    static const char *const need[] = { "a folder", "a folder", "ABS,REL" };
+    for (int k = 0; k < 3; k++) {
+        size_t n = strlen(names[k]);
+        if (strncmp(name, names[k], n) || (name[n] && name[n] != '='))
+            continue;
+        const char *v = name[n] ? name + n + 1 : *i + 1 < argc ? argv[*i + 1] : NULL;
+        if (!v || !*v) {
+            char what[64];
+            snprintf(what, sizeof what, "option '--%s' needs %s", names[k], need[k]);
+            return usage_err(err, what, NULL);
+        }
+        if (!name[n])
+            (*i)++;
+        if (k == 0)
+            o->out_dir = v;
+        else if (k == 1)
+            o->baseline = v;
+        else if (parse_tolerance(o, v, err) < 0)
+            return err ? err->code : MR_EUSAGE;
+        return 1;
+    }
+    return 0;
 }
 
 static int add_config(cli_opts *o, const char *path, mr_err *err)
@@ -44,7 +95,8 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
             o->action = CLI_CONFIG_REFERENCE;
             return 0;
         }
-        if (!strcmp(a, "-o") || !strcmp(a, "--output"))
+        if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--baseline") ||
+            !strcmp(a, "--tolerance"))
             i++; /* its value is not an option */
     }
 
@@ -68,16 +120,12 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
                 o->verbosity = -1;
             else if (!strcmp(name, "verbose"))
                 o->verbosity = 1;
-            else if (!strcmp(name, "output")) {
-                if (i + 1 >= argc || !argv[i + 1] || !*argv[i + 1])
-                    return usage_err(err, "option '--output' needs a folder", NULL);
-                o->out_dir = argv[++i];
-            } else if (!strncmp(name, "output=", 7)) {
-                if (!name[7])
-                    return usage_err(err, "option '--output' needs a folder", NULL);
-                o->out_dir = name + 7;
-            } else {
-                return usage_err(err, "unknown option", a);
+            else {
+                int r = long_value(argc, argv, &i, name, o, err);
+                if (r < 0)
+                    return r;
+                if (r == 0)
+                    return usage_err(err, "unknown option", a);
             }
             continue;
         }
@@ -132,11 +180,17 @@ void cli_usage(FILE *f)
           "  -q, --quiet         nothing on stderr but errors (the results table\n"
           "                      still goes to stdout)\n"
           "  -v, --verbose       print more detail\n"
+          "      --baseline DIR  compare the results with an earlier run's output\n"
+          "                      folder (its errors.csv); exit 3 when a metric worsened\n"
+          "      --tolerance ABS,REL\n"
+          "                      how much worse counts as a regression (overrides\n"
+          "                      [output] tolerance_abs and tolerance_rel)\n"
           "\n"
           "The results table goes to stdout; the plan, progress, the verbose log\n"
           "and errors go to stderr.\n"
           "\n"
           "exit status: 0 success, 1 runtime failure, 2 bad usage, config or input,\n"
+          "3 a metric worse than --baseline's beyond the tolerance (outputs written),\n"
           "129 / 130 / 143 stopped by SIGHUP / SIGINT / SIGTERM (nothing left behind)\n", f);
 }
 

@@ -16,6 +16,8 @@
  *   -o, --output DIR    output folder (overrides [output] dir); also -oDIR, --output=DIR
  *   -q, --quiet         only errors
  *   -v, --verbose       more detail
+ *       --baseline DIR  compare with an earlier run's DIR/errors.csv (app/regress.h)
+ *       --tolerance ABS,REL  the regression tolerance (also --baseline=DIR, --tolerance=A,R)
  * Short flags bundle (-nq); "--" ends the options. -q and -v: the last wins.
  *
  * cli_parse never prints and never exits, so it can be unit-tested; the
@@ -40,6 +42,10 @@ typedef struct cli_opts {
     const char *out_dir; /* -o DIR, or NULL */
     int dry_run;         /* -n */
     int verbosity;       /* -1 quiet, 0 normal, 1 verbose */
+    const char *baseline; /* --baseline DIR, or NULL */
+    int tolerance;       /* 1: --tolerance given: tol_abs, tol_rel hold it */
+    double tol_abs;      /* cm or degrees, >= 0 */
+    double tol_rel;      /* a fraction of the baseline's value, >= 0 */
 } cli_opts;
 
 /* Parses argv[1..argc-1] into *o (zeroed first). Returns 0, or MR_EUSAGE

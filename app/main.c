@@ -210,14 +210,21 @@ int main(int argc, char **argv)
         .cancel = &interrupted,
         .staging_path = staging,
         .staging_cap = sizeof staging,
+        .baseline = o.baseline,
+        .tol_set = o.tolerance,
+        .tol_abs = o.tol_abs,
+        .tol_rel = o.tol_rel,
     };
     /* Under an address-space limit: fail now, not hang in BLAS later. */
     int rc = o.dry_run ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);
     if (rc == 0)
         rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);
-    if (rc < 0)
+    if (rc < 0 && (rc != MR_EREGRESS || interrupted))
         return fail(rc, &err);
+    if (rc == MR_EREGRESS) /* the run succeeded, its outputs are in place: exit status 3 */
+        fprintf(stderr, "%s\n", err.msg);
     errno = 0; /* a failed write of the table: in ferror(stdout), or fclose's errno */
-    return close_stdout("the results table", &err);
+    int st = close_stdout("the results table", &err);
+    return st ? st : mr_err_exit_status(rc);
 }

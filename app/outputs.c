@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "app/manifest.h"
+#include "app/report.h"
 #include "app/motion_out.h"
 #include "app/study_table.h"
 #include "core/path.h"
@@ -130,6 +131,8 @@ static int list_names(ocheck *k)
     if (c->write_table && (add_name(k, 0, 0, "errors.csv") || add_name(k, 0, 0, "errors.json")))
         return MR_ENOMEM;
     if (c->write_plot && add_name(k, 0, 0, "errors.png"))
+        return MR_ENOMEM;
+    if (report_wanted(c) && (add_name(k, 0, 0, REPORT_HTML) || add_name(k, 0, 0, REPORT_XML)))
         return MR_ENOMEM;
     if (!c->video.enabled)
         return 0;

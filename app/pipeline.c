@@ -31,6 +31,8 @@
 #include "app/motion_out.h"
 #include "app/outputs.h"
 #include "app/positions.h"
+#include "app/regress.h"
+#include "app/report.h"
 #include "app/results.h"
 #include "app/show.h"
 #include "app/stage.h"
@@ -53,6 +55,7 @@ typedef struct run {
     results res;
     positions pos;          /* [output] positions: the .npy files written */
     show show;              /* the video's motion, when there is a video */
+    regress reg;            /* the comparison with --baseline (app/regress.h) */
 } run;
 
 static void logf_(const run *R, int level, const char *fmt, ...)
@@ -154,6 +157,7 @@ static void run_free(run *R)
     results_free(&R->res);
     load_free(&R->ls);
     positions_free(&R->pos);
+    regress_free(&R->reg);
 }
 
 /* ---- plan --------------------------------------------------------------- */
@@ -202,6 +206,11 @@ static void print_plan(const run *R)
     if (c->video.enabled)
         fprintf(L, "  %s (%d panels, %dx%d, %g fps, motion %s)\n", c->video.file,
                 c->video.npanels, c->video.width, c->video.height, c->video.fps, c->video.motion);
+    if (report_wanted(c))
+        fprintf(L, "  " REPORT_HTML ", " REPORT_XML "\n");
+    if (R->o->baseline)
+        fprintf(L, "compared with %s/errors.csv (exit status 3 on a regression)\n",
+                R->o->baseline);
 }
 
 /* The single run's fold context: the config's encoding, every joint,
@@ -276,6 +285,37 @@ static int check_all(run *R, mr_err *err)
         ret = check_grid(R, err);
     if (ret == 0)
         print_plan(R);
+    return ret;
+}
+
+/* --baseline's errors.csv, read before anything runs (the baseline may be
+ * the output folder itself, replaced at the commit); a single run's only. */
+static int load_baseline(run *R, mr_err *err)
+{
+    if (!R->o->baseline)
+        return 0;
+    if (R->c->study.enabled || R->c->render_only)
+        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0,
+                          "--baseline compares a single run's errors.csv; %s is %s", R->c->path,
+                          R->c->study.enabled ? "a study" : "a video without a method");
+    return regress_load(&R->reg, R->o->baseline, err);
+}
+
+/* The comparison with the baseline, results.xml and report.html, into the
+ * staging folder before the commit (the manifest lists them). */
+static int write_report(run *R, mr_err *err)
+{
+    const pipeline_opts *o = R->o;
+    int ret = 0;
+    if (o->baseline)
+        ret = regress_compare(&R->reg, &R->res, R->c, o->tol_set ? o->tol_abs : R->c->tol_abs,
+                              o->tol_set ? o->tol_rel : R->c->tol_rel, err);
+    if (ret == 0 && report_wanted(R->c))
+        ret = regress_junit(&R->reg, &R->res, R->c, R->out_dir, err);
+    if (ret == 0 && report_wanted(R->c))
+        ret = report_write(&(report_job){ .c = R->c, .dir = R->out_dir, .res = &R->res,
+                                          .show = R->c->video.enabled ? &R->show : NULL,
+                                          .reg = &R->reg }, err);
     return ret;
 }
 
@@ -443,14 +483,16 @@ static int run_single(run *R, mr_err *err)
         (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
-    if ((ret = interrupted(R, err)) < 0 || (ret = commit(R, err)) < 0)
+    if ((ret = interrupted(R, err)) < 0 || (ret = write_report(R, err)) < 0 ||
+        (ret = commit(R, err)) < 0)
         return ret;
     /* the table once every output is in place: stdout holds one only when
      * the run succeeded */
     results_print(&R->res, c, R->o->out);
+    regress_print(&R->reg, &R->res, c, R->o->out);
     logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, mr_now_s() - t1,
           R->final_dir);
-    return 0;
+    return regress_status(&R->reg, &R->res, c, R->o->log, err);
 }
 
 /* ---- driver ------------------------------------------------------------- */
@@ -549,7 +591,9 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
-    ret = load_all(&R, err);
+    ret = load_baseline(&R, err);
+    if (ret == 0)
+        ret = load_all(&R, err);
     if (ret == 0)
         ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */

@@ -42,10 +42,16 @@ typedef struct pipeline_opts {
                             last), for a signal handler that must remove it; left ""
                             when it does not fit */
     size_t staging_cap;
+    const char *baseline; /* --baseline DIR: an earlier run's output folder to compare
+                             with (app/regress.h); NULL: none */
+    int tol_set;         /* 1: tol_abs, tol_rel override [output] tolerance_abs, _rel */
+    double tol_abs, tol_rel;
 } pipeline_opts;
 
 /* Runs the whole job described by c. Returns 0 or a negative MR_E* code with
- * *err filled; on failure no output file is left under its final name. */
+ * *err filled; on failure no output file is left under its final name,
+ * except MR_EREGRESS: the run succeeded and its outputs are in place, but
+ * a metric is worse than o->baseline's (the worsened metrics on o->log). */
 int pipeline_run(const struct cfg *c, const pipeline_opts *o, mr_err *err);
 
 #endif

@@ -22,7 +22,8 @@
 #include <stdarg.h>
 
 /* X(name, value, exit status, description). Exit status 2 marks bad usage,
- * config or input; 1 marks a runtime failure. */
+ * config or input; 1 marks a runtime failure; 3 a run that succeeded but
+ * whose results are worse than its --baseline's (app/regress.h). */
 #define MR_ERRORS(X)                                                          \
     X(MR_OK,          0,  0, "success")                                       \
     X(MR_ENOMEM,     -1,  1, "out of memory")                                 \
@@ -49,7 +50,8 @@
     X(MR_EGL,       -22,  1, "OpenGL/OSMesa failure")                         \
     X(MR_EAV,       -23,  1, "FFmpeg encoder/decoder failure")                \
     X(MR_EFONT,     -24,  1, "font or text rendering failure")                \
-    X(MR_EINTR,     -25,  1, "interrupted")
+    X(MR_EINTR,     -25,  1, "interrupted")                                   \
+    X(MR_EREGRESS,  -26,  3, "results worse than the baseline")
 
 enum mr_code {
 #define MR_ERR_ENUM_(name, value, status, desc) name = value,
@@ -84,7 +86,8 @@ int mr_err_setv(mr_err *err, int code, const char *file, int line,
  * table); never NULL. */
 const char *mr_strerror(int code);
 
-/* The process exit status for a code: 0, 1 (runtime) or 2 (usage/config/input). */
+/* The process exit status for a code: 0, 1 (runtime), 2 (usage/config/input)
+ * or 3 (a regression). */
 int mr_err_exit_status(int code);
 
 /* Name of the code as a string ("MR_ECOUNT"), for tests and logs. */

@@ -1,0 +1,53 @@
+/* report: report.html, the single run's page for a browser, written into
+ * the output (staging) folder beside the files it shows, before the
+ * manifest (which lists it). Self-contained: one HTML file with its CSS
+ * and a small script inline, no network, no external fonts; the plot, the
+ * video, its poster and stills are the run's own files, referenced
+ * relatively, and each panel's error over time is inline SVG.
+ *
+ *     report_job j = { .c = &cfg, .dir = staging, .res = &res, .show = &show,
+ *                      .reg = &g };
+ *     if (report_write(&j, &err) < 0) ...
+ *
+ * Sections: the results table (every row of the folder's errors.csv, in
+ * its order, with the change against --baseline when there is one), the
+ * plot, the video with its poster (the first still), each panel's
+ * per-frame position error (RMS over joints, cm), the stills, and the
+ * provenance (tool and library versions, date, machine, the config's text
+ * and SHA-256, the inputs with their sizes and SHA-256). Every text from
+ * the config or the inputs is HTML-escaped. The page carries one script:
+ * it does nothing unless the page is opened as report.html?selftest, when
+ * it writes what a browser test checks (images loaded, the table's rows,
+ * the video's state, errors seen) into a hidden <pre id="selftest">.
+ *
+ * Errors: MR_ENOMEM, MR_EIO (a file that cannot be read or written).
+ * Nothing here prints.
+ */
+#ifndef MR_REPORT_H
+#define MR_REPORT_H
+
+#include "core/err.h"
+#include "app/cfg.h"
+#include "app/regress.h"
+#include "app/results.h"
+#include "app/show.h"
+
+#define REPORT_HTML "report.html"
+#define REPORT_XML REGRESS_XML
+
+typedef struct report_job {
+    const cfg *c;
+    const char *dir;       /* the folder written into, holding the run's other files */
+    const results *res;    /* the run's rows, in errors.csv's order */
+    const show *show;      /* the video's panels, or NULL without a video */
+    const regress *reg;    /* the comparison with --baseline, or NULL */
+} report_job;
+
+/* 1 when the run of c writes report.html and results.xml: [output] report
+ * in a single run with a method (not the study, not a render-only run). */
+int report_wanted(const cfg *c);
+
+/* Writes dir/report.html. 0, MR_ENOMEM or MR_EIO. */
+int report_write(const report_job *j, mr_err *err);
+
+#endif
