@@ -13,6 +13,7 @@
  *     missing row named on stderr, the change table on stdout, the outputs
  *     in place, the failures in results.xml and in the report; a tolerance
  *     that covers the changes leaves only the missing row;
+ *   - the same through tools/ci_report.sh, the script docs/ci.md's job runs;
  *   - the run's own output folder as its baseline: exit status 0;
  *   - bad --baseline and --tolerance values: exit status 2, nothing written;
  *   - headless Chromium (skipped when /usr/bin/chromium is missing) opens
@@ -293,6 +294,21 @@ static void test_regression(void **state)
     free(out);
     free(html);
     free(csv);
+    /* the same through the CI script (docs/ci.md) */
+    char outp[PATHCAP], errp[PATHCAP], outd[PATHCAP], based[PATHCAP], env[PATHCAP + 8];
+    snprintf(outp, sizeof outp, "%s/out.txt", tmp);
+    snprintf(errp, sizeof errp, "%s/err.txt", tmp);
+    snprintf(outd, sizeof outd, "%s/ci", tmp);
+    snprintf(based, sizeof based, "%s/base", tmp);
+    snprintf(env, sizeof env, "MR_BIN=%s", bin);
+    const char *sargs[] = { "tools/ci_report.sh", cfgp, outd, based, NULL };
+    assert_int_equal(spawn_wait(&(spawn_desc){ .prog = "/bin/sh", .args = sargs,
+                                               .env = (const char *const[]){ env, NULL },
+                                               .out = outp, .err = errp }, 180), 3);
+    err = tmp_text("err.txt");
+    assert_non_null(strstr(err, "regression: pca r=2 07_01: angle_rms_deg"));
+    free(err);
+    assert_true(file_exists(outd));
     /* a tolerance over the changes: only the missing row fails */
     snprintf(args, sizeof args, "-q -o %s/new --baseline=%s/base --tolerance 1000,0 %s", tmp,
              tmp, cfgp);
