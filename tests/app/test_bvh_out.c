@@ -143,7 +143,7 @@ static void test_bvh_written(void **state)
     free(log);
     assert_int_equal(run_config(dir, "", "-q", &log), 0);
     free(log);
-    listing(dir, "out", "./../bvh/errors.csv/errors.json/manifest.json/");
+    listing(dir, "out", "./../bvh/errors.csv/errors.json/manifest.json/report.html/results.xml/");
     listing(dir, "out/bvh", "./../131_03_isomap_r4.bvh/131_03_pca_r2.bvh/131_03_pca_r5.bvh/");
 
     snprintf(p, sizeof p, "%s/out/errors.csv", dir);
@@ -174,7 +174,7 @@ static void test_bvh_off(void **state)
     free(log);
     assert_int_equal(run_config(dir, "motions = false", "-q", &log), 0);
     free(log);
-    listing(dir, "out", "./../errors.csv/errors.json/manifest.json/");
+    listing(dir, "out", "./../errors.csv/errors.json/manifest.json/report.html/results.xml/");
 }
 
 static int setup(void **state)

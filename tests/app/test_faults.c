@@ -224,7 +224,7 @@ static void test_disk_full(void **state)
     assert_non_null(after);
     assert_string_equal(before, after);
     assert_string_equal(list_before, list_after);
-    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/manifest.json/");
+    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/manifest.json/report.html/results.xml/");
     free(before);
     free(after);
     free(out);

@@ -364,10 +364,12 @@ static void test_stale_replaced(void **state)
     cJSON *m = read_manifest(outd);
     char *names = listed(m);
     files_of(outd, all, sizeof all);
-    snprintf(want, sizeof want, "%.*smanifest.json\n", (int)strlen(names), names);
+    const char *after = strstr(names, "report.html\n"); /* sorts after manifest.json */
+    int k = after ? (int)(after - names) : (int)strlen(names);
+    snprintf(want, sizeof want, "%.*smanifest.json\n%s", k, names, names + k);
     assert_string_equal(all, want);
     assert_string_equal(names, "amc/07_01_pca_r3.amc\namc/07_01_pca_r5.amc\nerrors.csv\n"
-                               "errors.json\nerrors.png\n");
+                               "errors.json\nerrors.png\nreport.html\nresults.xml\n");
     free(names);
     cJSON_Delete(m);
 }
