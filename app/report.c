@@ -373,13 +373,18 @@ static int provenance_section(sbuf *b, const cfg *c, mr_err *err)
     free(in);
     if (ret < 0)
         return ret;
-    sbuf_printf(b, "</tbody></table></div>\n<h3>Config <code>");
-    esc(b, c->path);
-    sbuf_printf(b, "</code></h3>\n<pre id=\"config\">");
+    char hex[65];
+    long long size = 0;
     char *text = NULL;
     size_t len = 0;
-    if ((ret = fio_read_file(c->path, &text, &len, err)) < 0)
+    if ((ret = manifest_sha256_file(c->path, hex, &size, err)) < 0 ||
+        (ret = fio_read_file(c->path, &text, &len, err)) < 0)
         return ret;
+    sbuf_printf(b, "</tbody></table></div>\n<h3>Config <code>");
+    esc(b, c->path);
+    sbuf_printf(b, "</code></h3>\n<p class=\"meta\">SHA-256 <span class=\"hash\" "
+                   "id=\"config-sha256\">%s</span>, %lld bytes</p>\n<pre id=\"config\">", hex,
+                size);
     esc(b, text);
     free(text);
     sbuf_printf(b, "</pre>\n</section>\n");

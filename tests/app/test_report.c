@@ -233,6 +233,15 @@ static void test_report(void **state)
     assert_non_null(strstr(html, "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; "
                                  "&quot;quotes&quot;"));
     assert_null(strstr(html, "<script>alert"));
+    char hex[65], cmd[PATHCAP + 64];
+    snprintf(cmd, sizeof cmd, "sha256sum -b '%s'", cfgp);
+    FILE *sh = popen(cmd, "r");
+    assert_non_null(sh);
+    assert_int_equal(fscanf(sh, "%64s", hex), 1);
+    pclose(sh);
+    char want[128];
+    snprintf(want, sizeof want, "id=\"config-sha256\">%s<", hex);
+    assert_non_null(strstr(html, want)); /* the config's hash, beside its text */
     assert_int_equal(count(html, "<script>"), 1); /* the selftest script only */
     assert_int_equal(count(html, "<polyline"), 2); /* pca:2 and pca:5 */
     char *man = tmp_text("one/manifest.json");
