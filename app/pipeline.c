@@ -288,37 +288,6 @@ static int check_all(run *R, mr_err *err)
     return ret;
 }
 
-/* --baseline's errors.csv, read before anything runs (the baseline may be
- * the output folder itself, replaced at the commit); a single run's only. */
-static int load_baseline(run *R, mr_err *err)
-{
-    if (!R->o->baseline)
-        return 0;
-    if (R->c->study.enabled || R->c->render_only)
-        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0,
-                          "--baseline compares a single run's errors.csv; %s is %s", R->c->path,
-                          R->c->study.enabled ? "a study" : "a video without a method");
-    return regress_load(&R->reg, R->o->baseline, err);
-}
-
-/* The comparison with the baseline, results.xml and report.html, into the
- * staging folder before the commit (the manifest lists them). */
-static int write_report(run *R, mr_err *err)
-{
-    const pipeline_opts *o = R->o;
-    int ret = 0;
-    if (o->baseline)
-        ret = regress_compare(&R->reg, &R->res, R->c, o->tol_set ? o->tol_abs : R->c->tol_abs,
-                              o->tol_set ? o->tol_rel : R->c->tol_rel, err);
-    if (ret == 0 && report_wanted(R->c))
-        ret = regress_junit(&R->reg, &R->res, R->c, R->out_dir, err);
-    if (ret == 0 && report_wanted(R->c))
-        ret = report_write(&(report_job){ .c = R->c, .dir = R->out_dir, .res = &R->res,
-                                          .show = R->c->video.enabled ? &R->show : NULL,
-                                          .reg = &R->reg }, err);
-    return ret;
-}
-
 /* ---- the single run: every method on every fold --------------------------- */
 
 /* One method on one fold, as fold_eval's callbacks see it. */
@@ -483,7 +452,11 @@ static int run_single(run *R, mr_err *err)
         (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
-    if ((ret = interrupted(R, err)) < 0 || (ret = write_report(R, err)) < 0 ||
+    if ((ret = interrupted(R, err)) < 0 || (ret = report_finish(&R->reg, &(report_job){
+                            .c = c, .dir = R->out_dir, .res = &R->res,
+                            .show = c->video.enabled ? &R->show : NULL, .reg = &R->reg,
+                            .tol_set = R->o->tol_set, .tol_abs = R->o->tol_abs,
+                            .tol_rel = R->o->tol_rel }, err)) < 0 ||
         (ret = commit(R, err)) < 0)
         return ret;
     /* the table once every output is in place: stdout holds one only when
@@ -591,7 +564,7 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
-    ret = load_baseline(&R, err);
+    ret = report_baseline(&R.reg, c, R.o->baseline, err);
     if (ret == 0)
         ret = load_all(&R, err);
     if (ret == 0)

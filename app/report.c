@@ -414,3 +414,27 @@ int report_write(const report_job *j, mr_err *err)
     sbuf_free(&b);
     return ret;
 }
+
+int report_baseline(regress *g, const cfg *c, const char *dir, mr_err *err)
+{
+    if (!dir)
+        return 0;
+    if (c->study.enabled || c->render_only)
+        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0,
+                          "--baseline compares a single run's errors.csv; %s is %s", c->path,
+                          c->study.enabled ? "a study" : "a video without a method");
+    return regress_load(g, dir, err);
+}
+
+int report_finish(regress *g, const report_job *j, mr_err *err)
+{
+    int ret = 0;
+    if (g->dir)
+        ret = regress_compare(g, j->res, j->c, j->tol_set ? j->tol_abs : j->c->tol_abs,
+                              j->tol_set ? j->tol_rel : j->c->tol_rel, err);
+    if (ret == 0 && report_wanted(j->c))
+        ret = regress_junit(g, j->res, j->c, j->dir, err);
+    if (ret == 0 && report_wanted(j->c))
+        ret = report_write(j, err);
+    return ret;
+}

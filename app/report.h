@@ -5,9 +5,11 @@
  * video, its poster and stills are the run's own files, referenced
  * relatively, and each panel's error over time is inline SVG.
  *
+ *     regress g = {0};
+ *     report_baseline(&g, &cfg, baseline_dir_or_NULL, &err);  // before the run
  *     report_job j = { .c = &cfg, .dir = staging, .res = &res, .show = &show,
  *                      .reg = &g };
- *     if (report_write(&j, &err) < 0) ...
+ *     if (report_finish(&g, &j, &err) < 0) ...                  // before the commit
  *
  * Sections: the results table (every row of the folder's errors.csv, in
  * its order, with the change against --baseline when there is one), the
@@ -41,6 +43,9 @@ typedef struct report_job {
     const results *res;    /* the run's rows, in errors.csv's order */
     const show *show;      /* the video's panels, or NULL without a video */
     const regress *reg;    /* the comparison with --baseline, or NULL */
+    int tol_set;           /* report_finish: 1 when tol_abs, tol_rel (--tolerance) override
+                              [output] tolerance_abs and tolerance_rel */
+    double tol_abs, tol_rel;
 } report_job;
 
 /* 1 when the run of c writes report.html and results.xml: [output] report
@@ -49,5 +54,15 @@ int report_wanted(const cfg *c);
 
 /* Writes dir/report.html. 0, MR_ENOMEM or MR_EIO. */
 int report_write(const report_job *j, mr_err *err);
+
+/* Before anything runs (a dry run too): the --baseline folder's table
+ * into *g (regress_load), when dir is not NULL; a study or a run without
+ * a method has none to compare (MR_EUSAGE). 0 when dir is NULL. */
+int report_baseline(regress *g, const cfg *c, const char *dir, mr_err *err);
+
+/* Before the commit, into j->dir: the comparison with the baseline loaded
+ * into *g (when there is one; the tolerance j's or the config's), then,
+ * when report_wanted, results.xml and report.html. */
+int report_finish(regress *g, const report_job *j, mr_err *err);
 
 #endif
