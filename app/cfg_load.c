@@ -209,10 +209,13 @@ static void find_section(cfg_pstate *p, const char *str)
     }
     if (*q != ']')
         return;
+    /* inih keeps 49 characters of a section name (its MAX_SECTION, 50, is
+     * not in its header) and would report the next key in the cut one */
     char sec[64];
     size_t sl = (size_t)(q - (a + 1));
-    if (sl >= sizeof sec) {
-        cfg_perr(p, MR_ECONFIG, p->line, "section name too long");
+    if (sl > 49) {
+        cfg_perr(p, MR_ECONFIG, p->line,
+                 "section name too long: %zu characters; inih keeps at most 49", sl);
         return;
     }
     memcpy(sec, a + 1, sl);

@@ -56,9 +56,16 @@ int fold_matrices(const fold_ctx *x, const mr_motion *const *tr, int ntr,
                   const mr_motion *const *te, int nte, mmat *mtr, mmat *mte, mr_err *err)
 {
     mmat_desc md = fold_matrix_desc(x->c, x->encoding);
-    int ret = mmat_build(tr, ntr, &md, NULL, mtr, err);
-    if (ret == 0 && nte > 0)
+    int ret = mmat_build(tr, ntr, &md, NULL, mtr, err), is_test = 0;
+    if (ret == 0 && nte > 0) {
+        is_test = 1;
         ret = mmat_build(te, nte, &md, mtr, mte, err);
+    }
+    /* out of memory for a matrix: the motions (or their frame rate) to cut */
+    const cfg_file *f = is_test && x->c->ntest ? x->c->test : x->c->train;
+    if (ret == MR_ENOMEM && err && !err->file[0] && (is_test ? x->c->ntest : x->c->ntrain))
+        ret = fold_err_at(err, ret, x->c->path, f->line,
+                          is_test ? "[data] test: " : "[data] train: ");
     if (ret < 0) {
         mmat_free(mtr);
         mmat_free(mte);
@@ -205,7 +212,8 @@ int fold_measure(const fold_ctx *x, const mmat *mte, int t, const double *Xhat, 
     if (ret < 0)
         return ret;
     if (!(r->pos = motion_fk(&r->rec, orig)))
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory for the joint positions of "
+                          "'%s'", orig->name);
     int nf = r->rec.nframes, nj = r->rec.skel->nbones;
     if (x->skip_root)
         metrics_positions_from(pos_o, r->pos, nf, nj, 1, &r->m.pos, &r->m.mpjpe);
@@ -236,6 +244,8 @@ static int measure_all(const fold_ctx *x, const fold_job *j, int p, int di, int 
         char name[512], what[96];
         snprintf(name, sizeof name, "%s_%s_r%d", mte->names[t], cm->id, dim);
         ret = fold_measure(x, mte, t, Xh, mte->n, name, orig, j->pos[t], &r, err);
+        if (ret < 0)
+            ret = locate(x, cm, ret, err);
         if (ret == 0) {
             double errs[3] = { r.m.ang, r.m.pos, r.m.mpjpe };
             snprintf(what, sizeof what, "the error of '%s' at r = %d", orig->name, dim);
@@ -321,7 +331,9 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
     Y = malloc(sizeof *Y * (size_t)mte->n * (size_t)rank);
     Xh = malloc(sizeof *Xh * (size_t)mte->n * (size_t)mtr->d);
     if (!Y || !Xh) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory for %d poses", mte->n);
+        ret = mr_err_set(err, MR_ENOMEM, x->c->path, cm->line,
+                         "[%s] out of memory for the projections of %d test poses", cm->id,
+                         mte->n);
         goto fail;
     }
     if ((ret = reducer_project(rd, mte->X, mte->n, mte->n, Y, mte->n, err)) < 0 ||

@@ -100,7 +100,9 @@ static int check_skeleton(const load_set *R, const cfg *c, const mr_motion *m,
                           "[data] %s: motion '%s' (skeleton '%s') and '%s' (skeleton '%s') "
                           "have different DOF layouts (from bone '%s' on): they cannot share "
                           "one motion matrix", key, f->stem, n1, R->train[0].file->stem, n0,
-                          diff <= m->skel->nbones ? m->skel->bones[diff - 1].name : "(end)");
+                          diff <= m->skel->nbones ? m->skel->bones[diff - 1].name
+                          : diff <= m0->skel->nbones ? m0->skel->bones[diff - 1].name
+                                                     : "(end)");
     return 0;
 }
 

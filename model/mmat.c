@@ -168,7 +168,8 @@ static int check_motions(const mr_motion *const *motions, int nmotions, const mm
                               mname(m, k, b2, sizeof b2), sb, base_name, sa);
         int diff = mmat_layout_diff(base, m->skel);
         if (diff) {
-            const char *bn = diff <= m->skel->nbones ? m->skel->bones[diff - 1].name : "(end)";
+            const char *bn = diff <= m->skel->nbones ? m->skel->bones[diff - 1].name
+                           : diff <= base->nbones ? base->bones[diff - 1].name : "(end)";
             return mr_err_set(err, MR_ESKEL, NULL, 0, "motion '%s' (skeleton '%s') and motion "
                               "'%s' (skeleton '%s') have different DOF layouts (from bone '%s' "
                               "on): they cannot share one motion matrix",
