@@ -157,20 +157,51 @@ headers: $(HEADER_STAMPS)
 # sanitizers (make check), not twice.
 ALLOC_VIDEO_ONLY := $(if $(CI),$(if $(SAN),0,1),0)
 
-# Tests run from the repository root (they read data/cmu/) and write under
-# $(O)/test-tmp/. MR_TEST_BIN tells the pipeline tests where the binary is.
-test: $(TESTS) $(BIN) $(FAULT_BIN) headers
-	@mkdir -p $(O)/test-tmp
-	@fail=0; for t in $(TESTS); do \
-	   echo "== $$t"; \
-	   MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp \
-	   MR_TEST_ALLOC_VIDEO_ONLY=$(ALLOC_VIDEO_ONLY) ./$$t || fail=1; \
-	 done; \
-	 if [ $$fail = 0 ]; then echo "all tests passed"; else echo "SOME TESTS FAILED"; exit 1; fi
-	@if [ -n "$(CI)" ] && [ -z "$(SAN)" ]; then \
-	   $(MAKE) --no-print-directory check && $(MAKE) --no-print-directory memcheck; fi
+# Tests run from the repository root (they read data/cmu/), each binary with
+# its own scratch folder $(O)/test-tmp/<wing>/<name>/ and its output kept in
+# $(O)/test-log/<wing>/<name>.log; MR_TEST_BIN tells the pipeline tests where
+# the binary is. `make test` and `make check` build and run TEST_JOBS at a
+# time (a -jN of yours wins), the slowest binaries first; each binary's output
+# is printed whole when it ends, followed by its seconds.
+TEST_JOBS ?= 2
+ifeq ($(MAKELEVEL),0)
+ifneq ($(filter test check,$(MAKECMDGOALS)),)
+MAKEFLAGS += -j$(TEST_JOBS)
+endif
+endif
+TEST_SLOW := app/test_badinput app/test_faults app/test_ulimit app/test_messages \
+             app/test_paths app/test_manifest app/test_bvh_units app/test_commit
+TEST_ORDER := $(foreach t,$(TEST_SLOW),$(filter $(O)/tests/$(t),$(TESTS))) \
+              $(filter-out $(addprefix $(O)/tests/,$(TEST_SLOW)),$(TESTS))
+TEST_RCS := $(patsubst $(O)/tests/%,$(O)/test-log/%.rc,$(TEST_ORDER))
 
-# In CI (CI non-empty) `make test` goes on with `make check` and `make memcheck`.
+test: $(TESTS) $(BIN) $(FAULT_BIN) headers
+	@rm -rf $(O)/test-log
+	@$(MAKE) --no-print-directory -k -Otarget $(TEST_RCS); \
+	 bad=; for r in $(TEST_RCS); do [ "$$(cat $$r 2>/dev/null)" = 0 ] || bad="$$bad $$r"; done; \
+	 if [ -z "$$bad" ]; then echo "all tests passed"; \
+	 else echo "SOME TESTS FAILED:$$bad" | sed 's|$(O)/test-log/\([^ ]*\)\.rc|\1|g'; exit 1; fi
+	@if [ -n "$(CI)" ] && [ -z "$(SAN)" ]; then \
+	   $(MAKE) --no-print-directory check memcheck; fi
+
+# One test binary's run: its exit status into the .rc file, its output into
+# the .log beside it, then printed with its wall-clock seconds and the CPU
+# seconds (user + system) of it and every process it ran (the shell's
+# `times`), which a loaded machine does not inflate.
+$(O)/test-log/%.rc:
+	@mkdir -p $(@D) $(O)/test-tmp/$*
+	@s=$$(date +%s); \
+	 MR_TEST_BIN=$(BIN) MR_TEST_FAULT_BIN=$(FAULT_BIN) MR_TEST_TMP=$(O)/test-tmp/$* \
+	 MR_TEST_ALLOC_VIDEO_ONLY=$(ALLOC_VIDEO_ONLY) ./$(O)/tests/$* > $(@:.rc=.log) 2>&1; rc=$$?; \
+	 times > $(@:.rc=.cpu); w=$$(($$(date +%s) - s)); \
+	 cpu=$$(awk 'NR == 2 { n = 0; for (i = 1; i <= 2; i++) { split($$i, a, "m"); n += a[1] * 60 + a[2] }; \
+	                      printf "%.1f", n }' $(@:.rc=.cpu)); \
+	 echo "== $(O)/tests/$*"; cat $(@:.rc=.log); \
+	 echo "== $(O)/tests/$*: $$w s, cpu $$cpu s$$([ $$rc = 0 ] || echo ", FAILED (exit $$rc)")"; \
+	 echo $$rc > $@
+
+# In CI (CI non-empty) `make test` goes on with `make check` and `make memcheck`
+# (side by side: valgrind runs one thread on one of the TEST_JOBS).
 check:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 MR_TEST_VIDEO_STRIDE=4 \
