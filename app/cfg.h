@@ -244,4 +244,9 @@ const char *cfg_method_type_name(cfg_method_type t);
 /* The pre-image's config name ("kwok_tsang", ...; "default" for DEFAULT). */
 const char *cfg_preimage_name(cfg_preimage p);
 
+/* 0 when s is UTF-8 text; else -1. Either way s into buf (cap bytes), each
+ * byte that is not part of a UTF-8 character written as \xHH, so that a
+ * message quoting it is text. */
+int cfg_utf8_check(const char *s, char *buf, size_t cap);
+
 #endif

@@ -442,7 +442,7 @@ static int utf8_len(const unsigned char *u)
 /* 0 when s is UTF-8 text; else -1, and s into buf (cap bytes) with every
  * byte that is not part of a UTF-8 character written as \xHH, so that the
  * message itself is text. */
-static int utf8_check(const char *s, char *buf, size_t cap)
+int cfg_utf8_check(const char *s, char *buf, size_t cap)
 {
     int bad = 0;
     size_t o = 0;
@@ -469,14 +469,14 @@ static int check_text_names(cfg_pstate *p)
 {
     cfg *c = p->c;
     char shown[512];
-    if (utf8_check(c->path, shown, sizeof shown))
+    if (cfg_utf8_check(c->path, shown, sizeof shown))
         return cfg_perr(p, MR_ECONFIG, 0, "the config's path '%s' is not UTF-8 text (the "
                         "tables record it): rename the file or its folder", shown);
     for (int s = 0; s < 2; s++) {
         cfg_file *f = s ? c->test : c->train;
         int n = s ? c->ntest : c->ntrain;
         for (int i = 0; i < n; i++)
-            if (utf8_check(f[i].stem, shown, sizeof shown))
+            if (cfg_utf8_check(f[i].stem, shown, sizeof shown))
                 return cfg_perr(p, MR_ECONFIG, f[i].line, "[data] %s: the motion name '%s' is "
                                 "not UTF-8 text (it is written into the tables, the plot and "
                                 "the video): rename the file", s ? "test" : "train", shown);
@@ -484,7 +484,7 @@ static int check_text_names(cfg_pstate *p)
     for (int i = 0; c->video.enabled && i < c->video.npanels; i++) {
         const cfg_panel *pn = &c->video.panels[i];
         char *stem = pn->amc_path ? path_stem(pn->amc_path) : NULL;
-        int bad = stem && utf8_check(stem, shown, sizeof shown);
+        int bad = stem && cfg_utf8_check(stem, shown, sizeof shown);
         free(stem);
         if (bad)
             return cfg_perr(p, MR_ECONFIG, pn->line, "[video] panels: the motion name '%s' is "

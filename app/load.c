@@ -50,6 +50,19 @@ static int load_one(load_set *R, const cfg *c, const cfg_file *f, loaded *L, mr_
         ret = amc_load(f->path, asf, 120, &raw, err);
     if (ret < 0)
         return ret;
+    /* joint names go into positions/joints.json, which must be UTF-8 */
+    const mr_skel *sk = raw.skel;
+    for (int b = 0; c->write_positions && b < sk->nbones; b++) {
+        char shown[256];
+        if (sk->bones[b].name && cfg_utf8_check(sk->bones[b].name, shown, sizeof shown)) {
+            motion_free(&raw);
+            return mr_err_set(err, MR_ESYNTAX, f->is_bvh ? f->path : f->skeleton, 0,
+                              "joint '%s' has a name that is not UTF-8 text, which "
+                              "positions/joints.json cannot hold: rename it, or set [output] "
+                              "positions = false (%s:%d names the motion)", shown, c->path,
+                              f->line);
+        }
+    }
     if (c->fps > 0 && fabs(raw.fps - c->fps) > 1e-9 * c->fps) {
         ret = motion_resample(&raw, c->fps, &L->m, err);
         motion_free(&raw);

@@ -10,6 +10,10 @@
  *   - two motions whose skeletons differ only by a bone at the end of one
  *     (an ASF of another layout after an '@') were said to differ "from
  *     bone '(end)' on"; now the message names that bone;
+ *   - a BVH joint name with a byte that is not UTF-8 (Latin-1 'é') was
+ *     written into positions/joints.json, which is then not JSON text
+ *     (exit 0); now an input error (exit 2) when [output] positions is on,
+ *     found by the dry run;
  *   - a motion matrix too large for memory said "out of memory for a N x D
  *     motion matrix" with no file; now at the config's [data] train (or
  *     test) line, the key whose motions (or fps) make it.
@@ -196,6 +200,26 @@ static int limit_address_space(void)
     return setrlimit(RLIMIT_AS, &rl);
 }
 
+/* A joint named "Ch\xe9st" (Latin-1) with [output] positions = true. */
+static void test_positions_joint_name_not_utf8(void **state)
+{
+    (void)state;
+    char text[2048], p[sizeof tmp + 32];
+    snprintf(p, sizeof p, "%s/latin.bvh", tmp);
+    write_file(p, "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 0\n  JOINT Ch\xe9st\n"
+                  "  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+                  "    End Site\n    {\n      OFFSET 0 50 0\n    }\n  }\n}\nMOTION\n"
+                  "Frames: 3\nFrame Time: 0.0333333\n0 0 0\n10 0 0\n20 5 0\n");
+    snprintf(text, sizeof text, "[data]\ntrain = latin.bvh\nbvh_units = cm\n[pca]\ndims = 1\n"
+                                "[output]\ndir = out_latin\npositions = true\n"
+                                "[video]\nenabled = false\n");
+    snprintf(p, sizeof p, "%s/latin.ini", tmp);
+    write_file(p, text);
+    const char *want = "latin.bvh: error: joint 'Ch\\xE9st' has a name that is not UTF-8 text";
+    expect_config_error("-q --dry-run latin.ini", want, "out_latin");
+    expect_config_error("-q latin.ini", want, "out_latin");
+}
+
 /* fold_matrices with a motion whose frame count makes its matrix too large
  * for memory (its data is never read: the allocation fails first), in a
  * child process with a limited address space. */
@@ -256,6 +280,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_long_section_name),
         cmocka_unit_test(test_layout_names_missing_bone),
+        cmocka_unit_test(test_positions_joint_name_not_utf8),
         cmocka_unit_test(test_oom_matrix_names_data_key),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
