@@ -99,6 +99,18 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
     return 0;
 }
 
+double reducer_exact_bytes(const reducer_desc *d, int n)
+{
+    double nn = (double)n * n * sizeof(double);
+    if (!d || n <= 0)
+        return 0.0;
+    if (d->method == REDUCER_KPCA)
+        return d->kernel == KERNEL_GAUSSIAN && d->sigma == 0.0 ? 1.5 * nn : nn;
+    if (d->method == REDUCER_ISOMAP)
+        return 2.0 * nn;
+    return 0.0;
+}
+
 int reducer_rank(const reducer *r)
 {
     if (!r)

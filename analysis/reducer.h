@@ -110,6 +110,15 @@ typedef struct reducer_stats {
 } reducer_stats;
 void reducer_get_stats(const reducer *r, reducer_stats *st);
 
+/* The bytes of the n x n matrices an exact fit of d on n training poses
+ * holds at once, its peak memory to within O(n (dim + r)): kernel PCA one
+ * kernel (n^2 doubles) plus, for a Gaussian kernel with a median-based sigma,
+ * the n(n-1)/2 squared distances the median is selected from (1.5 n^2 in
+ * all); Isomap the geodesic matrix the model keeps plus the MDS matrix
+ * (2 n^2). 0 for PCA and for landmark fits (d->landmarks > 0, or auto above
+ * its threshold), whose memory grows with n, not n^2. */
+double reducer_exact_bytes(const reducer_desc *d, int n);
+
 /* Frees r; NULL is a no-op. */
 void reducer_destroy(reducer *r);
 

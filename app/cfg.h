@@ -102,6 +102,8 @@ typedef struct cfg_method {
     double tol;            /* kpca fixed_point: relative step tolerance */
     double ridge;          /* pre-image regulariser; 0 = the method default (analysis/reducer.h) */
     int neighbors;         /* isomap: k of the k-nearest-neighbour graph */
+    double memory_limit;   /* kpca/isomap: GB (1e9 bytes) the exact method's n x n
+                              matrices may take; over it the run stops before fitting */
     /* `auto` values (study mode only): chosen per fold and dimension by inner
      * cross-validation over the [study] grids; the plain field is then unused */
     int auto_sigma;        /* kpca: sigma = auto (a multiple of the median, sigma_grid) */

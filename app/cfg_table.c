@@ -237,6 +237,14 @@ const cfg_key cfg_keys[] = {
               "relative to its trace (`0` means 1e-2); `learned`: ridge weight (`0` means "
               "1e-3). `auto` (study mode): chosen from `[study] ridge_grid`." },
 
+    { .scope = CFG_S_KPCA | CFG_S_ISOMAP, .name = "memory_limit", .type = CFG_V_NUM,
+      .flags = CFG_F_LO_OPEN, .lo = 0, .hi = 1e6, .off = M(memory_limit), .def = "4",
+      .help = "gigabytes (10^9 bytes) the exact method's N × N matrices may take: kernel "
+              "PCA holds 1.5 N² doubles (the kernel, and the distances its median sigma is "
+              "chosen from; N² with a given sigma or the linear kernel), Isomap 2 N² (the "
+              "geodesic and MDS matrices). Over it the run (and the dry run) stops before "
+              "fitting, exit 2, saying what it would need. Example: `memory_limit = 0.5`" },
+
     /* ---- [study] ---- */
     { .scope = CFG_S_STUDY, .name = "encodings", .type = CFG_V_CUSTOM,
       .parse = cfg_value_encodings, .words = w_encodings,

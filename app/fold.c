@@ -102,11 +102,52 @@ static int check_neighbours(const fold_ctx *x, const cfg_method *cm, int n, mr_e
     return 0;
 }
 
+/* "282,579": n with thousands separators into buf (cap >= 16). */
+static const char *thousands(int n, char *buf, size_t cap)
+{
+    char t[16];
+    int len = snprintf(t, sizeof t, "%d", n), o = 0;
+    for (int i = 0; i < len && (size_t)o + 2 < cap; i++) {
+        buf[o++] = t[i];
+        if (t[i] != '-' && i < len - 1 && (len - 1 - i) % 3 == 0)
+            buf[o++] = ',';
+    }
+    buf[o] = '\0';
+    return buf;
+}
+
+/* An exact kernel PCA or Isomap whose n x n matrices (reducer_exact_bytes)
+ * would pass cm's memory_limit: MR_ERANGE at cm's section, before any
+ * allocation, naming what it needs and what to set. */
+static int check_memory(const fold_ctx *x, const cfg_method *cm, int n, mr_err *err)
+{
+    reducer_desc d = fold_method_desc(cm, 0);
+    double need = reducer_exact_bytes(&d, n), lim = cm->memory_limit * 1e9;
+    if (need <= lim || lim <= 0.0)
+        return 0;
+    char nb[32], sz[32];
+    if (need >= 1e9)
+        snprintf(sz, sizeof sz, "%.*f GB", need < 1e10 ? 1 : 0, need / 1e9);
+    else
+        snprintf(sz, sizeof sz, "%.0f MB", need / 1e6);
+    int m = n < 2000 ? n / 2 : 2000;
+    if (cm->type == CFG_KPCA)
+        return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                          "[%s] exact kernel PCA needs %s for %s poses (memory_limit = %g GB): "
+                          "set landmarks = %d (or memory_limit)", cm->id, sz,
+                          thousands(n, nb, sizeof nb), cm->memory_limit, m);
+    return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
+                      "[%s] exact Isomap needs %s for %s poses (memory_limit = %g GB): train "
+                      "on fewer poses (a lower [data] fps) or raise memory_limit", cm->id, sz,
+                      thousands(n, nb, sizeof nb), cm->memory_limit);
+}
+
 int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err)
 {
     int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
     if ((ret = fold_check_r(x, cm, rmax, mtr, err)) < 0 ||
         (ret = check_neighbours(x, cm, mtr->n, err)) < 0 ||
+        (ret = check_memory(x, cm, mtr->n, err)) < 0 ||
         (ret = fold_check_poses(x, mtr, err)) < 0)
         return ret;
     return 0;

@@ -119,7 +119,9 @@ int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err);
 /* What a fit of cm on mtr needs and can be checked without fitting, in
  * the order a run meets it: cm's largest dim against mtr (fold_check_r),
  * Isomap's neighbors and the pre-image's preimage_k against mtr's poses
- * (MR_ERANGE at cm's section), poses that are all one (fold_check_poses). */
+ * (MR_ERANGE at cm's section), an exact kernel PCA or Isomap whose N x N
+ * matrices pass its memory_limit (MR_ERANGE), poses that are all one
+ * (fold_check_poses). */
 int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err);
 
 /* One fold checked without fitting, as a dry run does: its matrices built
