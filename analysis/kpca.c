@@ -7,9 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis/knn.h"
 #include "analysis/la.h"
 #include "analysis/la_eig.h"
+#include "analysis/kpca_nys.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 #include "core/par.h"
@@ -30,6 +30,7 @@ struct kpca_model {
     double *mu;      /* dim: mean pose (linear-kernel pre-image) */
     double *Vin;     /* dim x rank: input-space components (linear kernel) */
     double build_s, eig_s;
+    kpca_nys *nys;   /* landmark fit: every other field unused */
 };
 
 /* A pass over the upper triangle of K, split over threads by columns so
@@ -267,6 +268,14 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
     if (!X || !out || n < 2 || dim < 1 || ldx < n || dd.r < 0 || dd.sigma < 0 || dd.sigma_scale < 0)
         return mr_err_set(err, MR_EARG, NULL, 0, "kpca_fit: bad arguments (n %d, dim %d, r %d)",
                           n, dim, dd.r);
+    if (dd.landmarks > 0) {
+        if (!(m = calloc(1, sizeof *m)))
+            return fit_nomem(n, err);
+        if ((ret = kpca_nys_fit(&dd, dd.landmarks, X, ldx, n, dim, &m->nys, err)) < 0)
+            goto fail;
+        *out = m;
+        return 0;
+    }
     int r = dd.r ? dd.r : 20;
     if (r > n - 1)
         r = n - 1;
@@ -295,13 +304,32 @@ fail:
     return ret;
 }
 
-int kpca_rank(const kpca_model *m) { return m ? m->rank : 0; }
-int kpca_dim(const kpca_model *m) { return m ? m->dim : 0; }
-double kpca_sigma(const kpca_model *m) { return m && m->kernel == KERNEL_GAUSSIAN ? m->sigma : 0.0; }
-const double *kpca_train_embedding(const kpca_model *m) { return m ? m->Ytr : NULL; }
+int kpca_rank(const kpca_model *m) { return m && m->nys ? kpca_nys_rank(m->nys) : m ? m->rank : 0; }
+int kpca_landmarks(const kpca_model *m) { return m ? kpca_nys_landmarks(m->nys) : 0; }
+
+int kpca_dim(const kpca_model *m)
+{
+    return m && m->nys ? kpca_nys_dim(m->nys) : m ? m->dim : 0;
+}
+
+double kpca_sigma(const kpca_model *m)
+{
+    if (m && m->nys)
+        return kpca_nys_sigma(m->nys);
+    return m && m->kernel == KERNEL_GAUSSIAN ? m->sigma : 0.0;
+}
+
+const double *kpca_train_embedding(const kpca_model *m)
+{
+    return m && m->nys ? kpca_nys_train_embedding(m->nys) : m ? m->Ytr : NULL;
+}
 
 void kpca_timings(const kpca_model *m, double *build_s, double *eig_s)
 {
+    if (m && m->nys) {
+        kpca_nys_timings(m->nys, build_s, eig_s);
+        return;
+    }
     if (build_s)
         *build_s = m ? m->build_s : 0.0;
     if (eig_s)
@@ -337,6 +365,8 @@ static int centred_kernel_rows(const kpca_model *md, const double *X, int ldx, i
 int kpca_project(const kpca_model *md, const double *X, int ldx, int m, double *Y, int ldy,
                  mr_err *err)
 {
+    if (md && md->nys)
+        return kpca_nys_project(md->nys, X, ldx, m, Y, ldy, err);
     if (!md || !X || !Y || m <= 0 || ldx < m || ldy < m)
         return mr_err_set(err, MR_EARG, NULL, 0, "kpca_project: bad arguments (n %d)", m);
     int ret = 0;
@@ -355,58 +385,6 @@ int kpca_project(const kpca_model *md, const double *X, int ldx, int m, double *
     return ret;
 }
 
-static int kwok_tsang(const kpca_model *md, int k, int rr, const double *Y, int ldy, int m,
-                      double *Xhat, int ldxh, mr_err *err)
-{
-    int n = md->n, ret = 0;
-    int bs = m < 256 ? m : 256;
-    double *S = malloc((size_t)bs * n * sizeof *S);
-    double *yq = malloc((size_t)bs * sizeof *yq);
-    int *nb = malloc((size_t)k * sizeof *nb);
-    double *d2 = malloc((size_t)k * sizeof *d2);
-    double *x = malloc((size_t)md->dim * sizeof *x);
-    if (!S || !yq || !nb || !d2 || !x) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kwok_tsang: out of memory");
-        goto fail;
-    }
-    double s2 = 2.0 * md->sigma * md->sigma;
-    for (int b0 = 0; b0 < m; b0 += bs) {
-        int cnt = m - b0 < bs ? m - b0 : bs;
-        /* S = Yq Ytr^T over the first rr coordinates. */
-        la_gemm('N', 'T', cnt, n, rr, 1.0, Y + b0, ldy, md->Ytr, n, 0.0, S, cnt);
-        la_row_sqnorms(Y + b0, ldy, cnt, rr, yq);
-        /* Feature-space squared distances from the points z = P phi + mean
-         * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i, in place of S. */
-        for (int i = 0; i < n; i++)
-            for (int q = 0; q < cnt; q++)
-                S[q + (size_t)i * cnt] = yq[q] + md->kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
-        for (int q = 0; q < cnt; q++) {
-            knn_select(S + q, cnt, n, k, -1, nb, d2); /* the k nearest */
-            /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
-             * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
-            for (int j = 0; j < k; j++) {
-                double kv = 1.0 - 0.5 * d2[j];
-                if (kv > 1.0)
-                    kv = 1.0;
-                if (kv < 1e-300)
-                    kv = 1e-300;
-                d2[j] = -s2 * log(kv);
-            }
-            if ((ret = preimage_local_linear(md->X, n, md->dim, nb, d2, k, x, err)) < 0)
-                goto fail;
-            for (int c2 = 0; c2 < md->dim; c2++)
-                Xhat[b0 + q + (size_t)c2 * ldxh] = x[c2];
-        }
-    }
-fail:
-    free(S);
-    free(yq);
-    free(nb);
-    free(d2);
-    free(x);
-    return ret;
-}
-
 int kpca_check_preimage(preimage_method pm, mr_err *err)
 {
     if (pm == PREIMAGE_DEFAULT || pm == PREIMAGE_KWOK_TSANG || pm == PREIMAGE_FIXED_POINT ||
@@ -419,6 +397,8 @@ int kpca_check_preimage(preimage_method pm, mr_err *err)
 int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, const double *Y,
                      int ldy, int m, double *Xhat, int ldxh, mr_err *err)
 {
+    if (md && md->nys)
+        return kpca_nys_reconstruct(md->nys, o, rr, Y, ldy, m, Xhat, ldxh, err);
     if (!md || !Y || !Xhat || m <= 0 || ldy < m || ldxh < m || rr < 1 || rr > md->rank)
         return mr_err_set(err, MR_EARG, NULL, 0,
                           "kpca_reconstruct: bad arguments (n %d, rr %d, rank %d)", m, rr,
@@ -441,7 +421,8 @@ int kpca_reconstruct(const kpca_model *md, const kpca_preimage_opts *o, int rr, 
     if (pm == PREIMAGE_LEARNED)
         return preimage_learned(md->Ytr, n, n, rr, md->X, n, dim, Y, ldy, m,
                                 po.ridge > 0 ? po.ridge : 1e-3, Xhat, ldxh, err);
-    if ((ret = kwok_tsang(md, k, rr, Y, ldy, m, Xhat, ldxh, err)) < 0)
+    if ((ret = preimage_kwok_tsang_gauss(md->X, n, n, dim, md->Ytr, n, md->kcdiag, md->sigma, k,
+                                         rr, Y, ldy, m, Xhat, ldxh, err)) < 0)
         return ret;
     if (pm == PREIMAGE_KWOK_TSANG)
         return 0;
@@ -479,9 +460,11 @@ int kpca_explained_variance(const kpca_model *m, double *ratio, int k)
 {
     if (!m || !ratio || k < 0)
         return MR_EARG;
-    int w = k < m->rank ? k : m->rank;
+    double trace = m->trace;
+    const double *lam = m->nys ? kpca_nys_eigenvalues(m->nys, &trace) : m->lam;
+    int rank = kpca_rank(m), w = k < rank ? k : rank;
     for (int i = 0; i < k; i++)
-        ratio[i] = (i < w && m->trace > 0) ? m->lam[i] / m->trace : 0.0;
+        ratio[i] = (i < w && trace > 0) ? lam[i] / trace : 0.0;
     return w;
 }
 
@@ -489,6 +472,7 @@ void kpca_destroy(kpca_model *m)
 {
     if (!m)
         return;
+    kpca_nys_destroy(m->nys);
     free(m->X);
     free(m->xx);
     free(m->A);

@@ -13,6 +13,9 @@
  * the linear kernel the pre-image is exact (x = mu + sum_k y_k V_k) and
  * equals PCA's reconstruction.
  *
+ * With kpca_desc.landmarks = m > 0 the fit is landmark (Nystroem) kernel PCA
+ * (analysis/kpca_nys.h): memory O(n m), the same functions below.
+ *
  * Memory: the fit holds one n x n kernel (plus n^2/2 doubles while finding
  * the median distance); the model keeps O(n (dim + r)). Matrices column-major
  * (analysis/reducer.h); functions return 0 or a negative MR_E* code.
@@ -36,6 +39,8 @@ typedef struct kpca_desc {  /* zero means default */
     double sigma_scale;     /* 0 -> 1 */
     double eig_tol;         /* 0 -> 1e-8 (see la_eig_opts) */
     int threads;            /* kernel build threads; 0 -> 2 */
+    int landmarks;          /* 0: exact (n x n kernel); m > 0: Nystroem with min(m, n)
+                               landmarks, memory O(n m) (analysis/kpca_nys.h) */
 } kpca_desc;
 
 typedef struct kpca_preimage_opts { /* zero means default */
@@ -52,6 +57,7 @@ int kpca_fit(const kpca_desc *d, const double *X, int ldx, int n, int dim, kpca_
              mr_err *err);
 
 int kpca_rank(const kpca_model *m);
+int kpca_landmarks(const kpca_model *m);        /* 0 for the exact fit */
 int kpca_dim(const kpca_model *m);
 double kpca_sigma(const kpca_model *m);          /* 0 for the linear kernel */
 void kpca_timings(const kpca_model *m, double *build_s, double *eig_s);

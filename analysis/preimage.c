@@ -82,6 +82,63 @@ fail:
     return ret;
 }
 
+int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const double *Ytr,
+                              int ldyt, const double *kcdiag, double sigma, int k, int rr,
+                              const double *Y, int ldy, int m, double *Xhat, int ldxh,
+                              mr_err *err)
+{
+    int ret = 0;
+    /* Blocks of queries: at most 256, and at most 2^22 / n so the scratch
+     * stays near 32 MB whatever n is. */
+    int cap = n > (1 << 14) ? (1 << 22) / n : 256;
+    int bs = m < cap ? m : cap;
+    double *S = malloc((size_t)bs * n * sizeof *S);
+    double *yq = malloc((size_t)bs * sizeof *yq);
+    int *nb = malloc((size_t)k * sizeof *nb);
+    double *d2 = malloc((size_t)k * sizeof *d2);
+    double *x = malloc((size_t)dim * sizeof *x);
+    if (!S || !yq || !nb || !d2 || !x) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kwok_tsang: out of memory");
+        goto fail;
+    }
+    double s2 = 2.0 * sigma * sigma;
+    for (int b0 = 0; b0 < m; b0 += bs) {
+        int cnt = m - b0 < bs ? m - b0 : bs;
+        /* S = Yq Ytr^T over the first rr coordinates. */
+        la_gemm('N', 'T', cnt, n, rr, 1.0, Y + b0, ldy, Ytr, ldyt, 0.0, S, cnt);
+        la_row_sqnorms(Y + b0, ldy, cnt, rr, yq);
+        /* Feature-space squared distances from the points z = P phi + mean
+         * phi to phi(x_i): |y|^2 + Kc_ii - 2 y . y_i, in place of S. */
+        for (int i = 0; i < n; i++)
+            for (int q = 0; q < cnt; q++)
+                S[q + (size_t)i * cnt] = yq[q] + kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
+        for (int q = 0; q < cnt; q++) {
+            knn_select(S + q, cnt, n, k, -1, nb, d2); /* the k nearest */
+            /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
+             * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
+            for (int j = 0; j < k; j++) {
+                double kv = 1.0 - 0.5 * d2[j];
+                if (kv > 1.0)
+                    kv = 1.0;
+                if (kv < 1e-300)
+                    kv = 1e-300;
+                d2[j] = -s2 * log(kv);
+            }
+            if ((ret = preimage_local_linear(X, ldx, dim, nb, d2, k, x, err)) < 0)
+                goto fail;
+            for (int c2 = 0; c2 < dim; c2++)
+                Xhat[b0 + q + (size_t)c2 * ldxh] = x[c2];
+        }
+    }
+fail:
+    free(S);
+    free(yq);
+    free(nb);
+    free(d2);
+    free(x);
+    return ret;
+}
+
 int preimage_fixed_point(const double *X, int ldx, int n, int dim, const double *g,
                          double sigma, int max_iter, double tol, double *z, mr_err *err)
 {

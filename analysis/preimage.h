@@ -34,6 +34,18 @@ const char *preimage_method_name(preimage_method p);
 int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, const double *d2,
                           int k, double *x, mr_err *err);
 
+/* Kwok-Tsang for Gaussian kernel PCA, m queries at once: for each query
+ * (row of Y, its first rr coordinates) the feature-space squared distances to
+ * the n training poses, |y|^2 + kcdiag_i - 2 y . y_i (Ytr: their embedding,
+ * n x >= rr, kcdiag: their centred kernel diagonal), the k nearest turned
+ * into input-space distances (-2 sigma^2 ln(1 - d^2/2), the Gaussian's
+ * |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i)) and preimage_local_linear over
+ * those rows of X (n x dim): Xhat (m x dim). Scratch O(n) whatever m is. */
+int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const double *Ytr,
+                              int ldyt, const double *kcdiag, double sigma, int k, int rr,
+                              const double *Y, int ldy, int m, double *Xhat, int ldxh,
+                              mr_err *err);
+
 /* Mika et al. fixed point for a Gaussian kernel of width sigma: iterates
  * z <- sum_i g_i k(z, x_i) x_i / sum_i g_i k(z, x_i) over the n training rows
  * of X from z (dim values, updated in place), at most max_iter steps, until

@@ -67,11 +67,13 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
             break;
         ret = kpca_fit(&(kpca_desc){.kernel = dd->kernel, .r = dd->r, .sigma = dd->sigma,
                                     .sigma_scale = dd->sigma_scale, .eig_tol = dd->eig_tol,
-                                    .threads = dd->threads},
+                                    .threads = dd->threads,
+                                    .landmarks = reducer_landmarks(dd, n)},
                        X, ldx, n, dim, &r->kpca, err);
         if (ret == 0) {
             kpca_timings(r->kpca, &r->st.build_s, &r->st.eig_s);
             r->st.sigma = kpca_sigma(r->kpca);
+            r->st.landmarks = kpca_landmarks(r->kpca);
         }
         break;
     case REDUCER_ISOMAP:
@@ -99,10 +101,19 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
     return 0;
 }
 
+int reducer_landmarks(const reducer_desc *d, int n)
+{
+    if (!d || d->method != REDUCER_KPCA || d->landmarks == 0)
+        return 0;
+    int m = d->landmarks > 0 ? d->landmarks
+          : n <= REDUCER_AUTO_EXACT_MAX ? 0 : REDUCER_AUTO_LANDMARKS;
+    return m < n ? m : n;
+}
+
 double reducer_exact_bytes(const reducer_desc *d, int n)
 {
     double nn = (double)n * n * sizeof(double);
-    if (!d || n <= 0)
+    if (!d || n <= 0 || reducer_landmarks(d, n) > 0)
         return 0.0;
     if (d->method == REDUCER_KPCA)
         return d->kernel == KERNEL_GAUSSIAN && d->sigma == 0.0 ? 1.5 * nn : nn;

@@ -59,7 +59,20 @@ typedef struct reducer_desc {
     int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
     double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-8 */
     int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
+    int landmarks;        /* KPCA: 0 exact (n x n kernel); m > 0 landmark (Nystroem) kernel PCA
+                             with min(m, n) landmarks, memory O(n m) (analysis/kpca_nys.h);
+                             REDUCER_LANDMARKS_AUTO: see reducer_landmarks */
 } reducer_desc;
+
+/* reducer_desc.landmarks = auto: exact up to REDUCER_AUTO_EXACT_MAX training
+ * poses, REDUCER_AUTO_LANDMARKS landmarks above. */
+#define REDUCER_LANDMARKS_AUTO (-1)
+#define REDUCER_AUTO_EXACT_MAX 5000
+#define REDUCER_AUTO_LANDMARKS 2000
+
+/* The landmarks a fit of d on n training poses uses: 0 for an exact fit
+ * (and for PCA and Isomap), else min(m, n); auto resolved as above. */
+int reducer_landmarks(const reducer_desc *d, int n);
 
 typedef struct reducer reducer; /* opaque */
 
@@ -107,6 +120,7 @@ typedef struct reducer_stats {
     double build_s, eig_s, total_fit_s;
     double sigma;
     int neighbors;
+    int landmarks;        /* landmarks of a landmark fit; 0 for an exact one */
 } reducer_stats;
 void reducer_get_stats(const reducer *r, reducer_stats *st);
 

@@ -38,7 +38,25 @@ reducer_desc fold_method_desc(const cfg_method *cm, int r)
     d.fp_tol = cm->tol;
     d.ridge = cm->ridge;
     d.neighbors = cm->neighbors;
+    d.landmarks = cm->auto_landmarks ? REDUCER_LANDMARKS_AUTO : cm->landmarks;
     return d;
+}
+
+void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap)
+{
+    reducer_desc d = fold_method_desc(cm, 0);
+    int m = reducer_landmarks(&d, n);
+    buf[0] = '\0';
+    if (cm->type != CFG_KPCA || (!cm->auto_landmarks && cm->landmarks == 0))
+        return;
+    if (cm->auto_landmarks && m == 0)
+        snprintf(buf, cap, ", exact (landmarks = auto: %d training poses, at most %d)", n,
+                 REDUCER_AUTO_EXACT_MAX);
+    else if (cm->auto_landmarks)
+        snprintf(buf, cap, ", %d landmarks (landmarks = auto: %d training poses, over %d)", m,
+                 n, REDUCER_AUTO_EXACT_MAX);
+    else
+        snprintf(buf, cap, ", %d landmarks%s", m, m == n ? " (every training pose)" : "");
 }
 
 int fold_uses_k(const cfg_method *cm)

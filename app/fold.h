@@ -93,6 +93,10 @@ mmat_desc fold_matrix_desc(const cfg *c, int encoding);
 /* The reducer settings of config method cm, fitted at dimension r. */
 reducer_desc fold_method_desc(const cfg_method *cm, int r);
 
+/* For the plan: how kernel PCA method cm fits n training poses when it has
+ * landmarks set (", 2000 landmarks (landmarks = auto: ...)"), else "". */
+void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap);
+
 /* 1 when cm's pre-image reads neighbours k (preimage_k), resp. a
  * regulariser (ridge); PCA and the linear kernel read neither. */
 int fold_uses_k(const cfg_method *cm);

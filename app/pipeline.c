@@ -183,7 +183,9 @@ static void print_plan(const run *R)
             fprintf(L, " %d", cm->dims[d]);
         if (!cm->ndims)
             fprintf(L, " (by variance %.3g)", cm->var_fraction);
-        fprintf(L, "\n");
+        char note[160];
+        fold_method_note(cm, ntrf, note, sizeof note);
+        fprintf(L, "%s\n", note);
     }
     fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
     fprintf(L, "  " MANIFEST_NAME " (every file written, with its SHA-256, and the inputs)\n");

@@ -222,10 +222,11 @@ static void test_examples_cover_every_key(void **state)
     (void)state;
     static const char *const files[] = { "configs/walk_study.ini", "configs/sweep.ini",
                                          "configs/loo.ini", "configs/hop_sincos.ini",
-                                         "configs/bvh.ini", "configs/study.ini" };
+                                         "configs/bvh.ini", "configs/study.ini",
+                                         "configs/landmarks.ini" };
     char *all = calloc(1, 1);
     size_t n = 0;
-    for (int i = 0; i < 6; i++) {
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         FILE *f = fopen(files[i], "rb");
         assert_non_null(f);
         char buf[4096];
