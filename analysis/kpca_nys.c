@@ -7,11 +7,15 @@
 #include <string.h>
 
 #include "analysis/la.h"
+#include "analysis/la_eig.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 
-/* Eigenvalues of K_mm below this share of the largest are dropped from the
- * feature map (their S^-1/2 would amplify rounding). */
+/* Added to K_mm's diagonal, relative to its largest entry, before the
+ * Cholesky factor (the Gaussian kernel of close poses is near singular). */
+#define NYS_JITTER 1e-10
+/* Linear kernel: eigenvalues of K_mm below this share of the largest are
+ * dropped from the feature map (their S^-1/2 would amplify rounding). */
 #define NYS_KMM_TOL 1e-10
 /* Rows of the training (or query) block: about 2^22 doubles (32 MB) of kernel. */
 #define NYS_BLOCK_DOUBLES ((size_t)1 << 22)
@@ -24,7 +28,8 @@ struct kpca_nys {
     double *X;       /* n x dim training poses, ld n (Kwok-Tsang) */
     double *XL;      /* m x dim landmark poses, ld m */
     double *xxL;     /* m: their row norms squared */
-    double *T;       /* m x mk: U S^-1/2, the feature map f(x) = T^T k_m(x) */
+    double *T;       /* m x mk: R^-1 (mk = m), or U S^-1/2 for the linear kernel; the
+                        feature map is f(x) = T^T k_m(x) */
     double *W;       /* mk x rank: the principal axes in feature space */
     double *P;       /* m x rank: T W, so y = P^T k_m(x) - c */
     double *c;       /* rank: P^T s / n */
@@ -162,8 +167,9 @@ done:
     return ret;
 }
 
-/* T = U S^-1/2 over the eigenvalues of K_mm above NYS_KMM_TOL of the largest. */
-static int feature_map(kpca_nys *md, mr_err *err)
+/* The linear kernel's K_mm has rank <= dim, which a jitter would bias: T = U
+ * S^-1/2 over its eigenvalues above NYS_KMM_TOL of the largest (mk of them). */
+static int feature_map_eig(kpca_nys *md, mr_err *err)
 {
     int m = md->m, ret;
     double *K = la_big_alloc((size_t)m * m * sizeof *K);
@@ -193,6 +199,43 @@ static int feature_map(kpca_nys *md, mr_err *err)
 done:
     la_big_free(K);
     free(s);
+    return ret;
+}
+
+/* T = R^-1 with K_mm + eps I = R^T R (Cholesky), eps = NYS_JITTER x the
+ * largest diagonal entry, 100 times more on each retry while the sum is not
+ * numerically positive definite; the linear kernel: feature_map_eig. */
+static int feature_map(kpca_nys *md, mr_err *err)
+{
+    int m = md->m, ret;
+    if (md->kernel == KERNEL_LINEAR)
+        return feature_map_eig(md, err);
+    double *K = la_big_alloc((size_t)m * m * sizeof *K);
+    md->T = la_big_alloc((size_t)m * m * sizeof *md->T);
+    if (!K || !md->T) {
+        ret = nomem("kpca_fit", md->n, m, err);
+        goto done;
+    }
+    if ((ret = kernel_block(md, md->XL, m, m, K, err)) < 0)
+        goto done;
+    double dmax = 0.0, eps = 0.0;
+    for (int i = 0; i < m; i++)
+        dmax = fmax(dmax, K[i + (size_t)i * m]);
+    ret = MR_ENUMERIC;
+    for (int t = 0; t < 5 && ret == MR_ENUMERIC; t++) {
+        eps = NYS_JITTER * dmax * pow(100.0, t);
+        memcpy(md->T, K, (size_t)m * m * sizeof *K);
+        for (int i = 0; i < m; i++)
+            md->T[i + (size_t)i * m] += eps;
+        ret = la_chol_inv_upper(m, md->T, m, NULL);
+    }
+    if (ret < 0)
+        ret = mr_err_set(err, ret, NULL, 0, "kpca_fit: the %d landmarks' kernel is not positive "
+                         "definite even with %g added to its diagonal (sigma = %g)", m, eps,
+                         md->sigma);
+    md->mk = m;
+done:
+    la_big_free(K);
     return ret;
 }
 
@@ -229,7 +272,8 @@ static int pass_gram(const kpca_nys *md, double *M, double *s, mr_err *err)
 
 /* The eigen step: C = T^T (M - s s^T / n) T, its top r pairs; W, lam, rank,
  * P = T W, fbar = T^T s / n, c = W^T fbar, g0 = T fbar. */
-static int principal_axes(kpca_nys *md, double *M, const double *s, int r, mr_err *err)
+static int principal_axes(kpca_nys *md, double *M, const double *s, int r, double eig_tol,
+                          mr_err *err)
 {
     int n = md->n, m = md->m, mk = md->mk, ret = 0;
     if (r > mk)
@@ -249,7 +293,8 @@ static int principal_axes(kpca_nys *md, double *M, const double *s, int r, mr_er
             M[i + (size_t)j * m] -= s[i] * s[j] / n;
     la_symm_upper(m, mk, 1.0, M, m, md->T, m, 0.0, Tm, m);
     la_gemm('T', 'N', mk, mk, m, 1.0, md->T, m, Tm, m, 0.0, C, mk);
-    if ((ret = la_eig_top_dsyevr(mk, C, mk, r, md->lam, md->W, mk, err)) < 0)
+    if ((ret = la_eig_top(mk, C, mk, r, &(la_eig_opts){.tol = eig_tol}, md->lam, md->W, mk, NULL,
+                          err)) < 0)
         goto done;
     int rank = 0;
     while (rank < r && md->lam[rank] > 0.0 && md->lam[rank] > 1e-10 * md->lam[0])
@@ -344,7 +389,7 @@ int kpca_nys_fit(const kpca_desc *d, int m, const double *X, int ldx, int n, int
         (ret = pass_gram(md, M, s, err)) < 0)
         goto fail;
     double t1 = mr_now_s();
-    if ((ret = principal_axes(md, M, s, r, err)) < 0)
+    if ((ret = principal_axes(md, M, s, r, dd.eig_tol, err)) < 0)
         goto fail;
     md->eig_s = mr_now_s() - t1;
     if ((ret = pass_embed(md, err)) < 0)

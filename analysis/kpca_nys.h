@@ -9,17 +9,21 @@
  * so the exact fit's sigma).
  *
  * The fit is kernel PCA of the Nystroem kernel K~ = K_nm K_mm^+ K_mn through
- * its explicit m-dimensional feature map f(x) = S^-1/2 U^T k_m(x), with
- * K_mm = U S U^T (eigenvalues below 1e-10 of the largest dropped) and k_m(x)
- * the kernel between x and the landmarks. Centring happens in that feature
+ * its explicit m-dimensional feature map f(x) = T^T k_m(x), T = R^-1 with
+ * K_mm + eps I = R^T R (Cholesky; eps = 1e-10 of K_mm's largest diagonal
+ * entry, so f(x)^T f(y) = k_m(x)^T K_mm^-1 k_m(y) to that jitter) and k_m(x)
+ * the kernel between x and the landmarks. The linear kernel's K_mm has
+ * rank <= dim: there T = U S^-1/2 over K_mm = U S U^T's eigenvalues above
+ * 1e-10 of the largest. Centring happens in that feature
  * space, over all n training poses: f_c = f - mean_i f(x_i), which is the
  * exact centring of K~ (H K~ H = F_c F_c^T); kernel PCA of K~ is then PCA of
  * the f_c: C = F_c^T F_c (m x m) = T^T (K_mn K_nm - s s^T / n) T with
- * T = U S^-1/2 and s the column sums of K_nm, eigenpairs (lambda_k, w_k),
+ * s the column sums of K_nm, top eigenpairs (lambda_k, w_k; la_eig_top),
  * embedding y_i = W^T f_c(x_i). K_nm is never held whole: two passes over
  * blocks of rows (one to accumulate K_mn K_nm and s, one for the embedding
  * and the centred diagonal |f_c(x_i)|^2), so memory is O(m^2 + n (dim + r))
- * and time O(n m dim + n m^2 + m^3). With m = n the result is exact kernel
+ * and time O(n m dim + n m^2 + m^3) (one Cholesky, one triangular inverse
+ * and two products of m x m matrices). With m = n the result is exact kernel
  * PCA's (K~ = K), to rounding and up to the sign of each component.
  *
  * A new pose: y = P^T k_m(x) - c with P = T W (m x r) and c = P^T s / n.

@@ -303,6 +303,21 @@ int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err
                          (int)info, n);
 }
 
+int la_chol_inv_upper(int n, double *A, int lda, mr_err *err)
+{
+    if (n <= 0 || lda < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_chol_inv_upper: bad size n %d", n);
+    lapack_int info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'U', n, A, lda);
+    if (info == 0)
+        info = LAPACKE_dtrtri(LAPACK_COL_MAJOR, 'U', 'N', n, A, lda);
+    if (info == 0)
+        for (int j = 0; j < n; j++) /* the strict lower triangle: zeros */
+            memset(A + (size_t)j * lda + j + 1, 0, (size_t)(n - j - 1) * sizeof *A);
+    return lapack_status(info, "dpotrf", n, err,
+                         "dpotrf/dtrtri failed (info %d): matrix of order %d is not positive "
+                         "definite", (int)info, n);
+}
+
 double la_select(double *v, size_t n, size_t k)
 {
     /* Hoare partition with signed indices (no unsigned wrap-around). */

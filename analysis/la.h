@@ -125,6 +125,11 @@ int la_orth(int n, int b, double *Q, int ldq, double *tau, double *rmin, mr_err 
  * overwritten by X). MR_ENUMERIC if A is not positive definite. dposv. */
 int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err *err);
 
+/* A (n x n, upper triangle read) = R^T R (Cholesky, dpotrf); A receives
+ * R^-1 (upper triangular, dtrtri; the strict lower triangle zeroed).
+ * MR_ENUMERIC if A is not positive definite. */
+int la_chol_inv_upper(int n, double *A, int lda, mr_err *err);
+
 /* Allocates `bytes` for a large matrix (n x n kernels, geodesics), 2 MB
  * aligned and, on Linux, advised to use transparent huge pages: on the
  * virtual machines this project runs on, first touch of 4 KB pages costs

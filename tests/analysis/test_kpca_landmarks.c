@@ -172,7 +172,7 @@ static void exact_vs_all_landmarks(preimage_method pm, kernel_type kernel)
     assert_int_equal(reducer_explained_variance(ex, ve, r), r);
     assert_int_equal(reducer_explained_variance(ny, vn, r), r);
     for (int k = 0; k < r; k++)
-        assert_true(fabs(ve[k] - vn[k]) < 1e-10);
+        assert_true(fabs(ve[k] - vn[k]) < 1e-8 * ve[0]);
     mr_err err = {0};
     double *Ye = malloc((size_t)nt * r * sizeof *Ye), *Yn = malloc((size_t)nt * r * sizeof *Yn);
     double *He = malloc((size_t)nt * d * sizeof *He), *Hn = malloc((size_t)nt * d * sizeof *Hn);
