@@ -196,6 +196,7 @@ typedef struct dj_pass {
     int cnt;           /* entries in list */
     atomic_int next;   /* cursor into list */
     int bellman;       /* 1: rows by the Bellman equation, 0: Dijkstra */
+    int by_position;   /* 1: the distances from list[i] go to column i, 0: to column list[i] */
     atomic_int failed; /* a part could not get its Dijkstra workspace */
 } dj_pass;
 
@@ -224,7 +225,7 @@ static void dj_part(void *arg, int t, int nt)
             if (dp->bellman)
                 bellman_row(dp->g, s, dp->D);
             else
-                dijkstra(dp->g, s, &ws, dp->D + (size_t)s * n);
+                dijkstra(dp->g, s, &ws, dp->D + (size_t)(dp->by_position ? i : s) * n);
         }
     }
     free(ws.heap);
@@ -297,6 +298,26 @@ int geodesic_all_pairs(int n, int k, const int *idx, const double *dist, int thr
     int ret = graph_build(n, k, idx, dist, &g, err);
     if (ret == 0)
         ret = all_pairs(&g, D, threads, err);
+    graph_free(&g);
+    return ret;
+}
+
+int geodesic_from_sources(int n, int k, const int *idx, const double *dist, const int *src,
+                          int ns, int threads, double *D, mr_err *err)
+{
+    if (!idx || !dist || !src || !D || n < 1 || k < 1 || ns < 1)
+        return mr_err_set(err, MR_EARG, NULL, 0, "geodesic_from_sources: bad arguments (n %d, "
+                          "k %d, %d sources)", n, k, ns);
+    graph g = {0};
+    int ret = graph_build(n, k, idx, dist, &g, err);
+    if (ret == 0) {
+        dj_pass dp = {.g = &g, .D = D, .list = src, .cnt = ns, .by_position = 1};
+        atomic_init(&dp.next, 0);
+        atomic_init(&dp.failed, 0);
+        par_run(threads, dj_part, &dp);
+        if (atomic_load(&dp.failed))
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "isomap: out of memory in Dijkstra");
+    }
     graph_free(&g);
     return ret;
 }

@@ -26,4 +26,10 @@
 int geodesic_all_pairs(int n, int k, const int *idx, const double *dist, int threads, double *D,
                        mr_err *err);
 
+/* Dijkstra from the ns nodes src[0..ns-1] only (landmark Isomap): D (n x ns,
+ * leading dimension n), column i the distances from src[i]. Same arguments,
+ * graph and results otherwise as geodesic_all_pairs. */
+int geodesic_from_sources(int n, int k, const int *idx, const double *dist, const int *src,
+                          int ns, int threads, double *D, mr_err *err);
+
 #endif

@@ -11,18 +11,23 @@
 #include "analysis/knn.h"
 #include "analysis/la.h"
 #include "analysis/la_eig.h"
+#include "analysis/landmarks.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 
 struct iso_model {
     int n, dim, rank, k;
+    int lm;       /* landmarks (landmark Isomap), 0: exact */
+    int nc;       /* geodesic columns: lm, or n */
+    int *lidx;    /* lm landmark rows, ascending (NULL when exact) */
     double *X;    /* n x dim */
-    double *D;    /* n x n geodesics */
-    double *c;    /* n: column means of D^2 */
+    double *D;    /* n x nc geodesics: column j from node j, or from landmark j */
+    double *c;    /* nc: column means of D^2 over the landmark (every) rows */
     double call;  /* mean of c */
-    double *V;    /* n x rank eigenvectors */
+    double *V;    /* nc x rank eigenvectors */
     double *lam;  /* rank */
     double *Ytr;  /* n x rank */
+    double *YL, *XL; /* landmark Isomap: the landmarks' rows of Ytr (lm x rank) and X */
     double build_s, eig_s;
 };
 
@@ -61,46 +66,54 @@ static int geodesics(iso_model *m, int threads, mr_err *err)
                          "connected components; neighbors = %d would connect it", k, n, comps, kmin);
         goto fail;
     }
-    m->D = la_big_alloc((size_t)n * n * sizeof *m->D);
+    m->D = la_big_alloc((size_t)n * m->nc * sizeof *m->D);
     if (!m->D) {
         ret = fit_nomem(n, err);
         goto fail;
     }
-    ret = geodesic_all_pairs(n, k, idx, dist, threads, m->D, err);
+    ret = m->lm ? geodesic_from_sources(n, k, idx, dist, m->lidx, m->lm, threads, m->D, err)
+                : geodesic_all_pairs(n, k, idx, dist, threads, m->D, err);
 fail:
     free(idx);
     free(dist);
     return ret;
 }
 
-/* The column means c_j of D^2 and their mean (D is symmetric up to
- * rounding: columns are read). */
+/* Row i of the nc x nc MDS block: training row i, or landmark i's row. */
+static int mds_row(const iso_model *m, int i) { return m->lm ? m->lidx[i] : i; }
+
+/* The column means c_j of D^2 over the MDS rows and their mean (D is
+ * symmetric up to rounding: columns are read). */
 static void geodesic_means(iso_model *m)
 {
-    int n = m->n;
+    int n = m->n, nc = m->nc;
     double call = 0.0;
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < nc; j++) {
         const double *col = m->D + (size_t)j * n;
         double s = 0.0;
-        for (int i = 0; i < n; i++)
-            s += col[i] * col[i];
-        m->c[j] = s / n;
+        for (int i = 0; i < nc; i++) {
+            double v = col[mds_row(m, i)];
+            s += v * v;
+        }
+        m->c[j] = s / nc;
         call += m->c[j];
     }
-    m->call = call / n;
+    m->call = call / nc;
 }
 
-/* The MDS matrix B = -1/2 J D^2 J (n x n, upper triangle written) from the
- * geodesics and their column means. */
+/* The MDS matrix B = -1/2 J D^2 J (nc x nc, upper triangle written) from
+ * the geodesics among the MDS rows and their column means. */
 static void mds_matrix(const iso_model *m, double *B)
 {
-    int n = m->n;
-    for (int j = 0; j < n; j++) {
+    int n = m->n, nc = m->nc;
+    for (int j = 0; j < nc; j++) {
         const double *col = m->D + (size_t)j * n;
-        double *bc = B + (size_t)j * n;
+        double *bc = B + (size_t)j * nc;
         double cj = m->c[j] - m->call;
-        for (int i = 0; i <= j; i++)
-            bc[i] = -0.5 * (col[i] * col[i] - m->c[i] - cj);
+        for (int i = 0; i <= j; i++) {
+            double v = col[mds_row(m, i)];
+            bc[i] = -0.5 * (v * v - m->c[i] - cj);
+        }
     }
 }
 
@@ -108,18 +121,44 @@ static void mds_matrix(const iso_model *m, double *B)
  * vectors, and the training embedding sqrt(lambda_k) v_k. */
 static int mds_embed(iso_model *m, const double *B, int r, double eig_tol, mr_err *err)
 {
-    int n = m->n;
-    m->V = malloc((size_t)n * r * sizeof *m->V);
+    int n = m->n, nc = m->nc;
+    m->V = malloc((size_t)nc * r * sizeof *m->V);
     m->Ytr = malloc((size_t)n * r * sizeof *m->Ytr);
     m->lam = malloc((size_t)r * sizeof *m->lam);
     if (!m->V || !m->Ytr || !m->lam)
         return fit_nomem(n, err);
-    int rank = la_eig_embed(n, B, n, r, eig_tol, m->lam, m->V, n, m->Ytr, n, err);
+    /* landmark Isomap: the landmarks' embedding is a scratch here; every
+     * training pose is then placed by triangulation (landmark_embedding) */
+    int rank = la_eig_embed(nc, B, nc, r, eig_tol, m->lam, m->V, nc, m->Ytr, nc, err);
     if (rank == 0)
         return mr_err_set(err, MR_ENUMERIC, NULL, 0, "isomap: MDS matrix has no positive eigenvalue");
     if (rank < 0)
         return rank;
     m->rank = rank;
+    return 0;
+}
+
+static int oos_embed(const iso_model *md, const int *idx, const double *dist, int m, double *Y,
+                     int ldy, mr_err *err);
+
+/* Landmark Isomap: every training pose placed by triangulation from its
+ * geodesics to the landmarks (Ytr), and the landmarks' rows of Ytr and X
+ * for the learned pre-image. */
+static int landmark_embedding(iso_model *m, mr_err *err)
+{
+    int n = m->n, lm = m->lm, ret = oos_embed(m, NULL, NULL, n, m->Ytr, n, err);
+    if (ret < 0)
+        return ret;
+    m->YL = malloc((size_t)lm * m->rank * sizeof *m->YL);
+    m->XL = malloc((size_t)lm * m->dim * sizeof *m->XL);
+    if (!m->YL || !m->XL)
+        return fit_nomem(n, err);
+    for (int l = 0; l < lm; l++) {
+        for (int q = 0; q < m->rank; q++)
+            m->YL[l + (size_t)q * lm] = m->Ytr[m->lidx[l] + (size_t)q * n];
+        for (int j = 0; j < m->dim; j++)
+            m->XL[l + (size_t)j * lm] = m->X[m->lidx[l] + (size_t)j * n];
+    }
     return 0;
 }
 
@@ -149,8 +188,19 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     m->n = n;
     m->dim = dim;
     m->k = k;
+    m->lm = dd.landmarks > 0 ? (dd.landmarks < n ? dd.landmarks : n) : 0;
+    m->nc = m->lm ? m->lm : n;
+    if (r > m->nc - 1)
+        r = m->nc - 1;
+    if (r < 1) {
+        ret = mr_err_set(err, MR_EARG, NULL, 0, "isomap: %d landmarks are too few", m->lm);
+        goto fail;
+    }
     m->X = malloc((size_t)n * dim * sizeof *m->X);
-    m->c = calloc((size_t)n, sizeof *m->c);
+    m->c = calloc((size_t)m->nc, sizeof *m->c);
+    if (m->lm && (!(m->lidx = malloc((size_t)m->lm * sizeof *m->lidx)) ||
+                  landmarks_pick(n, m->lm, m->lidx) < 0))
+        goto nomem;
     if (!m->X || !m->c)
         goto nomem;
     for (int j = 0; j < dim; j++)
@@ -158,7 +208,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     if ((ret = geodesics(m, dd.threads > 0 ? dd.threads : 2, err)) < 0)
         goto fail;
     geodesic_means(m);
-    B = la_big_alloc((size_t)n * n * sizeof *B);
+    B = la_big_alloc((size_t)m->nc * m->nc * sizeof *B);
     if (!B)
         goto nomem;
     mds_matrix(m, B);
@@ -168,6 +218,8 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
         goto fail;
     la_big_free(B);
     B = NULL;
+    if (m->lm && (ret = landmark_embedding(m, err)) < 0)
+        goto fail;
     m->eig_s = mr_now_s() - t1;
     *out = m;
     m = NULL;
@@ -183,6 +235,7 @@ fail:
 int iso_rank(const iso_model *m) { return m ? m->rank : 0; }
 int iso_dim(const iso_model *m) { return m ? m->dim : 0; }
 int iso_neighbors(const iso_model *m) { return m ? m->k : 0; }
+int iso_landmarks(const iso_model *m) { return m ? m->lm : 0; }
 const double *iso_train_embedding(const iso_model *m) { return m ? m->Ytr : NULL; }
 const double *iso_geodesics(const iso_model *m) { return m ? m->D : NULL; }
 
@@ -194,63 +247,105 @@ void iso_timings(const iso_model *m, double *build_s, double *eig_s)
         *eig_s = m ? m->eig_s : 0.0;
 }
 
+/* Row of Bq (stride ldb) for one pose from its geodesics g[0..nc-1] to the
+ * MDS columns (squared in place): b_j = 1/2 (c_j - g_j^2 + mean g^2 - c). */
+static void b_row(const iso_model *md, double *g, double *Bq, int ldb)
+{
+    int nc = md->nc;
+    double mg = 0.0;
+    for (int j = 0; j < nc; j++) {
+        g[j] *= g[j];
+        mg += g[j];
+    }
+    mg /= nc;
+    for (int j = 0; j < nc; j++)
+        Bq[(size_t)j * ldb] = 0.5 * (md->c[j] - g[j] + mg - md->call);
+}
+
+/* The geodesics g (nc) of a pose whose k nearest training poses are nb at
+ * distances dn: g_j = min_a (dn_a + D(nb_a, j)); nb NULL: of training pose
+ * `row` itself (landmark Isomap's triangulation of the training poses). */
+static void pose_geodesics(const iso_model *md, const int *nb, const double *dn, int k, int row,
+                           double *g)
+{
+    int n = md->n, nc = md->nc;
+    if (!nb) {
+        for (int j = 0; j < nc; j++)
+            g[j] = md->D[row + (size_t)j * n];
+        return;
+    }
+    for (int j = 0; j < nc; j++)
+        g[j] = INFINITY;
+    for (int a = 0; a < k; a++) {
+        double e = dn[a];
+        if (md->lm) { /* column j is from landmark j: row nb[a] of every column */
+            for (int j = 0; j < nc; j++) {
+                double v = e + md->D[nb[a] + (size_t)j * n];
+                if (v < g[j])
+                    g[j] = v;
+            }
+            continue;
+        }
+        /* D(nb[a], j) for all j: column nb[a] (D is symmetric). */
+        const double *col = md->D + (size_t)nb[a] * n;
+        for (int j = 0; j < n; j++) {
+            double v = e + col[j];
+            if (v < g[j])
+                g[j] = v;
+        }
+    }
+}
+
+/* Y (m x rank) of m poses from their neighbour lists idx/dist (m x k), or
+ * (idx NULL) of the first m training poses: y = Vs^T b (Bengio et al.'s
+ * extension; de Silva and Tenenbaum's triangulation for landmarks). */
+static int oos_embed(const iso_model *md, const int *idx, const double *dist, int m, double *Y,
+                     int ldy, mr_err *err)
+{
+    int nc = md->nc, k = md->k, ret = 0;
+    int bs = m < 256 ? m : 256;
+    double *Bq = la_big_alloc((size_t)bs * nc * sizeof *Bq);
+    double *Vs = malloc((size_t)nc * md->rank * sizeof *Vs);
+    double *g = malloc((size_t)nc * sizeof *g);
+    if (!Bq || !Vs || !g) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "iso_project: out of memory");
+        goto fail;
+    }
+    for (int q = 0; q < md->rank; q++) {
+        double s = 1.0 / sqrt(md->lam[q]);
+        for (int i = 0; i < nc; i++)
+            Vs[i + (size_t)q * nc] = md->V[i + (size_t)q * nc] * s;
+    }
+    for (int b0 = 0; b0 < m; b0 += bs) {
+        int cnt = m - b0 < bs ? m - b0 : bs;
+        for (int q = 0; q < cnt; q++) {
+            size_t o = (size_t)(b0 + q) * k;
+            pose_geodesics(md, idx ? idx + o : NULL, dist ? dist + o : NULL, k, b0 + q, g);
+            b_row(md, g, Bq + q, cnt);
+        }
+        la_gemm('N', 'N', cnt, md->rank, nc, 1.0, Bq, cnt, Vs, nc, 0.0, Y + b0, ldy);
+    }
+fail:
+    la_big_free(Bq);
+    free(Vs);
+    free(g);
+    return ret;
+}
+
 int iso_project(const iso_model *md, const double *X, int ldx, int m, double *Y, int ldy,
                 mr_err *err)
 {
     if (!md || !X || !Y || m <= 0 || ldx < m || ldy < m)
         return mr_err_set(err, MR_EARG, NULL, 0, "iso_project: bad arguments (n %d)", m);
-    int n = md->n, k = md->k, ret = 0;
-    int bs = m < 256 ? m : 256;
+    int k = md->k, ret;
     int *idx = malloc((size_t)m * k * sizeof *idx);
     double *dist = malloc((size_t)m * k * sizeof *dist);
-    double *Bq = la_big_alloc((size_t)bs * n * sizeof *Bq);
-    double *Vs = malloc((size_t)n * md->rank * sizeof *Vs);
-    double *g = malloc((size_t)n * sizeof *g);
-    if (!idx || !dist || !Bq || !Vs || !g) {
+    if (!idx || !dist)
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "iso_project: out of memory");
-        goto fail;
-    }
-    if ((ret = knn_query(md->X, n, n, md->dim, X, ldx, m, k, idx, dist, err)) < 0)
-        goto fail;
-    for (int q = 0; q < md->rank; q++) {
-        double s = 1.0 / sqrt(md->lam[q]);
-        for (int i = 0; i < n; i++)
-            Vs[i + (size_t)q * n] = md->V[i + (size_t)q * n] * s;
-    }
-    for (int b0 = 0; b0 < m; b0 += bs) {
-        int cnt = m - b0 < bs ? m - b0 : bs;
-        for (int q = 0; q < cnt; q++) {
-            const int *nb = idx + (size_t)(b0 + q) * k;
-            const double *dn = dist + (size_t)(b0 + q) * k;
-            for (int j = 0; j < n; j++)
-                g[j] = INFINITY;
-            for (int a = 0; a < k; a++) {
-                /* D(nb[a], j) for all j: column nb[a] (D is symmetric). */
-                const double *col = md->D + (size_t)nb[a] * n;
-                double e = dn[a];
-                for (int j = 0; j < n; j++) {
-                    double v = e + col[j];
-                    if (v < g[j])
-                        g[j] = v;
-                }
-            }
-            double mg = 0.0;
-            for (int j = 0; j < n; j++) {
-                g[j] *= g[j];
-                mg += g[j];
-            }
-            mg /= n;
-            for (int j = 0; j < n; j++)
-                Bq[q + (size_t)j * cnt] = 0.5 * (md->c[j] - g[j] + mg - md->call);
-        }
-        la_gemm('N', 'N', cnt, md->rank, n, 1.0, Bq, cnt, Vs, n, 0.0, Y + b0, ldy);
-    }
-fail:
+    else if ((ret = knn_query(md->X, md->n, md->n, md->dim, X, ldx, m, k, idx, dist, err)) == 0)
+        ret = oos_embed(md, idx, dist, m, Y, ldy, err);
     free(idx);
     free(dist);
-    la_big_free(Bq);
-    free(Vs);
-    free(g);
     return ret;
 }
 
@@ -283,6 +378,9 @@ int iso_reconstruct(const iso_model *md, preimage_method pm, int k, double ridge
     }
     if (ridge <= 0)
         ridge = 1e-3;
+    if (md->lm)
+        return preimage_learned(md->YL, md->lm, md->lm, rr, md->XL, md->lm, md->dim, Y, ldy, m,
+                                ridge, Xhat, ldxh, err);
     return preimage_learned(md->Ytr, md->n, md->n, rr, md->X, md->n, md->dim, Y, ldy, m, ridge,
                             Xhat, ldxh, err);
 }
@@ -291,7 +389,7 @@ int iso_explained_variance(const iso_model *m, double *ratio, int k)
 {
     if (!m || !ratio || k < 0)
         return MR_EARG;
-    int n = m->n, ret;
+    int n = m->nc, ret;
     /* The sum of the positive eigenvalues of B needs the whole spectrum:
      * rebuild B from D (the fit freed it) and take its eigenvalues. */
     double *B = la_big_alloc((size_t)n * n * sizeof *B);
@@ -323,6 +421,9 @@ void iso_destroy(iso_model *m)
     if (!m)
         return;
     free(m->X);
+    free(m->lidx);
+    free(m->YL);
+    free(m->XL);
     la_big_free(m->D);
     free(m->c);
     free(m->V);

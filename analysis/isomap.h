@@ -17,6 +17,17 @@
  * A disconnected graph is an MR_EGRAPH error naming the component count and
  * the smallest k that connects it.
  *
+ * Landmark Isomap (de Silva & Tenenbaum 2003; iso_desc.landmarks = m > 0):
+ * m training poses drawn at random from a fixed seed (analysis/landmarks.h)
+ * are the landmarks; Dijkstra runs from them only (D: n x m), classical MDS
+ * on the m x m landmark geodesics, and every training pose is placed by the
+ * same extension as a new pose (distance-based triangulation: b_j from its
+ * geodesics to the landmarks); new poses get geodesics to the landmarks
+ * through their k nearest training poses. Barycentric pre-images search all
+ * n training embeddings; the learned one regresses from the landmarks'
+ * (m x m). With m = n the result is exact Isomap's, to rounding and up to
+ * signs. Memory O(n m).
+ *
  * Memory: the model keeps D (n x n doubles, needed by the out-of-sample
  * geodesics); the fit also holds B (n x n) while solving. Matrices
  * column-major (analysis/reducer.h); functions return 0 or a negative code.
@@ -34,6 +45,7 @@ typedef struct iso_desc {  /* zero means default */
     int neighbors;         /* k of the graph and of out-of-sample; 0 -> 10 */
     double eig_tol;        /* 0 -> 1e-8 (see la_eig_opts) */
     int threads;           /* Dijkstra threads; 0 -> 2 */
+    int landmarks;         /* 0: exact; m > 0: landmark Isomap with min(m, n) landmarks */
 } iso_desc;
 
 /* Fits on X: n x dim (ldx >= n), n >= 3. Components with non-positive
@@ -44,6 +56,7 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
 int iso_rank(const iso_model *m);
 int iso_dim(const iso_model *m);
 int iso_neighbors(const iso_model *m);
+int iso_landmarks(const iso_model *m); /* 0 for the exact fit */
 void iso_timings(const iso_model *m, double *build_s, double *eig_s);
 
 /* Out-of-sample projection of the rows of X into Y (n x rank). */
@@ -70,8 +83,8 @@ int iso_reconstruct(const iso_model *m, preimage_method pm, int k, double ridge,
  * n = 1000. */
 int iso_explained_variance(const iso_model *m, double *ratio, int k);
 
-/* Training embedding (n x rank, ld n) and geodesic matrix (n x n, ld n),
- * owned by m. */
+/* Training embedding (n x rank, ld n) and geodesic matrix (n x n, ld n; n x
+ * landmarks with landmarks, column j from landmark j), owned by m. */
 const double *iso_train_embedding(const iso_model *m);
 const double *iso_geodesics(const iso_model *m);
 

@@ -8,6 +8,7 @@
 
 #include "analysis/la.h"
 #include "analysis/la_eig.h"
+#include "analysis/landmarks.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
 
@@ -51,42 +52,6 @@ static int nomem(const char *where, int n, int m, mr_err *err)
                       "for the m x m matrices)", where, n, m, 4.0 * m * m * 8 / 1e6);
 }
 
-static int cmp_int(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
-}
-
-/* m of 0..n-1 uniformly without replacement (partial Fisher-Yates, xorshift64
- * from a fixed seed), ascending; every index when m >= n. */
-static int pick_landmarks(int n, int m, int *idx)
-{
-    if (m >= n) {
-        for (int i = 0; i < n; i++)
-            idx[i] = i;
-        return 0;
-    }
-    int *perm = malloc((size_t)n * sizeof *perm);
-    if (!perm)
-        return MR_ENOMEM;
-    for (int i = 0; i < n; i++)
-        perm[i] = i;
-    unsigned long long s = 0x9E3779B97F4A7C15ULL;
-    for (int i = 0; i < m; i++) {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        int j = i + (int)(s % (unsigned long long)(n - i));
-        int t = perm[i];
-        perm[i] = perm[j];
-        perm[j] = t;
-    }
-    memcpy(idx, perm, (size_t)m * sizeof *idx);
-    free(perm);
-    qsort(idx, (size_t)m, sizeof *idx, cmp_int);
-    return 0;
-}
-
 /* The kernel between the nb rows of Xb (ldx) and the landmarks: out (nb x m, ld nb). */
 static int kernel_block(const kpca_nys *md, const double *Xb, int ldx, int nb, double *out,
                         mr_err *err)
@@ -123,7 +88,7 @@ static int model_new(const double *X, int ldx, int n, int dim, int m, kernel_typ
     md->mu = calloc((size_t)dim, sizeof *md->mu);
     md->kcdiag = malloc((size_t)n * sizeof *md->kcdiag);
     if (!md->lidx || !md->X || !md->XL || !md->xxL || !md->mu || !md->kcdiag ||
-        pick_landmarks(n, m, md->lidx) < 0)
+        landmarks_pick(n, m, md->lidx) < 0)
         return MR_ENOMEM;
     for (int j = 0; j < dim; j++) {
         const double *src = X + (size_t)j * ldx;

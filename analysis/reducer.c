@@ -80,11 +80,12 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         if ((ret = iso_check_preimage(dd->preimage, err)) < 0)
             break;
         ret = iso_fit(&(iso_desc){.r = dd->r, .neighbors = dd->neighbors, .eig_tol = dd->eig_tol,
-                                  .threads = dd->threads},
+                                  .threads = dd->threads, .landmarks = reducer_landmarks(dd, n)},
                       X, ldx, n, dim, &r->iso, err);
         if (ret == 0) {
             iso_timings(r->iso, &r->st.build_s, &r->st.eig_s);
             r->st.neighbors = iso_neighbors(r->iso);
+            r->st.landmarks = iso_landmarks(r->iso);
         }
         break;
     default:
@@ -103,7 +104,7 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
 
 int reducer_landmarks(const reducer_desc *d, int n)
 {
-    if (!d || d->method != REDUCER_KPCA || d->landmarks == 0)
+    if (!d || d->method == REDUCER_PCA || d->landmarks == 0)
         return 0;
     int m = d->landmarks > 0 ? d->landmarks
           : n <= REDUCER_AUTO_EXACT_MAX ? 0 : REDUCER_AUTO_LANDMARKS;

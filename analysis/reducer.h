@@ -59,8 +59,9 @@ typedef struct reducer_desc {
     int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
     double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-8 */
     int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
-    int landmarks;        /* KPCA: 0 exact (n x n kernel); m > 0 landmark (Nystroem) kernel PCA
-                             with min(m, n) landmarks, memory O(n m) (analysis/kpca_nys.h);
+    int landmarks;        /* KPCA, Isomap: 0 exact (n x n kernel or geodesics); m > 0 landmark
+                             (Nystroem) kernel PCA (analysis/kpca_nys.h) or landmark Isomap
+                             (analysis/isomap.h) with min(m, n) landmarks, memory O(n m);
                              REDUCER_LANDMARKS_AUTO: see reducer_landmarks */
 } reducer_desc;
 
@@ -71,7 +72,7 @@ typedef struct reducer_desc {
 #define REDUCER_AUTO_LANDMARKS 2000
 
 /* The landmarks a fit of d on n training poses uses: 0 for an exact fit
- * (and for PCA and Isomap), else min(m, n); auto resolved as above. */
+ * (and for PCA), else min(m, n); auto resolved as above. */
 int reducer_landmarks(const reducer_desc *d, int n);
 
 typedef struct reducer reducer; /* opaque */

@@ -102,8 +102,9 @@ typedef struct cfg_method {
     double tol;            /* kpca fixed_point: relative step tolerance */
     double ridge;          /* pre-image regulariser; 0 = the method default (analysis/reducer.h) */
     int neighbors;         /* isomap: k of the k-nearest-neighbour graph */
-    int landmarks;         /* kpca: 0 exact, m > 0 landmark (Nystroem) kernel PCA */
-    int auto_landmarks;    /* kpca: landmarks = auto (exact up to 5,000 poses, else 2,000) */
+    int landmarks;         /* kpca/isomap: 0 exact, m > 0 landmark (Nystroem) kernel PCA or
+                              landmark Isomap */
+    int auto_landmarks;    /* kpca/isomap: landmarks = auto (exact up to 5,000 poses, else 2,000) */
     double memory_limit;   /* kpca/isomap: GB (1e9 bytes) the exact method's n x n
                               matrices may take; over it the run stops before fitting */
     /* `auto` values (study mode only): chosen per fold and dimension by inner

@@ -237,14 +237,16 @@ const cfg_key cfg_keys[] = {
               "relative to its trace (`0` means 1e-2); `learned`: ridge weight (`0` means "
               "1e-3). `auto` (study mode): chosen from `[study] ridge_grid`." },
 
-    { .scope = CFG_S_KPCA, .name = "landmarks", .type = CFG_V_INT, .flags = CFG_F_AUTO,
-      .lo = 0, .hi = 10000000, .off = M(landmarks), .off_auto = M(auto_landmarks), .def = "0",
-      .help = "`0`: exact kernel PCA (an N × N kernel). `m`: landmark (Nyström) kernel PCA "
-              "with m training poses drawn at random (fixed seed) as landmarks, memory "
-              "O(N·m), time O(N·m²); `m` ≥ N takes every pose and gives the exact result. "
-              "`auto` (any mode): exact up to 5,000 training poses, 2,000 landmarks above; "
-              "the plan says which. See \"Kernel PCA\" in README.md. Example: "
-              "`landmarks = 2000`" },
+    { .scope = CFG_S_KPCA | CFG_S_ISOMAP, .name = "landmarks", .type = CFG_V_INT,
+      .flags = CFG_F_AUTO, .lo = 0, .hi = 10000000, .off = M(landmarks),
+      .off_auto = M(auto_landmarks), .def = "0",
+      .help = "`0`: the exact method (an N × N kernel or geodesic matrix). `m`: m training "
+              "poses drawn at random (fixed seed) are landmarks: Nyström kernel PCA (memory "
+              "O(N·m), time O(N·m²)) or landmark Isomap (Dijkstra from the m landmarks only, "
+              "MDS on them, the other poses triangulated; memory O(N·m)); `m` ≥ N takes every "
+              "pose and gives the exact result. `auto` (any mode): exact up to 5,000 training "
+              "poses, 2,000 landmarks above; the plan says which. See \"Methods and "
+              "conventions\" in README.md. Example: `landmarks = 2000`" },
     { .scope = CFG_S_KPCA | CFG_S_ISOMAP, .name = "memory_limit", .type = CFG_V_NUM,
       .flags = CFG_F_LO_OPEN, .lo = 0, .hi = 1e6, .off = M(memory_limit), .def = "4",
       .help = "gigabytes (10^9 bytes) the exact method's N × N matrices may take: kernel "

@@ -47,7 +47,7 @@ void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap)
     reducer_desc d = fold_method_desc(cm, 0);
     int m = reducer_landmarks(&d, n);
     buf[0] = '\0';
-    if (cm->type != CFG_KPCA || (!cm->auto_landmarks && cm->landmarks == 0))
+    if (cm->type == CFG_PCA || (!cm->auto_landmarks && cm->landmarks == 0))
         return;
     if (cm->auto_landmarks && m == 0)
         snprintf(buf, cap, ", exact (landmarks = auto: %d training poses, at most %d)", n,
@@ -155,9 +155,9 @@ static int check_memory(const fold_ctx *x, const cfg_method *cm, int n, mr_err *
                           "set landmarks = %d (or memory_limit)", cm->id, sz,
                           thousands(n, nb, sizeof nb), cm->memory_limit, m);
     return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
-                      "[%s] exact Isomap needs %s for %s poses (memory_limit = %g GB): train "
-                      "on fewer poses (a lower [data] fps) or raise memory_limit", cm->id, sz,
-                      thousands(n, nb, sizeof nb), cm->memory_limit);
+                      "[%s] exact Isomap needs %s for %s poses (memory_limit = %g GB): set "
+                      "landmarks = %d (or memory_limit)", cm->id, sz,
+                      thousands(n, nb, sizeof nb), cm->memory_limit, m);
 }
 
 int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err)

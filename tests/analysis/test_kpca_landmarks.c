@@ -139,18 +139,20 @@ static double max_diff(const double *A, const double *B, size_t n)
     return m;
 }
 
-static void fit(const double *X, int n, int d, int landmarks, kernel_type kernel,
-                preimage_method pm, reducer **out)
+static void fit_method(reducer_method method, const double *X, int n, int d, int landmarks,
+                       kernel_type kernel, preimage_method pm, reducer **out)
 {
     mr_err err = {0};
-    reducer_desc rd = { .method = REDUCER_KPCA, .r = 10, .kernel = kernel, .preimage = pm,
+    reducer_desc rd = { .method = method, .r = 10, .kernel = kernel, .preimage = pm,
                         .eig_tol = 1e-13, .landmarks = landmarks };
     if (reducer_fit(&rd, X, n, n, d, out, &err) != 0)
         fail_msg("fit (landmarks %d): %s", landmarks, err.msg);
 }
 
-/* landmarks = n against the exact fit, for the pre-image pm. */
-static void exact_vs_all_landmarks(preimage_method pm, kernel_type kernel)
+
+/* landmarks = n against the exact fit of method, for the pre-image pm. */
+static void exact_vs_all_landmarks_of(reducer_method method, preimage_method pm,
+                                      kernel_type kernel)
 {
     int n, d, nt, dt;
     double *X = load(train_walks, 2, 4, &n, &d);
@@ -158,14 +160,15 @@ static void exact_vs_all_landmarks(preimage_method pm, kernel_type kernel)
     assert_int_equal(d, dt);
     assert_true(n > 100 && n < 400);
     reducer *ex = NULL, *ny = NULL;
-    fit(X, n, d, 0, kernel, pm, &ex);
-    fit(X, n, d, n, kernel, pm, &ny);
+    fit_method(method, X, n, d, 0, kernel, pm, &ex);
+    fit_method(method, X, n, d, n, kernel, pm, &ny);
     reducer_stats se, sn;
     reducer_get_stats(ex, &se);
     reducer_get_stats(ny, &sn);
     assert_int_equal(se.landmarks, 0);
     assert_int_equal(sn.landmarks, n);
     assert_true(fabs(se.sigma - sn.sigma) <= 1e-10 * se.sigma);
+    assert_int_equal(se.neighbors, sn.neighbors);
     int r = reducer_rank(ex);
     assert_int_equal(reducer_rank(ny), r);
     double ve[10], vn[10];
@@ -201,6 +204,23 @@ static void exact_vs_all_landmarks(preimage_method pm, kernel_type kernel)
     free(Xt);
 }
 
+static void exact_vs_all_landmarks(preimage_method pm, kernel_type kernel)
+{
+    exact_vs_all_landmarks_of(REDUCER_KPCA, pm, kernel);
+}
+
+static void test_isomap_all_landmarks_barycentric(void **state)
+{
+    (void)state;
+    exact_vs_all_landmarks_of(REDUCER_ISOMAP, PREIMAGE_BARYCENTRIC, KERNEL_GAUSSIAN);
+}
+
+static void test_isomap_all_landmarks_learned(void **state)
+{
+    (void)state;
+    exact_vs_all_landmarks_of(REDUCER_ISOMAP, PREIMAGE_LEARNED, KERNEL_GAUSSIAN);
+}
+
 static void test_all_landmarks_kwok_tsang(void **state)
 {
     (void)state;
@@ -234,12 +254,14 @@ static double rms(const double *A, const double *B, size_t n)
     return sqrt(s / n);
 }
 
-/* The held-out walk's DOF RMS (degrees) at 10 components with m landmarks. */
-static double heldout_rms(const double *X, int n, int d, const double *Xt, int nt, int m)
+/* The held-out walk's DOF RMS (degrees) at 10 components with m landmarks
+ * (kernel PCA with Kwok-Tsang, or Isomap with barycentric pre-images). */
+static double heldout_rms_of(reducer_method method, const double *X, int n, int d,
+                             const double *Xt, int nt, int m)
 {
     reducer *rd = NULL;
     mr_err err = {0};
-    fit(X, n, d, m, KERNEL_GAUSSIAN, PREIMAGE_KWOK_TSANG, &rd);
+    fit_method(method, X, n, d, m, KERNEL_GAUSSIAN, PREIMAGE_DEFAULT, &rd);
     int r = reducer_rank(rd);
     double *Y = malloc((size_t)nt * r * sizeof *Y), *H = malloc((size_t)nt * d * sizeof *H);
     assert_true(Y && H);
@@ -265,14 +287,16 @@ static void test_fewer_landmarks_close_to_exact(void **state)
     int n, d, nt, dt;
     double *X = load(walks, 10, 4, &n, &d);
     double *Xt = load(test_walks, 1, 4, &nt, &dt);
-    double e0 = heldout_rms(X, n, d, Xt, nt, 0);
-    double e400 = heldout_rms(X, n, d, Xt, nt, 400);
-    double e200 = heldout_rms(X, n, d, Xt, nt, 200);
-    print_message("N %d: held-out DOF RMS exact %.4f, 400 landmarks %.4f, 200 landmarks %.4f\n",
-                  n, e0, e400, e200);
-    assert_true(e0 > 0.5 && e0 < 20.0);
-    assert_true(e400 < 1.03 * e0);
-    assert_true(e200 < 1.03 * e0);
+    for (int method = REDUCER_KPCA; method <= REDUCER_ISOMAP; method++) {
+        double e0 = heldout_rms_of(method, X, n, d, Xt, nt, 0);
+        double e400 = heldout_rms_of(method, X, n, d, Xt, nt, 400);
+        double e200 = heldout_rms_of(method, X, n, d, Xt, nt, 200);
+        print_message("%s, N %d: held-out DOF RMS exact %.4f, 400 landmarks %.4f, 200 landmarks "
+                      "%.4f\n", reducer_method_name(method), n, e0, e400, e200);
+        assert_true(e0 > 0.5 && e0 < 20.0);
+        assert_true(e400 < 1.03 * e0);
+        assert_true(e200 < 1.03 * e0);
+    }
     free(X);
     free(Xt);
 }
@@ -304,6 +328,8 @@ int main(void)
         cmocka_unit_test(test_all_landmarks_fixed_point),
         cmocka_unit_test(test_all_landmarks_learned),
         cmocka_unit_test(test_all_landmarks_linear),
+        cmocka_unit_test(test_isomap_all_landmarks_barycentric),
+        cmocka_unit_test(test_isomap_all_landmarks_learned),
         cmocka_unit_test(test_fewer_landmarks_close_to_exact),
         cmocka_unit_test(test_auto_and_memory),
     };

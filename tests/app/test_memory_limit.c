@@ -97,7 +97,8 @@ static void test_exact_isomap_refuses(void **state)
 {
     (void)state;
     refused_with("iso", "[isomap]\ndims = 5\nmemory_limit = 0.0015\n\n",
-                 "[isomap] exact Isomap needs 2 MB for 329 poses (memory_limit = 0.0015 GB)");
+                 "[isomap] exact Isomap needs 2 MB for 329 poses (memory_limit = 0.0015 GB): "
+                 "set landmarks = 164 (or memory_limit)");
 }
 
 /* A given sigma needs no median: N^2 doubles (0.87 MB) pass 1 MB. */
@@ -134,14 +135,15 @@ static void write_walks(const char *name, const char *method, char *cfgp, char *
     write_file(cfgp, text);
 }
 
-/* pos_rms_cm of errors.csv's row for `method` at dim in outd. */
-static double pos_rms(const char *outd, const char *method, int dim)
+/* pos_rms_cm of errors.csv's row for `method` (its type and pre-image: "kpca,kwok_tsang")
+ * at dim in outd. */
+static double pos_rms(const char *outd, const char *method, const char *type, int dim)
 {
-    char path[800], want[64];
+    char path[800], want[96];
     snprintf(path, sizeof path, "%s/errors.csv", outd);
     char *csv = slurp(path, NULL);
     assert_non_null(csv);
-    snprintf(want, sizeof want, "\n%s,kpca,kwok_tsang,%d,0,07_01,", method, dim);
+    snprintf(want, sizeof want, "\n%s,%s,%d,0,07_01,", method, type, dim);
     char *row = strstr(csv, want);
     if (!row)
         fail_msg("no row '%s' in %s:\n%s", want + 1, path, csv);
@@ -151,30 +153,36 @@ static double pos_rms(const char *outd, const char *method, int dim)
     return pos;
 }
 
-/* Landmarks lift the limit: with memory_limit far below the exact fit's
- * 10.9 MB, landmarks = 200 runs, says so in the plan, and reconstructs the
- * held-out walk within 3 % of the exact fit's position RMS (measured 4.129
- * against 4.118 cm at 10 dims, 3.323 against 3.342 at 20). */
+/* Landmarks lift the limit: with memory_limit far below the exact fits'
+ * 10.9 MB (kernel PCA) and 14.5 MB (Isomap), landmarks = 200 runs, says so
+ * in the plan, and reconstructs the held-out walk within 3 % of the exact
+ * fit's position RMS (measured: kernel PCA 4.129 against 4.118 cm at 10
+ * dims, 3.323 against 3.342 at 20; Isomap 4.237 against 4.278 at 10). */
 static void test_landmarks_pass_the_limit(void **state)
 {
     (void)state;
     char cfgp[700], outd[700], cfge[700], oute[700];
-    write_walks("walks_lm", "[kpca]\ndims = 10 20\nlandmarks = 200\nmemory_limit = 0.001\n\n",
-                cfgp, outd);
-    write_walks("walks_ex", "[kpca]\ndims = 10 20\n\n", cfge, oute);
+    write_walks("walks_lm", "[kpca]\ndims = 10 20\nlandmarks = 200\nmemory_limit = 0.001\n\n"
+                "[isomap]\ndims = 10\nlandmarks = 200\nmemory_limit = 0.001\n\n", cfgp, outd);
+    write_walks("walks_ex", "[kpca]\ndims = 10 20\n\n[isomap]\ndims = 10\n\n", cfge, oute);
     char *e = NULL;
     int st = run("", cfgp, &e);
-    if (st != 0 || !strstr(e, "kpca   dims 10 20, 200 landmarks\n"))
+    if (st != 0 || !strstr(e, "kpca   dims 10 20, 200 landmarks\n") ||
+        !strstr(e, "isomap dims 10, 200 landmarks\n"))
         fail_msg("exit %d, stderr:\n%s", st, e);
     free(e);
     st = run("", cfge, &e);
     if (st != 0)
         fail_msg("exit %d, stderr:\n%s", st, e);
     free(e);
-    for (int dim = 10; dim <= 20; dim += 10) {
-        double lm = pos_rms(outd, "kpca", dim), ex = pos_rms(oute, "kpca", dim);
-        print_message("dims %d: position RMS %.3f cm with 200 landmarks, %.3f exact\n", dim, lm,
-                      ex);
+    static const struct { const char *method, *type; int dim; } rows[] = {
+        { "kpca", "kpca,kwok_tsang", 10 }, { "kpca", "kpca,kwok_tsang", 20 },
+        { "isomap", "isomap,barycentric", 10 } };
+    for (int i = 0; i < 3; i++) {
+        double lm = pos_rms(outd, rows[i].method, rows[i].type, rows[i].dim);
+        double ex = pos_rms(oute, rows[i].method, rows[i].type, rows[i].dim);
+        print_message("%s dims %d: position RMS %.3f cm with 200 landmarks, %.3f exact\n",
+                      rows[i].method, rows[i].dim, lm, ex);
         assert_true(ex > 1.0 && ex < 10.0);
         assert_true(lm < 1.03 * ex);
     }
