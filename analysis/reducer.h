@@ -59,7 +59,21 @@ typedef struct reducer_desc {
     int neighbors;        /* Isomap k-NN (also the out-of-sample neighbours); 0 -> 10 */
     double eig_tol;       /* KPCA/Isomap eigen-solver: residual |A v - l v| <= eig_tol * |l_1|, 0 -> 1e-8 */
     int threads;          /* Isomap shortest paths / kernel build threads; 0 -> 2 */
+    int landmarks;        /* KPCA, Isomap: 0 exact (n x n kernel or geodesics); m > 0 landmark
+                             (Nystroem) kernel PCA (analysis/kpca_nys.h) or landmark Isomap
+                             (analysis/isomap.h) with min(m, n) landmarks, memory O(n m);
+                             REDUCER_LANDMARKS_AUTO: see reducer_landmarks */
 } reducer_desc;
+
+/* reducer_desc.landmarks = auto: exact up to REDUCER_AUTO_EXACT_MAX training
+ * poses, REDUCER_AUTO_LANDMARKS landmarks above. */
+#define REDUCER_LANDMARKS_AUTO (-1)
+#define REDUCER_AUTO_EXACT_MAX 5000
+#define REDUCER_AUTO_LANDMARKS 2000
+
+/* The landmarks a fit of d on n training poses uses: 0 for an exact fit
+ * (and for PCA), else min(m, n); auto resolved as above. */
+int reducer_landmarks(const reducer_desc *d, int n);
 
 typedef struct reducer reducer; /* opaque */
 
@@ -107,8 +121,18 @@ typedef struct reducer_stats {
     double build_s, eig_s, total_fit_s;
     double sigma;
     int neighbors;
+    int landmarks;        /* landmarks of a landmark fit; 0 for an exact one */
 } reducer_stats;
 void reducer_get_stats(const reducer *r, reducer_stats *st);
+
+/* The bytes of the n x n matrices an exact fit of d on n training poses
+ * holds at once, its peak memory to within O(n (dim + r)): kernel PCA one
+ * kernel (n^2 doubles) plus, for a Gaussian kernel with a median-based sigma,
+ * the n(n-1)/2 squared distances the median is selected from (1.5 n^2 in
+ * all); Isomap the geodesic matrix the model keeps plus the MDS matrix
+ * (2 n^2). 0 for PCA and for landmark fits (d->landmarks > 0, or auto above
+ * its threshold), whose memory grows with n, not n^2. */
+double reducer_exact_bytes(const reducer_desc *d, int n);
 
 /* Frees r; NULL is a no-op. */
 void reducer_destroy(reducer *r);

@@ -93,6 +93,10 @@ mmat_desc fold_matrix_desc(const cfg *c, int encoding);
 /* The reducer settings of config method cm, fitted at dimension r. */
 reducer_desc fold_method_desc(const cfg_method *cm, int r);
 
+/* For the plan: how kernel PCA method cm fits n training poses when it has
+ * landmarks set (", 2000 landmarks (landmarks = auto: ...)"), else "". */
+void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap);
+
 /* 1 when cm's pre-image reads neighbours k (preimage_k), resp. a
  * regulariser (ridge); PCA and the linear kernel read neither. */
 int fold_uses_k(const cfg_method *cm);
@@ -119,7 +123,9 @@ int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err);
 /* What a fit of cm on mtr needs and can be checked without fitting, in
  * the order a run meets it: cm's largest dim against mtr (fold_check_r),
  * Isomap's neighbors and the pre-image's preimage_k against mtr's poses
- * (MR_ERANGE at cm's section), poses that are all one (fold_check_poses). */
+ * (MR_ERANGE at cm's section), an exact kernel PCA or Isomap whose N x N
+ * matrices pass its memory_limit (MR_ERANGE), poses that are all one
+ * (fold_check_poses). */
 int fold_check_method(const fold_ctx *x, const cfg_method *cm, const mmat *mtr, mr_err *err);
 
 /* One fold checked without fitting, as a dry run does: its matrices built
