@@ -204,6 +204,7 @@ typedef struct cfg {
         int threads;              /* encoder threads, 1..16 */
         int antialias;
         int overlay;              /* 1: ghost of the original in reconstruction panels */
+        int joint_errors;         /* 1: reconstruction joints coloured by their error */
         int camera_fixed;         /* 0 follow the root, 1 fixed */
         double azimuth, elevation;/* degrees */
         double distance;          /* cm, 0 = automatic framing */

@@ -389,13 +389,22 @@ const cfg_key cfg_keys[] = {
       .def = "false",
       .help = "`true`: each reconstruction panel also shows the original as a translucent "
               "ghost." },
+    { .scope = CFG_S_VIDEO, .name = "joint_errors", .type = CFG_V_BOOL,
+      .off = C(video.joint_errors), .def = "false",
+      .help = "`true`: each joint of a reconstruction (and the bone to it) is coloured by its "
+              "position error in that frame, from the panel's colour (0 cm) to red (15 cm "
+              "or more)." },
     { .scope = CFG_S_VIDEO, .name = "camera", .type = CFG_V_WORD, .words = w_camera,
       .off = C(video.camera_fixed), .def = "follow",
       .help = "`follow`: the camera tracks the root on the ground plane; `fixed`: one view "
               "framing the whole motion." },
     { .scope = CFG_S_VIDEO, .name = "azimuth", .type = CFG_V_NUM, .lo = -360, .hi = 360,
-      .off = C(video.azimuth), .def = "30",
-      .help = "camera angle around the vertical axis, degrees (0 is a valid angle)." },
+      .off = C(video.azimuth), .def = "90",
+      .help = "camera angle around the vertical axis, degrees (0 is a valid angle; 0 looks "
+              "along -Z, 90 along -X). The default, 90, is the side view of the CMU walks, "
+              "which go along Z: over 07_01 the joints' projected motion (each joint's "
+              "extent across and up the image, summed) measured 699 cm at 0, 1151 at 30, "
+              "1566 at 60, 1731 at 90 (the largest), 1642 at 120 and 899 at 180." },
     { .scope = CFG_S_VIDEO, .name = "elevation", .type = CFG_V_NUM, .lo = -89, .hi = 89,
       .off = C(video.elevation), .def = "12",
       .help = "camera angle above the ground plane, degrees." },

@@ -1,6 +1,7 @@
 /* show: the shown motion's panels and the comparison video. See show.h. */
 #include "app/show.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,9 +70,48 @@ static void on_progress(const video_progress *p, void *ud)
     fflush(log);
 }
 
-static const char *method_label(cfg_method_type t)
+static const char *preimage_words(cfg_preimage p)
 {
-    return t == CFG_PCA ? "PCA" : t == CFG_KPCA ? "Kernel PCA" : "Isomap";
+    return p == CFG_PRE_KWOK_TSANG ? "Kwok\u2013Tsang" : p == CFG_PRE_FIXED_POINT ? "fixed point"
+         : p == CFG_PRE_LEARNED ? "learned" : p == CFG_PRE_BARYCENTRIC ? "barycentric" : "default";
+}
+
+void show_method_label(const cfg_method *cm, int dim, char *buf, size_t cap)
+{
+    char r[24] = "";
+    if (dim > 0)
+        snprintf(r, sizeof r, " r = %d", dim);
+    if (cm->type == CFG_PCA) {
+        char vf[48] = "";
+        if (cm->var_fraction > 0)
+            snprintf(vf, sizeof vf, ", %g %% variance", 100 * cm->var_fraction);
+        snprintf(buf, cap, "PCA%s%s%s", r, cm->uncentered ? ", uncentred" : "", vf);
+    } else if (cm->type == CFG_KPCA) {
+        char sg[48];
+        if (cm->kernel_linear)
+            snprintf(sg, sizeof sg, "linear kernel");
+        else if (cm->auto_sigma)
+            snprintf(sg, sizeof sg, "\u03c3 = auto");
+        else if (cm->sigma > 0)
+            snprintf(sg, sizeof sg, "\u03c3 = %g", cm->sigma);
+        else if (cm->sigma_scale == 1)
+            snprintf(sg, sizeof sg, "\u03c3 = median");
+        else
+            snprintf(sg, sizeof sg, "\u03c3 = %g \u00d7 median", cm->sigma_scale);
+        snprintf(buf, cap, "Kernel PCA%s (%s, %s)", r, sg, preimage_words(cm->preimage));
+    } else {
+        char k[32];
+        if (cm->auto_neighbors)
+            snprintf(k, sizeof k, "k = auto");
+        else
+            snprintf(k, sizeof k, "k = %d", cm->neighbors);
+        snprintf(buf, cap, "Isomap%s (%s, %s)", r, k, preimage_words(cm->preimage));
+    }
+}
+
+void show_error_label(double pos_cm, double ang_deg, char *buf, size_t cap)
+{
+    snprintf(buf, cap, "pos RMS %.2f cm \u00b7 angle %.1f\u00b0", pos_cm, ang_deg);
 }
 
 /* The skeleton an `amc:` panel is read on: the shown motion's, or the
@@ -249,9 +289,29 @@ int show_prepare(show *S, const cfg *c, const mr_motion *const *motions, mr_err 
     return ret ? ret : stills_frames(S, c, NULL, err);
 }
 
+/* The errors of reconstruction pos against the original, per frame (the
+ * position RMS over joints, cm) into fe[nframes] and, when je is non-NULL,
+ * per joint (cm) into je[nframes * njoints]. */
+static void panel_errors(const show *S, const double *pos, double *fe, double *je)
+{
+    int nj = S->njoints;
+    for (int f = 0; f < S->nframes; f++) {
+        double sum = 0;
+        for (int j = 0; j < nj; j++) {
+            const double *a = pos + ((size_t)f * nj + j) * 3, *b = S->orig + ((size_t)f * nj + j) * 3;
+            double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2]);
+            sum += d2;
+            if (je)
+                je[(size_t)f * nj + j] = sqrt(d2);
+        }
+        fe[f] = sqrt(sum / nj);
+    }
+}
+
 /* The video's panels in config order, with their labels. */
-static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[160],
-                        mr_err *err)
+static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[256],
+                        double *errs, mr_err *err)
 {
     for (int p = 0; p < c->video.npanels; p++) {
         const cfg_panel *cp = &c->video.panels[p];
@@ -259,8 +319,9 @@ static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[1
             char *stem = path_stem(cp->amc_path);
             if (!stem)
                 return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-            snprintf(labels[p], sizeof labels[p], "%s   %.2f cm  %.1f\u00b0", stem,
-                     S->panel[p].err, S->panel[p].ang);
+            char el[64];
+            show_error_label(S->panel[p].err, S->panel[p].ang, el, sizeof el);
+            snprintf(labels[p], sizeof labels[p], "%s\n%s", stem, el);
             free(stem);
         } else if (cp->method < 0) {
             const mr_motion *m = cp->motion >= 0 ? S->panel[p].motion : S->motion;
@@ -278,14 +339,18 @@ static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[1
                 return mr_err_set(err, MR_ECONFIG, c->path, cp->line,
                                   "panel %d (%s) has no reconstruction of '%s'", p + 1, cm->id,
                                   c->video.motion);
-            snprintf(labels[p], sizeof labels[p], "%s%s%s r=%d   %.2f cm  %.1f\u00b0",
-                     method_label(cm->type), strchr(cm->id, '.') ? " " : "",
-                     strchr(cm->id, '.') ? strchr(cm->id, '.') + 1 : "",
-                     S->panel[p].dim, S->panel[p].err, S->panel[p].ang);
+            char ml[128], el[64];
+            show_method_label(cm, S->panel[p].dim, ml, sizeof ml);
+            show_error_label(S->panel[p].err, S->panel[p].ang, el, sizeof el);
+            snprintf(labels[p], sizeof labels[p], "%s\n%s", ml, el);
         }
+        double *fe = errs + (size_t)p * S->nframes * (1 + S->njoints);
+        double *je = c->video.joint_errors ? fe + S->nframes : NULL;
+        panel_errors(S, S->panel[p].pos, fe, je);
         vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON,
                                .joints = S->panel[p].pos,
-                               .ghost = c->video.overlay ? S->orig : NULL };
+                               .ghost = c->video.overlay ? S->orig : NULL,
+                               .frame_err = fe, .joint_err = je };
     }
     return 0;
 }
@@ -357,19 +422,24 @@ int show_write_video(show *S, const cfg *c, const char *dir,
 {
     int n = c->video.npanels, ret = 0;
     video_panel *vp = calloc((size_t)n, sizeof *vp);
-    char (*labels)[160] = calloc((size_t)n, sizeof *labels);
+    char (*labels)[256] = calloc((size_t)n, sizeof *labels);
     int *parent = malloc(sizeof(int) * (size_t)S->njoints);
+    signed char *side = malloc((size_t)S->njoints);
+    /* per panel: nframes frame errors, then nframes x njoints joint errors */
+    double *errs = malloc(sizeof(double) * (size_t)n * S->nframes * (1 + (size_t)S->njoints));
     int *stills = malloc(sizeof(int) * (size_t)(c->video.nstills + 1));
     char *path = path_join(dir, c->video.file);
     char *stills_pattern = NULL;
     char title[256];
-    if (!vp || !labels || !parent || !stills || !path) {
+    if (!vp || !labels || !parent || !side || !errs || !stills || !path) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
-    for (int j = 0; j < S->njoints; j++)
+    for (int j = 0; j < S->njoints; j++) {
         parent[j] = S->skel->bones[j].parent;
-    if ((ret = build_panels(S, c, vp, labels, err)) < 0)
+        side[j] = (signed char)video_joint_side(S->skel->bones[j].name);
+    }
+    if ((ret = build_panels(S, c, vp, labels, errs, err)) < 0)
         goto fail;
     video_title(S, c, title, sizeof title);
     if ((ret = stills_setup(S, c, dir, stills, &stills_pattern, err)) < 0)
@@ -380,7 +450,7 @@ int show_write_video(show *S, const cfg *c, const char *dir,
     video_desc vd = {
         .path = path, .width = c->video.width, .height = c->video.height,
         .fps = c->video.fps, .src_fps = S->fps, .nframes = S->nframes, .njoints = S->njoints,
-        .parent = parent, .root_joint = 0, .head_joint = head,
+        .parent = parent, .root_joint = 0, .head_joint = head, .side = side,
         .panels = vp, .npanels = n, .rows = c->video.rows, .cols = c->video.cols,
         .title = title, .camera_fixed = c->video.camera_fixed, .camera_set = 1,
         .azimuth_deg = c->video.azimuth, .elevation_deg = c->video.elevation,
@@ -399,6 +469,8 @@ fail:
     free(vp);
     free(labels);
     free(parent);
+    free(side);
+    free(errs);
     free(stills);
     free(path);
     free(stills_pattern);

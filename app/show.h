@@ -64,6 +64,15 @@ int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err
  * or the ASF and AMC readers' errors. */
 int show_prepare(show *s, const cfg *c, const mr_motion *const *motions, mr_err *err);
 
+/* The method's readable name and parameters, as the video's labels and the
+ * plots' legends show them: "PCA", "Kernel PCA (σ = 1.5 × median, Kwok–Tsang)",
+ * "Isomap (k = 10, barycentric)"; with dim > 0 " r = <dim>" follows the
+ * name ("PCA r = 2"). UTF-8, cut to cap bytes. */
+void show_method_label(const cfg_method *cm, int dim, char *buf, size_t cap);
+
+/* A panel's second label line: "pos RMS 7.32 cm · angle 5.3°". */
+void show_error_label(double pos_cm, double ang_deg, char *buf, size_t cap);
+
 /* 1 when skeletons a and b can be drawn as one figure topology: the same
  * DOF layout (mmat_layout_diff) and the same parent of every bone. */
 int show_same_topology(const mr_skel *a, const mr_skel *b);

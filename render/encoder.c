@@ -68,7 +68,10 @@ static int check_desc(const enc_desc *d, mr_err *err)
 
 /* The MP4 muxer on the temporary file, its one video stream and the
  * libx264 context (mux.c's add_stream): size, rate, pixel format, slice
- * threads and the BT.601 limited-range tags. */
+ * threads and the colour tags: limited range, BT.709 for HD (enc_bt709),
+ * BT.601 below. */
+int enc_bt709(int height) { return height >= 720; }
+
 static int add_stream(enc *e, const enc_desc *d, const AVCodec **codec, mr_err *err)
 {
     int r;
@@ -96,9 +99,10 @@ static int add_stream(enc *e, const enc_desc *d, const AVCodec **codec, mr_err *
      * they hold frames in flight, which a 79-frame video pays for twice. */
     c->thread_type = FF_THREAD_SLICE;
     c->color_range = AVCOL_RANGE_MPEG;
-    c->colorspace = AVCOL_SPC_SMPTE170M;
-    c->color_primaries = AVCOL_PRI_SMPTE170M;
-    c->color_trc = AVCOL_TRC_SMPTE170M;
+    int hd = enc_bt709(d->height);
+    c->colorspace = hd ? AVCOL_SPC_BT709 : AVCOL_SPC_SMPTE170M;
+    c->color_primaries = hd ? AVCOL_PRI_BT709 : AVCOL_PRI_SMPTE170M;
+    c->color_trc = hd ? AVCOL_TRC_BT709 : AVCOL_TRC_SMPTE170M;
     if (e->oc->oformat->flags & AVFMT_GLOBALHEADER)
         c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     return 0;
@@ -133,9 +137,11 @@ static int open_video(enc *e, const enc_desc *d, const AVCodec *codec, mr_err *e
     e->sws = sws_getContext(d->width, d->height, AV_PIX_FMT_BGRA, d->width, d->height,
                             AV_PIX_FMT_YUV420P, SWS_BILINEAR, NULL, NULL, NULL);
     if (!e->sws) return mr_err_set(err, MR_EAV, NULL, 0, "cannot create the swscale context");
-    /* Source full-range RGB, destination BT.601 limited range, as tagged. */
-    sws_setColorspaceDetails(e->sws, sws_getCoefficients(SWS_CS_ITU601), 1,
-                             sws_getCoefficients(SWS_CS_ITU601), 0, 0, 1 << 16, 1 << 16);
+    /* Source full-range RGB, destination limited range in the matrix the
+     * stream is tagged with (BT.709 for HD, else BT.601), so pixels and tags agree. */
+    int cs = enc_bt709(d->height) ? SWS_CS_ITU709 : SWS_CS_ITU601;
+    sws_setColorspaceDetails(e->sws, sws_getCoefficients(cs), 1, sws_getCoefficients(cs), 0, 0,
+                             1 << 16, 1 << 16);
     return 0;
 }
 

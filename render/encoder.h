@@ -11,9 +11,10 @@
  *     enc_close(&e);            // frees; removes the temporary if not finished
  *
  * Frames are B,G,R,A bytes, width*4 bytes per row, bottom row first (as
- * OpenGL reads them); swscale converts them to yuv420p (BT.601, limited
- * range, bilinear), flipping for free through a negative stride. The stream
- * is tagged BT.601 limited range; time base 1/fps; the MP4 is written with
+ * OpenGL reads them); swscale converts them to yuv420p (limited range,
+ * bilinear; BT.709 for HD, height >= 720, else BT.601), flipping for free
+ * through a negative stride. The stream is tagged with that matrix,
+ * primaries and transfer (BT.709 or BT.601/SMPTE 170M); time base 1/fps; the MP4 is written with
  * movflags=+faststart. x264 runs a fixed number of slice threads (not frame
  * threads, whose output varied from run to run) so the same input gives the
  * same bytes.
@@ -57,6 +58,10 @@ extern const char *const enc_presets[];
  * preset, MR_EIO when the temporary file cannot be created, MR_EAV for
  * libav failures (message via av_err2str). On failure *out is untouched. */
 int enc_open(const enc_desc *d, enc **out, mr_err *err);
+
+/* 1 when a frame of this height is encoded and tagged BT.709 (HD: 720 rows
+ * or more), 0 for BT.601. */
+int enc_bt709(int height);
 
 /* Converts and encodes one frame. Returns 0 or MR_EAV / MR_EIO. */
 int enc_write_bgra(enc *e, const uint8_t *bgra_bottom_up, mr_err *err);

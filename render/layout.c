@@ -61,7 +61,8 @@ int layout_compute(const layout_desc *d, layout *L, mr_err *err)
     if (area_h < L->rows * 8 || d->width < L->cols * 8)
         return mr_err_set(err, MR_ERANGE, NULL, 0, "frame %dx%d is too small for a %d x %d grid",
                           d->width, d->height, L->rows, L->cols);
-    int lh = (int)lround(L->label_font_px * 1.6);
+    int nl = d->label_lines > 1 ? d->label_lines : 1;
+    int lh = (int)lround(L->label_font_px * (1.6 + 1.3 * (nl - 1)));
     for (int i = 0; i < d->npanels; i++) {
         int r = i / L->cols, c = i % L->cols;
         int x0 = (int)((long)d->width * c / L->cols), x1 = (int)((long)d->width * (c + 1) / L->cols);
@@ -73,6 +74,9 @@ int layout_compute(const layout_desc *d, layout *L, mr_err *err)
         L->panel[i] = p;
         int bh = lh < p.h / 3 ? lh : p.h / 3;
         L->label[i] = (layout_rect){ p.x, p.y, p.w, bh };
+        int sh = (int)lround(fmax(10.0, 0.09 * p.h));
+        if (sh > p.h / 5) sh = p.h / 5;
+        L->strip[i] = (layout_rect){ p.x, p.y + p.h - sh, p.w, sh };
     }
     return 0;
 }

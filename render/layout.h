@@ -2,7 +2,9 @@
  *
  * The frame is a title band across the top and a grid of rows × cols panel
  * cells below it, separated by thin gutters; each panel carries a label band
- * along its top edge, drawn semi-transparent over the scene. Font sizes scale
+ * along its top edge (label_lines lines of text, e.g. the method, then its errors), drawn
+ * semi-transparent over the scene, and room for an error strip along its
+ * bottom edge. Font sizes scale
  * with the frame height so text stays legible from 640×360 to 1920×1080.
  *
  *     layout L;
@@ -26,6 +28,7 @@ typedef struct layout_desc {
     int width, height;   /* frame size in pixels, ≥ 16 each */
     int npanels;         /* 1..LAYOUT_MAX_PANELS */
     int rows, cols;      /* 0 → layout_auto_grid; otherwise rows*cols ≥ npanels */
+    int label_lines;     /* lines of text a label band holds; 0 → 1 */
 } layout_desc;
 
 typedef struct layout {
@@ -33,6 +36,8 @@ typedef struct layout {
     layout_rect title;                        /* title band, full width */
     layout_rect panel[LAYOUT_MAX_PANELS];     /* scene viewport of each panel */
     layout_rect label[LAYOUT_MAX_PANELS];     /* label band inside each panel (top) */
+    layout_rect strip[LAYOUT_MAX_PANELS];     /* error strip band inside each panel (bottom),
+                                                 drawn only for a panel with per-frame errors */
     double title_font_px, label_font_px;      /* font sizes in pixels */
 } layout;
 

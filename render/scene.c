@@ -340,12 +340,13 @@ static int add_figure(scene *s, const eyecam *E, const scene_figure *f)
     double rb = 0.021 * H, rj = 0.026 * H, rh = 0.062 * H;
     if (reserve_quads(s, 2 * (size_t)f->njoints) < 0) return -1;
     uint8_t col[4];
-    for (int k = 0; k < 4; k++) {
-        double v = f->rgba[k] * 255 + 0.5;
-        col[k] = (uint8_t)(v >= 255 ? 255 : v <= 0 ? 0 : v);
-    }
     s->ncaps = 0;
     for (int j = 0; j < f->njoints; j++) {
+        /* joint j and the bone to it in the joint's colour, else the figure's */
+        for (int k = 0; k < 4; k++) {
+            double v = (k < 3 && f->joint_rgb ? f->joint_rgb[3 * j + k] : f->rgba[k]) * 255 + 0.5;
+            col[k] = (uint8_t)(v >= 255 ? 255 : v <= 0 ? 0 : v);
+        }
         double pj[3];
         to_eye(E, f->joints + 3 * (size_t)j, pj);
         int p = f->parent ? f->parent[j] : -1;
@@ -391,14 +392,15 @@ int scene_shadow_blobs(const scene_figure *f, double fy, scene_blob *out)
     int n = 0;
     /* A broad soft blob under the body, fainter when the whole figure is in the air. */
     double lift = miny - fy;
-    out[n++] = (scene_blob){ cx, cz, 0.28 * H, 0.30 * (1 - fmin(1, fmax(0, lift) / (0.5 * H))) };
+    out[n++] = (scene_blob){ cx, cz, 0.28 * H, SCENE_BODY_SHADOW * (1 - fmin(1, fmax(0, lift) / (0.5 * H))) };
     /* Contact darkening under joints near the floor. */
     double reach = 0.22 * H;
     for (int j = 0; j < f->njoints; j++) {
         double h = f->joints[3 * j + 1] - fy;
         if (h > reach) continue;
         double k = 1 - fmax(0, h) / reach;
-        out[n++] = (scene_blob){ f->joints[3 * j], f->joints[3 * j + 2], 0.07 * H * (1.6 - 0.6 * k), 0.22 * k };
+        out[n++] = (scene_blob){ f->joints[3 * j], f->joints[3 * j + 2], 0.07 * H * (1.6 - 0.6 * k),
+                                   SCENE_CONTACT_SHADOW * k };
     }
     return n;
 }

@@ -42,6 +42,9 @@ typedef struct scene_figure {
     const int *parent;      /* njoints entries, -1 for roots */
     int head_joint;         /* drawn with a larger sphere; -1 none */
     float rgba[4];          /* base colour; alpha < 1 → translucent (ghost) */
+    const float *joint_rgb; /* optional njoints × 3 (RGB 0..1): joint j and the bone from its
+                               parent in that colour (left/right shades, per-joint errors);
+                               NULL → rgba for all; alpha is rgba[3] either way */
     double scale_cm;        /* figure height used for bone/joint radii; 0 → 170 */
 } scene_figure;
 
@@ -85,6 +88,12 @@ int scene_figure_rect(const scene_panel *p, int rect[4]);
  * darkness alpha at the centre falling linearly to 0 at the rim, colour
  * scene_shadow_rgb. */
 typedef struct scene_blob { double x, z, r, alpha; } scene_blob;
+/* Darkness at the centre of the broad blob under a figure standing on the
+ * floor, and of the blob under a joint touching it (0 → 1 as the joint
+ * comes down from 0.22 × the figure's height): dark enough that foot
+ * contact can be judged frame by frame. */
+#define SCENE_BODY_SHADOW 0.40
+#define SCENE_CONTACT_SHADOW 0.55
 extern const float scene_shadow_rgb[3];
 
 /* The shadow blobs of figure f over a floor at height fy, in drawing order

@@ -3,6 +3,7 @@
 
 #include <cairo.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 
 #define FONT "DejaVu Sans"
@@ -104,7 +105,19 @@ int text_overlay_create(const layout *L, const char *title, const char *const *l
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 1, 1, 1);
         double pad = L->label_font_px * 0.5;
-        fit_text(cr, labels[i], L->label_font_px, b.x + pad, b.y, b.h, b.w - 2 * pad);
+        /* one line per '\n'-separated part, each in its share of the band */
+        int nl = 1;
+        for (const char *q = labels[i]; *q; q++) nl += *q == '\n';
+        const char *line = labels[i];
+        for (int l = 0; l < nl; l++) {
+            const char *end = strchr(line, '\n');
+            size_t len = end ? (size_t)(end - line) : strlen(line);
+            char buf[256];
+            snprintf(buf, sizeof buf, "%.*s", (int)len, line);
+            fit_text(cr, buf, L->label_font_px, b.x + pad, b.y + (double)b.h * l / nl, (double)b.h / nl,
+                     b.w - 2 * pad);
+            line = end ? end + 1 : line + len;
+        }
         for (int y = b.y; y < b.y + b.h && y < L->height; y++) {
             if (o->x0[y] >= o->x1[y]) { o->x0[y] = b.x; o->x1[y] = b.x + b.w; }
             else {

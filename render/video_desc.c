@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "render/layout.h"
 
@@ -14,6 +15,21 @@ int video_output_frames(int nframes, double src_fps, double fps)
     double dur = (nframes - 1) / src_fps;
     double n = floor(dur * fps + 1e-9) + 1;   /* in double: it may not fit an int */
     return n <= VIDEO_MAX_FRAMES ? (int)n : 0;   /* inf and NaN fail the test too */
+}
+
+int video_joint_side(const char *name)
+{
+    static const char *const limbs[] = { "hipjoint", "femur", "tibia", "foot", "toes", "clavicle",
+                                         "humerus", "radius", "wrist", "hand", "fingers", "thumb" };
+    if (!name || !name[0]) return 0;
+    if (strncmp(name, "Left", 4) == 0 || strncmp(name, "left", 4) == 0) return -1;
+    if (strncmp(name, "Right", 5) == 0 || strncmp(name, "right", 5) == 0) return 1;
+    int side = name[0] == 'l' || name[0] == 'L' ? -1 : name[0] == 'r' || name[0] == 'R' ? 1 : 0;
+    if (!side) return 0;
+    if (name[1] == '_' || (name[1] >= 'A' && name[1] <= 'Z')) return side;
+    for (size_t i = 0; i < sizeof limbs / sizeof limbs[0]; i++)
+        if (strcmp(name + 1, limbs[i]) == 0) return side;
+    return 0;
 }
 
 /* One %d (flags and width allowed), any number of %%, nothing else. */

@@ -26,7 +26,22 @@ typedef struct video_panel {
     video_role role;        /* picks the figure colour */
     const double *joints;   /* nframes × njoints × 3, world cm, Y up: frame f joint j at joints[(f*njoints + j)*3] */
     const double *ghost;    /* optional second figure (same layout) drawn translucent in this panel (overlay mode), NULL for none */
+    const double *frame_err;/* optional nframes values (cm, e.g. the position RMS over joints per frame):
+                               drawn as an error-over-time strip along the panel's bottom with a cursor at
+                               the current frame, every strip on the scale of the largest; NULL none */
+    const double *joint_err;/* optional nframes × njoints errors (cm): each joint and the bone to it
+                               coloured from the panel's shade (0) to red (VIDEO_JOINT_ERR_FULL_CM); NULL none */
 } video_panel;
+
+/* The per-joint error (cm) drawn fully red (video_panel.joint_err). */
+#define VIDEO_JOINT_ERR_FULL_CM 15.0
+
+/* Which side of the body a joint is on, from its name: -1 left, 1 right,
+ * 0 neither. CMU ASF names ("lfemur", "rhumerus": 'l'/'r' and a limb bone;
+ * "lowerback" and "root" are neither), BVH names ("LeftUpLeg",
+ * "RightHand", "LHipJoint", "LThumb": Left/Right or L/R before a capital)
+ * and "l_"/"r_" prefixes. */
+int video_joint_side(const char *name);
 
 /* Progress report: done of total output frames encoded, the running output
  * rate in frames per second and the estimated seconds left. */
@@ -41,6 +56,8 @@ typedef struct video_desc {
     const int *parent;      /* njoints entries, -1 for the root; parent[j] < njoints */
     int root_joint;         /* joint the camera follows (0) */
     int head_joint;         /* drawn larger; -1 none (0 is a valid joint, so set -1 explicitly) */
+    const signed char *side;/* optional njoints entries (video_joint_side): left limbs in a light shade of
+                               the panel's colour, right limbs in a dark one; NULL → one colour */
     const video_panel *panels; int npanels;   /* 1..12 */
     int rows, cols;         /* grid; 0 → automatic (suiting 16:9); rows*cols must hold npanels */
     const char *title;      /* e.g. "07_01 (held out)"; the running time / frame number is added by the renderer; NULL none */

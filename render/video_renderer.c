@@ -7,6 +7,7 @@
 #include "render/layout.h"
 #include "render/scene.h"
 #include "render/text.h"
+#include "render/video_style.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -14,85 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The target video_prepare makes: small, since the figure atlas's size is
- * known only from the poses (atlas_plan); its renderbuffers are remade at
- * that size by the renderer. */
-static const gl_target PREP_TARGET = { .width = 64, .height = 64, .samples = 1 };
-
-/* ---- video_prepare: the GL start-up on a thread of its own -------------- */
-
-static struct {
-    pthread_t th;
-    int running;
-} prep;
-
-/* Creates the context and draws one small panel with every layer the
- * renderer draws in GL (figure and ghost; its shadows are on the CPU), so
- * llvmpipe compiles those shader variants now; then leaves the context
- * current nowhere. Errors are left for video_render to meet and report. */
-static void *prepare_main(void *arg)
-{
-    (void)arg;
-    scene *sc = NULL;
-    if (gl_begin(&PREP_TARGET, NULL) < 0 || scene_create(&sc, NULL) < 0) {
-        gl_release();
-        return NULL;
-    }
-    static const double joints[4][3] = { { 0, 90, 0 }, { 0, 140, 0 }, { 0, 165, 0 }, { 10, 40, 5 } };
-    static const int parent[4] = { -1, 0, 1, 0 };
-    double tgt[3] = { 0, 90, 0 };
-    cam_view v;
-    cam_look(tgt, 30, 12, 400, 40, 1.0, &v);
-    int rect[4] = { 0, 0, 64, 64 };
-    scene_panel sp = {
-        .view = &v, .vp = { 0, 0, 64, 64 }, .scissor = { 0, 0, 64, 64 }, .floor_y = 0,
-        .fig = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
-                 .rgba = { 0.3f, 0.4f, 0.7f, 1 }, .scale_cm = 170 },
-        .ghost = { .joints = &joints[0][0], .njoints = 4, .parent = parent, .head_joint = 2,
-                   .rgba = { 0.9f, 0.5f, 0.1f, VIDEO_GHOST_ALPHA }, .scale_cm = 170 },
-    };
-    sp.layers = SCENE_FIGURES;   /* as the renderer draws (its shadows are on the CPU) */
-    static uint8_t px[64 * 64 * 4];
-    gl_bind(0);
-    gl_clear();
-    if (scene_draw_panel(sc, &sp, NULL) == 0)
-        gl_read_rects((const int (*)[4])&rect, 1, px, NULL);
-    scene_destroy(sc);
-    gl_release();
-    return NULL;
-}
-
-int video_prepare(int width, int height)
-{
-    if (prep.running) return 0;
-    if (width < 16 || height < 16 || width > 8192 || height > 8192) return -1;
-    gl_preinit();   /* sets the environment: before the thread starts */
-    /* Under an address-space limit the start-up waits for the renderer,
-     * which makes the context after the analysis: running beside it, the
-     * two would race for the room left, and llvmpipe crashes where an
-     * allocation fails (gl.h, gl_begin). */
-    if (gl_address_space_limited()) return 0;
-    if (pthread_create(&prep.th, NULL, prepare_main, NULL) != 0) return -1;
-    prep.running = 1;
-    return 0;
-}
-
-void video_prepare_wait(void)
-{
-    if (!prep.running) return;
-    pthread_join(prep.th, NULL);
-    prep.running = 0;
-}
-
 /* The automatic view (camera_set 0): a three-quarter front view, this
  * many degrees off the direction of travel, from this elevation. */
 #define AUTO_AZ_OFF_DEG 60.0
 #define AUTO_ELEV_DEG 12.0
 
-static const float ROLE_RGB[2][3] = {
-    { 0.30f, 0.42f, 0.72f },   /* original: slate blue */
-    { 0.95f, 0.53f, 0.13f },   /* reconstruction: orange */
-};
 static const float GUTTER_RGB[3] = { 0.20f, 0.21f, 0.24f };
 
 struct video_renderer {
@@ -120,7 +47,17 @@ struct video_renderer {
     int ngutter;
     scene_blob *blobs;       /* njoints + 1: one panel's shadow blobs */
     uint8_t shadow_bgr[3];
+    float *jrgb;             /* njoints × 3: one figure's joint colours (video_style.h) */
+    int strips;              /* 1: some panel has per-frame errors (its strip is drawn) */
+    double strip_max;        /* the strips' common scale: the largest per-frame error */
 };
+
+/* The pixels panel i's view is moved up by: half the label band's height
+ * less, with strips, half the strip's, so the figure is centred between them. */
+static double view_lift(const video_renderer *r, int i)
+{
+    return r->L.label[i].h - (r->strips ? r->L.strip[i].h : 0);
+}
 
 /* The resampled pose of array a at fractional source frame s. */
 static void lerp_pose(const video_desc *d, const double *a, double s, double *out)
@@ -148,7 +85,7 @@ static void view_for(const video_renderer *r, int k, int panel, cam_view *v)
     const layout_rect *p = &r->L.panel[panel];
     cam_look(tgt, r->az, r->el, r->dist, r->fov, (double)p->w / p->h, v);
     /* Centre the view in the part of the panel below the label band. */
-    cam_shift(v, 0, -(double)r->L.label[panel].h / p->h);
+    cam_shift(v, 0, -view_lift(r, panel) / p->h);
 }
 
 static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, scene_panel *sp);
@@ -183,15 +120,23 @@ static int plan_frame(video_renderer *r, mr_err *err)
     const video_desc *d = &r->d;
     r->pose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
     r->gpose = malloc(sizeof(double) * 3 * (size_t)d->njoints);
+    r->jrgb = malloc(sizeof(float) * 3 * (size_t)d->njoints);
     r->bg = malloc((size_t)r->W * r->H * 4);
-    if (!r->pose || !r->gpose || !r->bg) return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
+    if (!r->pose || !r->gpose || !r->jrgb || !r->bg) return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
     /* the gutters never change; the panels' floors are drawn per frame */
     uint8_t g[4] = { (uint8_t)(GUTTER_RGB[2] * 255 + 0.5f), (uint8_t)(GUTTER_RGB[1] * 255 + 0.5f),
                      (uint8_t)(GUTTER_RGB[0] * 255 + 0.5f), 255 };
     for (size_t i = 0; i < (size_t)r->W * r->H; i++)
         memcpy(r->bg + 4 * i, g, 4);
+    int lines = 1;   /* the most lines of a label */
+    for (int i = 0; i < d->npanels; i++) {
+        int nl = 1;
+        for (const char *q = d->panels[i].label; q && *q; q++) nl += *q == '\n';
+        if (nl > lines) lines = nl;
+    }
     if ((ret = layout_compute(&(layout_desc){ .width = r->W, .height = r->H, .npanels = d->npanels,
-                                              .rows = d->rows, .cols = d->cols }, &r->L, err)) < 0)
+                                              .rows = d->rows, .cols = d->cols, .label_lines = lines },
+                              &r->L, err)) < 0)
         return ret;
     for (int i = 0; i < d->npanels; i++) {
         if (r->L.panel[i].w > r->fw) r->fw = r->L.panel[i].w;
@@ -241,6 +186,12 @@ static void measure_figure(video_renderer *r)
      * 0.026 × figure height, see scene.c), i.e. the lowest joint centre
      * minus that radius. */
     r->floor_y = miny - 0.026 * r->scale;
+    for (int i = 0; i < d->npanels; i++)
+        for (int f = 0; d->panels[i].frame_err && f < N; f++) {
+            double e = d->panels[i].frame_err[f];
+            r->strips = 1;
+            if (isfinite(e) && e > r->strip_max) r->strip_max = e;
+        }
 }
 
 /* The automatic distance (distance_cm 0): the camera's, at which the
@@ -265,7 +216,7 @@ static double fit_distance(const video_renderer *r)
     /* the half-angle tangents of that part of the panel, vertical and horizontal */
     const layout_rect *p0 = &r->L.panel[0];
     double t = tan(r->fov * 3.14159265358979323846 / 360);
-    double tv = t * (p0->h - r->L.label[0].h) / p0->h, th = t * p0->w / p0->h;
+    double tv = t * (p0->h - r->L.label[0].h - (r->strips ? r->L.strip[0].h : 0)) / p0->h, th = t * p0->w / p0->h;
     return R * 1.02 / sin(atan(tv < th ? tv : th));
 }
 
@@ -304,7 +255,7 @@ static int make_floor(video_renderer *r, mr_err *err)
     double tg[3];
     cam_track_at(&r->track, 0, tg);
     cam_look(tg, r->az, r->el, r->dist, r->fov, (double)r->fw / r->fh, &v);
-    cam_shift(&v, 0, -(double)r->L.label[0].h / r->fh);
+    cam_shift(&v, 0, -view_lift(r, 0) / r->fh);
     if (floor_table_create(&v, r->fw, r->fh, r->floor_y, scene_default_bg, &r->ft) < 0)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "video: out of memory");
     return 0;
@@ -390,16 +341,22 @@ static void panel_scene(video_renderer *r, int k, int i, double s, cam_view *v, 
     const layout_rect *pr = &r->L.panel[i];
     view_for(r, k, i, v);
     lerp_pose(d, p->joints, s, r->pose);
-    const float *c = ROLE_RGB[p->role == VIDEO_ROLE_RECON];
+    const float *c = video_role_rgb[p->role == VIDEO_ROLE_RECON];
     *sp = (scene_panel){
         .view = v, .vp = { pr->x, r->H - (pr->y + pr->h), pr->w, pr->h },
         .floor_y = r->floor_y, .no_antialias = d->no_antialias,
         .fig = { .joints = r->pose, .njoints = d->njoints, .parent = d->parent,
                  .head_joint = d->head_joint, .rgba = { c[0], c[1], c[2], 1 }, .scale_cm = r->scale },
     };
+    if (d->side || p->joint_err) {
+        /* the per-joint errors of the nearest source frame */
+        int f = (int)lround(s < 0 ? 0 : s > d->nframes - 1 ? d->nframes - 1 : s);
+        video_joint_colours(c, d->side, p->joint_err ? p->joint_err + (size_t)f * d->njoints : NULL,
+                            d->njoints, r->jrgb);
+        sp->fig.joint_rgb = r->jrgb;
+    }
     if (p->ghost) {
-        /* The ghost takes the other role's colour. */
-        const float *gc = ROLE_RGB[p->role != VIDEO_ROLE_RECON];
+        const float *gc = video_ghost_rgb;
         lerp_pose(d, p->ghost, s, r->gpose);
         sp->ghost = (scene_figure){ .joints = r->gpose, .njoints = d->njoints, .parent = d->parent,
                                     .head_joint = d->head_joint,
@@ -563,8 +520,12 @@ int video_renderer_draw(video_renderer *r, int k, unsigned char *bgra, mr_err *e
         if ((ret = draw_figures(r, i, &sp, rects[i], qr[i], err)) < 0) return ret;
     }
     if ((ret = composite_figures(r, rects, qr, bgra, err)) < 0) return ret;
-    char tt[96];
     if (s > d->nframes - 1) s = d->nframes - 1;   /* clamped before the conversion */
+    for (int i = 0; i < d->npanels; i++)
+        if (d->panels[i].frame_err)
+            video_strip_draw(bgra, r->W, r->H, &r->L.strip[i], d->panels[i].frame_err, d->nframes,
+                             r->strip_max, s, video_role_rgb[d->panels[i].role == VIDEO_ROLE_RECON]);
+    char tt[96];
     int sf = s > 0 ? (int)lround(s) : 0;
     snprintf(tt, sizeof tt, "t = %.2f s   frame %d/%d", k / r->fps, sf + 1, d->nframes);
     return text_overlay_apply(r->ov, tt, bgra, err);
@@ -577,6 +538,6 @@ void video_renderer_destroy(video_renderer *r)
     scene_destroy(r->sc);
     text_overlay_destroy(r->ov);
     floor_table_destroy(r->ft);
-    void *bufs[] = { r->pose, r->gpose, r->bg, r->glbuf, r->blobs, r->gutter, r->floor, r };
+    void *bufs[] = { r->pose, r->gpose, r->jrgb, r->bg, r->glbuf, r->blobs, r->gutter, r->floor, r };
     for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++) free(bufs[i]);
 }

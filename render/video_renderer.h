@@ -22,10 +22,8 @@
 #define MR_RENDER_VIDEO_RENDERER_H
 
 #include "render/video_desc.h"
+#include "render/video_style.h"
 #include "core/err.h"
-
-/* The ghost figure's opacity (overlay mode). */
-#define VIDEO_GHOST_ALPHA 0.42f
 
 typedef struct video_renderer video_renderer;
 

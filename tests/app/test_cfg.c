@@ -110,7 +110,7 @@ static void test_walk_study(void **state)
     check_default_video(&c);
     assert_int_equal(c.video.overlay, 0);
     assert_int_equal(c.video.camera_fixed, 0);
-    assert_true(c.video.azimuth == 30 && c.video.elevation == 12);
+    assert_true(c.video.azimuth == 90 && c.video.elevation == 12);
     assert_true(c.video.distance == 0 && c.video.fov == 35);
     assert_int_equal(c.video.nstills, 2);
     assert_int_equal(c.video.stills[0], 1);
@@ -288,7 +288,7 @@ static void test_defaults(void **state)
     assert_int_equal(c.video.panels[1].method, 0);
     assert_int_equal(c.video.panels[1].dim, 2);
     check_default_video(&c);
-    assert_true(c.video.azimuth == 30 && c.video.elevation == 12 && c.video.fov == 35);
+    assert_true(c.video.azimuth == 90 && c.video.elevation == 12 && c.video.fov == 35);
     assert_int_equal(c.video.nstills, 0);
     cfg_free(&c);
 

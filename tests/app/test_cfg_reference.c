@@ -251,7 +251,7 @@ static void test_defaults_from_table(void **state)
     assert_int_equal(c.video.width, 1280);
     assert_int_equal(c.video.height, 720);
     assert_true(c.video.fps == 30 && c.video.fov == 35);
-    assert_true(c.video.elevation == 12 && c.video.azimuth == 30 && c.video.distance == 0);
+    assert_true(c.video.elevation == 12 && c.video.azimuth == 90 && c.video.distance == 0);
     assert_int_equal(c.video.crf, 23);
     assert_int_equal(c.video.threads, 2);
     assert_string_equal(c.video.preset, "veryfast");
