@@ -318,7 +318,10 @@ const cfg_key cfg_keys[] = {
               "fold and held-out motion." },
     { .scope = CFG_S_OUTPUT, .name = "plot", .type = CFG_V_BOOL, .off = C(write_plot),
       .def = "true",
-      .help = "`<dir>/errors.png`: error against dimension, one line per method." },
+      .help = "`<dir>/errors.png` and `errors_angle.png` (and the same as `.svg`): position "
+              "and angle error against dimension, one line per method (per method and "
+              "motion for 2 or 3 test motions; the mean with a \u00b11 std band for more, "
+              "or leave-one-out)." },
 
     /* ---- [video] ---- */
     { .scope = CFG_S_VIDEO, .name = "enabled", .type = CFG_V_BOOL, .off = C(video.enabled),

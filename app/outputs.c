@@ -129,7 +129,9 @@ static int list_names(ocheck *k)
         return MR_ENOMEM;
     if (c->write_table && (add_name(k, 0, 0, "errors.csv") || add_name(k, 0, 0, "errors.json")))
         return MR_ENOMEM;
-    if (c->write_plot && add_name(k, 0, 0, "errors.png"))
+    if (c->write_plot && (add_name(k, 0, 0, "errors.png") || add_name(k, 0, 0, "errors.svg") ||
+                          add_name(k, 0, 0, "errors_angle.png") ||
+                          add_name(k, 0, 0, "errors_angle.svg")))
         return MR_ENOMEM;
     if (!c->video.enabled)
         return 0;

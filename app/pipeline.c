@@ -198,7 +198,7 @@ static void print_plan(const run *R)
     if (c->write_table)
         fprintf(L, "  errors.csv, errors.json\n");
     if (c->write_plot)
-        fprintf(L, "  errors.png\n");
+        fprintf(L, "  errors.png, errors.svg, errors_angle.png, errors_angle.svg\n");
     if (c->video.enabled)
         fprintf(L, "  %s (%d panels, %dx%d, %g fps, motion %s)\n", c->video.file,
                 c->video.npanels, c->video.width, c->video.height, c->video.fps, c->video.motion);

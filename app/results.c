@@ -12,6 +12,7 @@
 #include "render/plot.h"
 #include "app/baseline.h"
 #include "app/sbuf.h"
+#include "app/show.h"
 #include "app/table.h"
 
 int results_add(results *t, const result *r, mr_err *err)
@@ -97,62 +98,143 @@ int results_write_table(const results *t, const cfg *c, double fps, int nfeature
     return sbuf_write_all(b, (const char *const[]){ "errors.csv", "errors.json" }, 2, dir, err);
 }
 
-/* Method mi's line: the mean position RMS of every dim it has rows for, in
- * order of first appearance, into x and y. Returns the number of points. */
-static int mean_by_dim(const results *t, int mi, double *x, double *y)
+/* Method mi's curve over the rows of motion (NULL: every motion and fold):
+ * for every dim it has rows for, in order of first appearance, the mean
+ * of the position RMS (angle 0) or the angle RMS (angle 1) into y and
+ * their standard deviation into sd. Returns the number of points. */
+static int curve(const results *t, int mi, const char *motion, int angle, double *x, double *y,
+                 double *sd)
 {
     int n = 0;
     for (int i = 0; i < t->n; i++) {
-        if (t->v[i].method != mi)
+        const result *r = &t->v[i];
+        if (r->method != mi || (motion && strcmp(r->motion, motion) != 0))
             continue;
-        int dim = t->v[i].dim, j;
-        for (j = 0; j < n && x[j] != dim; j++)
+        int j;
+        for (j = 0; j < n && x[j] != r->dim; j++)
             ;
         if (j < n)
             continue;
-        double sum = 0;
+        double sum = 0, sq = 0;
         int cnt = 0;
-        for (int q = 0; q < t->n; q++)
-            if (t->v[q].method == mi && t->v[q].dim == dim) {
-                sum += t->v[q].pos_rms;
-                cnt++;
-            }
-        x[n] = dim;
-        y[n++] = sum / cnt;
+        for (int q = 0; q < t->n; q++) {
+            const result *o = &t->v[q];
+            if (o->method != mi || o->dim != r->dim || (motion && strcmp(o->motion, motion) != 0))
+                continue;
+            double v = angle ? o->angle_rms : o->pos_rms;
+            sum += v;
+            sq += v * v;
+            cnt++;
+        }
+        x[n] = r->dim;
+        y[n] = sum / cnt;
+        sd[n++] = cnt > 1 ? sqrt(fmax(0, (sq - sum * sum / cnt) / (cnt - 1))) : 0;
     }
     return n;
+}
+
+/* The distinct motions of the method rows, in order, into names (room for
+ * t->n); returns their number. */
+static int plot_motions(const results *t, const char **names)
+{
+    int n = 0;
+    for (int i = 0; i < t->n; i++) {
+        int j;
+        for (j = 0; j < n && strcmp(names[j], t->v[i].motion) != 0; j++)
+            ;
+        if (t->v[i].method >= 0 && j == n)
+            names[n++] = t->v[i].motion;
+    }
+    return n;
+}
+
+/* The most motions drawn as curves of their own; with more (or in
+ * leave-one-out), each method's mean with a ±1 std band. */
+#define PLOT_MAX_MOTION_CURVES 3
+
+/* One plot (angle 0: position, 1: angle) as <stem>.png and <stem>.svg. */
+static int write_one_plot(const results *t, const cfg *c, const char *only_test, const char *dir,
+                          int angle, char (*names)[160], const char **mot, int nmot, mr_err *err)
+{
+    int ret = 0, per_motion = nmot > 1 && nmot <= PLOT_MAX_MOTION_CURVES && !c->leave_one_out;
+    int ns = c->nmethods * (per_motion ? nmot : 1);
+    plot_series *s = calloc((size_t)ns, sizeof *s);
+    plot_key *keys = calloc((size_t)(c->nmethods + nmot), sizeof *keys);
+    double *buf = calloc(3 * ((size_t)t->n + 1), sizeof *buf);
+    const char *stem = angle ? "errors_angle" : "errors";
+    char png[64], svg[64];
+    snprintf(png, sizeof png, "%s.png", stem);
+    snprintf(svg, sizeof svg, "%s.svg", stem);
+    char *path = path_join(dir, png), *spath = path_join(dir, svg);
+    if (!s || !keys || !buf || !path || !spath) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        goto fail;
+    }
+    int used = 0, nk = 0;
+    double *xs = buf, *ys = buf + t->n + 1, *sd = buf + 2 * ((size_t)t->n + 1);
+    for (int mi = 0; mi < c->nmethods; mi++) {
+        for (int k = 0; k < (per_motion ? nmot : 1); k++) {
+            plot_series *ps = &s[mi * (per_motion ? nmot : 1) + k];
+            *ps = (plot_series){ .name = names[mi], .x = xs + used, .y = ys + used,
+                                 .colour = mi + 1, .dash = k % 4, .no_legend = per_motion };
+            ps->n = curve(t, mi, per_motion ? mot[k] : NULL, angle, xs + used, ys + used, sd + used);
+            if (nmot > 1 && !per_motion)
+                ps->band = sd + used;
+            used += ps->n;
+        }
+        if (per_motion)
+            keys[nk++] = (plot_key){ .name = names[mi], .colour = mi + 1 };
+    }
+    for (int k = 0; per_motion && k < nmot; k++)
+        keys[nk++] = (plot_key){ .name = mot[k], .dash = k % 4 };
+    char title[256];
+    const char *what = angle ? "Angle error" : "Position error";
+    if (per_motion)
+        snprintf(title, sizeof title, "%s against dimension, per test motion", what);
+    else if (nmot > 1 || c->leave_one_out)
+        snprintf(title, sizeof title, "%s against dimension (mean \u00b1 1 std over %d %s)", what,
+                 nmot, c->leave_one_out ? "held-out motions" : "test motions");
+    else
+        snprintf(title, sizeof title, "%s against dimension (%s)", what,
+                 only_test ? only_test : nmot ? mot[0] : "");
+    ret = plot_png(&(plot_desc){ .path = path, .svg_path = spath, .title = title,
+                                 .xlabel = "dimension r (components)",
+                                 .ylabel = angle ? "joint angle RMS error (\u00b0)"
+                                                 : "joint position RMS error (cm)",
+                                 .series = s, .nseries = ns, .keys = keys, .nkeys = nk }, err);
+fail:
+    free(path);
+    free(spath);
+    free(s);
+    free(keys);
+    free(buf);
+    return ret;
 }
 
 int results_write_plot(const results *t, const cfg *c, const char *only_test, const char *dir,
                        mr_err *err)
 {
     int ret = 0;
-    plot_series *s = calloc((size_t)c->nmethods, sizeof *s);
-    double *xs = calloc((size_t)t->n + 1, sizeof *xs);
-    double *ys = calloc((size_t)t->n + 1, sizeof *ys);
-    char *path = path_join(dir, "errors.png");
-    if (!s || !xs || !ys || !path) {
+    char (*names)[160] = calloc((size_t)c->nmethods + 1, sizeof *names);
+    const char **mot = calloc((size_t)t->n + 1, sizeof *mot);
+    if (!names || !mot) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
-    int used = 0;
     for (int mi = 0; mi < c->nmethods; mi++) {
-        s[mi] = (plot_series){ .name = c->methods[mi].id, .x = xs + used, .y = ys + used };
-        s[mi].n = mean_by_dim(t, mi, xs + used, ys + used);
-        used += s[mi].n;
+        show_method_label(&c->methods[mi], 0, names[mi], sizeof names[mi]);
+        for (int o = 0; o < mi; o++) /* two methods read alike: their ids tell them apart */
+            if (strcmp(names[o], names[mi]) == 0) {
+                size_t l = strlen(names[mi]);
+                snprintf(names[mi] + l, sizeof names[mi] - l, " [%s]", c->methods[mi].id);
+                break;
+            }
     }
-    char title[256];
-    snprintf(title, sizeof title, "Reconstruction error against dimension (%s%s)",
-             only_test || c->leave_one_out ? "" : "mean over test motions",
-             c->leave_one_out ? "leave-one-motion-out mean" : only_test ? only_test : "");
-    ret = plot_png(&(plot_desc){ .path = path, .title = title,
-                                 .xlabel = "dimension r (components)",
-                                 .ylabel = "joint position RMS error (cm)",
-                                 .series = s, .nseries = c->nmethods }, err);
+    int nmot = plot_motions(t, mot);
+    for (int angle = 0; ret == 0 && angle < 2; angle++)
+        ret = write_one_plot(t, c, only_test, dir, angle, names, mot, nmot, err);
 fail:
-    free(path);
-    free(s);
-    free(xs);
-    free(ys);
+    free(names);
+    free(mot);
     return ret;
 }

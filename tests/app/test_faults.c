@@ -224,7 +224,8 @@ static void test_disk_full(void **state)
     assert_non_null(after);
     assert_string_equal(before, after);
     assert_string_equal(list_before, list_after);
-    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/manifest.json/");
+    assert_string_equal(list_after, "./../errors.csv/errors.json/errors.png/errors.svg/"
+                                    "errors_angle.png/errors_angle.svg/manifest.json/");
     free(before);
     free(after);
     free(out);

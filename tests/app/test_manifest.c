@@ -367,7 +367,8 @@ static void test_stale_replaced(void **state)
     snprintf(want, sizeof want, "%.*smanifest.json\n", (int)strlen(names), names);
     assert_string_equal(all, want);
     assert_string_equal(names, "amc/07_01_pca_r3.amc\namc/07_01_pca_r5.amc\nerrors.csv\n"
-                               "errors.json\nerrors.png\n");
+                               "errors.json\nerrors.png\nerrors.svg\nerrors_angle.png\n"
+                               "errors_angle.svg\n");
     free(names);
     cJSON_Delete(m);
 }

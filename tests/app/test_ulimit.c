@@ -150,7 +150,8 @@ static void test_sweep_without_video(void **state)
     write_config(cfg, "[pca]\ndims = 2 5\n[kpca]\ndims = 5\n", NULL);
     static const long limits[] = { 300, 350, 400, 450, 500, 550, 600, 650, 700, 750, 800, 900,
                                    4096, 0 };
-    int failed = sweep("pca", cfg, limits, "./../errors.csv/errors.json/errors.png/manifest.json/");
+    int failed = sweep("pca", cfg, limits, "./../errors.csv/errors.json/errors.png/errors.svg/"
+                                           "errors_angle.png/errors_angle.svg/manifest.json/");
     assert_true(failed > 0);   /* the sweep did reach limits too small */
 }
 
@@ -166,7 +167,8 @@ static void test_sweep_with_video(void **state)
     static const long limits[] = { 400, 600, 700, 750, 800, 850, 900, 950, 1000, 1100, 1200,
                                    4096, 0 };
     int failed = sweep("video", cfg, limits,
-                       "./../comparison.mp4/errors.csv/errors.json/errors.png/manifest.json/");
+                       "./../comparison.mp4/errors.csv/errors.json/errors.png/errors.svg/"
+                       "errors_angle.png/errors_angle.svg/manifest.json/");
     assert_true(failed > 0);
 }
 
