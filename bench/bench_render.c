@@ -16,8 +16,10 @@
  * joined end to end (each walk moved to start where the last ended, so the
  * follow camera never jumps) and resampled to 30 fps output (~377 frames);
  * panel 1 is the original, panels 2-6 the same motion with a small
- * deterministic perturbation standing in for reconstructions. The camera
- * is the default example's (configs/walk_study.ini: azimuth 30, elevation
+ * deterministic perturbation standing in for reconstructions, each with
+ * its error strip, per-joint error colours and two-line label, every figure
+ * in left/right shades. The camera
+ * is the default example's (configs/walk_study.ini: azimuth 90, elevation
  * 12, fov 35, automatic distance), so the figures are as large on screen
  * as there: the cost of rendering grows with their area. AA-off figures
  * are printed for reference. Five rounds of all five runs, back to back;
@@ -164,24 +166,35 @@ int main(void)
         motion_free(&m);
     }
     int *parent = malloc(sizeof(int) * (size_t)nj);
-    for (int j = 0; j < nj; j++) parent[j] = s->bones[j].parent;
+    signed char *side = malloc((size_t)nj);   /* the left/right shades, as the program draws them */
+    for (int j = 0; j < nj; j++) {
+        parent[j] = s->bones[j].parent;
+        side[j] = (signed char)video_joint_side(s->bones[j].name);
+    }
 
     /* Panels 2-6: the walk with a smooth per-panel wobble of a few cm. */
     video_panel panels[NPANELS];
-    double *rec[NPANELS] = {0};
-    char labels[NPANELS][64];
+    double *rec[NPANELS] = {0}, *ferr[NPANELS] = {0}, *jerr[NPANELS] = {0};
+    char labels[NPANELS][96];
     panels[0] = (video_panel){ .label = "original 07_01-04", .role = VIDEO_ROLE_ORIGINAL, .joints = joints };
     size_t nv = (size_t)nsrc * nj * 3;
     for (int p = 1; p < NPANELS; p++) {
         rec[p] = malloc(sizeof(double) * nv);
+        ferr[p] = calloc((size_t)nsrc, sizeof(double));   /* the strip: per-frame error */
+        jerr[p] = calloc((size_t)nsrc * nj, sizeof(double));   /* per-joint error colours */
         double ss = 0;
         for (size_t i = 0; i < nv; i++) {
             double dv = (6.0 - p) * 0.8 * sin(0.013 * (double)i + p);
             rec[p][i] = joints[i] + dv;
             ss += dv * dv;
+            ferr[p][i / 3 / nj] += dv * dv / nj;
+            jerr[p][i / 3] += fabs(dv);
         }
-        snprintf(labels[p], sizeof labels[p], "perturbed %d   pos RMS %.2f cm", p, sqrt(ss / (nv / 3)));
-        panels[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON, .joints = rec[p] };
+        for (int f = 0; f < nsrc; f++) ferr[p][f] = sqrt(ferr[p][f]);
+        snprintf(labels[p], sizeof labels[p], "perturbed %d\npos RMS %.2f cm \u00b7 angle 1.0\u00b0", p,
+                 sqrt(ss / (nv / 3)));
+        panels[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON, .joints = rec[p],
+                                   .frame_err = ferr[p], .joint_err = jerr[p] };
     }
     char mp4[512];
     snprintf(mp4, sizeof mp4, "%s/bench_render.mp4", tmp);
@@ -189,8 +202,9 @@ int main(void)
                      .nframes = nsrc, .njoints = nj, .parent = parent, .root_joint = 0,
                      .head_joint = skel_find_bone(s, "head"), .panels = panels, .npanels = NPANELS,
                      .title = "bench: 07 walks, 6 panels",
+                     .side = side,
                      /* the camera of configs/walk_study.ini */
-                     .camera_set = 1, .azimuth_deg = 30, .elevation_deg = 12, .fov_deg = 35,
+                     .camera_set = 1, .azimuth_deg = 90, .elevation_deg = 12, .fov_deg = 35,
                      .crf = CRF, .preset = PRESET, .threads = THREADS };
     int nout = video_output_frames(nsrc, 120, 30);
     size_t fsz = (size_t)W * H * 4;
@@ -263,7 +277,12 @@ int main(void)
            sysconf(_SC_NPROCESSORS_ONLN), sysconf(_SC_NPROCESSORS_ONLN) * 1000.0 / (rcpu + ecpu));
 
     free(frames);
-    for (int p = 1; p < NPANELS; p++) free(rec[p]);
+    for (int p = 1; p < NPANELS; p++) {
+        free(rec[p]);
+        free(ferr[p]);
+        free(jerr[p]);
+    }
+    free(side);
     free(parent);
     free(joints);
     skel_destroy(s);
