@@ -10,7 +10,6 @@
 #include "render/video_style.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
