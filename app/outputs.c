@@ -130,7 +130,9 @@ static int list_names(ocheck *k)
         return MR_ENOMEM;
     if (c->write_table && (add_name(k, 0, 0, "errors.csv") || add_name(k, 0, 0, "errors.json")))
         return MR_ENOMEM;
-    if (c->write_plot && add_name(k, 0, 0, "errors.png"))
+    if (c->write_plot && (add_name(k, 0, 0, "errors.png") || add_name(k, 0, 0, "errors.svg") ||
+                          add_name(k, 0, 0, "errors_angle.png") ||
+                          add_name(k, 0, 0, "errors_angle.svg")))
         return MR_ENOMEM;
     if (report_wanted(c) && (add_name(k, 0, 0, REPORT_HTML) || add_name(k, 0, 0, REPORT_XML)))
         return MR_ENOMEM;

@@ -179,10 +179,13 @@ static void plot_section(sbuf *b, const report_job *j)
 {
     if (!j->c->write_plot || !j->res->n)
         return;
-    sbuf_printf(b, "<section id=\"plots\">\n<h2>Plot</h2>\n<figure><img src=\"errors.png\" "
-                   "alt=\"reconstruction error against dimension\"><figcaption>Joint position "
-                   "RMS error against dimension, one line per method.</figcaption></figure>\n"
-                   "</section>\n");
+    sbuf_printf(b, "<section id=\"plots\">\n<h2>Plots</h2>\n<figure><img src=\"errors.png\" "
+                   "alt=\"position error against dimension\"><figcaption>Joint position "
+                   "RMS error against dimension (<a href=\"errors.svg\">SVG</a>)."
+                   "</figcaption></figure>\n<figure><img src=\"errors_angle.png\" "
+                   "alt=\"angle error against dimension\"><figcaption>Joint angle RMS error "
+                   "against dimension (<a href=\"errors_angle.svg\">SVG</a>).</figcaption>"
+                   "</figure>\n</section>\n");
 }
 
 /* The video, its poster the first still. */
