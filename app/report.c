@@ -64,7 +64,7 @@ static void page_head(sbuf *b, const cfg *c)
                    "<title>mocaprender report: ");
     esc(b, c->path);
     sbuf_printf(b, "</title>\n<style>\n%s</style>\n</head>\n<body>\n<header>\n"
-                   "<h1>mocaprender report</h1>\n<p class=\"meta\">config <code>", REPORT_CSS);
+                   "<h1>mocaprender report</h1>\n<p class=\"meta\">config <code>", report_css);
     esc(b, c->path);
     char date[64] = "?";
     time_t now = time(NULL);
@@ -409,7 +409,7 @@ int report_write(const report_job *j, mr_err *err)
         ret = stills_section(&b, j->c);
     if (ret == 0)
         ret = provenance_section(&b, j->c, err);
-    sbuf_printf(&b, "<script>\n%s</script>\n</body>\n</html>\n", REPORT_SELFTEST_JS);
+    sbuf_printf(&b, "<script>\n%s</script>\n</body>\n</html>\n", report_selftest_js);
     if (ret == 0)
         ret = sbuf_write(&b, j->dir, REPORT_HTML, err);
     else if (ret == MR_ENOMEM) /* the sections' own allocations say nothing */

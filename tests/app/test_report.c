@@ -432,8 +432,8 @@ static void test_browser(void **state)
     assert_true(cJSON_IsArray(errs));
     if (cJSON_GetArraySize(errs))
         fail_msg("errors on the page: %s", cJSON_PrintUnformatted(errs));
-    assert_int_equal((int)num(j, "images"), 3); /* errors.png, two stills */
-    assert_int_equal((int)num(j, "loaded"), 3);
+    assert_int_equal((int)num(j, "images"), 4); /* errors.png, errors_angle.png, two stills */
+    assert_int_equal((int)num(j, "loaded"), 4);
     assert_int_equal((int)num(j, "rows"), csv_rows(csv));
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, "video");
     assert_true(cJSON_IsObject(v));
