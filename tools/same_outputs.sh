@@ -5,7 +5,9 @@
 # two output folders file by file: MP4s, stills, plots and AMC files byte for
 # byte, CSV and JSON files too except for the run's timings (CSV columns and
 # JSON keys whose names end in "_s", such as fit_s and time_s), which no two
-# runs share, and so for the sizes and hashes manifest.json gives the CSV and
+# runs share (report.html and results.xml, which also carry the date and the
+# machine, are only checked to exist on both sides), and so for the sizes and
+# hashes manifest.json gives the CSV and
 # JSON files.
 #
 #   tools/same_outputs.sh REV [CONFIG...]
@@ -117,7 +119,7 @@ def timeless(path):
             # the sizes and hashes of the run's tables change with their
             # timings; their contents are compared without them above
             for e in v.get('files', []):
-                if e.get('path', '').endswith(('.csv', '.json')):
+                if e.get('path', '').endswith(('.csv', '.json', '.html', '.xml')):
                     e.pop('size', None)
                     e.pop('sha256', None)
         return v
@@ -128,6 +130,8 @@ def timeless(path):
 sys.exit(0 if timeless(sys.argv[1]) == timeless(sys.argv[2]) else 1)
 PY
         ;;
+    *.html|*.xml) same=1 ;; # report.html, results.xml: the date, the machine and the
+                            # timings; their numbers are errors.csv's, compared above
     *) same=0; cmp -s "$before/$f" "$work/after/$f" && same=1 ;;
     esac
     if [ $same = 0 ]; then
