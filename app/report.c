@@ -1,7 +1,6 @@
 /* report: report.html. See report.h. */
 #include "app/report.h"
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/utsname.h>
@@ -251,19 +250,6 @@ static void panel_name(const cfg *c, const show *S, int p, char *s, size_t cap)
     free(stem);
 }
 
-/* Frame f's position error of panel positions pos against S->orig: RMS over
- * the joints, cm. */
-static double frame_err(const show *S, const double *pos, int f)
-{
-    double sum = 0;
-    size_t o = (size_t)f * (size_t)S->njoints * 3;
-    for (int q = 0; q < S->njoints * 3; q++) {
-        double d = pos[o + (size_t)q] - S->orig[o + (size_t)q];
-        sum += d * d;
-    }
-    return sqrt(sum / S->njoints);
-}
-
 /* One panel's error over time as an SVG line chart (600 x 150 user units:
  * the time in seconds across, the error in cm up). */
 static void timeline_svg(sbuf *b, const show *S, const double *e, const char *name)
@@ -320,8 +306,7 @@ static int timeline_section(sbuf *b, const report_job *j)
             continue;
         char name[256];
         panel_name(c, S, p, name, sizeof name);
-        for (int f = 0; f < S->nframes; f++)
-            e[f] = frame_err(S, pos, f);
+        show_frame_errors(S, pos, e, NULL);
         timeline_svg(b, S, e, name);
     }
     sbuf_printf(b, "</section>\n");

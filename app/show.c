@@ -289,10 +289,7 @@ int show_prepare(show *S, const cfg *c, const mr_motion *const *motions, mr_err 
     return ret ? ret : stills_frames(S, c, NULL, err);
 }
 
-/* The errors of reconstruction pos against the original, per frame (the
- * position RMS over joints, cm) into fe[nframes] and, when je is non-NULL,
- * per joint (cm) into je[nframes * njoints]. */
-static void panel_errors(const show *S, const double *pos, double *fe, double *je)
+void show_frame_errors(const show *S, const double *pos, double *fe, double *je)
 {
     int nj = S->njoints;
     for (int f = 0; f < S->nframes; f++) {
@@ -346,7 +343,7 @@ static int build_panels(show *S, const cfg *c, video_panel *vp, char (*labels)[2
         }
         double *fe = errs + (size_t)p * S->nframes * (1 + S->njoints);
         double *je = c->video.joint_errors ? fe + S->nframes : NULL;
-        panel_errors(S, S->panel[p].pos, fe, je);
+        show_frame_errors(S, S->panel[p].pos, fe, je);
         vp[p] = (video_panel){ .label = labels[p], .role = VIDEO_ROLE_RECON,
                                .joints = S->panel[p].pos,
                                .ghost = c->video.overlay ? S->orig : NULL,

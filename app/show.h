@@ -70,6 +70,13 @@ int show_prepare(show *s, const cfg *c, const mr_motion *const *motions, mr_err 
  * name ("PCA r = 2"). UTF-8, cut to cap bytes. */
 void show_method_label(const cfg_method *cm, int dim, char *buf, size_t cap);
 
+/* The errors of panel positions pos (nframes x njoints x 3, cm) against the
+ * original s->orig, per frame (the position RMS over joints, cm) into
+ * fe[nframes] and, when je is non-NULL, per joint (cm) into
+ * je[nframes * njoints]: what the video's error strips and the report's
+ * timelines show. */
+void show_frame_errors(const show *s, const double *pos, double *fe, double *je);
+
 /* A panel's second label line: "pos RMS 7.32 cm · angle 5.3°". */
 void show_error_label(double pos_cm, double ang_deg, char *buf, size_t cap);
 
