@@ -36,14 +36,33 @@ static int parse_tolerance(cli_opts *o, const char *v, mr_err *err)
     return 0;
 }
 
+/* --shard K/N: 0 <= K < N. */
+static int parse_shard(cli_opts *o, const char *v, mr_err *err)
+{
+    char *end;
+    long k = strtol(v, &end, 10), n = -1;
+    if (end != v && *end == '/') {
+        const char *q = end + 1;
+        n = strtol(q, &end, 10);
+        if (end == q)
+            n = -1;
+    }
+    if (*end || n < 1 || k < 0 || k >= n || n > 1000000 || v[0] == '-' || v[0] == '+')
+        return usage_err(err, "option '--shard' needs K/N with 0 <= K < N (e.g. 0/4, the "
+                              "first of four shards), not", v);
+    o->shard_k = (int)k;
+    o->shard_n = (int)n;
+    return 0;
+}
+
 /* --NAME VALUE or --NAME=VALUE for the options with a value: 1 when a is
  * one (its value taken, *i advanced past it), 0 when not, or the error. */
 static int long_value(int argc, char **argv, int *i, const char *name, cli_opts *o,
                       mr_err *err)
 {
-    static const char *const names[] = { "output", "baseline", "tolerance" };
-    static const char *const need[] = { "a folder", "a folder", "ABS,REL" };
-    for (int k = 0; k < 3; k++) {
+    static const char *const names[] = { "output", "baseline", "tolerance", "shard" };
+    static const char *const need[] = { "a folder", "a folder", "ABS,REL", "K/N" };
+    for (int k = 0; k < 4; k++) {
         size_t n = strlen(names[k]);
         if (strncmp(name, names[k], n) || (name[n] && name[n] != '='))
             continue;
@@ -59,19 +78,41 @@ static int long_value(int argc, char **argv, int *i, const char *name, cli_opts 
             o->out_dir = v;
         else if (k == 1)
             o->baseline = v;
-        else if (parse_tolerance(o, v, err) < 0)
+        else if ((k == 2 ? parse_tolerance(o, v, err) : parse_shard(o, v, err)) < 0)
             return err ? err->code : MR_EUSAGE;
         return 1;
     }
     return 0;
 }
 
-static int add_config(cli_opts *o, const char *path, mr_err *err)
+static int add_config(cli_opts *o, char **argv, int i, mr_err *err)
 {
+    const char *path = argv[i];
+    if (o->config && o->action == CLI_MERGE) { /* the parts follow the config */
+        if (!o->nparts)
+            o->parts = (const char *const *)argv + i;
+        else if (o->parts + o->nparts != (const char *const *)argv + i)
+            return mr_err_set(err, MR_EUSAGE, PROG, 0, "merge: give the part folders "
+                              "together, after the config ('%s')" HINT, path);
+        o->nparts++;
+        return 0;
+    }
     if (o->config)
         return mr_err_set(err, MR_EUSAGE, PROG, 0,
                           "more than one config file ('%s' and '%s')" HINT, o->config, path);
     o->config = path;
+    return 0;
+}
+
+/* `merge`: a config, at least one part, and no option that runs anything. */
+static int check_merge(const cli_opts *o, int list, mr_err *err)
+{
+    if (!o->config || !o->nparts)
+        return usage_err(err, "merge needs the config and its part folders (usage: " PROG
+                              " merge [-o DIR] config.ini PART...)", NULL);
+    if (list || o->shard_n || o->dry_run || o->baseline || o->tolerance)
+        return usage_err(err, "merge takes only -o, -q and -v (--shard, --list-units, "
+                              "--dry-run, --baseline and --tolerance are for runs)", NULL);
     return 0;
 }
 
@@ -96,15 +137,19 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
             return 0;
         }
         if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--baseline") ||
-            !strcmp(a, "--tolerance"))
+            !strcmp(a, "--tolerance") || !strcmp(a, "--shard"))
             i++; /* its value is not an option */
     }
 
-    int only_files = 0;
-    for (int i = 1; i < argc && argv[i]; i++) {
+    int only_files = 0, first = 1, list = 0;
+    if (argc > 1 && argv[1] && !strcmp(argv[1], "merge")) {
+        o->action = CLI_MERGE;
+        first = 2;
+    }
+    for (int i = first; i < argc && argv[i]; i++) {
         const char *a = argv[i];
         if (only_files || a[0] != '-' || !a[1]) {
-            if (add_config(o, a, err))
+            if (add_config(o, argv, i, err))
                 return err ? err->code : MR_EUSAGE;
             continue;
         }
@@ -120,6 +165,8 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
                 o->verbosity = -1;
             else if (!strcmp(name, "verbose"))
                 o->verbosity = 1;
+            else if (!strcmp(name, "list-units"))
+                list = 1;
             else {
                 int r = long_value(argc, argv, &i, name, o, err);
                 if (r < 0)
@@ -152,16 +199,21 @@ int cli_parse(int argc, char **argv, cli_opts *o, mr_err *err)
             }
         }
     }
+    if (o->action == CLI_MERGE)
+        return check_merge(o, list, err);
     if (!o->config)
         return usage_err(err, "no config file given (usage: " PROG " [options] config.ini)",
                          NULL);
-    o->action = CLI_RUN;
+    if (list && (o->shard_n || o->dry_run))
+        return usage_err(err, "--list-units takes no --shard or --dry-run", NULL);
+    o->action = list ? CLI_LIST_UNITS : CLI_RUN;
     return 0;
 }
 
 void cli_usage(FILE *f)
 {
     fputs("usage: " PROG " [options] config.ini\n"
+          "       " PROG " merge [-o DIR] [-q|-v] config.ini PART...\n"
           "\n"
           "Learns a pose space from motion capture (CMU ASF/AMC or BVH), reconstructs\n"
           "motions through PCA, kernel PCA and Isomap, and writes the error tables, a\n"
@@ -185,6 +237,14 @@ void cli_usage(FILE *f)
           "      --tolerance ABS,REL\n"
           "                      how much worse counts as a regression (overrides\n"
           "                      [output] tolerance_abs and tolerance_rel)\n"
+          "      --shard K/N     run only units K, K+N, K+2N, ... of the config's work\n"
+          "                      (0 <= K < N) into a part folder (-o, default\n"
+          "                      <[output] dir>.shards/K-of-N), for `merge`\n"
+          "      --list-units    print the config's units of work and exit\n"
+          "\n"
+          "merge: checks the part folders of one config's shards (same config,\n"
+          "inputs and version, every unit once) and writes the outputs a single run\n"
+          "writes (-o, default [output] dir); exit 2 naming what is missing.\n"
           "\n"
           "The results table goes to stdout; the plan, progress, the verbose log\n"
           "and errors go to stderr.\n"

@@ -9,6 +9,7 @@
  *     if (o.action == CLI_HELP) cli_usage(stdout);
  *
  * Usage: mocaprender [options] config.ini
+ *        mocaprender merge [-o DIR] [-q|-v] config.ini PART...
  *   -h, --help          usage, then exit 0
  *       --version       version and the libraries' versions (app/versions.h), exit 0
  *       --config-reference  every config key as Markdown (README's reference), exit 0
@@ -18,6 +19,8 @@
  *   -v, --verbose       more detail
  *       --baseline DIR  compare with an earlier run's DIR/errors.csv (app/regress.h)
  *       --tolerance ABS,REL  the regression tolerance (also --baseline=DIR, --tolerance=A,R)
+ *       --shard K/N     run units K, K+N, ... into a part folder (app/units.h, app/part.h)
+ *       --list-units    the config's units of work on stdout, exit 0
  * Short flags bundle (-nq); "--" ends the options. -q and -v: the last wins.
  *
  * cli_parse never prints and never exits, so it can be unit-tested; the
@@ -34,7 +37,11 @@
 
 #define MR_VERSION "0.1.0"
 
-typedef enum cli_action { CLI_RUN = 0, CLI_HELP, CLI_VERSION, CLI_CONFIG_REFERENCE } cli_action;
+typedef enum cli_action {
+    CLI_RUN = 0, CLI_HELP, CLI_VERSION, CLI_CONFIG_REFERENCE,
+    CLI_LIST_UNITS, /* --list-units: the config's units of work, one a line */
+    CLI_MERGE       /* `mocaprender merge [options] config.ini PART...` */
+} cli_action;
 
 typedef struct cli_opts {
     cli_action action;   /* CLI_RUN unless -h, --version or --config-reference was given */
@@ -46,6 +53,9 @@ typedef struct cli_opts {
     int tolerance;       /* 1: --tolerance given: tol_abs, tol_rel hold it */
     double tol_abs;      /* cm or degrees, >= 0 */
     double tol_rel;      /* a fraction of the baseline's value, >= 0 */
+    int shard_k, shard_n; /* --shard K/N (0 <= K < N); shard_n 0 without */
+    const char *const *parts; /* CLI_MERGE: the part folders (in argv) */
+    int nparts;
 } cli_opts;
 
 /* Parses argv[1..argc-1] into *o (zeroed first). Returns 0, or MR_EUSAGE

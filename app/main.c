@@ -17,6 +17,7 @@
 #include "app/cli.h"
 #include "core/err.h"
 #include "app/pipeline.h"
+#include "app/units.h"
 #include "analysis/la.h"
 
 /* The signal number of SIGINT, SIGTERM or SIGHUP (a closed terminal or a
@@ -199,6 +200,11 @@ int main(int argc, char **argv)
     cfg c;
     if (cfg_load(o.config, &c, &err) < 0)
         return fail(err.code, &err);
+    if (o.action == CLI_LIST_UNITS) {
+        units_print(&c, stdout);
+        cfg_free(&c);
+        return close_stdout("the units", &err);
+    }
 
     pipeline_opts po = {
         .out_dir = o.out_dir,
@@ -214,9 +220,13 @@ int main(int argc, char **argv)
         .tol_set = o.tolerance,
         .tol_abs = o.tol_abs,
         .tol_rel = o.tol_rel,
+        .shard_k = o.shard_k,
+        .shard_n = o.shard_n,
+        .parts = o.parts,
+        .nparts = o.nparts,
     };
     /* Under an address-space limit: fail now, not hang in BLAS later. */
-    int rc = o.dry_run ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);
+    int rc = o.dry_run || o.nparts ? 0 : la_prepare(c.study.enabled ? c.study.threads : 1, 0, &err);
     if (rc == 0)
         rc = pipeline_run(&c, &po, &err);
     cfg_free(&c);

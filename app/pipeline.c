@@ -29,7 +29,9 @@
 #include "app/load.h"
 #include "app/manifest.h"
 #include "app/motion_out.h"
+#include "app/merge.h"
 #include "app/outputs.h"
+#include "app/part.h"
 #include "app/positions.h"
 #include "app/regress.h"
 #include "app/report.h"
@@ -37,6 +39,8 @@
 #include "app/show.h"
 #include "app/stage.h"
 #include "app/study.h"
+#include "app/study_table.h"
+#include "app/units.h"
 
 typedef struct run {
     const cfg *c;
@@ -193,6 +197,14 @@ static void print_plan(const run *R)
     }
     fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
     fprintf(L, "  " MANIFEST_NAME " (every file written, with its SHA-256, and the inputs)\n");
+    if (R->o->shard_n) { /* app/part.h */
+        int n = 0, t = units_count(c);
+        for (int i = 0; i < t; i++)
+            n += units_in_shard(i, R->o->shard_k, R->o->shard_n);
+        fprintf(L, "  " PART_NAME " (shard %d/%d: %d of the %d units, for `mocaprender merge`)\n",
+                R->o->shard_k, R->o->shard_n, n, t);
+        return;
+    }
     if (c->study.enabled) { /* app/study_table.h */
         if (c->write_table)
             fprintf(L, "  study.csv, study_folds.csv, study.json\n");
@@ -518,6 +530,17 @@ static int run_study(run *R, mr_err *err)
     return ret;
 }
 
+/* A merge of a study's parts: the tables and plots from their rows. */
+static int run_merge_study(run *R, part *all, mr_err *err)
+{
+    study_table_sort(&all->study);
+    int ret = study_table_report(&all->study, R->c, all->seconds, R->o->out,
+                                 R->o->verbosity < 0 ? NULL : R->o->log, R->out_dir, err);
+    if (ret == 0)
+        ret = commit(R, err);
+    return ret;
+}
+
 /* Without a method section: the motions rendered as they are, no analysis;
  * committed when the video is written. */
 static int run_render(run *R, mr_err *err)
@@ -537,17 +560,39 @@ static int run_render(run *R, mr_err *err)
 
 /* The run proper, into the staging folder: the study, the single run or
  * (without a method) the video alone. */
-static int run_staged(run *R, mr_err *err)
+static int run_staged(run *R, part *all, mr_err *err)
 {
     int ret = open_stage(R, err);
-    if (ret == 0) /* the checks and the plan, before the analysis */
+    if (ret == 0 && all) /* a merge: the parts are checked already */
+        ret = run_merge_study(R, all, err);
+    else if (ret == 0) /* the checks and the plan, before the analysis */
         ret = check_all(R, err);
-    if (ret == 0)
+    if (ret == 0 && !all)
         ret = R->c->study.enabled ? run_study(R, err)
             : R->c->render_only   ? run_render(R, err)
                                   : run_single(R, err);
     if (ret < 0) /* name the outputs as the user knows them */
         stage_err_final(&R->st, err);
+    return ret;
+}
+
+/* `mocaprender merge`: the parts read and checked (app/merge.h), then the
+ * outputs written from their rows as a single run writes them. */
+static int pipeline_merge(run *R, mr_err *err)
+{
+    part all = {0};
+    int ret = R->c->study.enabled ? 0 : mr_err_set(err, MR_ECONFIG, R->c->path, 0,
+                                                   "merge: only a study's parts merge");
+    if (ret == 0)
+        ret = merge_read(R->c, R->o->parts, R->o->nparts, &all, err);
+    if (ret == 0) {
+        if (R->o->log && R->o->verbosity >= 0)
+            fprintf(R->o->log, "%s: merging %d parts (%d units) into %s/\n", R->c->path,
+                    R->o->nparts, all.nunits, R->final_dir);
+        ret = run_staged(R, &all, err);
+    }
+    part_free(&all);
+    run_free(R);
     return ret;
 }
 
@@ -558,19 +603,30 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (!c)
         return mr_err_set(err, MR_EARG, NULL, 0, "pipeline_run: no configuration");
     R.final_dir = R.out_dir = R.o->out_dir ? R.o->out_dir : c->out_dir;
+    char shard_dir[4200];
+    if (R.o->shard_n && !R.o->out_dir) { /* a shard's part folder: <dir>.shards/K-of-N */
+        snprintf(shard_dir, sizeof shard_dir, "%s.shards/%d-of-%d", c->out_dir, R.o->shard_k,
+                 R.o->shard_n);
+        R.final_dir = R.out_dir = shard_dir;
+    }
     /* Where every output goes, before anything runs (in a dry run too): inside
      * the output folder, over none of the run's own inputs. */
     int ret = outputs_check(c, R.final_dir, R.o->out_dir != NULL, err);
     if (ret < 0)
         return ret;
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
+    if (R.o->shard_n && !c->study.enabled)
+        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0, "--shard: %s is not a study; "
+                          "only a study's units run as shards so far", c->path);
+    if (R.o->nparts) /* a merge: the parts checked before anything is written */
+        return pipeline_merge(&R, err);
     if (c->video.enabled && !R.o->dry_run)
         video_prepare(c->video.width, c->video.height);
     ret = report_baseline(&R.reg, c, R.o->baseline, err);
     if (ret == 0)
         ret = load_all(&R, err);
     if (ret == 0)
-        ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, err);
+        ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, NULL, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
         ret = interrupted(&R, err);
     video_prepare_wait();

@@ -46,6 +46,11 @@ typedef struct pipeline_opts {
                              with (app/regress.h); NULL: none */
     int tol_set;         /* 1: tol_abs, tol_rel override [output] tolerance_abs, _rel */
     double tol_abs, tol_rel;
+    int shard_k, shard_n; /* shard_n > 0: run only the units k, k + n, ... (app/units.h)
+                             into a part folder (app/part.h), not the outputs */
+    const char *const *parts; /* nparts > 0: merge these part folders into the outputs
+                                 instead of running anything (app/merge.h) */
+    int nparts;
 } pipeline_opts;
 
 /* Runs the whole job described by c. Returns 0 or a negative MR_E* code with

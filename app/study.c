@@ -12,12 +12,17 @@
 #include "core/par.h"
 #include "app/fold.h"
 #include "app/study_fold.h"
+#include "app/part.h"
 #include "app/study_table.h"
+#include "app/units.h"
 
-/* One task: one (encoding, fold); its rows are kept apart so the merged
- * table does not depend on which thread ran what. */
+/* One task: one unit (app/units.h): an (encoding, fold) pair's baselines or
+ * one of its methods; its rows are kept apart so the merged table does not
+ * depend on which thread ran what. */
 typedef struct task {
+    int unit;            /* its number */
     int enc, h;          /* encoding index; the held-out motion */
+    int item;            /* UNIT_BASELINES or the method */
     study_table rows;    /* rows of this task */
     int ret;
     mr_err err;
@@ -47,8 +52,9 @@ static void log_task(pool *P, const task *T)
     const char *enc = study_table_encoding(P->c, T->enc);
     pthread_mutex_lock(&P->log_mu);
     if (o->verbosity > 0)
-        fprintf(o->log, "study: %s, fold %d/%d (holding out %s)\n", enc, T->h + 1, P->n,
-                P->motions[T->h]->name);
+        fprintf(o->log, "study: %s, fold %d/%d (holding out %s), %s\n", enc, T->h + 1, P->n,
+                P->motions[T->h]->name,
+                T->item == UNIT_BASELINES ? "baselines" : P->c->methods[T->item].id);
     else
         fprintf(o->log, "\rstudy: %s, fold %d/%d   ", enc, T->h + 1, P->n);
     fflush(o->log);
@@ -73,15 +79,12 @@ static int run_task(pool *P, task *T)
         .enc = T->enc, .fold = T->h + 1, .train = tr, .ntrain = ntr,
         .test = P->motions[T->h], .test_pos = P->pos[T->h], .rows = &T->rows,
     };
-    if (c->study.baselines)
+    if ((o->cancel && *o->cancel) || atomic_load(&P->failed))
+        ret = mr_err_set(&T->err, MR_EINTR, NULL, 0, "interrupted");
+    else if (T->item == UNIT_BASELINES)
         ret = study_fold_baselines(&f, &T->err);
-    for (int mi = 0; ret == 0 && mi < c->nmethods; mi++) {
-        if ((o->cancel && *o->cancel) || atomic_load(&P->failed)) {
-            ret = mr_err_set(&T->err, MR_EINTR, NULL, 0, "interrupted");
-            break;
-        }
-        ret = study_fold_method(&f, mi, &T->err);
-    }
+    else
+        ret = study_fold_method(&f, T->item, &T->err);
     free(tr);
     return ret;
 }
@@ -114,7 +117,8 @@ static void run_tasks(pool *P, int nth, double *total_s)
      * matrices here are small, and its own threads spin while they wait. */
     int blas_prev = la_set_blas_threads(1);
     double t0 = mr_now_s();
-    par_run(nth < P->ntasks ? nth : P->ntasks, worker, P);
+    if (P->ntasks) /* an empty shard has none */
+        par_run(nth < P->ntasks ? nth : P->ntasks, worker, P);
     *total_s = mr_now_s() - t0;
     if (blas_prev > 0)
         la_set_blas_threads(blas_prev);
@@ -164,16 +168,20 @@ int study_run(const cfg *c, const pipeline_opts *o, const char *dir,
     study_table all = {0};
     double total = 0;
     pool P = { .c = c, .o = o ? o : &dflt, .motions = motions, .n = n,
-               .fit_threads = nth > 1 ? 1 : 0, .ntasks = c->study.nencodings * n };
+               .fit_threads = nth > 1 ? 1 : 0 };
+    int nunits = units_count(c), k = P.o->shard_k, ns = P.o->shard_n;
     double **pos = fold_fk_all(motions, n);
     P.pos = pos;
-    P.tasks = calloc((size_t)P.ntasks, sizeof *P.tasks);
+    P.tasks = calloc((size_t)nunits + 1, sizeof *P.tasks);
     if (!pos || !P.tasks) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
-    for (int t = 0; t < P.ntasks; t++)
-        P.tasks[t] = (task){ .enc = t / n, .h = t % n };
+    for (int i = 0; i < nunits; i++)
+        if (!ns || units_in_shard(i, k, ns)) {
+            unit u = units_get(c, i);
+            P.tasks[P.ntasks++] = (task){ .unit = i, .enc = u.enc, .h = u.fold, .item = u.item };
+        }
     run_tasks(&P, nth, &total);
     if (P.o->log && P.o->progress && P.o->verbosity == 0)
         fprintf(P.o->log, "\r%-60s\r", "");
@@ -189,8 +197,19 @@ int study_run(const cfg *c, const pipeline_opts *o, const char *dir,
     if (ret < 0)
         goto fail;
     study_table_sort(&all);
-    ret = study_table_report(&all, c, total, P.o->out, P.o->verbosity < 0 ? NULL : P.o->log,
-                             dir, err);
+    if (ns) { /* a shard: its rows into its part folder, for the merge */
+        int *ids = malloc(sizeof *ids * ((size_t)P.ntasks + 1));
+        for (int t = 0; ids && t < P.ntasks; t++)
+            ids[t] = P.tasks[t].unit;
+        ret = ids ? part_write(dir, c, &(part){ .k = k, .n = ns, .units = ids,
+                                                .nunits = P.ntasks, .seconds = total,
+                                                .study = all }, err)
+                  : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        free(ids);
+    } else {
+        ret = study_table_report(&all, c, total, P.o->out,
+                                 P.o->verbosity < 0 ? NULL : P.o->log, dir, err);
+    }
 fail:
     for (int t = 0; P.tasks && t < P.ntasks; t++)
         study_table_free(&P.tasks[t].rows);
