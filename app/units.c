@@ -32,14 +32,14 @@ int units_count(const cfg *c)
 
 unit units_get(const cfg *c, int i)
 {
-    int ni = items(c), nf = units_folds(c);
-    return (unit){ .enc = i / (nf * ni), .fold = i / ni % nf,
-                   .item = i % ni - units_has_baselines(c) };
+    int ne = encodings(c), nf = units_folds(c);
+    return (unit){ .enc = i / nf % ne, .fold = i % nf,
+                   .item = i / (nf * ne) - units_has_baselines(c) };
 }
 
 int units_index(const cfg *c, unit u)
 {
-    return (u.enc * units_folds(c) + u.fold) * items(c) + u.item + units_has_baselines(c);
+    return ((u.item + units_has_baselines(c)) * encodings(c) + u.enc) * units_folds(c) + u.fold;
 }
 
 void units_describe(const cfg *c, int i, char *buf, size_t cap)

@@ -3,13 +3,16 @@
  * put together again by a merge. The numbering depends on the config
  * alone, so it is the same on every machine:
  *
- *   study:       encoding x outer fold x item
- *   single run:  fold x item (one fold without leave_one_out)
+ *   study:       item x encoding x outer fold
+ *   single run:  item x fold (one fold without leave_one_out)
  *
- * where the items of a fold are its baselines (a study with [study]
- * baselines; a single run's held-out folds) and then every method section
- * in file order. Unit i is (i / (folds * items), i / items % folds, i %
- * items): encodings outermost, items innermost. A unit is the smallest piece
+ * where the items are the baselines (a study with [study] baselines; a
+ * single run's held-out folds) and then every method section in file
+ * order. Unit i is item i / (encodings * folds), encoding i / folds %
+ * encodings, fold i % folds: items outermost, so that the shards of
+ * `--shard K/N` (every N-th unit) each get a share of every method (a
+ * method's folds are consecutive units) rather than one method each. A
+ * unit is the smallest piece
  * that repeats nothing: a method's fit serves all of its dims (and its inner
  * search runs inside the unit), so units of one fold share only the
  * loading.

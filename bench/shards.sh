@@ -1,0 +1,61 @@
+#!/bin/sh
+# What splitting a run into shards costs: runs CONFIG once whole and then as
+# N shards one after another (each a process of its own, as on a cluster:
+# its start-up, loading and checks included), merges the parts, and prints
+# the CPU seconds (user + system) of the single run, of each shard and
+# their sum, and of the merge, and whether the merged files are the single
+# run's byte for byte. The config is run as a copy with `[output] timings =
+# false` (the only difference), so that the files can be compared.
+#
+#   sh bench/shards.sh [CONFIG [N]]      (default configs/study.ini, 4)
+#
+# MR_BIN: the binary (default out/bin/mocaprender); MR_BENCH_TMP: scratch
+# (default out/bench-tmp). Run from the repository root.
+set -eu
+cfg=${1:-configs/study.ini}
+n=${2:-4}
+bin=${MR_BIN:-out/bin/mocaprender}
+tmp=${MR_BENCH_TMP:-out/bench-tmp}/shards
+rm -rf "$tmp"
+mkdir -p "$tmp"
+# the copy sits beside the original, so that its relative paths still hold
+copy=$(dirname "$cfg")/.bench-shards-$$.ini
+trap 'rm -f "$copy"' EXIT
+if grep -q '^timings[[:space:]]*=' "$cfg"; then
+    sed 's/^timings[[:space:]]*=.*/timings = false/' "$cfg" >"$copy"
+else
+    sed 's/^\[output\][[:space:]]*$/[output]\ntimings = false/' "$cfg" >"$copy"
+fi
+grep -q '^timings = false' "$copy" || printf '\n[output]\ntimings = false\n' >>"$copy"
+
+cpu() {   # cpu LABEL CMD...: runs CMD, prints and returns (in $secs) its CPU seconds
+    label=$1
+    shift
+    /usr/bin/time -f "%U %S" -o "$tmp/time" "$@" >/dev/null 2>"$tmp/err" ||
+        { cat "$tmp/err" >&2; exit 1; }
+    secs=$(awk '{ printf "%.2f", $1 + $2 }' "$tmp/time")
+    printf "  %-28s %8s s CPU\n" "$label" "$secs"
+}
+
+echo "shards: $cfg, whole and as $n shards ($(nproc) cores)"
+cpu "single run" "$bin" -q -o "$tmp/single" "$copy"
+single=$secs
+sum=0
+k=0
+while [ "$k" -lt "$n" ]; do
+    cpu "shard $k/$n" "$bin" -q --shard "$k/$n" -o "$tmp/part-$k" "$copy"
+    sum=$(awk -v a="$sum" -v b="$secs" 'BEGIN { printf "%.2f", a + b }')
+    k=$((k + 1))
+done
+cpu "merge" "$bin" merge -q -o "$tmp/merged" "$copy" "$tmp"/part-*
+merge=$secs
+awk -v s="$single" -v t="$sum" -v m="$merge" 'BEGIN {
+    printf "  shards summed %.2f s CPU = %.1f %% of the single run (%+.1f %%); with the merge %.1f %%\n",
+           t, 100 * t / s, 100 * (t - s) / s, 100 * (t + m) / s }'
+if diff -r "$tmp/single" "$tmp/merged" >/dev/null; then
+    echo "  merged outputs: the single run's, byte for byte ($(find "$tmp/merged" -type f | wc -l) files)"
+else
+    echo "  merged outputs DIFFER from the single run's:" >&2
+    diff -rq "$tmp/single" "$tmp/merged" >&2
+    exit 1
+fi
