@@ -168,7 +168,8 @@ typedef struct cfg {
     int write_amc, write_table, write_plot; /* write_amc: [output] motions (alias amc) */
     int write_positions;          /* [output] positions: joint positions as .npy (app/positions.h) */
     int write_report;             /* [output] report: report.html and results.xml (app/report.h) */
-    int timings;                  /* [output] timings: 0 leaves the tables' seconds empty */
+    int reproducible;             /* [output] reproducible: 1 writes no seconds, date or machine
+                                     name, so two runs of the config write the same bytes */
     double tol_abs, tol_rel;      /* [output] tolerance_abs (cm or degrees), tolerance_rel (a
                                      fraction): a metric worse than the --baseline's by more
                                      than tol_abs + tol_rel x the baseline's is a regression */

@@ -340,13 +340,13 @@ const cfg_key cfg_keys[] = {
               "and angle error against dimension, one line per method (per method and "
               "motion for 2 or 3 test motions; the mean with a \u00b11 std band for more, "
               "or leave-one-out)." },
-    { .scope = CFG_S_OUTPUT, .name = "timings", .type = CFG_V_BOOL, .off = C(timings),
-      .def = "true",
-      .help = "the seconds in the tables (`fit_s` of errors.csv and errors.json; `time_s` "
-              "of study.csv, study_folds.csv and study.json). `false` leaves those fields "
-              "empty (no JSON key), so that two runs of the same config write the same "
-              "bytes: a merge of shards and a single run compare with `cmp`, outputs kept "
-              "in git show no noise." },
+    { .scope = CFG_S_OUTPUT, .name = "reproducible", .type = CFG_V_BOOL, .off = C(reproducible),
+      .def = "false",
+      .help = "`true` writes nothing that differs between two runs of the same config: the "
+              "tables' seconds (`fit_s` of errors.csv and errors.json; `time_s` of study.csv, "
+              "study_folds.csv and study.json) are left empty (no JSON key) and report.html "
+              "names no date or machine. Then a merge of shards and a single run compare "
+              "with `cmp`, and outputs kept in git show no noise." },
     { .scope = CFG_S_OUTPUT, .name = "report", .type = CFG_V_BOOL, .off = C(write_report),
       .def = "true",
       .help = "`<dir>/report.html`, a self-contained page (provenance, the results table, "

@@ -10,6 +10,7 @@
 
 #include "core/fileio.h"
 #include "core/path.h"
+#include "core/vec.h"
 #include "app/cli.h"
 #include "app/manifest.h"
 #include "app/units.h"
@@ -233,16 +234,36 @@ static int join(const cfg *c, const part *ps, int n, const int *owner, int total
     int ret = 0;
     for (int i = 0; ret == 0 && i < n; i++) {
         all->seconds += ps[i].seconds;
+        all->nfeatures = ps[i].nfeatures;
         for (int j = 0; ret == 0 && j < ps[i].study.n; j++)
             ret = study_table_add(&all->study, &ps[i].study.rows[j], err);
     }
-    for (int u = 0; ret == 0 && u < total; u++) {
-        const part *p = &ps[owner[u]];
+    for (int i = 0; ret == 0 && i < n; i++)
+        for (int j = 0; ret == 0 && j < ps[i].npanels; j++) {
+            part_panel q = ps[i].panels[j];
+            q.from = i;
+            for (int m = 0; m < all->npanels; m++)
+                if (all->panels[m].p == q.p)
+                    return mr_err_set(err, MR_ECONFIG, "mocaprender merge", 0, "video panel "
+                                      "%d is in two parts: give each shard's part once", q.p + 1);
+            if (vec_reserve(&all->panels, &all->cap_panels, all->npanels + 1,
+                            sizeof *all->panels) < 0)
+                return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+            all->panels[all->npanels++] = q;
+        }
+    for (int u = 0; u < total; u++)
         all->units[all->nunits++] = u;
-        for (int j = 0; ret == 0 && j < p->res.n; j++)
-            if (row_unit(c, &p->res.v[j]) == u)
-                ret = results_add(&all->res, &p->res.v[j], err);
-    }
+    /* a single run's rows in the order it makes them: fold by fold, the
+     * baselines and then each method */
+    int hb = units_has_baselines(c);
+    for (int f = 0; ret == 0 && f < units_folds(c); f++)
+        for (int item = -hb; ret == 0 && item < c->nmethods; item++) {
+            int u = units_index(c, (unit){ .fold = f, .item = item });
+            const part *p = &ps[owner[u]];
+            for (int j = 0; ret == 0 && j < p->res.n; j++)
+                if (row_unit(c, &p->res.v[j]) == u)
+                    ret = results_add(&all->res, &p->res.v[j], err);
+        }
     return ret;
 }
 
@@ -297,6 +318,21 @@ static int copy_file(const char *from, const char *to, mr_err *err)
     return ret;
 }
 
+/* from and to (already copied from another part) hold the same bytes. */
+static int same_file(const char *from, const char *to, const char *shown, const char *p,
+                     mr_err *err)
+{
+    char a[65], b[65];
+    long long na, nb;
+    int ret = manifest_sha256_file(from, a, &na, err);
+    if (ret == 0)
+        ret = manifest_sha256_file(to, b, &nb, err);
+    if (ret == 0 && (na != nb || strcmp(a, b)))
+        ret = refuse(err, shown, "%s is in another part too, with other bytes: give each "
+                     "shard's part once%s", p, "");
+    return ret;
+}
+
 int merge_copy_files(const char *const *dirs, int n, const char *dir, mr_err *err)
 {
     int ret = 0;
@@ -312,14 +348,14 @@ int merge_copy_files(const char *const *dirs, int n, const char *dir, mr_err *er
         free(text);
         cJSON_ArrayForEach(f, cJSON_GetObjectItemCaseSensitive(m, "files")) {
             const char *p = str(f, "path");
-            if (!p || !strcmp(p, PART_NAME))
+            if (!p || !strcmp(p, PART_NAME) ||
+                (!strncmp(p, PART_DIR, strlen(PART_DIR)) && p[strlen(PART_DIR)] == '/'))
                 continue;
             char *from = path_join(dirs[i], p), *to = path_join(dir, p);
             if (!from || !to)
                 ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-            else if (access(to, F_OK) == 0)
-                ret = refuse(err, dirs[i], "%s is in another part too: give each shard's "
-                             "part once%s", p, "");
+            else if (access(to, F_OK) == 0) /* the same file from two parts must be one */
+                ret = same_file(from, to, dirs[i], p, err);
             else
                 ret = copy_file(from, to, err);
             free(from);

@@ -35,6 +35,12 @@ int part_write(const char *dir, const cfg *c, const part *p, mr_err *err)
         sbuf_printf(&b, "result\t%d\t%d\t%d\t%s" G G G G G "\n", r->method, r->dim, r->fold,
                     r->motion, r->angle_rms, r->pos_rms, r->mpjpe, r->fit_s, r->evr);
     }
+    if (!c->study.enabled)
+        sbuf_printf(&b, "features\t%d\n", p->nfeatures);
+    for (int i = 0; i < p->npanels; i++) {
+        const part_panel *q = &p->panels[i];
+        sbuf_printf(&b, "panel\t%d\t%d\t%d" G G "\n", q->p, q->src, q->dim, q->err, q->ang);
+    }
     int ret = sbuf_write(&b, dir, PART_NAME, err);
     sbuf_free(&b);
     return ret;
@@ -45,6 +51,7 @@ void part_free(part *p)
     free(p->units);
     study_table_free(&p->study);
     results_free(&p->res);
+    free(p->panels);
     *p = (part){0};
 }
 
@@ -125,6 +132,20 @@ static int read_result(const line *L, part *p, mr_err *err)
     return ok ? results_add(&p->res, &r, err) : bad(L, err, "a result row");
 }
 
+/* A panel line: its numbers, src no later than p. */
+static int read_panel(const line *L, part *p, mr_err *err)
+{
+    part_panel q = {0};
+    int np = L->c->video.enabled ? L->c->video.npanels : 0;
+    if (L->n != 6 || integer(L, 1, 0, np - 1, &q.p) < 0 || integer(L, 2, 0, q.p, &q.src) < 0 ||
+        integer(L, 3, 0, 1 << 20, &q.dim) < 0 || num(L, 4, &q.err) < 0 || num(L, 5, &q.ang) < 0)
+        return bad(L, err, "a panel line");
+    if (vec_reserve(&p->panels, &p->cap_panels, p->npanels + 1, sizeof *p->panels) < 0)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    p->panels[p->npanels++] = q;
+    return 0;
+}
+
 /* The units line: the total, then this part's units, ascending. */
 static int read_units(const line *L, part *p, mr_err *err)
 {
@@ -153,6 +174,11 @@ static int read_line(line *L, part *p, mr_err *err)
         return read_units(L, p, err);
     if (!strcmp(k, "seconds"))
         return L->n == 2 && num(L, 1, &p->seconds) == 0 ? 0 : bad(L, err, "the seconds line");
+    if (!strcmp(k, "features") && !L->c->study.enabled)
+        return L->n == 2 && integer(L, 1, 0, 1 << 30, &p->nfeatures) == 0
+                   ? 0 : bad(L, err, "the features line");
+    if (!strcmp(k, "panel") && !L->c->study.enabled)
+        return read_panel(L, p, err);
     if (!strcmp(k, "study") && L->c->study.enabled)
         return read_study(L, p, err);
     if (!strcmp(k, "result") && !L->c->study.enabled)

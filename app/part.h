@@ -13,6 +13,11 @@
  *     study   enc method dim fold motion frames ang pos mpjpe sigma
  *             sigma_scale neighbors k ridge sigma_used time_s     (a study row)
  *     result  method dim fold motion ang pos mpjpe fit_s evr      (a single run's row)
+ *     features D                         a single run's feature count
+ *     panel   p src dim err ang          a video panel this part reconstructed: its
+ *                                        joint positions in part/panel-<src>.f64
+ *                                        (src = p, or an earlier panel showing the
+ *                                        same reconstruction)
  *
  * Numbers are written with 17 significant digits, so reading gives back
  * the very doubles written (and the merge's tables the same bytes as a
@@ -35,6 +40,15 @@
 #include "app/study_table.h"
 
 #define PART_NAME "part.tsv"
+#define PART_DIR "part"   /* the part's other files only the merge reads */
+
+/* A video panel a part reconstructed (show.h's show_panel, its positions
+ * in PART_DIR/panel-<src>.f64: nframes x njoints x 3 doubles, as in memory). */
+typedef struct part_panel {
+    int p, src, dim;
+    double err, ang;
+    int from;   /* merge_read: the index of the part folder it came from */
+} part_panel;
 
 typedef struct part {
     int k, n;             /* shard k of n */
@@ -44,6 +58,9 @@ typedef struct part {
     double seconds;       /* the shard's analysis seconds */
     study_table study;    /* a study's rows */
     results res;          /* a single run's rows */
+    int nfeatures;        /* a single run's feature columns */
+    part_panel *panels;   /* the video panels it reconstructed */
+    int npanels, cap_panels;
 } part;
 
 /* Writes dir/part.tsv for the part *p of the run of c. 0, MR_EIO or MR_ENOMEM. */

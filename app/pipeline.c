@@ -396,14 +396,29 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     return ret;
 }
 
+/* 1 when this run does the unit of (fold, item): always, but in a shard
+ * only its own units (app/units.h). */
+static int wanted(const run *R, int fold, int item)
+{
+    if (!R->o->shard_n)
+        return 1;
+    int u = units_index(R->c, (unit){ .fold = fold ? fold - 1 : 0, .item = item });
+    return units_in_shard(u, R->o->shard_k, R->o->shard_n);
+}
+
 /* One fold: every method fitted on the motions tr, the motions te
- * reconstructed and measured. */
+ * reconstructed and measured (in a shard, the fold's units of the shard). */
 static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                     const mr_motion *const *te, int nte, mr_err *err)
 {
     fold_ctx x = single_ctx(R);
     mmat mtr = {0}, mte = {0};
     double **pos = NULL;
+    int held = fold || R->c->ntest, any = held && wanted(R, fold, UNIT_BASELINES);
+    for (int mi = 0; mi < R->c->nmethods; mi++)
+        any |= wanted(R, fold, mi);
+    if (!any)
+        return 0;
     if (fold)
         logf_(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
     int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
@@ -412,7 +427,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     R->nfeatures = mtr.d;
     if (!(pos = fold_fk_all(te, nte)))
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    if (ret == 0 && (fold || R->c->ntest)) /* held out, not in-sample: what to beat */
+    if (ret == 0 && held && wanted(R, fold, UNIT_BASELINES)) /* held out: what to beat */
         ret = baseline_eval(&x, &(baseline_job){ .train = &mtr, .test = &mte,
                                                  .train_motions = tr, .ntrain = ntr,
                                                  .motions = te, .pos = pos,
@@ -420,38 +435,21 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                                                  .ud = &(method_fit){ .R = R, .fold = fold,
                                                                       .te = te } }, err);
     for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
-        ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
+        if (wanted(R, fold, mi))
+            ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
     fold_fk_free(pos, nte);
     mmat_free(&mte);
     mmat_free(&mtr);
     return ret;
 }
 
-/* The single run after the staging folder is open: the analysis, then the
- * table, the plot and the video; committed when all succeeded. */
-static int run_single(run *R, mr_err *err)
+/* The single run's outputs once its rows are in R->res (the analysis', or
+ * a merge's), analysis_s its seconds: the table, the plot, the video and
+ * the report; committed when all succeeded, then the results table. */
+static int finish_single(run *R, double analysis_s, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
-    /* Below about 2,000 poses OpenBLAS's second thread costs more than it
-     * saves: between the small products it spins in sched_yield, and in the
-     * default example that took 0.35 s of CPU from the OpenGL start-up
-     * running beside the analysis (perf, 13 % of the run's CPU time, 2 % of
-     * it in BLAS kernels). The results do not depend on it. */
-    long nposes = 0;
-    for (int i = 0; i < c->ntrain; i++)
-        nposes += R->train[i].m.nframes;
-    int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
-    double t0 = mr_now_s();
-    ret = each_fold(R, run_fold, err);
-    if (blas_prev > 0)
-        la_set_blas_threads(blas_prev);
-    if (ret < 0)
-        return ret;
-    double t_analysis = mr_now_s() - t0;
-    if (R->o->progress && R->o->log && R->o->verbosity == 0)
-        fprintf(R->o->log, "\r%-78s\r", "");
-
     if (c->write_table &&
         (ret = results_write_table(&R->res, c, R->fps, R->nfeatures, R->out_dir, err)) < 0)
         return ret;
@@ -477,9 +475,134 @@ static int run_single(run *R, mr_err *err)
      * the run succeeded */
     results_print(&R->res, c, R->o->out);
     regress_print(&R->reg, &R->res, c, R->o->out);
-    logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", t_analysis, mr_now_s() - t1,
+    logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", analysis_s, mr_now_s() - t1,
           R->final_dir);
     return regress_status(&R->reg, &R->res, c, R->o->log, err);
+}
+
+/* PART_DIR/panel-<p>.f64 of the shard: video panel p's joint positions,
+ * the doubles as they are in memory, for the merge's video. */
+static int write_panel(const run *R, int p, mr_err *err)
+{
+    char name[64];
+    snprintf(name, sizeof name, PART_DIR "/panel-%d.f64", p);
+    char *dir = path_join(R->out_dir, PART_DIR), *path = path_join(R->out_dir, name);
+    size_t len = sizeof(double) * (size_t)R->show.nframes * (size_t)R->show.njoints * 3;
+    int ret = dir && path ? fio_mkdirs(dir, err)
+                          : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    if (ret == 0)
+        ret = fio_write_atomic(path, R->show.panel[p].pos, len, err);
+    free(dir);
+    free(path);
+    return ret;
+}
+
+/* The merge's video panels: each part's panel positions read back into the
+ * show, a panel showing another's reconstruction sharing it. */
+static int read_panels(run *R, const part *all, mr_err *err)
+{
+    size_t len = sizeof(double) * (size_t)R->show.nframes * (size_t)R->show.njoints * 3;
+    int ret = 0;
+    for (int i = 0; ret == 0 && i < all->npanels; i++) {
+        const part_panel *q = &all->panels[i];
+        show_panel *sp = &R->show.panel[q->p];
+        if (q->src != q->p)
+            continue;
+        char name[64], *buf = NULL;
+        size_t n = 0;
+        snprintf(name, sizeof name, PART_DIR "/panel-%d.f64", q->p);
+        char *path = path_join(R->o->parts[q->from], name);
+        ret = path ? fio_read_input(path, NULL, len + 1, &buf, &n, err)
+                   : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        if (ret == 0 && n != len)
+            ret = mr_err_set(err, MR_ECONFIG, R->o->parts[q->from], 0, "%s holds %zu bytes, "
+                             "not the %zu of the video's motion: not a part of this config",
+                             name, n, len);
+        free(path);
+        if (ret < 0) {
+            free(buf);
+            break;
+        }
+        *sp = (show_panel){ .pos = (double *)buf, .err = q->err, .ang = q->ang, .dim = q->dim };
+    }
+    for (int i = 0; ret == 0 && i < all->npanels; i++) {
+        const part_panel *q = &all->panels[i];
+        if (q->src != q->p) {
+            R->show.panel[q->p] = R->show.panel[q->src];
+            R->show.panel[q->p].shared = 1;
+        }
+    }
+    return ret;
+}
+
+/* A shard of the single run, after its analysis: part.tsv (its units, rows
+ * and feature count, the video panels it reconstructed, their positions in
+ * part/), committed beside the AMC and BVH files it wrote. */
+static int finish_part(run *R, double analysis_s, mr_err *err)
+{
+    const cfg *c = R->c;
+    int total = units_count(c), n = 0, ret = 0;
+    int *ids = malloc(sizeof *ids * ((size_t)total + 1));
+    part_panel *pp = calloc((size_t)c->video.npanels + 1, sizeof *pp);
+    if (!ids || !pp)
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    for (int i = 0; ret == 0 && i < total; i++)
+        if (units_in_shard(i, R->o->shard_k, R->o->shard_n))
+            ids[n++] = i;
+    int np = 0;
+    for (int p = 0; ret == 0 && c->video.enabled && p < R->show.npanels; p++) {
+        const show_panel *sp = &R->show.panel[p];
+        if (c->video.panels[p].method < 0 || !sp->pos)
+            continue;
+        int src;
+        for (src = 0; src < p && R->show.panel[src].pos != sp->pos; src++)
+            ;
+        pp[np++] = (part_panel){ .p = p, .src = src, .dim = sp->dim, .err = sp->err,
+                                 .ang = sp->ang };
+        if (src == p)
+            ret = write_panel(R, p, err);
+    }
+    if (ret == 0)
+        ret = part_write(R->out_dir, c, &(part){ .k = R->o->shard_k, .n = R->o->shard_n,
+                                                 .units = ids, .nunits = n,
+                                                 .seconds = analysis_s, .res = R->res,
+                                                 .nfeatures = R->nfeatures, .panels = pp,
+                                                 .npanels = np }, err);
+    free(ids);
+    free(pp);
+    if (ret == 0)
+        ret = commit(R, err);
+    if (ret == 0)
+        logf_(R, 0, "shard %d/%d: %d units, analysis %.2f s; part in %s/\n", R->o->shard_k,
+              R->o->shard_n, n, analysis_s, R->final_dir);
+    return ret;
+}
+
+/* The single run after the staging folder is open: the analysis, then the
+ * outputs (finish_single), or in a shard its part (finish_part). */
+static int run_single(run *R, mr_err *err)
+{
+    const cfg *c = R->c;
+    int ret;
+    /* Below about 2,000 poses OpenBLAS's second thread costs more than it
+     * saves: between the small products it spins in sched_yield, and in the
+     * default example that took 0.35 s of CPU from the OpenGL start-up
+     * running beside the analysis (perf, 13 % of the run's CPU time, 2 % of
+     * it in BLAS kernels). The results do not depend on it. */
+    long nposes = 0;
+    for (int i = 0; i < c->ntrain; i++)
+        nposes += R->train[i].m.nframes;
+    int blas_prev = nposes < 2000 ? la_set_blas_threads(1) : 0;
+    double t0 = mr_now_s();
+    ret = each_fold(R, run_fold, err);
+    if (blas_prev > 0)
+        la_set_blas_threads(blas_prev);
+    if (ret < 0)
+        return ret;
+    double t_analysis = mr_now_s() - t0;
+    if (R->o->progress && R->o->log && R->o->verbosity == 0)
+        fprintf(R->o->log, "\r%-78s\r", "");
+    return R->o->shard_n ? finish_part(R, t_analysis, err) : finish_single(R, t_analysis, err);
 }
 
 /* ---- driver ------------------------------------------------------------- */
@@ -530,9 +653,19 @@ static int run_study(run *R, mr_err *err)
     return ret;
 }
 
-/* A merge of a study's parts: the tables and plots from their rows. */
-static int run_merge_study(run *R, part *all, mr_err *err)
+/* A merge of the parts: the single run's outputs from their rows, with
+ * the files they wrote (AMC, BVH), or the study's tables and plots. */
+static int run_merge(run *R, part *all, mr_err *err)
 {
+    if (!R->c->study.enabled) {
+        R->res = all->res; /* moved */
+        all->res = (results){0};
+        R->nfeatures = all->nfeatures;
+        int ret = merge_copy_files(R->o->parts, R->o->nparts, R->out_dir, err);
+        if (ret == 0 && R->c->video.enabled)
+            ret = read_panels(R, all, err);
+        return ret < 0 ? ret : finish_single(R, all->seconds, err);
+    }
     study_table_sort(&all->study);
     int ret = study_table_report(&all->study, R->c, all->seconds, R->o->out,
                                  R->o->verbosity < 0 ? NULL : R->o->log, R->out_dir, err);
@@ -564,7 +697,7 @@ static int run_staged(run *R, part *all, mr_err *err)
 {
     int ret = open_stage(R, err);
     if (ret == 0 && all) /* a merge: the parts are checked already */
-        ret = run_merge_study(R, all, err);
+        ret = run_merge(R, all, err);
     else if (ret == 0) /* the checks and the plan, before the analysis */
         ret = check_all(R, err);
     if (ret == 0 && !all)
@@ -581,8 +714,12 @@ static int run_staged(run *R, part *all, mr_err *err)
 static int pipeline_merge(run *R, mr_err *err)
 {
     part all = {0};
-    int ret = R->c->study.enabled ? 0 : mr_err_set(err, MR_ECONFIG, R->c->path, 0,
-                                                   "merge: only a study's parts merge");
+    int ret = 0;
+    if (!R->c->study.enabled) { /* the motions, for the video and the plot */
+        if (R->c->video.enabled)
+            video_prepare(R->c->video.width, R->c->video.height);
+        ret = load_all(R, err);
+    }
     if (ret == 0)
         ret = merge_read(R->c, R->o->parts, R->o->nparts, &all, err);
     if (ret == 0) {
@@ -592,6 +729,7 @@ static int pipeline_merge(run *R, mr_err *err)
         ret = run_staged(R, &all, err);
     }
     part_free(&all);
+    video_prepare_wait();
     run_free(R);
     return ret;
 }
@@ -615,9 +753,13 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (ret < 0)
         return ret;
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
-    if (R.o->shard_n && !c->study.enabled)
-        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0, "--shard: %s is not a study; "
-                          "only a study's units run as shards so far", c->path);
+    if ((R.o->shard_n || R.o->nparts) && c->write_positions)
+        return mr_err_set(err, MR_ECONFIG, c->path, 0, "[output] positions = "
+                          "true does not run as shards yet (its joints.json is one file of "
+                          "every motion): set positions = false there, or run it whole");
+    if ((R.o->shard_n || R.o->nparts) && !units_count(c))
+        return mr_err_set(err, MR_EUSAGE, "mocaprender", 0, "%s has no method section: "
+                          "no units to split into shards", c->path);
     if (R.o->nparts) /* a merge: the parts checked before anything is written */
         return pipeline_merge(&R, err);
     if (c->video.enabled && !R.o->dry_run)

@@ -65,6 +65,10 @@ static void page_head(sbuf *b, const cfg *c)
     sbuf_printf(b, "</title>\n<style>\n%s</style>\n</head>\n<body>\n<header>\n"
                    "<h1>mocaprender report</h1>\n<p class=\"meta\">config <code>", report_css);
     esc(b, c->path);
+    if (c->reproducible) { /* no date, no machine: the same bytes on every run */
+        sbuf_printf(b, "</code> &middot; mocaprender %s</p>\n</header>\n", MR_VERSION);
+        return;
+    }
     char date[64] = "?";
     time_t now = time(NULL);
     struct tm tm;

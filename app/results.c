@@ -71,7 +71,7 @@ static void row_cells(const cfg *c, const result *r, table_cell *v)
         !cm ? none : table_s(pca ? "linear" : cfg_preimage_name(cm->preimage)),
         table_n_if(cm != NULL, r->dim), table_n(r->fold), table_s(r->motion),
         table_n(r->angle_rms), table_n(r->pos_rms), table_n(r->mpjpe),
-        table_n_if(cm != NULL && c->timings, r->fit_s), table_n_if(pca && isfinite(r->evr), r->evr),
+        table_n_if(cm != NULL && !c->reproducible, r->fit_s), table_n_if(pca && isfinite(r->evr), r->evr),
     };
     memcpy(v, row, sizeof row);
 }

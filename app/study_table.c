@@ -286,7 +286,7 @@ static void summary_cells(const cfg *c, const cell *x, char *label, size_t cap, 
         table_s(study_table_encoding(c, x->enc)), table_s(row_id(c, x->method)),
         table_s(label), table_n(x->dim), table_n(x->n),
         table_n(x->pos_mean), table_n(x->pos_std), table_n(x->ang_mean), table_n(x->ang_std),
-        table_n(x->mpjpe_mean), table_n_if(c->timings, x->time_s), table_s(x->chosen),
+        table_n(x->mpjpe_mean), table_n_if(!c->reproducible, x->time_s), table_s(x->chosen),
     };
     memcpy(v, row, sizeof row);
 }
@@ -324,7 +324,7 @@ static void folds_cells(const cfg *c, const study_row *r, char *label, size_t ca
         table_n_if(m && m->type == CFG_ISOMAP, r->fk.neighbors),
         table_n_if(m && fold_uses_k(m), r->pk.k),
         table_n_if(m && fold_uses_ridge(m), r->pk.ridge),
-        table_n_if(c->timings, r->time_s),
+        table_n_if(!c->reproducible, r->time_s),
     };
     memcpy(v, row, sizeof row);
 }
@@ -340,7 +340,7 @@ static cJSON *study_json(const cfg *c, double total_s, cJSON **sum, cJSON **rows
     cJSON_AddNumberToObject(root, "inner_folds", c->study.inner_folds);
     cJSON_AddBoolToObject(root, "root_joint", c->study.root_joint);
     cJSON_AddBoolToObject(root, "root_y_feature", c->root_y);
-    if (c->timings)
+    if (!c->reproducible)
         cJSON_AddNumberToObject(root, "time_s", total_s);
     *sum = cJSON_AddArrayToObject(root, "summary");
     *rows = cJSON_AddArrayToObject(root, "folds_rows");

@@ -4,8 +4,8 @@
 # its start-up, loading and checks included), merges the parts, and prints
 # the CPU seconds (user + system) of the single run, of each shard and
 # their sum, and of the merge, and whether the merged files are the single
-# run's byte for byte. The config is run as a copy with `[output] timings =
-# false` (the only difference), so that the files can be compared.
+# run's byte for byte. The config is run as a copy with `[output] reproducible =
+# true` (the only difference), so that the files can be compared.
 #
 #   sh bench/shards.sh [CONFIG [N]]      (default configs/study.ini, 4)
 #
@@ -21,12 +21,12 @@ mkdir -p "$tmp"
 # the copy sits beside the original, so that its relative paths still hold
 copy=$(dirname "$cfg")/.bench-shards-$$.ini
 trap 'rm -f "$copy"' EXIT
-if grep -q '^timings[[:space:]]*=' "$cfg"; then
-    sed 's/^timings[[:space:]]*=.*/timings = false/' "$cfg" >"$copy"
+if grep -q '^reproducible[[:space:]]*=' "$cfg"; then
+    sed 's/^reproducible[[:space:]]*=.*/reproducible = true/' "$cfg" >"$copy"
 else
-    sed 's/^\[output\][[:space:]]*$/[output]\ntimings = false/' "$cfg" >"$copy"
+    sed 's/^\[output\][[:space:]]*$/[output]\nreproducible = true/' "$cfg" >"$copy"
 fi
-grep -q '^timings = false' "$copy" || printf '\n[output]\ntimings = false\n' >>"$copy"
+grep -q '^reproducible = true' "$copy" || printf '\n[output]\nreproducible = true\n' >>"$copy"
 
 cpu() {   # cpu LABEL CMD...: runs CMD, prints and returns (in $secs) its CPU seconds
     label=$1

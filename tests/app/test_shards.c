@@ -2,7 +2,7 @@
  * `mocaprender merge`. A small study of the shape of configs/study.ini
  * (four subject-07 walks, both encodings, baselines, PCA, kernel PCA with
  * sigma = auto and Isomap with neighbors = auto, each with its inner
- * search; `[output] timings = false`) is run whole and as shards:
+ * search; `[output] reproducible = true`) is run whole and as shards:
  *
  *   - the merge of every split tried (3 shards given in any order; 2; an
  *     even-numbered shard of 2 with the odd ones of 4; an empty shard beside
@@ -14,8 +14,11 @@
  *     part given twice, a part of another config, of another version, a
  *     part whose file changed after its shard wrote it, a part made before
  *     an input motion changed, a folder that is not a part;
+ *   - a single run with a video (the merge renders it), AMC files and a
+ *     report, and a leave-one-out single run: merged byte for byte too;
  *   - bad usage: --shard out of range or malformed, merge without parts or
- *     with run options, --shard on a config that is not a study.
+ *     with run options, --shard on a config with no method or with
+ *     [output] positions (not split yet).
  *
  * $MR_TEST_BIN: the binary; scratch files under $MR_TEST_TMP/shards. Runs
  * from the repository root. */
@@ -49,7 +52,7 @@ static void make_config(const char *path, const char *walk4, const char *dims)
              "[pca]\ndims = %s\n"
              "[kpca]\ndims = 2 5\nsigma = auto\npreimage_k = auto\n"
              "[isomap]\ndims = 2 5\nneighbors = auto\n"
-             "[output]\ndir = single\namc = false\ntimings = false\n"
+             "[output]\ndir = single\namc = false\nreproducible = true\n"
              "[video]\nenabled = false\n",
              data, data, data, data, walk4, dims);
     write_file(path, text);
@@ -135,11 +138,16 @@ static void test_list_units(void **state)
     free(s);
 }
 
-static void shard(const char *kn, const char *dir)
+static void shard_of(const char *config, const char *kn, const char *dir)
 {
     char line[300];
-    snprintf(line, sizeof line, "-q --shard %s -o %s small.ini", kn, dir);
+    snprintf(line, sizeof line, "-q --shard %s -o %s %s", kn, dir, config);
     assert_int_equal(run(line), 0);
+}
+
+static void shard(const char *kn, const char *dir)
+{
+    shard_of("small.ini", kn, dir);
 }
 
 static void test_merge_same_bytes(void **state)
@@ -220,7 +228,6 @@ static void test_refusals(void **state)
     expect_refusal("merge -o keep small.ini p3/0 p3/1 p3/1 p3/2", twice);
 
     /* another config: the same study with other PCA dims */
-    make_config(cfgp, "", "2 3"); /* rewritten below */
     char w4[800], other[700];
     snprintf(w4, sizeof w4, "%s/07_04.amc", data);
     snprintf(other, sizeof other, "%s/other.ini", tmp);
@@ -283,15 +290,68 @@ static void test_bad_usage(void **state)
     static const char *const opts[] = { "merge takes only -o, -q and -v", NULL };
     expect_refusal("merge --shard 0/2 small.ini p3/0", opts);
     expect_refusal("merge -n small.ini p3/0", opts);
-    /* not a study */
+    /* nothing to cut: no method section */
     char p[700], text[2600];
-    snprintf(p, sizeof p, "%s/single_run.ini", tmp);
+    snprintf(p, sizeof p, "%s/render.ini", tmp);
     snprintf(text, sizeof text, "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc\n"
-             "test = %s/07_01.amc\n[pca]\ndims = 2\n[video]\nenabled = false\n",
-             data, data, data);
+             "[video]\nwidth = 160\nheight = 120\n", data, data);
     write_file(p, text);
-    static const char *const study[] = { "--shard: single_run.ini is not a study", NULL };
-    expect_refusal("--shard 0/2 single_run.ini", study);
+    static const char *const none[] = { "render.ini has no method section: no units", NULL };
+    expect_refusal("--shard 0/2 render.ini", none);
+    /* positions: one joints.json of every motion, not split yet */
+    snprintf(p, sizeof p, "%s/positions.ini", tmp);
+    snprintf(text, sizeof text, "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc\n"
+             "test = %s/07_01.amc\n[pca]\ndims = 2\n[output]\npositions = true\n"
+             "[video]\nenabled = false\n", data, data, data);
+    write_file(p, text);
+    static const char *const pos[] = { "[output] positions = true does not run as shards", NULL };
+    expect_refusal("--shard 0/2 positions.ini", pos);
+}
+
+/* A single run, whole and as shards: the held-out walk 07_01 with its
+ * video (a panel shown twice among them), the AMC and BVH-less motion
+ * files, the table, plots and report; and leave-one-out over three walks. */
+static void test_single_runs(void **state)
+{
+    (void)state;
+    char p[700], text[6000];
+    snprintf(p, sizeof p, "%s/video.ini", tmp);
+    snprintf(text, sizeof text,
+             "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc %s/07_03.amc %s/07_04.amc\n"
+             "test = %s/07_01.amc %s/07_05.amc\nfps = 30\n"
+             "[pca]\ndims = 2 5\n[kpca]\ndims = 5\nsigma = median\n"
+             "[isomap]\ndims = 5\nneighbors = 10\n"
+             "[output]\ndir = v1\namc = true\nreproducible = true\n"
+             "[video]\nmotion = 07_01\nwidth = 320\nheight = 240\n"
+             "panels = original pca:2 kpca:5 pca:2 isomap:5\nstills = 3\n",
+             data, data, data, data, data, data);
+    write_file(p, text);
+    assert_int_equal(run("-q video.ini"), 0);
+    shard_of("video.ini", "0/4", "vp/0");
+    shard_of("video.ini", "1/4", "vp/1");
+    shard_of("video.ini", "2/4", "vp/2");
+    shard_of("video.ini", "3/4", "vp/3");
+    char v[800];
+    snprintf(v, sizeof v, "%s/vp/0/comparison.mp4", tmp);
+    assert_false(file_exists(v)); /* the merge renders the video */
+    assert_int_equal(run("merge -q -o v2 video.ini vp/3 vp/1 vp/0 vp/2"), 0);
+    snprintf(v, sizeof v, "%s/v2/comparison.mp4", tmp);
+    assert_true(file_exists(v));
+    assert_true(same_tree("v1", "v2"));
+
+    snprintf(p, sizeof p, "%s/loo.ini", tmp);
+    snprintf(text, sizeof text,
+             "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc %s/07_03.amc %s/07_04.amc\n"
+             "fps = 30\nleave_one_out = true\n"
+             "[pca]\ndims = 2 5\n[isomap]\ndims = 5\nneighbors = 10\n"
+             "[output]\ndir = l1\namc = false\nreproducible = true\n[video]\nenabled = false\n",
+             data, data, data, data);
+    write_file(p, text);
+    assert_int_equal(run("-q loo.ini"), 0);
+    assert_int_equal(run("-q --shard 0/2 -o lp/0 loo.ini"), 0);
+    assert_int_equal(run("-q --shard 1/2 -o lp/1 loo.ini"), 0);
+    assert_int_equal(run("merge -q -o l2 loo.ini lp/1 lp/0"), 0);
+    assert_true(same_tree("l1", "l2"));
 }
 
 int main(void)
@@ -301,6 +361,7 @@ int main(void)
         cmocka_unit_test(test_merge_same_bytes),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_bad_usage),
+        cmocka_unit_test(test_single_runs),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
