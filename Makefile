@@ -7,6 +7,7 @@
 #   make memcheck   valgrind memcheck of the demo config (shorter video)
 #                   (CI=1 make test runs check and memcheck too)
 #   make bench      build and run the benchmarks; they print their figures
+#   make bench-shards  the study whole and as 4 shards: CPU seconds, same bytes
 #   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
 #                   FUZZ_SECONDS each
 #   make deps       install the Debian packages the build needs (as root), or
@@ -89,7 +90,7 @@ FAULT_BIN := $(O)/bin/mocaprender-fault
 FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
               -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check memcheck bench fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench bench-shards fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -221,6 +222,12 @@ bench: $(BENCHES) $(BIN)
 	@for b in $(BENCHES); do echo "== $$b"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) ./$$b || exit 1; done
 	@if [ -f bench/e2e.sh ]; then echo "== bench/e2e.sh"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) sh bench/e2e.sh; fi
 
+# What splitting into shards costs: the study whole and as 4 shards, CPU
+# seconds of each and the merged files against the single run's (minutes).
+bench-shards: $(BIN)
+	@mkdir -p $(O)/bench-tmp
+	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) sh bench/shards.sh configs/study.ini 4
+
 # ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
 FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
 fuzz: $(O)/pkg.mk
@@ -247,6 +254,6 @@ clean:
 	rm -rf $(O)
 
 help:
-	@sed -n '2,18p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,19p' Makefile | sed 's/^# \{0,1\}//'
 
 -include $(shell find $(O)/obj -name '*.d' 2>/dev/null)
