@@ -2,11 +2,16 @@
 #include "app/load.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "app/bvh_input.h"
 #include "app/fold.h"
+#include "core/par.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/bvh.h"
@@ -74,18 +79,86 @@ static int load_one(load_set *R, const cfg *c, const cfg_file *f, loaded *L, mr_
     return 0;
 }
 
-static int load_files(load_set *R, const cfg *c, const cfg_file *files, int n, loaded **out,
-                      mr_err *err)
+/* The files of a load, shared by the loading threads. */
+typedef struct job {
+    load_set *R;
+    const cfg *c;
+    const cfg_file **files;  /* train then test */
+    loaded **slot;           /* where each goes */
+    int n;
+    int *ret;                /* each file's result */
+    mr_err *errs;            /* and error */
+    atomic_int next, done, failed;
+    FILE *progress;
+    pthread_mutex_t mu;
+} job;
+
+static void load_worker(void *arg, int t, int nt)
 {
-    *out = calloc((size_t)(n ? n : 1), sizeof **out);
-    if (!*out)
-        return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < n; i++) {
-        int ret = load_one(R, c, &files[i], &(*out)[i], err);
-        if (ret < 0)
-            return ret;
+    (void)t;
+    (void)nt;
+    job *J = arg;
+    for (;;) {
+        /* drawn in file order, so every file before a failing one is
+         * drawn (and finished) too: the first failure is the serial one */
+        int i = atomic_fetch_add(&J->next, 1);
+        if (i >= J->n || atomic_load(&J->failed))
+            break;
+        J->ret[i] = load_one(J->R, J->c, J->files[i], J->slot[i], &J->errs[i]);
+        if (J->ret[i] < 0)
+            atomic_store(&J->failed, 1);
+        int d = atomic_fetch_add(&J->done, 1) + 1;
+        if (J->progress) {
+            pthread_mutex_lock(&J->mu);
+            fprintf(J->progress, "\rloading: %d/%d motions   ", d, J->n);
+            fflush(J->progress);
+            pthread_mutex_unlock(&J->mu);
+        }
     }
-    return 0;
+}
+
+/* Every distinct ASF first (on this thread), then the motion files, one
+ * per core. */
+static int load_files(load_set *R, const cfg *c, FILE *progress, mr_err *err)
+{
+    int n = c->ntrain + c->ntest, ret = 0;
+    R->train = calloc((size_t)c->ntrain + 1, sizeof *R->train);
+    R->test = calloc((size_t)c->ntest + 1, sizeof *R->test);
+    job J = { .R = R, .c = c, .n = n, .progress = progress };
+    J.files = calloc((size_t)n, sizeof *J.files);
+    J.slot = calloc((size_t)n, sizeof *J.slot);
+    J.ret = calloc((size_t)n, sizeof *J.ret);
+    J.errs = calloc((size_t)n, sizeof *J.errs);
+    if (!R->train || !R->test || !J.files || !J.slot || !J.ret || !J.errs)
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    for (int i = 0; ret == 0 && i < n; i++) {
+        J.files[i] = i < c->ntrain ? &c->train[i] : &c->test[i - c->ntrain];
+        J.slot[i] = i < c->ntrain ? &R->train[i] : &R->test[i - c->ntrain];
+        const mr_skel *asf;
+        if (!J.files[i]->is_bvh && (ret = asf_get(R, J.files[i]->skeleton, &asf, err)) < 0)
+            break;
+    }
+    if (ret == 0) {
+        atomic_init(&J.next, 0);
+        atomic_init(&J.done, 0);
+        atomic_init(&J.failed, 0);
+        pthread_mutex_init(&J.mu, NULL);
+        long cores = sysconf(_SC_NPROCESSORS_ONLN);
+        par_run(cores < 1 ? 1 : cores < n ? (int)cores : n, load_worker, &J);
+        pthread_mutex_destroy(&J.mu);
+        if (progress)
+            fprintf(progress, "\r%-40s\r", "");
+        for (int i = 0; i < n && ret == 0; i++)
+            if (J.ret[i] < 0) {
+                *err = J.errs[i];
+                ret = J.ret[i];
+            }
+    }
+    free(J.files);
+    free(J.slot);
+    free(J.ret);
+    free(J.errs);
+    return ret;
 }
 
 /* Motion m (of file f, in set `key`) may share the first training motion
@@ -153,14 +226,11 @@ static void free_set(loaded *s, int n)
     free(s);
 }
 
-int load_motions(const cfg *c, load_set *out, mr_err *err)
+int load_motions(const cfg *c, FILE *progress, load_set *out, mr_err *err)
 {
-    int ret;
     *out = (load_set){ .ntrain = c->ntrain, .ntest = c->ntest };
-    if ((ret = load_files(out, c, c->train, c->ntrain, &out->train, err)) < 0 ||
-        (ret = load_files(out, c, c->test, c->ntest, &out->test, err)) < 0)
-        return ret;
-    return check_motions(out, c, err);
+    int ret = load_files(out, c, progress, err);
+    return ret < 0 ? ret : check_motions(out, c, err);
 }
 
 void load_free(load_set *s)

@@ -5,7 +5,7 @@
  * DOF layout (so that they share a motion matrix) and one frame rate.
  *
  *     load_set ls = {0};
- *     if (load_motions(&cfg, &ls, &err) < 0) ...   // err at the motion's config line
+ *     if (load_motions(&cfg, NULL, &ls, &err) < 0) ...   // err at the motion's config line
  *     ... ls.train[i].m, ls.test[j].m (each m.skel its own) ...
  *     load_free(&ls);
  *
@@ -19,6 +19,8 @@
  */
 #ifndef MR_APP_LOAD_H
 #define MR_APP_LOAD_H
+
+#include <stdio.h>
 
 #include "core/err.h"
 #include "app/cfg.h"
@@ -40,10 +42,14 @@ typedef struct load_set {
     int nasf;
 } load_set;
 
-/* Loads and checks every motion of c into *out (zeroed first). On failure
+/* Loads and checks every motion of c into *out (zeroed first): the ASF
+ * files first, then the motion files one per core (the error of a bad
+ * file is the first in the config's order, as a serial load would find
+ * it). progress non-NULL (a terminal): "loading: i/n motions" redrawn on
+ * it, erased at the end. On failure
  * returns a negative MR_E* code with *err filled; *out holds what was
  * loaded so far, for load_free. */
-int load_motions(const cfg *c, load_set *out, mr_err *err);
+int load_motions(const cfg *c, FILE *progress, load_set *out, mr_err *err);
 
 /* Frees everything the set holds and zeroes it; a zeroed set is fine. */
 void load_free(load_set *s);

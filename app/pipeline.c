@@ -119,7 +119,8 @@ static int load_all(run *R, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
-    ret = load_motions(c, &R->ls, err);
+    ret = load_motions(c, R->o->progress && R->o->verbosity == 0 ? R->o->log : NULL, &R->ls,
+                       err);
     R->train = R->ls.train;
     R->ntrain = R->ls.ntrain;
     R->test = R->ls.test;
