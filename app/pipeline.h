@@ -8,6 +8,11 @@
  * plot and the comparison video. All outputs are written into a staging
  * folder and moved into place only when the whole run has succeeded.
  *
+ * Sharded runs: with o->shard_n the run does only its shard's units
+ * (app/units.h) and writes a part folder (app/part.h) instead of the
+ * outputs; with o->nparts it runs nothing and merges those parts
+ * (app/merge.h) into the outputs a whole run writes, through the same code.
+ *
  * Two streams: `out` takes the results table (the single run's or the
  * study's summary) and nothing else, once the analysis has succeeded; `log`
  * takes the plan (before the analysis starts), progress, the verbose log and

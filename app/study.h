@@ -6,8 +6,12 @@
  *
  *     if (study_run(&cfg, &opts, dir, motions, n, &err) < 0) ... err.msg ...
  *
- * The result does not depend on the number of threads: each (encoding,
- * fold) keeps its rows apart until all are done.
+ * The work is one task per unit (app/units.h: an (encoding, fold) pair's
+ * baselines, or one method on it), drawn by the threads in unit order.
+ * The result does not depend on the number of threads: each task keeps its
+ * rows apart until all are done. With o->shard_n, only the shard's units
+ * run, and their rows go into dir/part.tsv (app/part.h) instead of the
+ * tables.
  */
 #ifndef MR_STUDY_H
 #define MR_STUDY_H
