@@ -128,3 +128,11 @@ fail:
     free(Pte);
     return ret;
 }
+
+int baseline_index(const char *name)
+{
+    for (int b = 0; b < BASELINE_N; b++)
+        if (!strcmp(baseline_name(b), name))
+            return b;
+    return -1;
+}

@@ -34,6 +34,9 @@ enum {
  * tables. */
 const char *baseline_name(int b);
 
+/* The b whose baseline_name is name, or -1. */
+int baseline_index(const char *name);
+
 typedef struct baseline_job {
     const mmat *train, *test;                /* from fold_matrices (test: nte > 0) */
     const mr_motion *const *train_motions;   /* the training matrix's motions, in its order */

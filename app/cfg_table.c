@@ -349,11 +349,12 @@ const cfg_key cfg_keys[] = {
               "with `cmp`, and outputs kept in git show no noise." },
     { .scope = CFG_S_OUTPUT, .name = "report", .type = CFG_V_BOOL, .off = C(write_report),
       .def = "true",
-      .help = "`<dir>/report.html`, a self-contained page (provenance, the results table, "
-              "the plot, the video, the stills, each panel's error over time) that opens "
-              "from disk, and `<dir>/results.xml`, the results as JUnit test cases (one per "
-              "method, dimension, fold and motion; a failure for each regression against "
-              "`--baseline`). Not in study mode or without a method." },
+      .help = "`<dir>/report.html`, a self-contained page that opens from disk: in a "
+              "single run the provenance, the results table, the plot, the video, the stills "
+              "and each panel's error over time, and `<dir>/results.xml`, the results as "
+              "JUnit test cases (one per method, dimension, fold and motion; a failure for "
+              "each regression against `--baseline`); in a study the summary table, the "
+              "plots, every fold's rows and the provenance. Not without a method." },
     { .scope = CFG_S_OUTPUT, .name = "tolerance_abs", .type = CFG_V_NUM, .lo = 0, .hi = 1e6,
       .off = C(tol_abs), .def = "0.01",
       .help = "with `--baseline DIR`: a metric (`angle_rms_deg`, `pos_rms_cm`, `mpjpe_cm`) "

@@ -211,6 +211,8 @@ static void print_plan(const run *R)
             fprintf(L, "  study.csv, study_folds.csv, study.json\n");
         if (c->write_plot)
             fprintf(L, "  study_<encoding>.png\n");
+        if (c->write_report)
+            fprintf(L, "  " REPORT_HTML "\n");
         return;
     }
     motion_out_plan(c, L);

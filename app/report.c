@@ -1,17 +1,21 @@
 /* report: report.html. See report.h. */
 #include "app/report.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/utsname.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "core/fileio.h"
 #include "core/path.h"
 #include "app/cli.h"
+#include "app/baseline.h"
 #include "app/csvread.h"
 #include "app/manifest.h"
 #include "app/report_css.h"
+#include "app/report_int.h"
 #include "app/sbuf.h"
 #include "app/versions.h"
 
@@ -20,11 +24,12 @@ int report_wanted(const cfg *c)
     return c->write_report && !c->study.enabled && !c->render_only;
 }
 
-/* Text for HTML (and XML): see regress_xml_escape. */
-static void esc(sbuf *b, const char *s)
+void report_esc(sbuf *b, const char *s)
 {
     regress_xml_escape(b, s ? s : "");
 }
+
+#define esc report_esc
 
 /* A relative file path as a URL path: every byte outside the unreserved
  * set and '/' percent-encoded, so '%', '#', '?', '&' and spaces in a name
@@ -56,7 +61,7 @@ static char *still_path(const cfg *c, int n)
     return s;
 }
 
-static void page_head(sbuf *b, const cfg *c)
+void report_head(sbuf *b, const cfg *c)
 {
     sbuf_printf(b, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                    "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
@@ -128,17 +133,10 @@ static void delta_cells(sbuf *b, const regress *g, int i)
     }
 }
 
-/* The results: every row of dir/errors.csv as the run wrote it. */
-static int table_section(sbuf *b, const report_job *j, mr_err *err)
+int report_csv_table(sbuf *b, const char *dir, const char *name, const regress *g,
+                     mr_err *err)
 {
-    const regress *g = j->reg && j->reg->dir ? j->reg : NULL;
-    sbuf_printf(b, "<section id=\"results\">\n<h2>Results</h2>\n");
-    status_box(b, g);
-    if (!j->c->write_table) {
-        sbuf_printf(b, "<p>No table: <code>[output] table = false</code>.</p>\n</section>\n");
-        return 0;
-    }
-    char *path = path_join(j->dir, "errors.csv"), *text = NULL;
+    char *path = path_join(dir, name), *text = NULL;
     size_t len = 0;
     csvread t = {0};
     int ret = path ? fio_read_file(path, &text, &len, err) : MR_ENOMEM;
@@ -148,9 +146,7 @@ static int table_section(sbuf *b, const report_job *j, mr_err *err)
     free(text);
     if (ret < 0)
         return ret == MR_ENOMEM ? mr_err_set(err, ret, NULL, 0, "out of memory") : ret;
-    sbuf_printf(b, "<p class=\"meta\">Every row of <a href=\"errors.csv\">errors.csv</a> "
-                   "(degrees, cm, seconds)%s.</p>\n<div class=\"scroll\">\n<table>\n<thead><tr>",
-                g ? ", with the change against the baseline (this run minus the baseline)" : "");
+    sbuf_printf(b, "<div class=\"scroll\">\n<table>\n<thead><tr>");
     for (int k = 0; k < t.head.n; k++) {
         sbuf_printf(b, "<th>");
         esc(b, t.head.f[k]);
@@ -159,10 +155,11 @@ static int table_section(sbuf *b, const report_job *j, mr_err *err)
     for (int k = 0; g && k < REGRESS_NMETRICS; k++)
         sbuf_printf(b, "<th>&Delta; %s</th>", regress_metric(k));
     sbuf_printf(b, "</tr></thead>\n<tbody>\n");
-    int type = csvread_col(&t, "type");
+    int type = csvread_col(&t, "type"), method = csvread_col(&t, "method");
     for (int r = 0; r < t.nrows; r++) {
-        sbuf_printf(b, "<tr%s>", strcmp(csvread_cell(&t, r, type), "baseline") ? ""
-                                                                               : " class=\"base\"");
+        int base = (type >= 0 && !strcmp(csvread_cell(&t, r, type), "baseline")) ||
+                   (type < 0 && method >= 0 && baseline_index(csvread_cell(&t, r, method)) >= 0);
+        sbuf_printf(b, "<tr%s>", base ? " class=\"base\"" : "");
         for (int k = 0; k < t.head.n; k++) {
             const char *v = csvread_cell(&t, r, k);
             sbuf_printf(b, "<td%s>", numeric(v) ? " class=\"num\"" : "");
@@ -173,9 +170,28 @@ static int table_section(sbuf *b, const report_job *j, mr_err *err)
             delta_cells(b, g, r);
         sbuf_printf(b, "</tr>\n");
     }
-    sbuf_printf(b, "</tbody>\n</table>\n</div>\n</section>\n");
+    sbuf_printf(b, "</tbody>\n</table>\n</div>\n");
     csvread_free(&t);
     return 0;
+}
+
+/* The results: every row of dir/errors.csv as the run wrote it. */
+static int table_section(sbuf *b, const report_job *j, mr_err *err)
+{
+    const regress *g = j->reg && j->reg->dir ? j->reg : NULL;
+    sbuf_printf(b, "<section id=\"results\">\n<h2>Results</h2>\n");
+    status_box(b, g);
+    if (!j->c->write_table) {
+        sbuf_printf(b, "<p>No table: <code>[output] table = false</code>.</p>\n</section>\n");
+        return 0;
+    }
+    sbuf_printf(b, "<p class=\"meta\">Every row of <a href=\"errors.csv\">errors.csv</a> "
+                   "(degrees, cm, seconds)%s.</p>\n",
+                g ? ", with the change against the baseline (this run minus the baseline)" : "");
+    int ret = report_csv_table(b, j->dir, "errors.csv", g, err);
+    if (ret == 0)
+        sbuf_printf(b, "</section>\n");
+    return ret;
 }
 
 static void plot_section(sbuf *b, const report_job *j)
@@ -321,9 +337,10 @@ static int timeline_section(sbuf *b, const report_job *j)
 /* One input's table row: role, path, size, SHA-256. */
 static int input_row(sbuf *b, const char *role, const char *path, mr_err *err)
 {
-    char hex[65];
+    char hex[65] = "(not a file: read from memory)";
     long long size = 0;
-    int ret = manifest_sha256_file(path, hex, &size, err);
+    int gone = access(path, F_OK) != 0 && errno == ENOENT; /* a config parsed from memory */
+    int ret = gone ? 0 : manifest_sha256_file(path, hex, &size, err);
     if (ret < 0)
         return ret;
     sbuf_printf(b, "<tr><td>");
@@ -335,8 +352,7 @@ static int input_row(sbuf *b, const char *role, const char *path, mr_err *err)
     return 0;
 }
 
-/* Versions, the config (text and hash) and the inputs. */
-static int provenance_section(sbuf *b, const cfg *c, mr_err *err)
+int report_provenance(sbuf *b, const cfg *c, mr_err *err)
 {
     version_entry v[VERSIONS_N];
     versions_get(v);
@@ -369,6 +385,13 @@ static int provenance_section(sbuf *b, const cfg *c, mr_err *err)
     long long size = 0;
     char *text = NULL;
     size_t len = 0;
+    if (access(c->path, F_OK) != 0 && errno == ENOENT) { /* parsed from memory (the tests) */
+        sbuf_printf(b, "</tbody></table></div>\n<h3>Config <code>");
+        esc(b, c->path);
+        sbuf_printf(b, "</code></h3>\n<p class=\"meta\">not a file (read from memory)</p>\n"
+                       "</section>\n");
+        return 0;
+    }
     if ((ret = manifest_sha256_file(c->path, hex, &size, err)) < 0 ||
         (ret = fio_read_file(c->path, &text, &len, err)) < 0)
         return ret;
@@ -386,7 +409,7 @@ static int provenance_section(sbuf *b, const cfg *c, mr_err *err)
 int report_write(const report_job *j, mr_err *err)
 {
     sbuf b = {0};
-    page_head(&b, j->c);
+    report_head(&b, j->c);
     int ret = table_section(&b, j, err);
     if (ret == 0) {
         plot_section(&b, j);
@@ -397,7 +420,7 @@ int report_write(const report_job *j, mr_err *err)
     if (ret == 0)
         ret = stills_section(&b, j->c);
     if (ret == 0)
-        ret = provenance_section(&b, j->c, err);
+        ret = report_provenance(&b, j->c, err);
     sbuf_printf(&b, "<script>\n%s</script>\n</body>\n</html>\n", report_selftest_js);
     if (ret == 0)
         ret = sbuf_write(&b, j->dir, REPORT_HTML, err);

@@ -1,4 +1,5 @@
-/* report: report.html, the single run's page for a browser, written into
+/* report: report.html, the single run's page (and the study's: see
+ * report_study) for a browser, written into
  * the output (staging) folder beside the files it shows, before the
  * manifest (which lists it). Self-contained: one HTML file with its CSS
  * and a small script inline, no network, no external fonts; the plot, the
@@ -51,6 +52,12 @@ typedef struct report_job {
 /* 1 when the run of c writes report.html and results.xml: [output] report
  * in a single run with a method (not the study, not a render-only run). */
 int report_wanted(const cfg *c);
+
+/* The study's dir/report.html (app/report_study.c), once its tables and
+ * plots are in dir: the summary table (study.csv), the plots, every fold's
+ * rows (study_folds.csv, folded away) and the provenance. 0, MR_ENOMEM or
+ * MR_EIO. */
+int report_study(const cfg *c, const char *dir, mr_err *err);
 
 /* Writes dir/report.html. 0, MR_ENOMEM or MR_EIO. */
 int report_write(const report_job *j, mr_err *err);

@@ -12,6 +12,7 @@
 #include "core/vec.h"
 #include "render/plot.h"
 #include "app/baseline.h"
+#include "app/report.h"
 #include "app/sbuf.h"
 #include "app/table.h"
 
@@ -474,6 +475,8 @@ int study_table_report(const study_table *t, const cfg *c, double total_s, FILE 
         ret = write_tables(t, c, cs, nc, total_s, dir, err);
     if (ret == 0 && c->write_plot)
         ret = write_plots(c, cs, nc, dir, err);
+    if (ret == 0 && c->write_report) /* the page shows the files above */
+        ret = report_study(c, dir, err);
     free(cs);
     return ret;
 }

@@ -168,6 +168,20 @@ static void test_merge_same_bytes(void **state)
 
     assert_int_equal(run("merge -q -o m3 small.ini p3/2 p3/0 p3/1"), 0);
     assert_true(same_tree("single", "m3"));
+    /* the study's report: its summary (18 rows), both plots, every fold */
+    snprintf(p, sizeof p, "%s/m3/report.html", tmp);
+    char *html = slurp(p, NULL);
+    assert_non_null(html);
+    assert_non_null(strstr(html, "<img src=\"study_euler.png\""));
+    assert_non_null(strstr(html, "<img src=\"study_sincos.png\""));
+    assert_non_null(strstr(html, "href=\"study_folds.csv\""));
+    int rows = 0;
+    const char *res = strstr(html, "<section id=\"results\">");
+    const char *end = res ? strstr(res, "</section>") : NULL;
+    for (const char *q = res; q && q < end && (q = strstr(q, "<tr")) && q < end; q++)
+        rows++;
+    assert_int_equal(rows, 1 + 18); /* the header and 2 x (3 baselines + 3 methods x 2 dims) */
+    free(html);
     char a[700], b[700];
     snprintf(a, sizeof a, "%s/out.txt", tmp);
     snprintf(b, sizeof b, "%s/single.txt", tmp);
