@@ -146,24 +146,35 @@ static int read_panel(const line *L, part *p, mr_err *err)
     return 0;
 }
 
-/* The units line: the total, then this part's units, ascending. */
-static int read_units(const line *L, part *p, mr_err *err)
+/* The units line, unsplit (it holds as many fields as the shard has
+ * units): the total, then this part's units, ascending. */
+static int read_units(const line *L, const char *text, part *p, mr_err *err)
 {
-    if (L->n < 2 || integer(L, 1, 0, 1 << 30, &p->total) < 0)
+    char *end;
+    const char *q = text + strlen("units");
+    long total = *q == '\t' ? strtol(q + 1, &end, 10) : -1;
+    if (total < 0 || total > 1 << 30 || (q = end, *q && *q != '\t'))
         return bad(L, err, "the units line");
-    int n = L->n - 2;
+    p->total = (int)total;
+    int n = 0;
+    for (const char *t = q; *t; t++)
+        n += *t == '\t';
     if (!(p->units = malloc(sizeof *p->units * ((size_t)n + 1))))
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < n; i++)
-        if (integer(L, 2 + i, 0, p->total - 1, &p->units[i]) < 0 ||
-            (i && p->units[i] <= p->units[i - 1]))
+    for (int i = 0; i < n; i++) {
+        long u = q[0] == '\t' && q[1] >= '0' && q[1] <= '9' ? strtol(q + 1, &end, 10) : -1;
+        if (u < 0 || u >= total || (*end && *end != '\t') || (i && u <= p->units[i - 1]))
             return bad(L, err, "the units line");
+        p->units[i] = (int)u;
+        q = end;
+    }
     p->nunits = n;
     return 0;
 }
 
-/* One line after the format's: its fields split at the tabs. */
-static int read_line(line *L, part *p, mr_err *err)
+/* One line after the format's (text), its fields split at the tabs into
+ * L (the units line is read from text itself). */
+static int read_line(line *L, const char *text, part *p, mr_err *err)
 {
     const char *k = L->f[0];
     if (!strcmp(k, "shard"))
@@ -171,7 +182,7 @@ static int read_line(line *L, part *p, mr_err *err)
                        integer(L, 2, 1, 1 << 30, &p->n) == 0 && p->k < p->n
                    ? 0 : bad(L, err, "the shard line");
     if (!strcmp(k, "units"))
-        return read_units(L, p, err);
+        return p->units ? bad(L, err, "a second units line") : read_units(L, text, p, err);
     if (!strcmp(k, "seconds"))
         return L->n == 2 && num(L, 1, &p->seconds) == 0 ? 0 : bad(L, err, "the seconds line");
     if (!strcmp(k, "features") && !L->c->study.enabled)
@@ -222,8 +233,14 @@ int part_read(const char *dir, const char *shown_dir, const cfg *c, part *p, mr_
         if (seen == 0)
             ret = strcmp(s, FORMAT) ? bad(&L, err, "the first line") : 0;
         else {
+            char *copy = strdup(s);
+            if (!copy) {
+                ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+                break;
+            }
             split(s, &L);
-            ret = read_line(&L, p, err);
+            ret = read_line(&L, copy, p, err);
+            free(copy);
         }
         s = nl + 1;
     }

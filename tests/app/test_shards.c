@@ -165,6 +165,7 @@ static void test_merge_same_bytes(void **state)
     shard("1/4", "p4/1");
     shard("3/4", "p4/3");
     shard("40/41", "empty");
+    shard("0/1", "whole"); /* all 32 units in one part: a long units line */
 
     assert_int_equal(run("merge -q -o m3 small.ini p3/2 p3/0 p3/1"), 0);
     assert_true(same_tree("single", "m3"));
@@ -193,6 +194,8 @@ static void test_merge_same_bytes(void **state)
     free(x);
     free(y);
 
+    assert_int_equal(run("merge -q -o m1 small.ini whole"), 0);
+    assert_true(same_tree("single", "m1"));
     assert_int_equal(run("merge -q -o m2 small.ini p2/0 single.shards/1-of-2"), 0);
     assert_true(same_tree("single", "m2"));
     assert_int_equal(run("merge -q -o mx small.ini p4/3 empty p2/0 p4/1"), 0);
