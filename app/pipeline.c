@@ -4,6 +4,7 @@
  * written as AMC or BVH files (app/motion_out.h) and measured into the
  * results table (app/results.h) and the comparison video (app/show.h). See pipeline.h. */
 #include "app/pipeline.h"
+#include "app/pipeline_int.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -42,32 +43,7 @@
 #include "app/study_table.h"
 #include "app/units.h"
 
-typedef struct run {
-    const cfg *c;
-    const pipeline_opts *o;
-    const char *final_dir;  /* the output folder (for messages) */
-    const char *out_dir;    /* where outputs are written: final_dir, then from
-                               stage_open on the staging folder inside it */
-    stage st;               /* moved into final_dir when the whole run succeeded */
-    load_set ls;            /* the motions and their skeletons (app/load.h) */
-    loaded *train; int ntrain;  /* ls's, for short */
-    loaded *test; int ntest;
-    const mr_motion **tr;   /* ntrain + 1 slots: the training motions, or a fold's */
-    const mr_motion **te;   /* the test motions */
-    double fps;             /* the analysis frame rate (the first training motion's) */
-    int nfeatures;          /* feature columns of the training matrix */
-    results res;
-    positions pos;          /* [output] positions: the .npy files written */
-    show show;              /* the video's motion, when there is a video */
-    regress reg;            /* the comparison with --baseline (app/regress.h) */
-} run;
-
-static void logf_(const run *R, int level, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static void logf_(const run *R, int level, const char *fmt, ...)
+void pipeline_log(const run *R, int level, const char *fmt, ...)
 {
     if (!R->o->log || R->o->verbosity < level)
         return;
@@ -77,7 +53,7 @@ static void logf_(const run *R, int level, const char *fmt, ...)
     va_end(ap);
 }
 
-static int interrupted(const run *R, mr_err *err)
+int pipeline_interrupted(const run *R, mr_err *err)
 {
     if (R->o->cancel && *R->o->cancel)
         return mr_err_set(err, MR_EINTR, NULL, 0, "interrupted");
@@ -87,7 +63,7 @@ static int interrupted(const run *R, mr_err *err)
 /* The run's manifest.json into the staging folder (its files are all
  * there, nothing of the old folder yet), then stage_commit, its failures
  * reported at the output folder. */
-static int commit(run *R, mr_err *err)
+int pipeline_commit(run *R, mr_err *err)
 {
     /* the earlier run's files this run reads (an `amc:` panel) stay */
     manifest_input *in = NULL;
@@ -115,7 +91,7 @@ static int commit(run *R, mr_err *err)
 
 /* Every motion and its skeleton, checked; the video's motion; the motion
  * lists (tr holds every training motion). */
-static int load_all(run *R, mr_err *err)
+int pipeline_load_all(run *R, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
@@ -153,7 +129,7 @@ static int load_all(run *R, mr_err *err)
     return 0;
 }
 
-static void run_free(run *R)
+void pipeline_run_free(run *R)
 {
     stage_close(&R->st);
     free(R->tr);
@@ -385,9 +361,9 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     const cfg_method *cm = &R->c->methods[mi];
     int rmax = cm->ndims ? cm->dims[cm->ndims - 1] : 0, ret;
     fold_ctx x = single_ctx(R);
-    if ((ret = interrupted(R, err)) < 0 || (ret = fold_check_method(&x, cm, mtr, err)) < 0)
+    if ((ret = pipeline_interrupted(R, err)) < 0 || (ret = fold_check_method(&x, cm, mtr, err)) < 0)
         return ret;
-    logf_(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
+    pipeline_log(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
     progress_line(R, fold, mi, rmax, mtr->n);
     method_fit u = { .R = R, .mi = mi, .fold = fold, .te = te };
     fold_job j = { .cm = cm, .desc = fold_method_desc(cm, rmax), .train = mtr, .test = mte,
@@ -395,18 +371,8 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     ret = fold_eval(&x, &j, err);
     free(u.evr);
     if (ret == 0)
-        logf_(R, 1, "  %s: fit %.3f s\n", cm->id, u.fit_s);
+        pipeline_log(R, 1, "  %s: fit %.3f s\n", cm->id, u.fit_s);
     return ret;
-}
-
-/* 1 when this run does the unit of (fold, item): always, but in a shard
- * only its own units (app/units.h). */
-static int wanted(const run *R, int fold, int item)
-{
-    if (!R->o->shard_n)
-        return 1;
-    int u = units_index(R->c, (unit){ .fold = fold ? fold - 1 : 0, .item = item });
-    return units_in_shard(u, R->o->shard_k, R->o->shard_n);
 }
 
 /* One fold: every method fitted on the motions tr, the motions te
@@ -417,20 +383,20 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     fold_ctx x = single_ctx(R);
     mmat mtr = {0}, mte = {0};
     double **pos = NULL;
-    int held = fold || R->c->ntest, any = held && wanted(R, fold, UNIT_BASELINES);
+    int held = fold || R->c->ntest, any = held && pipeline_wanted(R, fold, UNIT_BASELINES);
     for (int mi = 0; mi < R->c->nmethods; mi++)
-        any |= wanted(R, fold, mi);
+        any |= pipeline_wanted(R, fold, mi);
     if (!any)
         return 0;
     if (fold)
-        logf_(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
+        pipeline_log(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
     int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
     if (ret < 0)
         return ret;
     R->nfeatures = mtr.d;
     if (!(pos = fold_fk_all(te, nte)))
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    if (ret == 0 && held && wanted(R, fold, UNIT_BASELINES)) /* held out: what to beat */
+    if (ret == 0 && held && pipeline_wanted(R, fold, UNIT_BASELINES)) /* held out: what to beat */
         ret = baseline_eval(&x, &(baseline_job){ .train = &mtr, .test = &mte,
                                                  .train_motions = tr, .ntrain = ntr,
                                                  .motions = te, .pos = pos,
@@ -438,7 +404,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                                                  .ud = &(method_fit){ .R = R, .fold = fold,
                                                                       .te = te } }, err);
     for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
-        if (wanted(R, fold, mi))
+        if (pipeline_wanted(R, fold, mi))
             ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
     fold_fk_free(pos, nte);
     mmat_free(&mte);
@@ -449,7 +415,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
 /* The single run's outputs once its rows are in R->res (the analysis', or
  * a merge's), analysis_s its seconds: the table, the plot, the video and
  * the report; committed when all succeeded, then the results table. */
-static int finish_single(run *R, double analysis_s, mr_err *err)
+int pipeline_finish_single(run *R, double analysis_s, mr_err *err)
 {
     const cfg *c = R->c;
     int ret;
@@ -467,118 +433,20 @@ static int finish_single(run *R, double analysis_s, mr_err *err)
         (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
-    if ((ret = interrupted(R, err)) < 0 || (ret = report_finish(&R->reg, &(report_job){
+    if ((ret = pipeline_interrupted(R, err)) < 0 || (ret = report_finish(&R->reg, &(report_job){
                             .c = c, .dir = R->out_dir, .res = &R->res,
                             .show = c->video.enabled ? &R->show : NULL, .reg = &R->reg,
                             .tol_set = R->o->tol_set, .tol_abs = R->o->tol_abs,
                             .tol_rel = R->o->tol_rel }, err)) < 0 ||
-        (ret = commit(R, err)) < 0)
+        (ret = pipeline_commit(R, err)) < 0)
         return ret;
     /* the table once every output is in place: stdout holds one only when
      * the run succeeded */
     results_print(&R->res, c, R->o->out);
     regress_print(&R->reg, &R->res, c, R->o->out);
-    logf_(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", analysis_s, mr_now_s() - t1,
+    pipeline_log(R, 0, "analysis %.2f s, video %.2f s; outputs in %s/\n", analysis_s, mr_now_s() - t1,
           R->final_dir);
     return regress_status(&R->reg, &R->res, c, R->o->log, err);
-}
-
-/* PART_DIR/panel-<p>.f64 of the shard: video panel p's joint positions,
- * the doubles as they are in memory, for the merge's video. */
-static int write_panel(const run *R, int p, mr_err *err)
-{
-    char name[64];
-    snprintf(name, sizeof name, PART_DIR "/panel-%d.f64", p);
-    char *dir = path_join(R->out_dir, PART_DIR), *path = path_join(R->out_dir, name);
-    size_t len = sizeof(double) * (size_t)R->show.nframes * (size_t)R->show.njoints * 3;
-    int ret = dir && path ? fio_mkdirs(dir, err)
-                          : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    if (ret == 0)
-        ret = fio_write_atomic(path, R->show.panel[p].pos, len, err);
-    free(dir);
-    free(path);
-    return ret;
-}
-
-/* The merge's video panels: each part's panel positions read back into the
- * show, a panel showing another's reconstruction sharing it. */
-static int read_panels(run *R, const part *all, mr_err *err)
-{
-    size_t len = sizeof(double) * (size_t)R->show.nframes * (size_t)R->show.njoints * 3;
-    int ret = 0;
-    for (int i = 0; ret == 0 && i < all->npanels; i++) {
-        const part_panel *q = &all->panels[i];
-        show_panel *sp = &R->show.panel[q->p];
-        if (q->src != q->p)
-            continue;
-        char name[64], *buf = NULL;
-        size_t n = 0;
-        snprintf(name, sizeof name, PART_DIR "/panel-%d.f64", q->p);
-        char *path = path_join(R->o->parts[q->from], name);
-        ret = path ? fio_read_input(path, NULL, len + 1, &buf, &n, err)
-                   : mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-        if (ret == 0 && n != len)
-            ret = mr_err_set(err, MR_ECONFIG, R->o->parts[q->from], 0, "%s holds %zu bytes, "
-                             "not the %zu of the video's motion: not a part of this config",
-                             name, n, len);
-        free(path);
-        if (ret < 0) {
-            free(buf);
-            break;
-        }
-        *sp = (show_panel){ .pos = (double *)buf, .err = q->err, .ang = q->ang, .dim = q->dim };
-    }
-    for (int i = 0; ret == 0 && i < all->npanels; i++) {
-        const part_panel *q = &all->panels[i];
-        if (q->src != q->p) {
-            R->show.panel[q->p] = R->show.panel[q->src];
-            R->show.panel[q->p].shared = 1;
-        }
-    }
-    return ret;
-}
-
-/* A shard of the single run, after its analysis: part.tsv (its units, rows
- * and feature count, the video panels it reconstructed, their positions in
- * part/), committed beside the AMC and BVH files it wrote. */
-static int finish_part(run *R, double analysis_s, mr_err *err)
-{
-    const cfg *c = R->c;
-    int total = units_count(c), n = 0, ret = 0;
-    int *ids = malloc(sizeof *ids * ((size_t)total + 1));
-    part_panel *pp = calloc((size_t)c->video.npanels + 1, sizeof *pp);
-    if (!ids || !pp)
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-    for (int i = 0; ret == 0 && i < total; i++)
-        if (units_in_shard(i, R->o->shard_k, R->o->shard_n))
-            ids[n++] = i;
-    int np = 0;
-    for (int p = 0; ret == 0 && c->video.enabled && p < R->show.npanels; p++) {
-        const show_panel *sp = &R->show.panel[p];
-        if (c->video.panels[p].method < 0 || !sp->pos)
-            continue;
-        int src;
-        for (src = 0; src < p && R->show.panel[src].pos != sp->pos; src++)
-            ;
-        pp[np++] = (part_panel){ .p = p, .src = src, .dim = sp->dim, .err = sp->err,
-                                 .ang = sp->ang };
-        if (src == p)
-            ret = write_panel(R, p, err);
-    }
-    if (ret == 0)
-        ret = part_write(R->out_dir, c, &(part){ .k = R->o->shard_k, .n = R->o->shard_n,
-                                                 .units = ids, .nunits = n,
-                                                 .seconds = analysis_s, .res = R->res,
-                                                 .nfeatures = R->nfeatures, .panels = pp,
-                                                 .npanels = np }, err);
-    free(ids);
-    free(pp);
-    if (ret == 0)
-        ret = commit(R, err);
-    if (ret == 0)
-        logf_(R, 0, "shard %d/%d: %d units, analysis %.2f s; part in %s/\n", R->o->shard_k,
-              R->o->shard_n, n, analysis_s, R->final_dir);
-    return ret;
 }
 
 /* The single run after the staging folder is open: the analysis, then the
@@ -605,7 +473,7 @@ static int run_single(run *R, mr_err *err)
     double t_analysis = mr_now_s() - t0;
     if (R->o->progress && R->o->log && R->o->verbosity == 0)
         fprintf(R->o->log, "\r%-78s\r", "");
-    return R->o->shard_n ? finish_part(R, t_analysis, err) : finish_single(R, t_analysis, err);
+    return R->o->shard_n ? pipeline_finish_part(R, t_analysis, err) : pipeline_finish_single(R, t_analysis, err);
 }
 
 /* ---- driver ------------------------------------------------------------- */
@@ -650,30 +518,9 @@ static int run_study(run *R, mr_err *err)
 {
     int ret = study_run(R->c, R->o, R->out_dir, R->tr, R->c->ntrain, err);
     if (ret == 0)
-        ret = interrupted(R, err);
+        ret = pipeline_interrupted(R, err);
     if (ret == 0)
-        ret = commit(R, err);
-    return ret;
-}
-
-/* A merge of the parts: the single run's outputs from their rows, with
- * the files they wrote (AMC, BVH), or the study's tables and plots. */
-static int run_merge(run *R, part *all, mr_err *err)
-{
-    if (!R->c->study.enabled) {
-        R->res = all->res; /* moved */
-        all->res = (results){0};
-        R->nfeatures = all->nfeatures;
-        int ret = merge_copy_files(R->o->parts, R->o->nparts, R->out_dir, err);
-        if (ret == 0 && R->c->video.enabled)
-            ret = read_panels(R, all, err);
-        return ret < 0 ? ret : finish_single(R, all->seconds, err);
-    }
-    study_table_sort(&all->study);
-    int ret = study_table_report(&all->study, R->c, all->seconds, R->o->out,
-                                 R->o->verbosity < 0 ? NULL : R->o->log, R->out_dir, err);
-    if (ret == 0)
-        ret = commit(R, err);
+        ret = pipeline_commit(R, err);
     return ret;
 }
 
@@ -686,21 +533,21 @@ static int run_render(run *R, mr_err *err)
     int ret = show_write_video(&R->show, c, R->out_dir, R->o->progress ? R->o->log : NULL,
                                R->o->cancel, err);
     if (ret == 0)
-        ret = interrupted(R, err);
+        ret = pipeline_interrupted(R, err);
     if (ret == 0)
-        ret = commit(R, err);
+        ret = pipeline_commit(R, err);
     if (ret == 0)
-        logf_(R, 0, "video %.2f s; outputs in %s/\n", mr_now_s() - t1, R->final_dir);
+        pipeline_log(R, 0, "video %.2f s; outputs in %s/\n", mr_now_s() - t1, R->final_dir);
     return ret;
 }
 
 /* The run proper, into the staging folder: the study, the single run or
  * (without a method) the video alone. */
-static int run_staged(run *R, part *all, mr_err *err)
+int pipeline_run_staged(run *R, part *all, mr_err *err)
 {
     int ret = open_stage(R, err);
     if (ret == 0 && all) /* a merge: the parts are checked already */
-        ret = run_merge(R, all, err);
+        ret = pipeline_run_merge(R, all, err);
     else if (ret == 0) /* the checks and the plan, before the analysis */
         ret = check_all(R, err);
     if (ret == 0 && !all)
@@ -709,31 +556,6 @@ static int run_staged(run *R, part *all, mr_err *err)
                                   : run_single(R, err);
     if (ret < 0) /* name the outputs as the user knows them */
         stage_err_final(&R->st, err);
-    return ret;
-}
-
-/* `mocaprender merge`: the parts read and checked (app/merge.h), then the
- * outputs written from their rows as a single run writes them. */
-static int pipeline_merge(run *R, mr_err *err)
-{
-    part all = {0};
-    int ret = 0;
-    if (!R->c->study.enabled) { /* the motions, for the video and the plot */
-        if (R->c->video.enabled)
-            video_prepare(R->c->video.width, R->c->video.height);
-        ret = load_all(R, err);
-    }
-    if (ret == 0)
-        ret = merge_read(R->c, R->o->parts, R->o->nparts, &all, err);
-    if (ret == 0) {
-        if (R->o->log && R->o->verbosity >= 0)
-            fprintf(R->o->log, "%s: merging %d parts (%d units) into %s/\n", R->c->path,
-                    R->o->nparts, all.nunits, R->final_dir);
-        ret = run_staged(R, &all, err);
-    }
-    part_free(&all);
-    video_prepare_wait();
-    run_free(R);
     return ret;
 }
 
@@ -769,12 +591,12 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
         video_prepare(c->video.width, c->video.height);
     ret = report_baseline(&R.reg, c, R.o->baseline, err);
     if (ret == 0)
-        ret = load_all(&R, err);
+        ret = pipeline_load_all(&R, err);
     if (ret == 0)
-        ret = R.o->dry_run ? check_all(&R, err) : run_staged(&R, NULL, err);
+        ret = R.o->dry_run ? check_all(&R, err) : pipeline_run_staged(&R, NULL, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
-        ret = interrupted(&R, err);
+        ret = pipeline_interrupted(&R, err);
     video_prepare_wait();
-    run_free(&R);
+    pipeline_run_free(&R);
     return ret;
 }
