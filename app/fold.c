@@ -329,17 +329,25 @@ static int reconstruct(const fold_ctx *x, const fold_job *j, const reducer *rd, 
         return mr_err_set(err, MR_ERANGE, x->c->path, cm->line,
                           "[%s] dims: %d, but the fit found only %d components", cm->id, dim,
                           rank);
+    double t0 = mr_now_s();
     if (j->npre)
         ret = reducer_reconstruct_pre(rd, j->pre[p].k, j->pre[p].ridge, dim, Y, n, n, Xh, n, err);
     else
         ret = reducer_reconstruct(rd, dim, Y, n, n, Xh, n, err);
+    double t1 = mr_now_s();
     char what[96];
     snprintf(what, sizeof what, "the reconstruction at r = %d", dim);
     if (ret == 0)
         ret = check_finite(x, cm, what, Xh, (size_t)n * (size_t)j->train->d, err);
     if (ret < 0)
         return locate(x, cm, ret, err);
-    return measure_all(x, j, p, di, dim, Xh, err);
+    ret = measure_all(x, j, p, di, dim, Xh, err);
+    if (j->times) {
+        j->times->reconstruct_s += t1 - t0;
+        j->times->measure_s += mr_now_s() - t1;
+        j->times->nrecon += mte->nmotions;
+    }
+    return ret;
 }
 
 /* MR_ECONFIG at the config's [data] train when the training poses are all
@@ -384,7 +392,10 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
             ret = at_method(x, cm, ret, err);
         goto fail;
     }
-    if (j->on_fit && (ret = j->on_fit(j->ud, rd, mr_now_s() - t0, err)) < 0)
+    double fit_s = mr_now_s() - t0;
+    if (j->times)
+        j->times->fit_s += fit_s;
+    if (j->on_fit && (ret = j->on_fit(j->ud, rd, fit_s, err)) < 0)
         goto fail;
     int rank = reducer_rank(rd);
     Y = malloc(sizeof *Y * (size_t)mte->n * (size_t)rank);
@@ -395,7 +406,11 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
                          mte->n);
         goto fail;
     }
-    if ((ret = reducer_project(rd, mte->X, mte->n, mte->n, Y, mte->n, err)) < 0 ||
+    double tp = mr_now_s();
+    ret = reducer_project(rd, mte->X, mte->n, mte->n, Y, mte->n, err);
+    if (j->times)
+        j->times->project_s += mr_now_s() - tp;
+    if (ret < 0 ||
         (ret = check_finite(x, cm, "the projection of the test poses", Y,
                             (size_t)mte->n * (size_t)rank, err)) < 0) {
         ret = locate(x, cm, ret, err);

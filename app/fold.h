@@ -67,6 +67,14 @@ typedef struct fold_recon {
 } fold_recon;
 
 /* One method on one fold. */
+/* Where a fold_eval's time went, seconds, added to (fold_job.times). */
+typedef struct fold_times {
+    double fit_s, project_s;  /* the fit; the test poses projected */
+    double reconstruct_s;     /* back to features: the linear map or the pre-images */
+    double measure_s;         /* decoding, FK and the metrics of every reconstruction */
+    int nrecon;               /* reconstructions measured (dims x motions x pre-images) */
+} fold_times;
+
 typedef struct fold_job {
     const cfg_method *cm;          /* the method: its dims (none: the fit's rank), and the
                                       section errors name */
@@ -84,6 +92,7 @@ typedef struct fold_job {
     /* every measured reconstruction, dims in order, motions within a dim */
     int (*on_recon)(void *ud, fold_recon *r, mr_err *err);
     void *ud;
+    fold_times *times;             /* non-NULL: the stages' seconds are added to it */
 } fold_job;
 
 /* The motion matrix options the config asks for, in the given encoding

@@ -41,6 +41,7 @@
 #include "app/stage.h"
 #include "app/study.h"
 #include "app/study_table.h"
+#include "app/timing.h"
 #include "app/units.h"
 
 void pipeline_log(const run *R, int level, const char *fmt, ...)
@@ -94,9 +95,13 @@ int pipeline_commit(run *R, mr_err *err)
 int pipeline_load_all(run *R, mr_err *err)
 {
     const cfg *c = R->c;
-    int ret;
-    ret = load_motions(c, R->o->progress && R->o->verbosity == 0 ? R->o->log : NULL, &R->ls,
-                       err);
+    double t0 = mr_now_s();
+    int ret = load_motions(c, R->o->progress && R->o->verbosity == 0 ? R->o->log : NULL, &R->ls,
+                           err);
+    if (ret == 0)
+        pipeline_log(R, 1, "loaded %d motions (%d ASF skeleton%s) in %.3f s\n",
+                     c->ntrain + c->ntest, R->ls.nasf, R->ls.nasf == 1 ? "" : "s",
+                     mr_now_s() - t0);
     R->train = R->ls.train;
     R->ntrain = R->ls.ntrain;
     R->test = R->ls.test;
@@ -139,71 +144,6 @@ void pipeline_run_free(run *R)
     load_free(&R->ls);
     positions_free(&R->pos);
     regress_free(&R->reg);
-}
-
-/* ---- plan --------------------------------------------------------------- */
-
-static void print_plan(const run *R)
-{
-    const cfg *c = R->c;
-    FILE *L = R->o->log;
-    if (!L || R->o->verbosity < 0)
-        return;
-    int ntrf = 0, ntef = 0;
-    for (int i = 0; i < R->ntrain; i++)
-        ntrf += R->train[i].m.nframes;
-    for (int i = 0; i < R->ntest; i++)
-        ntef += R->test[i].m.nframes;
-    if (c->render_only)
-        fprintf(L, "%s: %d motions (%d poses), %g fps, no method: the motions as they are\n",
-                c->path, R->ntrain + R->ntest, ntrf + ntef, R->fps);
-    else
-        fprintf(L, "%s: %d training motions (%d poses), %d test motions (%d poses), %g fps, "
-                "%d features%s\n", c->path, R->ntrain, ntrf, R->ntest, ntef, R->fps,
-                R->nfeatures, c->leave_one_out ? ", leave-one-motion-out" : "");
-    for (int mi = 0; mi < c->nmethods; mi++) {
-        const cfg_method *cm = &c->methods[mi];
-        fprintf(L, "  method %-12s %-6s dims", cm->id, cfg_method_type_name(cm->type));
-        for (int d = 0; d < cm->ndims; d++)
-            fprintf(L, " %d", cm->dims[d]);
-        if (!cm->ndims)
-            fprintf(L, " (by variance %.3g)", cm->var_fraction);
-        char note[160];
-        fold_method_note(cm, ntrf, note, sizeof note);
-        fprintf(L, "%s\n", note);
-    }
-    fprintf(L, "%s %s/:\n", R->o->dry_run ? "would write into" : "writing into", R->final_dir);
-    fprintf(L, "  " MANIFEST_NAME " (every file written, with its SHA-256, and the inputs)\n");
-    if (R->o->shard_n) { /* app/part.h */
-        int n = 0, t = units_count(c);
-        for (int i = 0; i < t; i++)
-            n += units_in_shard(i, R->o->shard_k, R->o->shard_n);
-        fprintf(L, "  " PART_NAME " (shard %d/%d: %d of the %d units, for `mocaprender merge`)\n",
-                R->o->shard_k, R->o->shard_n, n, t);
-        return;
-    }
-    if (c->study.enabled) { /* app/study_table.h */
-        if (c->write_table)
-            fprintf(L, "  study.csv, study_folds.csv, study.json\n");
-        if (c->write_plot)
-            fprintf(L, "  study_<encoding>.png\n");
-        if (c->write_report)
-            fprintf(L, "  " REPORT_HTML "\n");
-        return;
-    }
-    motion_out_plan(c, L);
-    if (c->write_table)
-        fprintf(L, "  errors.csv, errors.json\n");
-    if (c->write_plot)
-        fprintf(L, "  errors.png, errors.svg, errors_angle.png, errors_angle.svg\n");
-    if (c->video.enabled)
-        fprintf(L, "  %s (%d panels, %dx%d, %g fps, motion %s)\n", c->video.file,
-                c->video.npanels, c->video.width, c->video.height, c->video.fps, c->video.motion);
-    if (report_wanted(c))
-        fprintf(L, "  " REPORT_HTML ", " REPORT_XML "\n");
-    if (R->o->baseline)
-        fprintf(L, "compared with %s/errors.csv (exit status 3 on a regression)\n",
-                R->o->baseline);
 }
 
 /* The single run's fold context: the config's encoding, every joint,
@@ -277,7 +217,7 @@ static int check_all(run *R, mr_err *err)
     if (ret == 0 && R->c->video.enabled)
         ret = check_grid(R, err);
     if (ret == 0)
-        print_plan(R);
+        pipeline_print_plan(R);
     return ret;
 }
 
@@ -366,12 +306,14 @@ static int fit_method(run *R, int mi, int fold, const mmat *mtr, const mmat *mte
     pipeline_log(R, 1, "fitting %s (r = %d) on %d poses x %d features\n", cm->id, rmax, mtr->n, mtr->d);
     progress_line(R, fold, mi, rmax, mtr->n);
     method_fit u = { .R = R, .mi = mi, .fold = fold, .te = te };
+    fold_times t = {0};
     fold_job j = { .cm = cm, .desc = fold_method_desc(cm, rmax), .train = mtr, .test = mte,
-                   .motions = te, .pos = pos, .on_fit = on_fit, .on_recon = on_recon, .ud = &u };
+                   .motions = te, .pos = pos, .on_fit = on_fit, .on_recon = on_recon, .ud = &u,
+                   .times = &t };
     ret = fold_eval(&x, &j, err);
     free(u.evr);
-    if (ret == 0)
-        pipeline_log(R, 1, "  %s: fit %.3f s\n", cm->id, u.fit_s);
+    if (ret == 0 && R->o->verbosity > 0)
+        timing_fit(R->o->log, cm->id, cm->type != CFG_PCA, &t);
     return ret;
 }
 
@@ -390,10 +332,14 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
         return 0;
     if (fold)
         pipeline_log(R, 1, "fold %d/%d: holding out %s\n", fold, R->c->ntrain, te[0]->name);
+    double t0 = mr_now_s();
     int ret = fold_matrices(&x, tr, ntr, te, nte, &mtr, &mte, err);
     if (ret < 0)
         return ret;
     R->nfeatures = mtr.d;
+    pipeline_log(R, 1, "  matrices: %d training and %d test poses x %d features, %.3f s\n",
+                 mtr.n, mte.n, mtr.d, mr_now_s() - t0);
+    t0 = mr_now_s();
     if (!(pos = fold_fk_all(te, nte)))
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     if (ret == 0 && held && pipeline_wanted(R, fold, UNIT_BASELINES)) /* held out: what to beat */
@@ -403,6 +349,8 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
                                                  .on_meas = on_baseline,
                                                  .ud = &(method_fit){ .R = R, .fold = fold,
                                                                       .te = te } }, err);
+    if (ret == 0 && held)
+        pipeline_log(R, 1, "  baselines (mean pose, nearest poses): %.3f s\n", mr_now_s() - t0);
     for (int mi = 0; ret == 0 && mi < R->c->nmethods; mi++)
         if (pipeline_wanted(R, fold, mi))
             ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
@@ -433,6 +381,8 @@ int pipeline_finish_single(run *R, double analysis_s, mr_err *err)
         (ret = show_write_video(&R->show, c, R->out_dir,
                                 R->o->progress ? R->o->log : NULL, R->o->cancel, err)) < 0)
         return ret;
+    if (c->video.enabled && R->o->verbosity > 0)
+        timing_video(R->o->log, &R->show.stats);
     if ((ret = pipeline_interrupted(R, err)) < 0 || (ret = report_finish(&R->reg, &(report_job){
                             .c = c, .dir = R->out_dir, .res = &R->res,
                             .show = c->video.enabled ? &R->show : NULL, .reg = &R->reg,
@@ -532,6 +482,8 @@ static int run_render(run *R, mr_err *err)
     double t1 = mr_now_s();
     int ret = show_write_video(&R->show, c, R->out_dir, R->o->progress ? R->o->log : NULL,
                                R->o->cancel, err);
+    if (ret == 0 && R->o->verbosity > 0)
+        timing_video(R->o->log, &R->show.stats);
     if (ret == 0)
         ret = pipeline_interrupted(R, err);
     if (ret == 0)

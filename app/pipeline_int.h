@@ -63,6 +63,10 @@ int pipeline_run_staged(run *R, part *all, mr_err *err);
 
 void pipeline_run_free(run *R);
 
+/* The plan on the log (app/pipeline_plan.c): the motions, the methods,
+ * and every file the run will write. */
+void pipeline_print_plan(const run *R);
+
 /* ---- app/pipeline_part.c ---- */
 
 /* 1 when the run does the unit of (fold, item): always, in a shard only

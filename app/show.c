@@ -457,7 +457,7 @@ int show_write_video(show *S, const cfg *c, const char *dir,
         .stills = stills, .nstills = c->video.nstills, .stills_pattern = stills_pattern,
         .stills_number_base = 1,
         .progress = progress ? on_progress : NULL, .progress_ud = progress,
-        .cancel = cancel,
+        .cancel = cancel, .stats = &S->stats,
     };
     ret = video_render(&vd, err);
     if (ret < 0 && ret != MR_EINTR && err && !err->file[0]) /* e.g. a grid the frame cannot hold */

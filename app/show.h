@@ -21,6 +21,7 @@
 #include <stdio.h>
 
 #include "core/err.h"
+#include "render/video_desc.h"
 #include "app/cfg.h"
 #include "app/fold.h"
 #include "model/motion.h"
@@ -46,6 +47,7 @@ typedef struct show {
     double *orig;            /* nframes x njoints x 3, cm */
     show_panel *panel;       /* one per config panel */
     int npanels;
+    video_stats stats;       /* show_write_video: where the video's time went */
 } show;
 
 /* Sets up the show of motion m (the config's video motion) at frame rate
