@@ -79,12 +79,21 @@ static int run_task(pool *P, task *T)
         .enc = T->enc, .fold = T->h + 1, .train = tr, .ntrain = ntr,
         .test = P->motions[T->h], .test_pos = P->pos[T->h], .rows = &T->rows,
     };
+    double t0 = mr_now_s();
     if ((o->cancel && *o->cancel) || atomic_load(&P->failed))
         ret = mr_err_set(&T->err, MR_EINTR, NULL, 0, "interrupted");
     else if (T->item == UNIT_BASELINES)
         ret = study_fold_baselines(&f, &T->err);
     else
         ret = study_fold_method(&f, T->item, &T->err);
+    if (ret == 0 && o->log && o->verbosity > 0) { /* where the study's time goes */
+        pthread_mutex_lock(&P->log_mu);
+        fprintf(o->log, "  unit %d (%s, fold %d, %s): %.3f s\n", T->unit,
+                study_table_encoding(c, T->enc), T->h + 1,
+                T->item == UNIT_BASELINES ? "baselines" : c->methods[T->item].id,
+                mr_now_s() - t0);
+        pthread_mutex_unlock(&P->log_mu);
+    }
     free(tr);
     return ret;
 }
