@@ -257,12 +257,15 @@ static int stills_section(sbuf *b, const cfg *c)
     return 0;
 }
 
-/* Panel p's name for the timeline: "pca r=2", an `amc:` panel's file stem. */
+/* Panel p's name for the timeline: the video label's method name and r with the
+ * section id ("PCA r = 2 [pca]"), an `amc:` panel's file stem. */
 static void panel_name(const cfg *c, const show *S, int p, char *s, size_t cap)
 {
     const cfg_panel *cp = &c->video.panels[p];
-    if (cp->method >= 0) {
-        snprintf(s, cap, "%s r=%d", c->methods[cp->method].id, S->panel[p].dim);
+    if (cp->method >= 0) { /* as the video's label names it: "Kernel PCA (σ = ...) r = 20" */
+        char label[200];
+        show_method_label(&c->methods[cp->method], S->panel[p].dim, label, sizeof label);
+        snprintf(s, cap, "%s [%s]", label, c->methods[cp->method].id);
         return;
     }
     char *stem = cp->amc_path ? path_stem(cp->amc_path) : NULL;
