@@ -34,7 +34,7 @@ endif
 # read once into $(O)/pkg.mk, after tools/deps.sh has made sure the packages
 # are installed.
 PKG_APP      := inih libcjson nettle
-PKG_ANALYSIS := openblas lapacke
+PKG_ANALYSIS := openblas lapacke flann
 PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
 PKG_TEST     := cmocka
 

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/knn_index.h"
 #include "analysis/la.h"
 
 /* Rows of the distance block computed at once: bounds scratch memory to
@@ -99,22 +100,66 @@ fail:
     return ret;
 }
 
-int knn_query(const double *X, int ldx, int n, int dim, const double *Q, int ldq, int m,
-              int k, int *idx, double *dist, mr_err *err)
+int knn_uses_index(const knn_desc *d, int n, int m)
+{
+    int mode = d ? d->mode : KNN_AUTO;
+    if (mode == KNN_AUTO)
+        return n >= KNN_INDEX_MIN_N && m >= KNN_INDEX_MIN_Q;
+    return mode == KNN_FOREST || mode == KNN_TREE;
+}
+
+/* Candidates from the index, then the exact distances and order of refine. */
+static int knn_indexed(const knn_desc *d, const double *X, int ldx, int n, int dim,
+                       const double *Q, int ldq, int m, int k, int self, int *idx, double *dist,
+                       mr_err *err)
+{
+    static const knn_desc dflt = {0};
+    knn_desc dd = d ? *d : dflt;
+    if (dd.mode == KNN_AUTO)
+        dd.mode = KNN_TREE;
+    int ret = knn_index_candidates(&dd, X, ldx, n, dim, Q, ldq, m, k, self, idx, err);
+    double *tmp = dist ? NULL : malloc((size_t)k * sizeof *tmp);
+    if (ret == 0 && !dist && !tmp)
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "knn: out of memory");
+    for (int qi = 0; ret == 0 && qi < m; qi++)
+        refine(X, ldx, Q, ldq, qi, dim, k, idx + (size_t)qi * k,
+               dist ? dist + (size_t)qi * k : tmp);
+    free(tmp);
+    return ret;
+}
+
+int knn_query_desc(const knn_desc *d, const double *X, int ldx, int n, int dim, const double *Q,
+                   int ldq, int m, int k, int *idx, double *dist, mr_err *err)
 {
     if (!X || !Q || !idx || n <= 0 || m <= 0 || dim <= 0 || ldx < n || ldq < m || k < 1 || k > n)
         return mr_err_set(err, MR_EARG, NULL, 0, "knn_query: bad arguments (n %d, m %d, k %d)",
                           n, m, k);
+    if (knn_uses_index(d, n, m))
+        return knn_indexed(d, X, ldx, n, dim, Q, ldq, m, k, 0, idx, dist, err);
     return knn_common(X, ldx, n, dim, Q, ldq, m, k, 0, idx, dist, err);
+}
+
+int knn_graph_desc(const knn_desc *d, const double *X, int ldx, int n, int dim, int k, int *idx,
+                   double *dist, mr_err *err)
+{
+    if (!X || !idx || n <= 1 || dim <= 0 || ldx < n || k < 1 || k > n - 1)
+        return mr_err_set(err, MR_EARG, NULL, 0,
+                          "knn_graph: bad arguments (n %d, k %d; need 1 <= k <= n - 1)", n, k);
+    if (knn_uses_index(d, n, n))
+        return knn_indexed(d, X, ldx, n, dim, X, ldx, n, k, 1, idx, dist, err);
+    return knn_common(X, ldx, n, dim, X, ldx, n, k, 1, idx, dist, err);
+}
+
+int knn_query(const double *X, int ldx, int n, int dim, const double *Q, int ldq, int m,
+              int k, int *idx, double *dist, mr_err *err)
+{
+    return knn_query_desc(NULL, X, ldx, n, dim, Q, ldq, m, k, idx, dist, err);
 }
 
 int knn_graph(const double *X, int ldx, int n, int dim, int k, int *idx, double *dist,
               mr_err *err)
 {
-    if (!X || !idx || n <= 1 || dim <= 0 || ldx < n || k < 1 || k > n - 1)
-        return mr_err_set(err, MR_EARG, NULL, 0,
-                          "knn_graph: bad arguments (n %d, k %d; need 1 <= k <= n - 1)", n, k);
-    return knn_common(X, ldx, n, dim, X, ldx, n, k, 1, idx, dist, err);
+    return knn_graph_desc(NULL, X, ldx, n, dim, k, idx, dist, err);
 }
 
 static int uf_find(int *par, int x)
@@ -166,17 +211,20 @@ int knn_components(int n, int k, const int *idx, int *labels, mr_err *err)
     return comps;
 }
 
-typedef struct knn_pair {
-    double d;
-    int i;
-} knn_pair;
-
-static int pair_cmp(const void *a, const void *b)
+/* Adds the j-th neighbours (j = 1, 2, ...) of every point of a kk-list to
+ * the union-find par; the j at which one component is left, or 0. */
+static int connect_by_rank(int n, int kk, const int *idx, int *par)
 {
-    const knn_pair *x = a, *y = b;
-    if (x->d != y->d)
-        return x->d < y->d ? -1 : 1;
-    return (x->i > y->i) - (x->i < y->i);
+    int comps = n;
+    for (int i = 0; i < n; i++)
+        par[i] = i;
+    for (int j = 0; j < kk; j++) {
+        for (int i = 0; i < n; i++)
+            comps -= uf_union(par, i, idx[(size_t)i * kk + j]);
+        if (comps == 1)
+            return j + 1;
+    }
+    return 0;
 }
 
 int knn_min_connecting_k(const double *X, int ldx, int n, int dim, int *kmin, mr_err *err)
@@ -184,51 +232,32 @@ int knn_min_connecting_k(const double *X, int ldx, int n, int dim, int *kmin, mr
     int ret = 0;
     if (!X || !kmin || n <= 0 || dim <= 0 || ldx < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "knn_min_connecting_k: bad arguments");
-    if (n <= 1) {
-        *kmin = 1;
+    *kmin = 1;
+    if (n <= 1)
         return 0;
-    }
-    int kk = n - 1;
-    int *idx = malloc((size_t)n * kk * sizeof *idx);
     int *par = malloc((size_t)n * sizeof *par);
-    double *xx = malloc((size_t)n * sizeof *xx);
-    double *D = malloc((size_t)n * sizeof *D);
-    knn_pair *pr = malloc((size_t)n * sizeof *pr);
-    if (!idx || !par || !xx || !D || !pr) {
-        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "knn_min_connecting_k: out of memory (n %d)", n);
-        goto fail;
-    }
-    /* Full neighbour order of every point (others only), then add the j-th
-     * neighbours of all points, j = 1, 2, ..., until one component is left. */
-    la_row_sqnorms(X, ldx, n, dim, xx);
-    for (int i = 0; i < n; i++) {
-        if ((ret = la_sqdist(X + i, ldx, 1, X, ldx, n, dim, xx + i, xx, D, 1, err)) < 0)
-            goto fail;
-        int c = 0;
-        for (int j = 0; j < n; j++)
-            if (j != i)
-                pr[c++] = (knn_pair){D[j], j};
-        qsort(pr, (size_t)c, sizeof *pr, pair_cmp);
-        for (int j = 0; j < kk; j++)
-            idx[(size_t)i * kk + j] = pr[j].i;
-    }
-    for (int i = 0; i < n; i++)
-        par[i] = i;
-    int comps = n;
-    *kmin = kk;
-    for (int j = 0; j < kk; j++) {
-        for (int i = 0; i < n; i++)
-            comps -= uf_union(par, i, idx[(size_t)i * kk + j]);
-        if (comps == 1) {
-            *kmin = j + 1;
+    int *idx = NULL;
+    if (!par)
+        return mr_err_set(err, MR_ENOMEM, NULL, 0, "knn_min_connecting_k: out of memory (n %d)", n);
+    for (int kk = 16;; kk *= 2) {
+        if (kk > n - 1)
+            kk = n - 1;
+        free(idx);
+        idx = malloc((size_t)n * kk * sizeof *idx);
+        if (!idx) {
+            ret = mr_err_set(err, MR_ENOMEM, NULL, 0,
+                             "knn_min_connecting_k: out of memory (n %d, k %d)", n, kk);
+            break;
+        }
+        if ((ret = knn_graph(X, ldx, n, dim, kk, idx, NULL, err)) < 0)
+            break;
+        int j = connect_by_rank(n, kk, idx, par);
+        if (j > 0 || kk == n - 1) {
+            *kmin = j > 0 ? j : n - 1;
             break;
         }
     }
-fail:
     free(idx);
     free(par);
-    free(xx);
-    free(D);
-    free(pr);
     return ret;
 }

@@ -8,6 +8,7 @@ PACKAGES="pkg-config libosmesa6-dev libavcodec-dev libavformat-dev libavutil-dev
 libswscale-dev libopenblas-dev liblapacke-dev libcmocka-dev libinih-dev
 libcairo2-dev libpng-dev libfreetype-dev libcjson-dev nettle-dev fonts-dejavu-core
 valgrind
+libflann-dev
 chromium"
 # chromium: for the tests only (tests/app/test_report.c opens report.html in
 # headless Chromium; Debian's plays the H.264 MP4s); the program never runs it.
