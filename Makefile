@@ -8,6 +8,8 @@
 #                   (CI=1 make test runs check and memcheck too)
 #   make bench      build and run the benchmarks; they print their figures
 #   make bench-shards  the study whole and as 4 shards: CPU seconds, same bytes
+#   make cmu-large  unpack ../shared/data/cmu-large into out/cmu-large (checked)
+#                   and run configs/cmu_large.ini (70,724 poses; minutes)
 #   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
 #                   FUZZ_SECONDS each
 #   make deps       install the Debian packages the build needs (as root), or
@@ -90,7 +92,7 @@ FAULT_BIN := $(O)/bin/mocaprender-fault
 FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
               -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check memcheck bench bench-shards fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench bench-shards cmu-large fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -243,6 +245,13 @@ fuzz: $(O)/pkg.mk
 demo: $(BIN)
 	./$(BIN) configs/walk_study.ini
 
+# The large CMU set (tools/cmu_large.sh: unpack once, check SHA256SUMS) and
+# the config that learns from all of it, under GNU time (wall, CPU, peak RSS).
+cmu-large: $(BIN)
+	@sh tools/cmu_large.sh
+	@if [ -x /usr/bin/time ]; then /usr/bin/time -v ./$(BIN) configs/cmu_large.ini; \
+	 else ./$(BIN) configs/cmu_large.ini; fi
+
 deps:
 	@sh tools/deps.sh
 
@@ -254,6 +263,6 @@ clean:
 	rm -rf $(O)
 
 help:
-	@sed -n '2,19p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,21p' Makefile | sed 's/^# \{0,1\}//'
 
 -include $(shell find $(O)/obj -name '*.d' 2>/dev/null)

@@ -37,6 +37,14 @@ else
     shift
 fi
 [ $# -gt 0 ] || set -- configs/*.ini
+# configs/cmu_large.ini needs the large CMU set unpacked (make cmu-large,
+# minutes of CPU): skipped without out/cmu-large.
+if [ ! -d out/cmu-large ]; then
+    for c in "$@"; do
+        shift
+        case $c in */cmu_large.ini) echo "skipping $c: no out/cmu-large (make cmu-large)" >&2 ;; *) set -- "$@" "$c" ;; esac
+    done
+fi
 
 mkdir -p "$work"
 if [ -z "$before" ]; then

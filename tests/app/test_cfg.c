@@ -11,6 +11,7 @@
 #include <glob.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "app/cfg.h"
 #include "app/cfg_table.h"
@@ -207,6 +208,8 @@ static void test_every_example_loads(void **state)
     for (size_t i = 0; i < g.gl_pathc; i++) {
         cfg c;
         mr_err err = {0};
+        if (strstr(g.gl_pathv[i], "cmu_large") && access("out/cmu-large", F_OK) != 0)
+            continue; /* its motions are unpacked by make cmu-large */
         if (cfg_load(g.gl_pathv[i], &c, &err))
             fail_msg("%s", err.msg);
         assert_true(c.ntrain >= 1 && (c.nmethods >= 1 || c.render_only));
