@@ -1,5 +1,8 @@
 /* knn_index: FLANN kd-tree candidates for knn.c (see knn_index.h). The only
- * file that includes flann.h. */
+ * file that includes flann.h. Each call builds its own index and frees it,
+ * so calls on several threads share nothing of ours; FLANN itself sets its
+ * global log level on every call (always the same value here), and only the
+ * forest seeds the C library's rand(). */
 #include "analysis/knn_index.h"
 
 #include <flann/flann.h>
@@ -21,17 +24,18 @@ static void index_params(const knn_desc *d, struct FLANNParameters *p)
 {
     *p = DEFAULT_FLANN_PARAMETERS;
     p->log_level = FLANN_LOG_NONE;
-    p->random_seed = 20261218; /* fixed: the same data give the same trees */
     p->cores = d->cores > 0 ? d->cores : 1;
     p->eps = 0.0f;
     if (d->mode == KNN_TREE) { /* one kd-tree searched to the end: exact */
         p->algorithm = FLANN_INDEX_KDTREE_SINGLE;
         p->leaf_max_size = 10;
         p->checks = FLANN_CHECKS_UNLIMITED;
+        p->random_seed = 0; /* no randomness: FLANN leaves the C library's rand() alone */
     } else { /* a forest of randomised kd-trees, `checks` leaves per query */
         p->algorithm = FLANN_INDEX_KDTREE;
         p->trees = d->trees > 0 ? d->trees : KNN_FOREST_TREES;
         p->checks = d->checks > 0 ? d->checks : KNN_FOREST_CHECKS;
+        p->random_seed = 20261218; /* srand()s the C library: not thread-safe */
     }
 }
 
