@@ -1,6 +1,8 @@
 /* ring: see ring.h. */
 #include "render/ring.h"
 
+#include "core/clock.h"
+
 #include <pthread.h>
 #include <stdlib.h>
 
@@ -28,6 +30,7 @@ struct ring {
     int ret;
     pthread_t th;
     int sync_up, thread_up;
+    double encode_s;      /* the encode thread's seconds in enc_write_frame */
 };
 
 static void *encode_main(void *arg)
@@ -41,11 +44,13 @@ static void *encode_main(void *arg)
         enc_frame *b = q->buf[q->tail % q->nbuf];
         pthread_mutex_unlock(&q->mu);
 
+        double t0 = mr_now_s();
         int r = enc_write_frame(q->e, b, &q->err);
+        double dt = mr_now_s() - t0;
 
         pthread_mutex_lock(&q->mu);
         if (r < 0) { q->failed = 1; q->ret = r; }
-        else { q->tail++; q->done++; }
+        else { q->tail++; q->done++; q->encode_s += dt; }
         pthread_cond_broadcast(&q->cv);
         pthread_mutex_unlock(&q->mu);
         if (r < 0) break;
@@ -110,6 +115,11 @@ int ring_finish(ring *q, mr_err *err)
     if (!q->failed) return 0;
     if (err) *err = q->err;
     return q->ret;
+}
+
+double ring_encode_seconds(const ring *q)
+{
+    return q ? q->encode_s : 0;
 }
 
 void ring_destroy(ring *q)

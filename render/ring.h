@@ -41,6 +41,10 @@ void ring_push(ring *q);
  * Returns 0, or the encoder's error code with its message copied to err. */
 int ring_finish(ring *q, mr_err *err);
 
+/* The encode thread's seconds in the encoder so far (read after
+ * ring_finish); 0 for NULL. */
+double ring_encode_seconds(const ring *q);
+
 /* Stops the encoder thread if it still runs (frames not yet encoded are
  * dropped) and frees the ring. NULL is a no-op. */
 void ring_destroy(ring *q);

@@ -49,7 +49,7 @@ static void report(const video_desc *d, int done, int total, double t0)
  * absorbs it) and hands it to the encode thread. Stops early, returning
  * 0, when the encoder has failed (ring_finish reports it). */
 static int render_frames(const video_desc *d, video_renderer *r, enc *e, ring *q, unsigned char *b,
-                         double t0, mr_err *err)
+                         double t0, video_stats *st, mr_err *err)
 {
     int ret, W, H, nout = video_renderer_frames(r);
     video_renderer_size(r, &W, &H);
@@ -59,9 +59,14 @@ static int render_frames(const video_desc *d, video_renderer *r, enc *e, ring *q
         int done;
         enc_frame *f = ring_next(q, &done);
         if (!f) return 0;
-        if ((ret = video_renderer_draw(r, k, b, err)) < 0 || (ret = save_stills(d, W, H, k, b, err)) < 0 ||
-            (ret = enc_convert(e, b, f, err)) < 0)
+        double ta = mr_now_s();
+        if ((ret = video_renderer_draw(r, k, b, err)) < 0 || (ret = save_stills(d, W, H, k, b, err)) < 0)
             return ret;
+        double tb = mr_now_s();
+        if ((ret = enc_convert(e, b, f, err)) < 0)
+            return ret;
+        st->draw_s += tb - ta;
+        st->convert_s += mr_now_s() - tb;
         ring_push(q);
         if (d->progress && (k % 8 == 0)) report(d, done, nout, t0);
     }
@@ -75,6 +80,8 @@ int video_render(const video_desc *d, mr_err *err)
     enc *e = NULL;
     ring *q = NULL;
     unsigned char *b = NULL;   /* the frame being drawn; converted into the ring */
+    video_stats st = {0};
+    double tw = mr_now_s();
     if (!d) return mr_err_set(err, MR_EARG, NULL, 0, "video: no description");
     if (!d->path || !d->path[0]) return mr_err_set(err, MR_EARG, NULL, 0, "video: no output path");
     if ((ret = video_renderer_create(d, &r, err)) < 0) return ret;   /* checks the rest of d */
@@ -90,10 +97,18 @@ int video_render(const video_desc *d, mr_err *err)
     }
     if ((ret = ring_start(e, W, H, nout, &q, err)) < 0) goto fail;
     double t0 = mr_now_s();
-    if ((ret = render_frames(d, r, e, q, b, t0, err)) < 0 || (ret = ring_finish(q, err)) < 0 ||
-        (ret = enc_finish(e, err)) < 0)
+    st.setup_s = t0 - tw;
+    if ((ret = render_frames(d, r, e, q, b, t0, &st, err)) < 0 || (ret = ring_finish(q, err)) < 0)
+        goto fail;
+    double tf = mr_now_s();
+    if ((ret = enc_finish(e, err)) < 0)
         goto fail;
     if (d->progress) report(d, nout, nout, t0);
+    st.flush_s = mr_now_s() - tf;
+    st.encode_s = ring_encode_seconds(q);
+    st.frames = nout;
+    st.wall_s = mr_now_s() - tw;
+    if (d->stats) *d->stats = st;
     ret = 0;
 fail:
     ring_destroy(q);   /* stops the encode thread before the encoder goes */

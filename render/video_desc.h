@@ -47,6 +47,16 @@ int video_joint_side(const char *name);
  * rate in frames per second and the estimated seconds left. */
 typedef struct video_progress { int done, total; double fps, eta_s; } video_progress;
 
+/* Where a video's time went (video_desc.stats), seconds: the set-up (the
+ * renderer: GL context, fonts, floor, layout; the encoder opened), the
+ * render thread's drawing (stills included) and conversion to yuv420p,
+ * the encode thread's x264 time, the flush (delayed frames, the MP4's
+ * trailer), and the whole call. */
+typedef struct video_stats {
+    double setup_s, draw_s, convert_s, encode_s, flush_s, wall_s;
+    int frames;
+} video_stats;
+
 typedef struct video_desc {
     const char *path;       /* final MP4 path; written under a temporary name in the same folder and renamed when complete */
     int width, height;      /* pixels, required, 16 to 8192; odd sizes: MR_ERANGE with a clear message */
@@ -75,6 +85,7 @@ typedef struct video_desc {
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
     int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */
     void (*progress)(const video_progress *p, void *ud); void *progress_ud;  /* called every few frames; NULL none. Library code never prints. */
+    video_stats *stats;               /* non-NULL: filled with where the time went (a successful call) */
     const volatile sig_atomic_t *cancel; /* non-NULL: read before every frame; once non-zero the video
                                             stops with MR_EINTR and leaves no file (e.g. set by a SIGINT handler) */
 } video_desc;
