@@ -9,9 +9,13 @@ libswscale-dev libopenblas-dev liblapacke-dev libcmocka-dev libinih-dev
 libcairo2-dev libpng-dev libfreetype-dev libcjson-dev nettle-dev fonts-dejavu-core
 valgrind
 libflann-dev
-chromium"
+chromium
+slurmctld slurmd slurm-client munge parallel"
 # chromium: for the tests only (tests/app/test_report.c opens report.html in
 # headless Chromium; Debian's plays the H.264 MP4s); the program never runs it.
+# slurmctld slurmd slurm-client munge parallel: for the tests and tools/slurm
+# only (tests/app/test_slurm.c runs a one-node Slurm, tools/slurm/
+# local_cluster.sh); the program never needs them.
 
 missing=""
 for p in $PACKAGES; do
@@ -26,6 +30,12 @@ if [ "$(id -u)" = 0 ]; then
     export DEBIAN_FRONTEND=noninteractive
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends $missing
+    # Debian's scripts may start the daemons they install (where policy-rc.d
+    # lets them): stop those; tools/slurm/local_cluster.sh runs its own.
+    for s in munge slurmctld slurmd; do
+        case " $missing " in *" $s "*) ;; *) continue ;; esac
+        [ -x "/etc/init.d/$s" ] && "/etc/init.d/$s" stop > /dev/null 2>&1 || true
+    done
 else
     echo "deps: run as root:  apt-get install -y$missing" >&2
     exit 1
