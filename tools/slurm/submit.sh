@@ -75,7 +75,10 @@ case ${shards:-1} in
     *[!0-9]*|0*) bad "-n wants a whole number >= 1, not '$shards'" ;;
 esac
 [ -f "$1" ] && [ -r "$1" ] || bad "cannot read config '$1'"
-config=$(absolute "$1")
+# The config as given: the jobs run in this folder (--chdir), so the
+# manifests name it as a run of `mocaprender config.ini` here would.
+config=$1
+here=$(pwd)
 if [ -z "$bin" ]; then
     bin=$(command -v mocaprender 2>/dev/null ||
           echo "$(cd "$(dirname "$0")/../.." && pwd)/out/bin/mocaprender")
@@ -100,11 +103,12 @@ popt=
 
 cat > "$jobs/shard.sh" <<EOF
 #!/bin/sh
-# Task K of mocaprender's shards of $config (tools/slurm/submit.sh).
+# Task K of mocaprender's $shards shards of $config (tools/slurm/submit.sh).
 # Resubmit one task alone: sbatch --array=K $jobs/shard.sh
 #SBATCH --job-name=mr-shard
 #SBATCH --array=0-$((shards - 1))
 #SBATCH --output=$jobs/shard-%A_%a.out
+#SBATCH --chdir=$here
 $popt
 set -eu
 k=\$SLURM_ARRAY_TASK_ID
@@ -113,8 +117,10 @@ EOF
 cat > "$jobs/merge.sh" <<EOF
 #!/bin/sh
 # The merge of mocaprender's $shards shards of $config (tools/slurm/submit.sh).
+# Rerun it alone: sbatch $jobs/merge.sh
 #SBATCH --job-name=mr-merge
 #SBATCH --output=$jobs/merge-%j.out
+#SBATCH --chdir=$here
 $popt
 exec "$bin" merge -o "$out" "$config" "$parts"/*-of-$shards
 EOF
