@@ -83,7 +83,7 @@ SlurmUser=slurm
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$dir/munge/munge.socket.2
+AuthInfo=socket=$sock
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
@@ -142,6 +142,9 @@ start() {
         alive "$d" && die "$dir already runs a cluster ($d is PID $(cat "$run/$d.pid"))"
     done
     PATH=$PATH:/usr/sbin:/sbin
+    sock=$dir/munge/munge.socket.2
+    [ ${#sock} -lt 108 ] ||
+        die "$sock is too long for a socket path (at most 107 bytes): use a shorter DIR"
     mkdir -p "$dir" "$run" "$dir/log" "$dir/munge" "$dir/ctld/state" "$dir/slurmd/spool"
     write_conf
     chown munge:munge "$dir/munge"
@@ -153,11 +156,11 @@ start() {
         mungekey --create --force --keyfile="$dir/munge/munge.key" ||
         die "mungekey failed"
     launch munged setpriv --reuid=munge --regid=munge --init-groups -- \
-        munged --foreground --force --socket="$dir/munge/munge.socket.2" \
+        munged --foreground --force --socket="$sock" \
         --key-file="$dir/munge/munge.key" --pid-file="$dir/munge/munged.pid" \
         --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed"
     waited=0
-    until [ -S "$dir/munge/munge.socket.2" ]; do
+    until [ -S "$sock" ]; do
         if ! alive munged || [ $waited -ge 100 ]; then
             logs_tail
             stop_daemons
