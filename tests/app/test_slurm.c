@@ -91,14 +91,14 @@ static int run_in_tmp(const char *prog, const char *const *args, const char *log
                                      .err = err, .cwd = tmp }, timeout_s);
 }
 
-/* tmp/<name>'s text (caller frees); fails the test when it cannot be read. */
-static char *tmp_text(const char *name)
+/* The text run_in_tmp kept of log's stream ("out" or "err"); caller frees.
+ * Fails the test when it cannot be read. */
+static char *log_text(const char *log, const char *stream)
 {
     char p[PATHCAP];
-    snprintf(p, sizeof p, "%s/%s", tmp, name);
+    snprintf(p, sizeof p, "%s/%s.%s", tmp, log, stream);
     char *t = slurp(p, NULL);
-    if (!t)
-        fail_msg("cannot read %s", p);
+    assert_non_null(t);
     return t;
 }
 
@@ -129,7 +129,7 @@ static int queue_drained(void)
     double t0 = now();
     for (;;) {
         if (run_in_tmp("/usr/bin/squeue", args, "squeue", 30) == 0) {
-            char *q = tmp_text("squeue.out");
+            char *q = log_text("squeue", "out");
             int empty = q[0] == '\0';
             free(q);
             if (empty)
@@ -144,7 +144,7 @@ static int queue_drained(void)
 static void wait_jobs(const char *what)
 {
     if (!queue_drained()) {
-        char *q = tmp_text("squeue.out");
+        char *q = log_text("squeue", "out");
         print_job_logs();
         fail_msg("%s: jobs still queued after %.0f s:\n%s", what, QUEUE_WAIT, q);
     }
@@ -185,9 +185,7 @@ static void same_tree(const char *a, const char *b)
  * (sbatch --parsable's job id), in id. */
 static void job_id(const char *log, char *id, size_t cap)
 {
-    char name[64];
-    snprintf(name, sizeof name, "%s.out", log);
-    char *t = tmp_text(name);
+    char *t = log_text(log, "out");
     t[strcspn(t, ";\n")] = '\0';
     if (!t[0] || strspn(t, "0123456789") != strlen(t))
         fail_msg("sbatch printed '%s', not a job id", t);
@@ -211,7 +209,7 @@ static void check_refusal(void)
     assert_int_equal(run_in_tmp(bin, args, "refused", 120), 2);
     const char *largs[] = { "--list-units", "study.ini", NULL };
     assert_int_equal(run_in_tmp(bin, largs, "units", 60), 0);
-    char *err = tmp_text("refused.err"), *units = tmp_text("units.out");
+    char *err = log_text("refused", "err"), *units = log_text("units", "out");
     int named = 0;
     for (char *line = units, *e; (e = strchr(line, '\n')); line = e + 1) {
         *e = '\0';
@@ -258,14 +256,14 @@ static void test_slurm_round(void **state)
     const char *start[] = { sh_start, "start", cluster, NULL };
     cluster_started = 1; /* from here on the teardown stops it */
     if (run_in_tmp("/bin/sh", start, "cluster", 240) != 0) {
-        char *e = tmp_text("cluster.err");
+        char *e = log_text("cluster", "err");
         fail_msg("local_cluster.sh start failed:\n%s", e);
     }
 
     snprintf(sh_submit, sizeof sh_submit, "%s/tools/slurm/submit.sh", root);
     const char *submit[] = { sh_submit, "-n", "4", "--bin", bin, "study.ini", "merged", NULL };
     assert_int_equal(run_in_tmp("/bin/sh", submit, "submit", 120), 0);
-    char *said = tmp_text("submit.out");
+    char *said = log_text("submit", "out");
     assert_non_null(strstr(said, "shards: job "));
     assert_non_null(strstr(said, "(array 0-3, 4 tasks)"));
     assert_non_null(strstr(said, "merge: job "));
@@ -324,16 +322,14 @@ static pid_t recorded_pid(const char *name)
 /* 1 when pid runs (a zombie, waiting for its reaper, does not). */
 static int running(pid_t pid)
 {
-    char p[64], st[512];
+    char p[64], state = 'Z';
     snprintf(p, sizeof p, "/proc/%ld/stat", (long)pid);
     FILE *f = fopen(p, "r");
-    if (!f)
-        return 0;
-    size_t n = fread(st, 1, sizeof st - 1, f);
-    fclose(f);
-    st[n] = '\0';
-    const char *paren = strrchr(st, ')');
-    return !(paren && paren[1] == ' ' && paren[2] == 'Z');
+    if (f && fscanf(f, "%*d (%*[^)]) %c", &state) != 1)
+        state = '?'; /* there, but unreadable: count it as running */
+    if (f)
+        fclose(f);
+    return state != 'Z';
 }
 
 static int teardown(void **state)

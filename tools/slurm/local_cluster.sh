@@ -207,27 +207,26 @@ stepds() {
     done
 }
 
+# signal_wait NAME SIGNAL TENTHS: sends SIGNAL to the recorded daemon NAME
+# and waits up to TENTHS tenths of a second for it to go; 0 when it went.
+signal_wait() {
+    kill -"$2" "$(cat "$run/$1.pid")" 2>/dev/null || true
+    n=0
+    while alive "$1"; do
+        [ $n -lt "$3" ] || return 1
+        sleep 0.1
+        n=$((n + 1))
+    done
+}
+
 # Kills the recorded daemons (TERM, up to 20 s, then KILL) and waits.
 stop_daemons() {
     for d in $DAEMONS; do
         alive "$d" || continue
         pid=$(cat "$run/$d.pid")
-        kill -TERM "$pid" 2>/dev/null || true
-        n=0
-        while alive "$d" && [ $n -lt 200 ]; do
-            sleep 0.1
-            n=$((n + 1))
-        done
-        if alive "$d"; then
-            echo "local_cluster: $d (PID $pid) ignored TERM; killing it" >&2
-            kill -KILL "$pid" 2>/dev/null || true
-            n=0
-            while alive "$d" && [ $n -lt 50 ]; do
-                sleep 0.1
-                n=$((n + 1))
-            done
-        fi
-        alive "$d" && die "$d (PID $pid) would not exit"
+        signal_wait "$d" TERM 200 && continue
+        echo "local_cluster: $d (PID $pid) ignored TERM; killing it" >&2
+        signal_wait "$d" KILL 50 || die "$d (PID $pid) would not exit"
     done
     for p in $(stepds); do
         kill -KILL "$p" 2>/dev/null || true
