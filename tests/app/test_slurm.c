@@ -364,6 +364,18 @@ static int teardown(void **state)
     return bad ? -1 : 0;
 }
 
+/* 1 when user can search the scratch folder (setpriv runs test -x as it). */
+static int reachable(const char *user)
+{
+    char id[64];
+    snprintf(id, sizeof id, "--reuid=%s", user);
+    char gid[64];
+    snprintf(gid, sizeof gid, "--regid=%s", user);
+    const char *args[] = { id, gid, "--clear-groups", "test", "-x", tmp, NULL };
+    return geteuid() == 0 && access("/usr/bin/setpriv", X_OK) == 0 &&
+           spawn_wait(&(spawn_desc){ .prog = "/usr/bin/setpriv", .args = args }, 30) == 0;
+}
+
 int main(void)
 {
     if (!getcwd(root, sizeof root) || !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin,
@@ -372,16 +384,20 @@ int main(void)
         fprintf(stderr, "test_slurm: paths too long\n");
         return 1;
     }
-    /* munged's socket path must fit a sockaddr_un (108 bytes): a scratch
-     * folder too deep for it puts the cluster under /tmp instead. */
+    /* munged's socket path must fit a sockaddr_un (108 bytes), and the
+     * munge and slurm users must reach the folder: a scratch folder too deep
+     * or below one they cannot search (a clone under /root) puts the
+     * cluster under /tmp instead. */
     snprintf(cluster, sizeof cluster, "%s/cluster", tmp);
-    if (strlen(cluster) + sizeof "/munge/munge.socket.2" > 100) {
+    if (strlen(cluster) + sizeof "/munge/munge.socket.2" > 100 || !reachable("munge") ||
+        !reachable("slurm")) {
         snprintf(cluster, sizeof cluster, "/tmp/mr-slurm-XXXXXX");
         if (!mkdtemp(cluster)) {
             perror("test_slurm: mkdtemp");
             return 1;
         }
-        printf("test_slurm: the cluster runs in %s (the scratch path is too long)\n", cluster);
+        printf("test_slurm: the cluster runs in %s (the scratch folder is too deep, or "
+               "not reachable by the munge and slurm users)\n", cluster);
     }
     snprintf(conf_env, sizeof conf_env, "SLURM_CONF=%s/slurm.conf", cluster);
     const struct CMUnitTest tests[] = {

@@ -145,7 +145,13 @@ start() {
     sock=$dir/munge/munge.socket.2
     [ ${#sock} -lt 108 ] ||
         die "$sock is too long for a socket path (at most 107 bytes): use a shorter DIR"
-    mkdir -p "$dir" "$run" "$dir/log" "$dir/munge" "$dir/ctld/state" "$dir/slurmd/spool"
+    mkdir -p "$dir"
+    chmod 0755 "$dir"         # munge and slurm reach their folders in it
+    for u in munge slurm; do
+        setpriv --reuid=$u --regid=$u --clear-groups test -x "$dir" ||
+            die "the $u user cannot reach $dir (a folder above it is not searchable by all, as /root often is): use a DIR under /tmp"
+    done
+    mkdir -p "$run" "$dir/log" "$dir/munge" "$dir/ctld/state" "$dir/slurmd/spool"
     write_conf
     chown munge:munge "$dir/munge"
     chmod 0755 "$dir/munge"   # clients (slurm user, job users) reach the socket
@@ -161,7 +167,7 @@ start() {
         --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed"
     waited=0
     until [ -S "$sock" ]; do
-        if ! alive munged || [ $waited -ge 100 ]; then
+        if ! alive munged || [ $waited -ge 300 ]; then
             logs_tail
             stop_daemons
             die "munged did not start"
