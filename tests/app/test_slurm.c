@@ -2,7 +2,7 @@
  * 127.0.0.1 (munged, slurmctld, slurmd from Debian's packages) under the
  * scratch folder, and tools/slurm/submit.sh runs a small study (four
  * subject-07 walks, euler, PCA, kernel PCA with sigma = auto, Isomap with
- * neighbors = auto, [output] timings = false) on it as an array of four
+ * neighbors = auto, [output] reproducible = true) on it as an array of four
  * shard tasks plus a merge job that waits for them (afterok):
  *
  *   - the merged folder holds the same files as a single run of the config
@@ -68,7 +68,7 @@ static const char study_ini[] =
     "[pca]\ndims = 2 5\n"
     "[kpca]\ndims = 2 5\nsigma = auto\n"
     "[isomap]\ndims = 2 5\nneighbors = auto\n"
-    "[output]\ndir = single\namc = false\ntimings = false\n"
+    "[output]\ndir = single\namc = false\nreproducible = true\n"
     "[video]\nenabled = false\n";
 
 static double now(void)
