@@ -18,8 +18,9 @@
 # the scripts carry their sbatch options (#SBATCH lines), so a task can be
 # resubmitted alone with `sbatch --array=K PARTS/slurm/shard.sh` (printed
 # at the end with the ids). Other sbatch options come from Slurm's own
-# SBATCH_* environment variables. Exit codes: 0 submitted, 1 sbatch or
-# --list-units failed, 2 bad usage.
+# SBATCH_* environment variables. Exit codes: 0 submitted, 1 sbatch
+# failed, 2 bad usage; a failed --list-units passes its status on (2 for a
+# bad config).
 set -eu
 
 usage() {
@@ -31,8 +32,10 @@ bad() {
     exit 2
 }
 
+# $1 made absolute against the current folder, "dir/../" steps resolved
+# (the folder need not exist yet).
 absolute() {
-    case $1 in
+    realpath -m -- "$1" 2>/dev/null || case $1 in
         /*) echo "$1" ;;
         *) echo "$(pwd)/$1" ;;
     esac
@@ -53,7 +56,7 @@ output_dir() {
     else
         case $d in
             /*) echo "$d" ;;
-            *) echo "$(cd "$(dirname "$1")" && pwd)/$d" ;;
+            *) absolute "$(dirname "$1")/$d" ;;
         esac
     fi
 }
@@ -90,7 +93,7 @@ parts=$(absolute "${parts:-$out.shards}")
 
 if [ -z "$shards" ]; then
     list=$("$bin" --list-units "$config") ||
-        { echo "submit: $bin --list-units failed" >&2; exit 1; }
+        { rc=$?; echo "submit: $bin --list-units failed" >&2; exit $rc; }
     shards=$(printf '%s\n' "$list" | grep -c .) || true
     [ "$shards" -gt 16 ] && shards=16
     [ "$shards" -ge 1 ] || bad "the config has no units of work"
