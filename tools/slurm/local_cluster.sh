@@ -18,7 +18,9 @@
 # default) and on timeout prints the logs' tails, stops what it started and
 # exits 1. stop kills the daemons it recorded, by PID (TERM, then KILL),
 # after cancelling the cluster's jobs, waits for them to exit and removes
-# DIR. Exit codes: 0 ok, 1 failure, 2 bad usage.
+# DIR. DIR must be reachable by the munge and slurm users (not under a
+# 0700 /root) and short enough for munged's socket path (107 bytes); start
+# says so otherwise. Exit codes: 0 ok, 1 failure, 2 bad usage.
 set -eu
 
 usage() {
