@@ -119,7 +119,7 @@ launch() {
     # Until the exec chain (setpriv) reaches the daemon, comm differs.
     n=0
     until alive "$name"; do
-        kill -0 $! 2>/dev/null && [ $n -lt 100 ] || break
+        if ! kill -0 $! 2>/dev/null || [ $n -ge 100 ]; then break; fi
         sleep 0.05
         n=$((n + 1))
     done
@@ -205,13 +205,22 @@ start() {
     echo "export SLURM_CONF=$conf"
 }
 
-# Slurm's per-job step daemons of this cluster: slurmstepd processes
-# holding a file under its spool (they outlive a killed slurmd).
+# Slurm's per-job step daemons of this cluster (slurmstepd processes that
+# hold a file under DIR/slurmd/ open: its log or spool; they outlive a
+# killed slurmd) and every process below them (the jobs), as PIDs.
 stepds() {
     for p in $(pgrep -x slurmstepd 2>/dev/null || true); do
-        if ls -l /proc/"$p"/fd 2>/dev/null | grep -q -F "$dir/slurmd/spool"; then
-            echo "$p"
-        fi
+        for fd in /proc/"$p"/fd/*; do
+            case $(readlink "$fd" 2>/dev/null) in
+                "$dir/slurmd/"*) tree "$p"; break ;;
+            esac
+        done
+    done
+}
+tree() {
+    echo "$1"
+    for c in $(pgrep -P "$1" 2>/dev/null || true); do
+        tree "$c"
     done
 }
 

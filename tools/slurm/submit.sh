@@ -61,7 +61,7 @@ output_dir() {
     fi
 }
 
-shards= partition= bin= parts=
+shards='' partition='' bin='' parts=''
 while [ $# -gt 0 ]; do
     case $1 in
         -n) [ $# -ge 2 ] || usage; shards=$2; shift 2 ;;
