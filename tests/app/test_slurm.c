@@ -229,6 +229,34 @@ static void check_refusal(void)
     free(units);
 }
 
+/* 1 when user can search the scratch folder (setpriv runs test -x as it). */
+static int reachable(const char *user)
+{
+    char id[64], gid[64];
+    snprintf(id, sizeof id, "--reuid=%s", user);
+    snprintf(gid, sizeof gid, "--regid=%s", user);
+    const char *args[] = { id, gid, "--clear-groups", "test", "-x", tmp, NULL };
+    return access("/usr/bin/setpriv", X_OK) == 0 &&
+           spawn_wait(&(spawn_desc){ .prog = "/usr/bin/setpriv", .args = args }, 30) == 0;
+}
+
+/* The cluster's folder, in cluster and SLURM_CONF in conf_env: tmp/cluster.
+ * munged's socket path must fit a sockaddr_un (108 bytes), and the munge
+ * and slurm users must reach the folder: a scratch folder too deep or below
+ * one they cannot search (a clone under /root) puts it under /tmp instead. */
+static void cluster_dir(void)
+{
+    snprintf(cluster, sizeof cluster, "%s/cluster", tmp);
+    if (strlen(cluster) + sizeof "/munge/munge.socket.2" > 100 || !reachable("munge") ||
+        !reachable("slurm")) {
+        snprintf(cluster, sizeof cluster, "/tmp/mr-slurm-XXXXXX");
+        assert_non_null(mkdtemp(cluster));
+        print_message("the cluster runs in %s (the scratch folder is too deep, or not "
+                      "reachable by the munge and slurm users)\n", cluster);
+    }
+    snprintf(conf_env, sizeof conf_env, "SLURM_CONF=%s/slurm.conf", cluster);
+}
+
 static void test_slurm_round(void **state)
 {
     (void)state;
@@ -252,9 +280,10 @@ static void test_slurm_round(void **state)
     const char *single[] = { "-q", "study.ini", NULL };
     assert_int_equal(run_in_tmp(bin, single, "single", 300), 0);
 
+    cluster_dir();
+    cluster_started = 1; /* from here on the teardown stops it (and removes its folder) */
     snprintf(sh_start, sizeof sh_start, "%s/tools/slurm/local_cluster.sh", root);
     const char *start[] = { sh_start, "start", cluster, NULL };
-    cluster_started = 1; /* from here on the teardown stops it */
     if (run_in_tmp("/bin/sh", start, "cluster", 240) != 0) {
         char *e = log_text("cluster", "err");
         fail_msg("local_cluster.sh start failed:\n%s", e);
@@ -364,18 +393,6 @@ static int teardown(void **state)
     return bad ? -1 : 0;
 }
 
-/* 1 when user can search the scratch folder (setpriv runs test -x as it). */
-static int reachable(const char *user)
-{
-    char id[64];
-    snprintf(id, sizeof id, "--reuid=%s", user);
-    char gid[64];
-    snprintf(gid, sizeof gid, "--regid=%s", user);
-    const char *args[] = { id, gid, "--clear-groups", "test", "-x", tmp, NULL };
-    return geteuid() == 0 && access("/usr/bin/setpriv", X_OK) == 0 &&
-           spawn_wait(&(spawn_desc){ .prog = "/usr/bin/setpriv", .args = args }, 30) == 0;
-}
-
 int main(void)
 {
     if (!getcwd(root, sizeof root) || !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin,
@@ -384,22 +401,6 @@ int main(void)
         fprintf(stderr, "test_slurm: paths too long\n");
         return 1;
     }
-    /* munged's socket path must fit a sockaddr_un (108 bytes), and the
-     * munge and slurm users must reach the folder: a scratch folder too deep
-     * or below one they cannot search (a clone under /root) puts the
-     * cluster under /tmp instead. */
-    snprintf(cluster, sizeof cluster, "%s/cluster", tmp);
-    if (strlen(cluster) + sizeof "/munge/munge.socket.2" > 100 || !reachable("munge") ||
-        !reachable("slurm")) {
-        snprintf(cluster, sizeof cluster, "/tmp/mr-slurm-XXXXXX");
-        if (!mkdtemp(cluster)) {
-            perror("test_slurm: mkdtemp");
-            return 1;
-        }
-        printf("test_slurm: the cluster runs in %s (the scratch folder is too deep, or "
-               "not reachable by the munge and slurm users)\n", cluster);
-    }
-    snprintf(conf_env, sizeof conf_env, "SLURM_CONF=%s/slurm.conf", cluster);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_slurm_round, teardown),
     };
