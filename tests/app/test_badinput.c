@@ -240,14 +240,21 @@ typedef struct lines {
     char **s;   /* line text without terminator */
     char **t;   /* its terminator as in the source ("\n", "\r\n", "") */
     int n;
+    int cap;    /* entries allocated in s and t */
 } lines;
 
+/* The arrays grow by doubling: one realloc per line made splitting an AMC
+ * file of 10,000 lines quadratic, seconds per case under ASan (whose
+ * realloc always copies). */
 static void lines_add(lines *L, const char *s, size_t n, const char *t)
 {
-    L->s = realloc(L->s, sizeof *L->s * (size_t)(L->n + 1));
-    L->t = realloc(L->t, sizeof *L->t * (size_t)(L->n + 1));
-    assert_non_null(L->s);
-    assert_non_null(L->t);
+    if (L->n == L->cap) {
+        L->cap = L->cap ? 2 * L->cap : 256;
+        L->s = realloc(L->s, sizeof *L->s * (size_t)L->cap);
+        L->t = realloc(L->t, sizeof *L->t * (size_t)L->cap);
+        assert_non_null(L->s);
+        assert_non_null(L->t);
+    }
     L->s[L->n] = strndup(s, n);
     L->t[L->n] = strdup(t);
     L->n++;
