@@ -356,7 +356,8 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, lon
     int oom = 0, nres = 0;
     long n;
     int st;
-    while (fscanf(f, "%ld %d", &n, &st) == 2) {
+    double cpu;
+    while (fscanf(f, "%ld %d %lf", &n, &st, &cpu) == 3) {
         nres++;
         char p[sizeof dir + 64], od[sizeof dir + 64];
         snprintf(p, sizeof p, "%s/%ld/log", dir, n);

@@ -10,14 +10,22 @@
  *   MR_FAULT_NAN=recon   every reconstruction gets a NaN in its first value
  *   MR_FAULT_NAN=error   every position error comes out NaN
  *   MR_FAULT_TRACE=1     print a backtrace of the allocation made to fail
+ *   MR_FAULT_SITES=path  at exit, write one line per allocation made (up to
+ *                        SITES_MAX): "n site stack", site the caller's
+ *                        address and stack a hash of the whole call stack,
+ *                        both as offsets in their module (module+0xoffset,
+ *                        for addr2line), so two runs of one binary compare:
+ *                        which call sites, and which paths to them, a sweep
+ *                        along this run reaches (tests/fault/sites.sh)
  *   MR_FAULT_SWEEP=lo:hi:step:dir
  *                        a sweep: the process forks one run of the program
  *                        per n in lo, lo + step, ... <= hi (two at a time), each with
  *                        MR_FAULT_ALLOC=n, in the folder dir/n (made here;
  *                        stdout and stderr to dir/n/log, the allocation
- *                        count to dir/n/count), and writes "n status" lines
- *                        to dir/sweep.txt (status: the exit code, or 1000 +
- *                        128 + the signal); it never runs main itself. The
+ *                        count to dir/n/count), and writes "n status cpu"
+ *                        lines to dir/sweep.txt (status: the exit code, or
+ *                        1000 + 128 + the signal; cpu: the run's user +
+ *                        system seconds); it never runs main itself. The
  *                        fork comes after the shared libraries are loaded,
  *                        which is most of a small run's start-up time.
  *
@@ -25,12 +33,16 @@
  * through their own references to malloc, which --wrap does not touch.
  * The counter is atomic: the video's render and encode threads allocate
  * too. */
+#define _GNU_SOURCE /* dladdr */
+#include <dlfcn.h>
 #include <errno.h>
+#include <stdint.h>
 #include <execinfo.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -58,15 +70,59 @@ static long count;
 static const char *count_path;
 static const char *nan_mode;
 
+/* MR_FAULT_SITES: the caller and a hash of the call stack of allocation
+ * n at sites[n - 1] (the counter hands each thread its own n). */
+#define SITES_MAX 65536
+static const char *sites_path;
+static struct site { void *caller; uint64_t stack; } sites[SITES_MAX];
+
+/* An address as "module+0xoffset" (the module's base subtracted, so it
+ * is the same in every run of the binary). */
+static void print_addr(FILE *f, void *a)
+{
+    Dl_info di;
+    if (dladdr(a, &di) && di.dli_fname)
+        fprintf(f, "%s+0x%lx", di.dli_fname, (unsigned long)((char *)a - (char *)di.dli_fbase));
+    else
+        fprintf(f, "?+%p", a);
+}
+
+/* The call stack's frames as module offsets, hashed (FNV-1a). */
+__attribute__((noinline)) static uint64_t stack_hash(void)
+{
+    void *bt[48];
+    int n = backtrace(bt, 48);
+    uint64_t h = 1469598103934665603u;
+    for (int i = 2; i < n; i++) { /* past stack_hash and fail_now */
+        Dl_info di;
+        uintptr_t off = (uintptr_t)bt[i];
+        if (dladdr(bt[i], &di))
+            off -= (uintptr_t)di.dli_fbase;
+        for (int b = 0; b < 8; b++)
+            h = (h ^ ((off >> (8 * b)) & 0xff)) * 1099511628211u;
+    }
+    return h;
+}
+
 static void report(void)
 {
-    if (!count_path)
-        return;
-    FILE *f = fopen(count_path, "w");
-    if (f) {
-        fprintf(f, "%ld\n", __atomic_load_n(&count, __ATOMIC_SEQ_CST));
-        fclose(f);
+    long made = __atomic_load_n(&count, __ATOMIC_SEQ_CST);
+    if (count_path) {
+        FILE *f = fopen(count_path, "w");
+        if (f) {
+            fprintf(f, "%ld\n", made);
+            fclose(f);
+        }
     }
+    FILE *f = sites_path ? fopen(sites_path, "w") : NULL;
+    if (!f)
+        return;
+    for (long i = 0; i < made && i < SITES_MAX; i++) {
+        fprintf(f, "%ld ", i + 1);
+        print_addr(f, sites[i].caller);
+        fprintf(f, " %016llx\n", (unsigned long long)sites[i].stack);
+    }
+    fclose(f);
 }
 
 static char child_count[4096];
@@ -116,10 +172,14 @@ static void sweep(const char *spec)
         if (!pids[0] && !pids[1])
             break;
         int st;
-        pid_t w = wait(&st);
+        struct rusage ru;
+        pid_t w = wait4(-1, &st, 0, &ru);
+        double cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
         for (int j = 0; j < 2; j++)
             if (pids[j] && pids[j] == w) {
-                fprintf(out, "%ld %d\n", ns[j], WIFEXITED(st) ? WEXITSTATUS(st) : 1128 + WTERMSIG(st));
+                fprintf(out, "%ld %d %.3f\n", ns[j],
+                        WIFEXITED(st) ? WEXITSTATUS(st) : 1128 + WTERMSIG(st), cpu);
                 pids[j] = 0;
             }
     }
@@ -133,16 +193,19 @@ __attribute__((constructor)) static void fault_init(void)
     fail_at = s ? atol(s) : -1;
     count_path = getenv("MR_FAULT_COUNT");
     nan_mode = getenv("MR_FAULT_NAN");
+    sites_path = getenv("MR_FAULT_SITES");
     const char *sw = getenv("MR_FAULT_SWEEP");
     if (sw)
         sweep(sw);
     atexit(report);
 }
 
-/* 1 when this allocation is the one to fail. */
-static int fail_now(void)
+/* 1 when this allocation, made by caller, is the one to fail. */
+__attribute__((noinline)) static int fail_now(void *caller)
 {
     long n = __atomic_add_fetch(&count, 1, __ATOMIC_SEQ_CST);
+    if (sites_path && n <= SITES_MAX)
+        sites[n - 1] = (struct site){caller, stack_hash()};
     if (n == fail_at) {
         if (getenv("MR_FAULT_TRACE")) {
             void *bt[32];
@@ -154,12 +217,15 @@ static int fail_now(void)
     return 0;
 }
 
-void *__wrap_malloc(size_t n) { return fail_now() ? NULL : __real_malloc(n); }
-void *__wrap_calloc(size_t n, size_t m) { return fail_now() ? NULL : __real_calloc(n, m); }
-void *__wrap_realloc(void *p, size_t n) { return fail_now() ? NULL : __real_realloc(p, n); }
-char *__wrap_strdup(const char *s) { return fail_now() ? NULL : __real_strdup(s); }
-char *__wrap_strndup(const char *s, size_t n) { return fail_now() ? NULL : __real_strndup(s, n); }
-void *__wrap_aligned_alloc(size_t a, size_t n) { return fail_now() ? NULL : __real_aligned_alloc(a, n); }
+/* The wrapper's caller: the allocation site in mocaprender's code. */
+#define CALLER __builtin_return_address(0)
+
+void *__wrap_malloc(size_t n) { return fail_now(CALLER) ? NULL : __real_malloc(n); }
+void *__wrap_calloc(size_t n, size_t m) { return fail_now(CALLER) ? NULL : __real_calloc(n, m); }
+void *__wrap_realloc(void *p, size_t n) { return fail_now(CALLER) ? NULL : __real_realloc(p, n); }
+char *__wrap_strdup(const char *s) { return fail_now(CALLER) ? NULL : __real_strdup(s); }
+char *__wrap_strndup(const char *s, size_t n) { return fail_now(CALLER) ? NULL : __real_strndup(s, n); }
+void *__wrap_aligned_alloc(size_t a, size_t n) { return fail_now(CALLER) ? NULL : __real_aligned_alloc(a, n); }
 
 void __wrap_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
                               double *rms, double *mean)
