@@ -137,7 +137,10 @@ static void test_oom_names_method(void **state)
 {
     (void)state;
     char cfg[1024], out[1024], dir[1100], env[1400], cnt[1200], log[1300], want[1200];
-    make_case("oom", "[kpca]\nsigma = median\ndims = 2\n", cfg, out, sizeof cfg);
+    /* no video: a run whose failure comes after the analysis would render
+     * a 1280x720 one first (seconds each), and the message is the analysis' */
+    make_case("oom", "[kpca]\nsigma = median\ndims = 2\n[video]\nenabled = false\n", cfg, out,
+              sizeof cfg);
     snprintf(dir, sizeof dir, "%s/oom_sweep", tmp);
     snprintf(cnt, sizeof cnt, "%s/oom.count", tmp);
     remove_tree(dir);
