@@ -130,7 +130,8 @@ static void write_walks(const char *name, const char *method, char *cfgp, char *
     snprintf(text, sizeof text,
              "[data]\nskeleton = %s/data/cmu/subjects/07/07.asf\n%s"
              "test = %s/data/cmu/subjects/07/07_01.amc\nfps = 30\n\n%s"
-             "[output]\ndir = %s\namc = false\ntable = true\nplot = false\n",
+             "[output]\ndir = %s\namc = false\ntable = true\nplot = false\n"
+             "[video]\nenabled = false\n",
              root, train, root, method, outd);
     write_file(cfgp, text);
 }
