@@ -13,7 +13,8 @@
  *   - SIGINT and SIGTERM while the video is written: exit 130 / 143;
  *   - allocation failure: mocaprender-fault fails the n-th allocation of
  *     mocaprender's own code, for every n along a small run without video
- *     and along the video part of a tiny video. Under `make check` the
+ *     and, along a tiny video, for every n whose call stack the run without
+ *     video never makes (the video's own allocations). Under `make check` the
  *     binaries carry ASan + LSan, so a crash, invalid access or leak on any
  *     of those paths fails the test.
  *
@@ -46,11 +47,17 @@ static char fbin[sizeof root + 200];
  * ("NAME=value" or NULL) to the end, stdout and stderr into log: the exit
  * status, or WAIT_SIGNALED + the signal when killed (a crash shows as
  * 1134, 1139, ...). */
+static int run_envv(const char *prog, const char *const *args, const char *const *envv,
+                    const char *log)
+{
+    return spawn_wait(&(spawn_desc){ .prog = prog, .args = args, .env = envv, .out = log,
+                                     .err = log }, 0);
+}
+
 static int run(const char *prog, const char *const *args, const char *env, const char *log)
 {
     const char *envv[] = {env, NULL};
-    return spawn_wait(&(spawn_desc){ .prog = prog, .args = args, .env = envv, .out = log,
-                                     .err = log }, 0);
+    return run_envv(prog, args, envv, log);
 }
 
 /* Starts bin with args, stdout and stderr into log, without waiting. */
@@ -330,25 +337,42 @@ static void out_listing(const char *od, char *buf, size_t cap)
     free(ls);
 }
 
-/* One sweep of the fault binary over MR_FAULT_ALLOC = lo .. hi on cfg (see
- * tests/fault/fault_hooks.c: one forked run per n, each in dir/n with
- * `-o out`). Every run must end cleanly: exit 1 or 2 with an error message
- * (out of memory, or the error the failure caused) and no output folder;
- * or exit 0 with the full outputs when the failure was harmless (a
- * shrinking realloc keeps the larger block) or never met (the video's
- * threads make the count vary by a few); never a crash or a sanitizer
- * report. Returns the number of runs that said "out of memory". */
-static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, long stride,
+/* One sweep of the fault binary over MR_FAULT_ALLOC = each of ns[0 .. nn)
+ * on cfg (see tests/fault/fault_hooks.c: one forked run per n, each in
+ * dir/n with `-o out`). Every run must end cleanly: exit 1 or 2 with an
+ * error message (out of memory, or the error the failure caused) and no
+ * output folder; or exit 0 with the full outputs when the failure was
+ * harmless (a shrinking realloc keeps the larger block) or never met (the
+ * video's threads make the count vary by a few); never a crash or a
+ * sanitizer report. Under the sanitizers the runs do not symbolize
+ * (LSAN_OPTIONS symbolize=0): matching the libraries' suppressed leaks
+ * against tests/lsan.supp's module names needs no symbols, and loading
+ * them cost each run that got as far as the plots half a second; a
+ * report then shows module+offset frames (rerun that n alone with
+ * MR_FAULT_ALLOC=n for names). Returns the number of runs that said "out
+ * of memory". */
+static int alloc_sweep(const char *cfgp, const char *name, const long *ns, int nn,
                        const char *ref_list, int *nfail, int *nok)
 {
-    char dir[sizeof tmp + 64], env[sizeof dir + 64], log[sizeof dir + 16];
+    char dir[sizeof tmp + 64], log[sizeof dir + 16], list[sizeof dir + 16], env[2 * sizeof dir + 64];
     snprintf(dir, sizeof dir, "%s/%s", tmp, name);
     assert_int_equal(remove_tree(dir), 0);
     assert_int_equal(make_dirs(dir), 0);
-    snprintf(env, sizeof env, "MR_FAULT_SWEEP=%ld:%ld:%ld:%s", lo, hi, stride, dir);
+    snprintf(list, sizeof list, "%s.ns", dir);
+    FILE *lf = fopen(list, "w");
+    assert_non_null(lf);
+    for (int i = 0; i < nn; i++)
+        fprintf(lf, "%ld\n", ns[i]);
+    assert_int_equal(fclose(lf), 0);
+    snprintf(env, sizeof env, "MR_FAULT_SWEEP=@%s:%s", list, dir);
     snprintf(log, sizeof log, "%s.log", dir);
+    const char *lsan = getenv("LSAN_OPTIONS");
+    char lenv[4096];
+    snprintf(lenv, sizeof lenv, "LSAN_OPTIONS=%s%ssymbolize=0", lsan ? lsan : "",
+             lsan && *lsan ? ":" : "");
     const char *a[] = {"-q", "-o", "out", cfgp, NULL};
-    assert_int_equal(run(fbin, a, env, log), 0);
+    const char *envv[] = {env, lenv, NULL};
+    assert_int_equal(run_envv(fbin, a, envv, log), 0);
     char res[sizeof dir + 16];
     snprintf(res, sizeof res, "%s/sweep.txt", dir);
     FILE *f = fopen(res, "r");
@@ -387,25 +411,39 @@ static int alloc_sweep(const char *cfgp, const char *name, long lo, long hi, lon
         free(out);
     }
     fclose(f);
-    assert_int_equal(nres, (hi - lo) / stride + 1);
+    assert_int_equal(nres, nn);
     return oom;
 }
 
-/* The number of allocations of one run of cfg, and its output listing
- * ("<files>|<amc files>") in *ref. */
-static long alloc_count(const char *cfgp, const char *name, char *ref, size_t refcap)
+/* A counting run's allocations: the hash of each one's call stack
+ * (MR_FAULT_SITES, tests/fault/fault_hooks.c), allocation n at [n - 1]. */
+typedef struct allocs {
+    long n;
+    unsigned long long *stack;
+} allocs;
+
+/* The number of allocations of one run of cfg, their call stacks in *al,
+ * and its output listing ("<files>|<amc files>|<stills>") in *ref. */
+static long alloc_count(const char *cfgp, const char *name, allocs *al, char *ref, size_t refcap)
 {
     char dir[sizeof tmp + 64], cnt[sizeof dir + 16], env[sizeof cnt + 32], log[sizeof dir + 16];
+    char sites[sizeof dir + 16], senv[sizeof sites + 32];
     snprintf(dir, sizeof dir, "%s/%s_count", tmp, name);
     assert_int_equal(remove_tree(dir), 0);
     assert_int_equal(make_dirs(dir), 0);
     snprintf(cnt, sizeof cnt, "%s/count", dir);
     snprintf(env, sizeof env, "MR_FAULT_COUNT=%s", cnt);
+    snprintf(sites, sizeof sites, "%s/sites", dir);
+    snprintf(senv, sizeof senv, "MR_FAULT_SITES=%s", sites);
     snprintf(log, sizeof log, "%s/log", dir);
     char od[sizeof dir + 8];
     snprintf(od, sizeof od, "%s/out", dir);
-    const char *a[] = {"-q", "-o", od, cfgp, NULL};
-    int st = run(fbin, a, env, log);
+    /* `-o out` in its own folder, as the sweep's runs do (a longer path
+     * makes more allocations) */
+    const char *a[] = {"-q", "-o", "out", cfgp, NULL};
+    const char *envv[] = {env, senv, NULL};
+    int st = spawn_wait(&(spawn_desc){ .prog = fbin, .args = a, .env = envv, .cwd = dir,
+                                       .out = log, .err = log }, 0);
     if (st != 0) {
         char *out = slurp(log, NULL);
         fprintf(stderr, "the counting run failed (%d):\n%s\n", st, out);
@@ -416,8 +454,58 @@ static long alloc_count(const char *cfgp, const char *name, char *ref, size_t re
     assert_non_null(c);
     long n = atol(c);
     free(c);
+    al->stack = calloc((size_t)n + 1, sizeof *al->stack);
+    assert_non_null(al->stack);
+    FILE *f = fopen(sites, "r");
+    assert_non_null(f);
+    long i;
+    unsigned long long h;
+    for (al->n = 0; fscanf(f, "%ld %*s %llx", &i, &h) == 2 && i == al->n + 1 && i <= n; al->n++)
+        al->stack[al->n] = h;
+    fclose(f);
+    assert_int_equal(al->n, n);
     out_listing(od, ref, refcap);
     return n;
+}
+
+static int has_stack(const allocs *al, unsigned long long h)
+{
+    for (long i = 0; i < al->n; i++)
+        if (al->stack[i] == h)
+            return 1;
+    return 0;
+}
+
+/* The n of the video run to fail: each allocation whose call stack the run
+ * without video never makes (the video's own: configuration, renderer,
+ * encoder, stills, their report and manifest entries), with the PAD
+ * allocations either side (the video's threads shift the count by a few),
+ * every stride-th of them; at most cap. Returns how many, and the number
+ * of new stacks' allocations in *nnew. */
+#define PAD 4
+static int video_ns(const allocs *plain, const allocs *video, long stride, long *ns, int cap,
+                    int *nnew)
+{
+    long top = video->n + 2 * PAD;
+    char *want = calloc((size_t)top + 1, 1);
+    assert_non_null(want);
+    *nnew = 0;
+    for (long i = 0; i < video->n; i++)
+        if (!has_stack(plain, video->stack[i])) {
+            (*nnew)++;
+            for (long n = i + 1 - PAD; n <= i + 1 + PAD; n++)
+                if (n >= 1 && n <= top)
+                    want[n] = 1;
+        }
+    int nn = 0;
+    long k = 0;
+    for (long n = 1; n <= top; n++)
+        if (want[n] && k++ % stride == 0) {
+            assert_true(nn < cap);
+            ns[nn++] = n;
+        }
+    free(want);
+    return nn;
 }
 
 static void test_alloc_failure(void **state)
@@ -427,15 +515,19 @@ static void test_alloc_failure(void **state)
     snprintf(cfgp, sizeof cfgp, "%s/alloc.ini", tmp);
     snprintf(cfgv, sizeof cfgv, "%s/allocv.ini", tmp);
     /* all three methods, the table, the plot and the AMC files; then the
-     * same with a tiny video of 14 frames and a still */
+     * same with a tiny video of 14 frames and a still. At fps = 4 (11
+     * training poses, 10 test frames) the run reaches the same allocation
+     * sites by the same call stacks as at fps = 10, in 669 allocations
+     * instead of 768 (tests/fault/sites.sh lists them) */
     const char *methods = "[pca]\ndims = 2\n[kpca]\ndims = 2\n[isomap]\ndims = 2\nneighbors = 8";
-    write_config(cfgp, 10, methods, "unused", NULL);
-    write_config(cfgv, 10, methods, "unused",
+    write_config(cfgp, 4, methods, "unused", NULL);
+    write_config(cfgv, 4, methods, "unused",
                  "enabled = true\npanels = original pca:2\nwidth = 128\nheight = 64\nfps = 5\n"
                  "stills = 2\n");
     char ref[8192], refv[8192];
-    long n_plain = alloc_count(cfgp, "alloc", ref, sizeof ref);
-    long n_video = alloc_count(cfgv, "allocv", refv, sizeof refv);
+    allocs plain, video;
+    long n_plain = alloc_count(cfgp, "alloc", &plain, ref, sizeof ref);
+    long n_video = alloc_count(cfgv, "allocv", &video, refv, sizeof refv);
     assert_true(n_plain > 100);
     assert_true(n_video > n_plain);
     int nfail = 0, nok = 0;
@@ -446,22 +538,34 @@ static void test_alloc_failure(void **state)
      * which sweeps it under LeakSanitizer) */
     const char *vo = getenv("MR_TEST_ALLOC_VIDEO_ONLY");
     int video_only = vo && *vo == '1';
-    int oom1 = video_only ? 0 : alloc_sweep(cfgp, "alloc", 1, n_plain, 1, ref, &nfail, &nok);
-    /* the video run makes the same allocations up to the video, then the
-     * video's own: sweep those (and a few more: the count varies). Each
-     * of these runs starts a renderer and an encoder; under the sanitizers
-     * (slow) `make check` asks for every 4th n only (MR_TEST_VIDEO_STRIDE) */
+    long *ns = malloc(((size_t)n_video + 2 * PAD + 1) * sizeof *ns);
+    assert_non_null(ns);
+    for (long n = 1; n <= n_plain; n++)
+        ns[n - 1] = n;
+    int oom1 = video_only ? 0 : alloc_sweep(cfgp, "alloc", ns, (int)n_plain, ref, &nfail, &nok);
+    /* the video run: the allocations the run without video does not make.
+     * Each of these runs starts a renderer and an encoder; under the
+     * sanitizers (slow) `make check` asks for every 4th only
+     * (MR_TEST_VIDEO_STRIDE) */
     const char *vs = getenv("MR_TEST_VIDEO_STRIDE");
     long stride = vs && atol(vs) > 0 ? atol(vs) : 1;
-    int oom2 = alloc_sweep(cfgv, "allocv", n_plain + 1, n_video + 8, stride, refv, &nfail, &nok);
-    long nruns = (video_only ? 0 : n_plain) + (n_video + 8 - n_plain - 1) / stride + 1;
+    int nnew;
+    int nv = video_ns(&plain, &video, stride, ns, (int)n_video + 2 * PAD + 1, &nnew);
+    /* the video's own allocations are there: renderer, encoder, stills */
+    assert_true(nnew >= 20);
+    int oom2 = alloc_sweep(cfgv, "allocv", ns, nv, refv, &nfail, &nok);
+    long nruns = (video_only ? 0 : n_plain) + nv;
     clock_gettime(CLOCK_MONOTONIC, &t1);
-    print_message("allocation failure: %s the %ld allocations without video, every %ld. n of "
-                  "the %ld the tiny video adds (+8): %ld runs, %d said 'out of memory', %d "
-                  "succeeded with complete outputs (failure harmless or not reached), %d bad "
-                  "(%.1f s)\n", video_only ? "none of (left to make check)" : "every n of",
-                  n_plain, stride, n_video - n_plain, nruns, oom1 + oom2, nok, nfail,
+    print_message("allocation failure: %s the %ld allocations without video; of the %ld of the "
+                  "tiny video, the %d whose call stack the run without video never makes, "
+                  "+-%d, every %ld.: %ld runs, %d said 'out of memory', %d succeeded with "
+                  "complete outputs (failure harmless or not reached), %d bad (%.1f s)\n",
+                  video_only ? "none of (left to make check)" : "every n of", n_plain, n_video,
+                  nnew, PAD, stride, nruns, oom1 + oom2, nok, nfail,
                   (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    free(ns);
+    free(plain.stack);
+    free(video.stack);
     assert_int_equal(nfail, 0);
     /* nearly every failure is reported as such (a few surface as the
      * error they caused) */

@@ -17,9 +17,11 @@
  *                        for addr2line), so two runs of one binary compare:
  *                        which call sites, and which paths to them, a sweep
  *                        along this run reaches (tests/fault/sites.sh)
- *   MR_FAULT_SWEEP=lo:hi:step:dir
+ *   MR_FAULT_SWEEP=lo:hi:step:dir  or  MR_FAULT_SWEEP=@file:dir
  *                        a sweep: the process forks one run of the program
- *                        per n in lo, lo + step, ... <= hi (two at a time), each with
+ *                        per n in lo, lo + step, ... <= hi (or per n listed
+ *                        in file, whitespace-separated; up to SWEEP_MAX
+ *                        runs) (two at a time), each with
  *                        MR_FAULT_ALLOC=n, in the folder dir/n (made here;
  *                        stdout and stderr to dir/n/log, the allocation
  *                        count to dir/n/count), and writes "n status cpu"
@@ -127,13 +129,39 @@ static void report(void)
 
 static char child_count[4096];
 
+/* The n of a sweep, from its spec: "lo:hi:step:dir" or "@file:dir". */
+#define SWEEP_MAX 65536
+static long sweep_ns[SWEEP_MAX];
+
+static int sweep_list(const char *spec, char *dir)
+{
+    long lo, hi, step;
+    int n = 0;
+    char file[3000];
+    if (spec[0] == '@') {
+        if (sscanf(spec, "@%2999[^:]:%2999s", file, dir) != 2)
+            _exit(97);
+        FILE *f = fopen(file, "r");
+        if (!f)
+            _exit(97);
+        while (n < SWEEP_MAX && fscanf(f, "%ld", &sweep_ns[n]) == 1)
+            n++;
+        fclose(f);
+        return n;
+    }
+    if (sscanf(spec, "%ld:%ld:%ld:%2999s", &lo, &hi, &step, dir) != 4 || step < 1 ||
+        (hi - lo) / step >= SWEEP_MAX)
+        _exit(97);
+    for (long v = lo; v <= hi; v += step)
+        sweep_ns[n++] = v;
+    return n;
+}
+
 /* Returns in a child (set up for its n); the parent exits when done. */
 static void sweep(const char *spec)
 {
-    long lo, hi, step;
     char dir[3000];
-    if (sscanf(spec, "%ld:%ld:%ld:%2999s", &lo, &hi, &step, dir) != 4 || step < 1)
-        _exit(97);
+    int nns = sweep_list(spec, dir), at = 0;
     char res[3100];
     snprintf(res, sizeof res, "%s/sweep.txt", dir);
     FILE *out = fopen(res, "w");
@@ -141,11 +169,11 @@ static void sweep(const char *spec)
         _exit(96);
     pid_t pids[2] = {0, 0};
     long ns[2] = {0, 0};
-    long next = lo;
     for (;;) {
-        for (int j = 0; j < 2 && next <= hi; j++) {
+        for (int j = 0; j < 2 && at < nns; j++) {
             if (pids[j])
                 continue;
+            long next = sweep_ns[at++];
             char d[3100];
             snprintf(d, sizeof d, "%s/%ld", dir, next);
             mkdir(d, 0777);
@@ -167,7 +195,6 @@ static void sweep(const char *spec)
             }
             pids[j] = pid;
             ns[j] = next;
-            next += step;
         }
         if (!pids[0] && !pids[1])
             break;
