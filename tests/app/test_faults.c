@@ -404,8 +404,9 @@ static int alloc_sweep(const char *cfgp, const char *name, const long *ns, int n
         }
         if (!ok) {
             fprintf(stderr, "MR_FAULT_ALLOC=%ld: status %d (%ld allocations), output folder %s, "
-                    "output:\n%.3000s\n", n, st, made, file_exists(od) ? "exists" : "absent",
-                    out ? out : "(none)");
+                    "output (a sanitizer's frames unsymbolized: run `MR_FAULT_ALLOC=%ld %s -q -o "
+                    "out %s` for names):\n%.3000s\n", n, st, made,
+                    file_exists(od) ? "exists" : "absent", n, fbin, cfgp, out ? out : "(none)");
             (*nfail)++;
         }
         free(out);
