@@ -251,8 +251,14 @@ void *__wrap_malloc(size_t n) { return fail_now(CALLER) ? NULL : __real_malloc(n
 void *__wrap_calloc(size_t n, size_t m) { return fail_now(CALLER) ? NULL : __real_calloc(n, m); }
 void *__wrap_realloc(void *p, size_t n) { return fail_now(CALLER) ? NULL : __real_realloc(p, n); }
 char *__wrap_strdup(const char *s) { return fail_now(CALLER) ? NULL : __real_strdup(s); }
-char *__wrap_strndup(const char *s, size_t n) { return fail_now(CALLER) ? NULL : __real_strndup(s, n); }
-void *__wrap_aligned_alloc(size_t a, size_t n) { return fail_now(CALLER) ? NULL : __real_aligned_alloc(a, n); }
+char *__wrap_strndup(const char *s, size_t n)
+{
+    return fail_now(CALLER) ? NULL : __real_strndup(s, n);
+}
+void *__wrap_aligned_alloc(size_t a, size_t n)
+{
+    return fail_now(CALLER) ? NULL : __real_aligned_alloc(a, n);
+}
 
 void __wrap_metrics_positions(const double *P, const double *Q, int nframes, int njoints,
                               double *rms, double *mean)
