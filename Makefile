@@ -175,7 +175,7 @@ endif
 # (by make check's seconds, where test_faults's sweep is half the run;
 # test_commit waits more than it computes, test_ulimit is slow in the plain
 # run only)
-TEST_SLOW := app/test_faults app/test_badinput app/test_paths app/test_commit \
+TEST_SLOW := app/test_faults app/test_slurm app/test_badinput app/test_shards app/test_paths app/test_commit \
              app/test_messages app/test_ulimit app/test_manifest app/test_pipeline \
              app/test_report app/test_subjects app/test_study_mode
 TEST_ORDER := $(foreach t,$(TEST_SLOW),$(filter $(O)/tests/$(t),$(TESTS))) \
