@@ -530,10 +530,6 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     if (ret < 0)
         return ret;
     /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
-    if ((R.o->shard_n || R.o->nparts) && c->write_positions)
-        return mr_err_set(err, MR_ECONFIG, c->path, 0, "[output] positions = "
-                          "true does not run as shards yet (its joints.json is one file of "
-                          "every motion): set positions = false there, or run it whole");
     if ((R.o->shard_n || R.o->nparts) && !units_count(c))
         return mr_err_set(err, MR_EUSAGE, "mocaprender", 0, "%s has no method section: "
                           "no units to split into shards", c->path);

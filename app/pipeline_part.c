@@ -123,6 +123,23 @@ int pipeline_finish_part(run *R, double analysis_s, mr_err *err)
     return ret;
 }
 
+/* positions/joints.json's entries of result row r, as the single run
+ * records them (its .npy files come from the parts). */
+static int note_positions(run *R, const result *r, mr_err *err)
+{
+    if (r->method < 0)
+        return 0;
+    const mr_motion *m = NULL;
+    for (int i = 0; !m && i < R->ntrain + R->ntest; i++) {
+        const mr_motion *x = i < R->ntrain ? &R->train[i].m : &R->test[i - R->ntrain].m;
+        if (!strcmp(x->name, r->motion))
+            m = x;
+    }
+    if (!m) /* part_read keeps only the config's motions */
+        return mr_err_set(err, MR_ECONFIG, "mocaprender merge", 0, "no motion '%s'", r->motion);
+    return positions_note(&R->pos, R->c, m, &R->c->methods[r->method], r->dim, err);
+}
+
 /* A merge of the parts: the single run's outputs from their rows, with
  * the files they wrote (AMC, BVH), or the study's tables and plots. */
 int pipeline_run_merge(run *R, part *all, mr_err *err)
@@ -132,6 +149,8 @@ int pipeline_run_merge(run *R, part *all, mr_err *err)
         all->res = (results){0};
         R->nfeatures = all->nfeatures;
         int ret = merge_copy_files(R->o->parts, R->o->nparts, R->out_dir, err);
+        for (int i = 0; ret == 0 && R->c->write_positions && i < R->res.n; i++)
+            ret = note_positions(R, &R->res.v[i], err);
         if (ret == 0 && R->c->video.enabled)
             ret = read_panels(R, all, err);
         return ret < 0 ? ret : pipeline_finish_single(R, all->seconds, err);

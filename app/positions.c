@@ -18,23 +18,26 @@ static int nomem(mr_err *err)
     return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
 }
 
-/* dir/positions/<name>: pos (m's frames x its bones x 3) and its entry. */
+/* dir/positions/<name>: pos (m's frames x its bones x 3) and its entry;
+ * pos NULL: the entry alone (the file is there already: a merge). */
 static int add_file(positions *p, const char *dir, const char *name, const mr_motion *m,
                     const char *motion, const char *method, int dim, const double *pos,
                     mr_err *err)
 {
-    char rel[600];
-    snprintf(rel, sizeof rel, "positions/%s", name);
-    char *path = path_join(dir, rel);
-    if (!path || vec_reserve(&p->v, &p->cap, p->n + 1, sizeof *p->v) < 0) {
-        free(path);
+    if (vec_reserve(&p->v, &p->cap, p->n + 1, sizeof *p->v) < 0)
         return nomem(err);
+    if (pos) {
+        char rel[600];
+        snprintf(rel, sizeof rel, "positions/%s", name);
+        char *path = path_join(dir, rel);
+        if (!path)
+            return nomem(err);
+        size_t shape[3] = {(size_t)m->nframes, (size_t)m->skel->nbones, 3};
+        int ret = npy_save(path, pos, shape, 3, err);
+        free(path);
+        if (ret < 0)
+            return ret;
     }
-    size_t shape[3] = {(size_t)m->nframes, (size_t)m->skel->nbones, 3};
-    int ret = npy_save(path, pos, shape, 3, err);
-    free(path);
-    if (ret < 0)
-        return ret;
     positions_file *f = &p->v[p->n];
     *f = (positions_file){ .name = strdup(name), .motion = strdup(motion), .method = method,
                            .dim = dim, .fps = m->fps, .nframes = m->nframes, .skel = m->skel };
@@ -67,6 +70,22 @@ int positions_add(positions *p, const cfg *c, const char *dir, const mr_motion *
     }
     snprintf(name, sizeof name, "%s_%s_r%d.npy", orig->name, cm->id, r->dim);
     return add_file(p, dir, name, &r->rec, orig->name, cm->id, r->dim, r->pos, err);
+}
+
+int positions_note(positions *p, const cfg *c, const mr_motion *orig, const cfg_method *cm,
+                   int dim, mr_err *err)
+{
+    if (!c->write_positions)
+        return 0;
+    char name[600];
+    if (!seen(p, orig->name)) {
+        snprintf(name, sizeof name, "%s.npy", orig->name);
+        int ret = add_file(p, NULL, name, orig, orig->name, NULL, 0, NULL, err);
+        if (ret < 0)
+            return ret;
+    }
+    snprintf(name, sizeof name, "%s_%s_r%d.npy", orig->name, cm->id, dim);
+    return add_file(p, NULL, name, orig, orig->name, cm->id, dim, NULL, err);
 }
 
 static cJSON *file_json(const positions_file *f)

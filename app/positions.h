@@ -52,6 +52,12 @@ typedef struct positions {
 int positions_add(positions *p, const cfg *c, const char *dir, const mr_motion *orig,
                   const cfg_method *cm, const fold_recon *r, mr_err *err);
 
+/* What positions_add records, without writing the files: a merge of
+ * shards (app/merge.h), whose parts wrote them, replays the single run's
+ * reconstructions (of motion orig by method cm at dim) in its order. */
+int positions_note(positions *p, const cfg *c, const mr_motion *orig, const cfg_method *cm,
+                   int dim, mr_err *err);
+
 /* Writes dir/positions/joints.json for every file added (nothing when none
  * was). */
 int positions_finish(const positions *p, const char *dir, mr_err *err);

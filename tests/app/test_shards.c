@@ -15,10 +15,10 @@
  *     part whose file changed after its shard wrote it, a part made before
  *     an input motion changed, a folder that is not a part;
  *   - a single run with a video (the merge renders it), AMC files and a
- *     report, and a leave-one-out single run: merged byte for byte too;
+ *     report, and a leave-one-out single run with joint positions (the
+ *     merge writes their joints.json): merged byte for byte too;
  *   - bad usage: --shard out of range or malformed, merge without parts or
- *     with run options, --shard on a config with no method or with
- *     [output] positions (not split yet).
+ *     with run options, --shard on a config with no method.
  *
  * $MR_TEST_BIN: the binary; scratch files under $MR_TEST_TMP/shards. Runs
  * from the repository root. */
@@ -315,14 +315,6 @@ static void test_bad_usage(void **state)
     write_file(p, text);
     static const char *const none[] = { "render.ini has no method section: no units", NULL };
     expect_refusal("--shard 0/2 render.ini", none);
-    /* positions: one joints.json of every motion, not split yet */
-    snprintf(p, sizeof p, "%s/positions.ini", tmp);
-    snprintf(text, sizeof text, "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc\n"
-             "test = %s/07_01.amc\n[pca]\ndims = 2\n[output]\npositions = true\n"
-             "[video]\nenabled = false\n", data, data, data);
-    write_file(p, text);
-    static const char *const pos[] = { "[output] positions = true does not run as shards", NULL };
-    expect_refusal("--shard 0/2 positions.ini", pos);
 }
 
 /* A single run, whole and as shards: the held-out walk 07_01 with its
@@ -361,7 +353,8 @@ static void test_single_runs(void **state)
              "[data]\nskeleton = %s/07.asf\ntrain = %s/07_02.amc %s/07_03.amc %s/07_04.amc\n"
              "fps = 30\nleave_one_out = true\n"
              "[pca]\ndims = 2 5\n[isomap]\ndims = 5\nneighbors = 10\n"
-             "[output]\ndir = l1\namc = false\nreproducible = true\n[video]\nenabled = false\n",
+             "[output]\ndir = l1\namc = false\npositions = true\nreproducible = true\n"
+             "[video]\nenabled = false\n",
              data, data, data, data);
     write_file(p, text);
     assert_int_equal(run("-q loo.ini"), 0);
