@@ -232,7 +232,7 @@ bench: $(BENCHES) $(BIN)
 # seconds of each and the merged files against the single run's (minutes).
 bench-shards: $(BIN)
 	@mkdir -p $(O)/bench-tmp
-	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) sh bench/shards.sh configs/study.ini 4
+	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) MR_BENCH_ROUNDS=$${MR_BENCH_ROUNDS:-3} sh bench/shards.sh configs/study.ini 4
 
 # ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
 FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
