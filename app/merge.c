@@ -1,6 +1,7 @@
 /* merge: a sharded run's parts checked and joined. See merge.h. */
 #include "app/merge.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,11 +26,19 @@ typedef struct ours {
     version_entry libs[VERSIONS_N];
 } ours;
 
-static int refuse(mr_err *err, const char *shown, const char *fmt, const char *a,
-                  const char *b)
+/* A refusal (MR_ECONFIG, exit status 2) naming the part folder shown. */
+static int refuse(mr_err *err, const char *shown, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static int refuse(mr_err *err, const char *shown, const char *fmt, ...)
 {
     char what[600];
-    snprintf(what, sizeof what, fmt, a, b);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
     return mr_err_set(err, MR_ECONFIG, shown, 0, "%s", what);
 }
 
@@ -88,8 +97,8 @@ static int check_inputs(const cJSON *m, const ours *o, const char *shown, mr_err
                       h ? h : "(none)", o->config);
     const cJSON *in = cJSON_GetObjectItemCaseSensitive(m, "inputs");
     if (cJSON_GetArraySize(in) != o->ninputs)
-        return refuse(err, shown, "made from other input files%s%s (their list differs): "
-                      "rerun this shard", "", "");
+        return refuse(err, shown, "made from other input files (their list differs): "
+                      "rerun this shard");
     for (int i = 0; i < o->ninputs; i++) {
         const cJSON *e = cJSON_GetArrayItem(in, i);
         const char *s = str(e, "sha256"), *p = str(e, "path");
@@ -110,7 +119,7 @@ static int check_files(const cJSON *m, const char *dir, const char *shown, mr_er
         const char *p = str(f, "path"), *h = str(f, "sha256");
         const cJSON *sz = cJSON_GetObjectItemCaseSensitive(f, "size");
         if (!p || !h || !cJSON_IsNumber(sz) || strstr(p, "..") || p[0] == '/')
-            return refuse(err, shown, "its manifest.json has a bad \"files\" entry%s%s", "", "");
+            return refuse(err, shown, "its manifest.json has a bad \"files\" entry");
         char *path = path_join(dir, p), hex[65];
         long long size = -1;
         mr_err e2 = {0};
@@ -125,7 +134,7 @@ static int check_files(const cJSON *m, const char *dir, const char *shown, mr_er
         has_part |= !strcmp(p, PART_NAME);
     }
     return has_part ? 0 : refuse(err, shown, "its manifest.json does not list " PART_NAME
-                                 "%s%s: not a part folder written by --shard", "", "");
+                                 ": not a part folder written by --shard");
 }
 
 static int check_manifest(const char *dir, const char *shown, const ours *o, mr_err *err)
@@ -138,13 +147,13 @@ static int check_manifest(const char *dir, const char *shown, const ours *o, mr_
     if (ret == MR_ENOMEM)
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     if (ret < 0)
-        return refuse(err, shown, "no readable " MANIFEST_NAME "%s%s: not a part folder "
-                      "written by --shard, or its shard did not finish (rerun it)", "", "");
+        return refuse(err, shown, "no readable " MANIFEST_NAME ": not a part folder "
+                      "written by --shard, or its shard did not finish (rerun it)");
     cJSON *m = cJSON_ParseWithLength(text, len);
     free(text);
     const char *fmt = m ? str(m, "format") : NULL;
     if (!fmt || strcmp(fmt, MANIFEST_FORMAT))
-        ret = refuse(err, shown, MANIFEST_NAME " is not a mocaprender manifest%s%s", "", "");
+        ret = refuse(err, shown, MANIFEST_NAME " is not a mocaprender manifest");
     else if ((ret = check_versions(m, o, shown, err)) == 0 &&
              (ret = check_inputs(m, o, shown, err)) == 0)
         ret = check_files(m, dir, shown, err);
@@ -200,8 +209,8 @@ static int own_units(const cfg *c, const part *ps, const char *const *dirs, int 
         owner[u] = -1;
     for (int i = 0; i < n; i++) {
         if (ps[i].total != total)
-            return refuse(err, dirs[i], "cut into other units than this config's (%s%s): "
-                          "rerun its shard", "", "");
+            return refuse(err, dirs[i], "cut into other units than this config's: "
+                          "rerun its shard");
         for (int j = 0; j < ps[i].nunits; j++) {
             int u = ps[i].units[j];
             if (owner[u] >= 0) {

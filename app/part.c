@@ -172,17 +172,15 @@ static int read_units(const line *L, const char *text, part *p, mr_err *err)
     return 0;
 }
 
-/* One line after the format's (text), its fields split at the tabs into
- * L (the units line is read from text itself). */
-static int read_line(line *L, const char *text, part *p, mr_err *err)
+/* One line after the format's and other than the units line, its fields
+ * split at the tabs into L. */
+static int read_line(line *L, part *p, mr_err *err)
 {
     const char *k = L->f[0];
     if (!strcmp(k, "shard"))
         return L->n == 3 && integer(L, 1, 0, 1 << 30, &p->k) == 0 &&
                        integer(L, 2, 1, 1 << 30, &p->n) == 0 && p->k < p->n
                    ? 0 : bad(L, err, "the shard line");
-    if (!strcmp(k, "units"))
-        return p->units ? bad(L, err, "a second units line") : read_units(L, text, p, err);
     if (!strcmp(k, "seconds"))
         return L->n == 2 && num(L, 1, &p->seconds) == 0 ? 0 : bad(L, err, "the seconds line");
     if (!strcmp(k, "features") && !L->c->study.enabled)
@@ -232,15 +230,11 @@ int part_read(const char *dir, const char *shown_dir, const cfg *c, part *p, mr_
         L.no = seen + 1;
         if (seen == 0)
             ret = strcmp(s, FORMAT) ? bad(&L, err, "the first line") : 0;
+        else if (!strncmp(s, "units\t", 6)) /* as many fields as units: read unsplit */
+            ret = p->units ? bad(&L, err, "a second units line") : read_units(&L, s, p, err);
         else {
-            char *copy = strdup(s);
-            if (!copy) {
-                ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
-                break;
-            }
             split(s, &L);
-            ret = read_line(&L, copy, p, err);
-            free(copy);
+            ret = read_line(&L, p, err);
         }
         s = nl + 1;
     }

@@ -29,7 +29,6 @@ void report_esc(sbuf *b, const char *s)
     regress_xml_escape(b, s ? s : "");
 }
 
-#define esc report_esc
 
 /* A relative file path as a URL path: every byte outside the unreserved
  * set and '/' percent-encoded, so '%', '#', '?', '&' and spaces in a name
@@ -66,10 +65,10 @@ void report_head(sbuf *b, const cfg *c)
     sbuf_printf(b, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                    "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
                    "<title>mocaprender report: ");
-    esc(b, c->path);
+    report_esc(b, c->path);
     sbuf_printf(b, "</title>\n<style>\n%s</style>\n</head>\n<body>\n<header>\n"
                    "<h1>mocaprender report</h1>\n<p class=\"meta\">config <code>", report_css);
-    esc(b, c->path);
+    report_esc(b, c->path);
     if (c->reproducible) { /* no date, no machine: the same bytes on every run */
         sbuf_printf(b, "</code> &middot; mocaprender %s</p>\n</header>\n", MR_VERSION);
         return;
@@ -82,13 +81,13 @@ void report_head(sbuf *b, const cfg *c)
     struct utsname u;
     int have_u = uname(&u) == 0;
     sbuf_printf(b, "</code> &middot; %s &middot; ", date);
-    esc(b, have_u ? u.nodename : "?");
+    report_esc(b, have_u ? u.nodename : "?");
     sbuf_printf(b, " (");
-    esc(b, have_u ? u.sysname : "?");
+    report_esc(b, have_u ? u.sysname : "?");
     sbuf_printf(b, " ");
-    esc(b, have_u ? u.release : "");
+    report_esc(b, have_u ? u.release : "");
     sbuf_printf(b, " ");
-    esc(b, have_u ? u.machine : "");
+    report_esc(b, have_u ? u.machine : "");
     sbuf_printf(b, ") &middot; mocaprender %s</p>\n</header>\n", MR_VERSION);
 }
 
@@ -101,7 +100,7 @@ static void status_box(sbuf *b, const regress *g)
     sbuf_printf(b, "<p class=\"status %s\" id=\"regression\" data-worse=\"%d\" "
                    "data-missing=\"%d\">Against the baseline <code>", bad ? "bad" : "ok",
                 g->nworse, g->nmissing);
-    esc(b, g->dir);
+    report_esc(b, g->dir);
     sbuf_printf(b, "</code>: %d metric%s worse beyond the tolerance (%g + %g &times; the "
                    "baseline's value), %d row%s of the baseline missing, %d new row%s.%s</p>\n",
                 g->nworse, g->nworse == 1 ? "" : "s", g->tol_abs, g->tol_rel, g->nmissing,
@@ -149,7 +148,7 @@ int report_csv_table(sbuf *b, const char *dir, const char *name, const regress *
     sbuf_printf(b, "<div class=\"scroll\">\n<table>\n<thead><tr>");
     for (int k = 0; k < t.head.n; k++) {
         sbuf_printf(b, "<th>");
-        esc(b, t.head.f[k]);
+        report_esc(b, t.head.f[k]);
         sbuf_printf(b, "</th>");
     }
     for (int k = 0; g && k < REGRESS_NMETRICS; k++)
@@ -163,7 +162,7 @@ int report_csv_table(sbuf *b, const char *dir, const char *name, const regress *
         for (int k = 0; k < t.head.n; k++) {
             const char *v = csvread_cell(&t, r, k);
             sbuf_printf(b, "<td%s>", numeric(v) ? " class=\"num\"" : "");
-            esc(b, v);
+            report_esc(b, v);
             sbuf_printf(b, "</td>");
         }
         if (g)
@@ -227,12 +226,12 @@ static int video_section(sbuf *b, const report_job *j)
         sbuf_printf(b, "\"");
     }
     sbuf_printf(b, "></video>\n<p class=\"meta\">Motion <code>");
-    esc(b, c->video.motion);
+    report_esc(b, c->video.motion);
     sbuf_printf(b, "</code>, %d panels, %d&times;%d, %g fps: <a href=\"", c->video.npanels,
                 c->video.width, c->video.height, c->video.fps);
     url(b, c->video.file);
     sbuf_printf(b, "\">");
-    esc(b, c->video.file);
+    report_esc(b, c->video.file);
     sbuf_printf(b, "</a></p>\n</section>\n");
     free(poster);
     return 0;
@@ -290,7 +289,7 @@ static void timeline_svg(sbuf *b, const show *S, const double *e, const char *na
     double top = emax > 0 ? emax * 1.05 : 1;
     sbuf_printf(b, "<figure class=\"timeline\"><svg viewBox=\"0 0 600 150\" width=\"600\" "
                    "height=\"150\" role=\"img\" aria-label=\"");
-    esc(b, name);
+    report_esc(b, name);
     sbuf_printf(b, " position error over time\">"
                    "<line class=\"axis\" x1=\"48\" y1=\"120\" x2=\"592\" y2=\"120\"/>"
                    "<line class=\"axis\" x1=\"48\" y1=\"8\" x2=\"48\" y2=\"120\"/>"
@@ -304,7 +303,7 @@ static void timeline_svg(sbuf *b, const show *S, const double *e, const char *na
         sbuf_printf(b, "%s%.1f,%.1f", f ? " " : "", 48 + 544.0 * (n > 1 ? f / (n - 1.0) : 0),
                     120 - 112 * e[f] / top);
     sbuf_printf(b, "\"/></svg><figcaption><b>");
-    esc(b, name);
+    report_esc(b, name);
     sbuf_printf(b, "</b>: position error per frame, mean %.2f cm, largest %.2f cm at %.2f s "
                    "(frame %d)</figcaption></figure>\n", mean, emax, fmax / S->fps, fmax + 1);
 }
@@ -321,7 +320,7 @@ static int timeline_section(sbuf *b, const report_job *j)
         return MR_ENOMEM;
     sbuf_printf(b, "<section id=\"timeline\">\n<h2>Error over time</h2>\n<p class=\"meta\">Each "
                    "panel of the video against the original <code>");
-    esc(b, S->motion && S->motion->name ? S->motion->name : c->video.motion);
+    report_esc(b, S->motion && S->motion->name ? S->motion->name : c->video.motion);
     sbuf_printf(b, "</code>, at the analysis rate (%g fps).</p>\n", S->fps);
     for (int p = 0; p < S->npanels && p < c->video.npanels; p++) {
         const double *pos = S->panel[p].pos;
@@ -347,9 +346,9 @@ static int input_row(sbuf *b, const char *role, const char *path, mr_err *err)
     if (ret < 0)
         return ret;
     sbuf_printf(b, "<tr><td>");
-    esc(b, role);
+    report_esc(b, role);
     sbuf_printf(b, "</td><td><code>");
-    esc(b, path);
+    report_esc(b, path);
     sbuf_printf(b, "</code></td><td class=\"num\">%lld</td><td class=\"hash\">%s</td></tr>\n",
                 size, hex);
     return 0;
@@ -365,11 +364,11 @@ int report_provenance(sbuf *b, const cfg *c, mr_err *err)
                    "<th>version</th><th>from</th></tr></thead>\n<tbody>\n", MR_VERSION);
     for (int i = 0; i < VERSIONS_N; i++) {
         sbuf_printf(b, "<tr><td>");
-        esc(b, v[i].name);
+        report_esc(b, v[i].name);
         sbuf_printf(b, "</td><td>");
-        esc(b, v[i].version);
+        report_esc(b, v[i].version);
         sbuf_printf(b, "</td><td>%s", v[i].runtime ? "run time: " : "build time: ");
-        esc(b, v[i].how);
+        report_esc(b, v[i].how);
         sbuf_printf(b, "</td></tr>\n");
     }
     sbuf_printf(b, "</tbody></table></div>\n<h3>Inputs</h3>\n<div class=\"scroll\"><table>\n"
@@ -390,7 +389,7 @@ int report_provenance(sbuf *b, const cfg *c, mr_err *err)
     size_t len = 0;
     if (access(c->path, F_OK) != 0 && errno == ENOENT) { /* parsed from memory (the tests) */
         sbuf_printf(b, "</tbody></table></div>\n<h3>Config <code>");
-        esc(b, c->path);
+        report_esc(b, c->path);
         sbuf_printf(b, "</code></h3>\n<p class=\"meta\">not a file (read from memory)</p>\n"
                        "</section>\n");
         return 0;
@@ -399,11 +398,11 @@ int report_provenance(sbuf *b, const cfg *c, mr_err *err)
         (ret = fio_read_file(c->path, &text, &len, err)) < 0)
         return ret;
     sbuf_printf(b, "</tbody></table></div>\n<h3>Config <code>");
-    esc(b, c->path);
+    report_esc(b, c->path);
     sbuf_printf(b, "</code></h3>\n<p class=\"meta\">SHA-256 <span class=\"hash\" "
                    "id=\"config-sha256\">%s</span>, %lld bytes</p>\n<pre id=\"config\">", hex,
                 size);
-    esc(b, text);
+    report_esc(b, text);
     free(text);
     sbuf_printf(b, "</pre>\n</section>\n");
     return 0;

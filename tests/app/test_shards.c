@@ -289,6 +289,8 @@ static void test_refusals(void **state)
                                          "its SHA-256 differs", NULL };
     expect_refusal("merge -o keep moved.ini i0 i1", input);
 
+    /* a refused merge into a new folder makes none */
+    expect_refusal("merge -o m-none small.ini p3/0 p3/2", miss);
     char p[700];
     snprintf(p, sizeof p, "%s/m-none", tmp);
     assert_false(file_exists(p));
