@@ -178,6 +178,15 @@ int main(int argc, char **argv)
     /* llvmpipe allocates and frees megabytes per frame; glibc's heap
      * trimming makes that 2-3.6x slower (see TOOLCHAIN.md) */
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    /* Setting the trim threshold freezes glibc's mmap threshold at 128 KB,
+     * so every matrix above it was a fresh mmap, zeroed page by page, and
+     * returned on free: a study fold's kernel and distance matrices faulted
+     * in again and again (3.84 million minor faults, 26 s of system time in
+     * the study; a kernel PCA unit with the learned pre-image 189,000 faults,
+     * 4.0 s, against 8,000 and 2.3 s with this). Up to 32 MB (glibc's
+     * largest) they now come from the heap and are reused; larger ones
+     * (the big sets' blocks) are still mapped and returned. */
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
 
     cli_opts o;
     mr_err err = {0};
