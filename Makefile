@@ -37,7 +37,9 @@ endif
 # are installed.
 PKG_APP      := inih libcjson nettle
 PKG_ANALYSIS := openblas lapacke flann
-PKG_RENDER   := osmesa libavcodec libavformat libavutil libswscale cairo libpng
+PKG_VIDEO    := osmesa libavcodec libavformat libavutil libswscale
+PKG_PLOT     := cairo libpng
+PKG_RENDER   := $(PKG_VIDEO) $(PKG_PLOT)
 PKG_TEST     := cmocka
 
 .DEFAULT_GOAL := all
@@ -49,9 +51,10 @@ endif
 $(O)/pkg.mk: Makefile tools/deps.sh
 	@sh tools/deps.sh
 	@mkdir -p $(@D)
-	@{ for w in APP ANALYSIS RENDER TEST; do \
+	@{ for w in APP ANALYSIS RENDER PLOT TEST; do \
 	     case $$w in APP) p="$(PKG_APP)";; ANALYSIS) p="$(PKG_ANALYSIS)";; \
-	                 RENDER) p="$(PKG_RENDER)";; TEST) p="$(PKG_TEST)";; esac; \
+	                 RENDER) p="$(PKG_RENDER)";; PLOT) p="$(PKG_PLOT)";; \
+	                 TEST) p="$(PKG_TEST)";; esac; \
 	     echo "PC_CFLAGS_$$w := $$(pkg-config --cflags $$p)"; \
 	     echo "PC_LIBS_$$w := $$(pkg-config --libs $$p)"; \
 	   done; \
@@ -84,6 +87,21 @@ LIBS_MODEL    = -lm
 LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -lm
 LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
 LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
+# The program links render/ without OSMesa and FFmpeg (the plots need
+# cairo and libpng only): it loads the video module when a run draws a
+# video (render/video_module.h, app/video_lib.c).
+LIBS_BIN      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_PLOT) -ldl -lpthread -lm
+# Everything else that links app/ (the tests, the fault-injection binary,
+# the benchmarks) takes the video part in statically instead: this pulls
+# render/video_module.o, and app/video_lib.c then uses it and loads nothing.
+LINK_VIDEO    = -Wl,--undefined=video_module_get
+
+# The video module: all of render/ and core/ compiled again as
+# position-independent code, linked with OSMesa and FFmpeg into a shared
+# object that exports video_module_get alone (-fvisibility=hidden; the
+# header marks that one default), at ../lib/mocaprender/ from the binary.
+VIDEO_MOD := $(O)/lib/mocaprender/video.so
+pic = $(patsubst %.c,$(O)/pic/%.o,$(1))
 
 BIN := $(O)/bin/mocaprender
 # The same program linked with tests/fault/fault_hooks.c, whose wrappers
@@ -109,15 +127,22 @@ $(O)/lib/%.a:
 	@rm -f $@
 	ar rcs $@ $^
 
+$(O)/pic/%.o: %.c $(O)/pkg.mk
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -fPIC -fvisibility=hidden -c $< -o $@
+$(VIDEO_MOD): $(call pic,$(RENDER_C) $(CORE_C))
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS_ALL) -shared -Wl,-Bsymbolic -Wl,-z,defs -o $@ $^ $(PC_LIBS_RENDER) -lpthread -lm
+
 ALL_LIBS = $(LIB_APP) $(LIB_MODEL) $(LIB_ANALYSIS) $(LIB_RENDER) $(LIB_CORE)
 
-$(BIN): $(call obj,app/main.c) $(ALL_LIBS)
+$(BIN): $(call obj,app/main.c) $(ALL_LIBS) | $(VIDEO_MOD)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_BIN)
 
 $(FAULT_BIN): $(call obj,app/main.c) $(call obj,tests/fault/fault_hooks.c) $(ALL_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS_ALL) $(FAULT_WRAP) -o $@ $^ $(LIBS_ALL)
+	$(CC) $(LDFLAGS_ALL) $(FAULT_WRAP) $(LINK_VIDEO) -o $@ $^ $(LIBS_ALL)
 
 # ---- tests: tests/<wing>/test_*.c, one binary per module -----------------
 # A test of one wing links that wing and core/ only, so the wings stay
@@ -144,7 +169,7 @@ $(TESTS_RENDER): $(O)/tests/render/%: $(O)/obj/tests/render/%.o $(call obj,$(TES
 	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_RENDER) $(PC_LIBS_TEST)
 $(TESTS_APP): $(O)/tests/app/%: $(O)/obj/tests/app/%.o $(call obj,$(TEST_HELPERS_C)) $(ALL_LIBS) | $(BIN)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL) $(PC_LIBS_TEST)
+	$(CC) $(LDFLAGS_ALL) $(LINK_VIDEO) -o $@ $^ $(LIBS_ALL) $(PC_LIBS_TEST)
 
 # Every public header compiles on its own, and includes point only down the
 # wings (tools/check_layers.sh).
@@ -222,7 +247,7 @@ memcheck: $(BIN)
 BENCHES := $(patsubst %.c,$(O)/%,$(wildcard bench/bench_*.c))
 $(BENCHES): $(O)/bench/%: $(O)/obj/bench/%.o $(ALL_LIBS)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS_ALL) -o $@ $^ $(LIBS_ALL)
+	$(CC) $(LDFLAGS_ALL) $(LINK_VIDEO) -o $@ $^ $(LIBS_ALL)
 bench: $(BENCHES) $(BIN)
 	@mkdir -p $(O)/bench-tmp
 	@for b in $(BENCHES); do echo "== $$b"; MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) ./$$b || exit 1; done
@@ -262,6 +287,8 @@ deps:
 install: $(BIN)
 	install -d $(DESTDIR)$(PREFIX)/bin
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/mocaprender
+	install -d $(DESTDIR)$(PREFIX)/lib/mocaprender
+	install -m 644 $(VIDEO_MOD) $(DESTDIR)$(PREFIX)/lib/mocaprender/video.so
 
 clean:
 	rm -rf $(O)
@@ -269,4 +296,4 @@ clean:
 help:
 	@sed -n '2,21p' Makefile | sed 's/^# \{0,1\}//'
 
--include $(shell find $(O)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(O)/obj $(O)/pic -name '*.d' 2>/dev/null)

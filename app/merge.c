@@ -78,6 +78,9 @@ static int check_versions(const cJSON *m, const ours *o, const char *shown, mr_e
     for (int i = 0; i < VERSIONS_N; i++) {
         const cJSON *l = cJSON_GetArrayItem(libs, i);
         const char *name = str(l, "name"), *v = str(l, "version");
+        if (name && v && !strcmp(name, o->libs[i].name) &&
+            (!strcmp(v, VERSIONS_NOT_LOADED) || !strcmp(o->libs[i].version, VERSIONS_NOT_LOADED)))
+            continue; /* a video library one side did not load: nothing of it is in the part */
         if (!name || !v || strcmp(name, o->libs[i].name) || strcmp(v, o->libs[i].version))
             return refuse(err, shown, "made with %s %s, another library than this merge's: "
                           "rerun its shard where the merge runs, or merge where the shards "

@@ -14,7 +14,7 @@
 #include "analysis/la.h"
 #include "analysis/reducer.h"
 #include "render/layout.h"
-#include "render/video_renderer.h"
+#include "app/video_lib.h"
 #include "model/amc.h"
 #include "model/asf.h"
 #include "model/bvh.h"
@@ -529,22 +529,24 @@ int pipeline_run(const cfg *c, const pipeline_opts *o, mr_err *err)
     int ret = outputs_check(c, R.final_dir, R.o->out_dir != NULL, err);
     if (ret < 0)
         return ret;
-    /* The video's OpenGL start-up (~0.3 s) runs on a thread meanwhile. */
     if ((R.o->shard_n || R.o->nparts) && !units_count(c))
         return mr_err_set(err, MR_EUSAGE, "mocaprender", 0, "%s has no method section: "
                           "no units to split into shards", c->path);
     if (R.o->nparts) /* a merge: the parts checked before anything is written */
         return pipeline_merge(&R, err);
-    if (c->video.enabled && !R.o->dry_run)
-        video_prepare(c->video.width, c->video.height);
-    ret = report_baseline(&R.reg, c, R.o->baseline, err);
+    /* The video module's loading and OpenGL start-up (~0.4 s) run on a
+     * thread meanwhile. */
+    if (c->video.enabled && !R.o->dry_run && !R.o->shard_n) /* a shard draws no video */
+        ret = video_lib_start(c->video.width, c->video.height, err);
+    if (ret == 0)
+        ret = report_baseline(&R.reg, c, R.o->baseline, err);
     if (ret == 0)
         ret = pipeline_load_all(&R, err);
     if (ret == 0)
         ret = R.o->dry_run ? check_all(&R, err) : pipeline_run_staged(&R, NULL, err);
     if (ret == 0 && R.o->dry_run) /* it wrote nothing: a signal at any point stops it */
         ret = pipeline_interrupted(&R, err);
-    video_prepare_wait();
+    video_lib_finish();
     pipeline_run_free(&R);
     return ret;
 }

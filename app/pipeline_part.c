@@ -9,7 +9,7 @@
 
 #include "core/fileio.h"
 #include "core/path.h"
-#include "render/video_renderer.h"
+#include "app/video_lib.h"
 #include "app/merge.h"
 #include "app/pipeline_int.h"
 #include "app/study_table.h"
@@ -171,8 +171,9 @@ int pipeline_merge(run *R, mr_err *err)
     int ret = 0;
     if (!R->c->study.enabled) { /* the motions, for the video and the plot */
         if (R->c->video.enabled)
-            video_prepare(R->c->video.width, R->c->video.height);
-        ret = pipeline_load_all(R, err);
+            ret = video_lib_start(R->c->video.width, R->c->video.height, err);
+        if (ret == 0)
+            ret = pipeline_load_all(R, err);
     }
     if (ret == 0)
         ret = merge_read(R->c, R->o->parts, R->o->nparts, &all, err);
@@ -183,7 +184,7 @@ int pipeline_merge(run *R, mr_err *err)
         ret = pipeline_run_staged(R, &all, err);
     }
     part_free(&all);
-    video_prepare_wait();
+    video_lib_finish();
     pipeline_run_free(R);
     return ret;
 }

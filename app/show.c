@@ -13,7 +13,7 @@
 #include "model/asf.h"
 #include "model/mmat.h"
 #include "model/skel.h"
-#include "render/video.h"
+#include "app/video_lib.h"
 
 int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err)
 {
@@ -459,7 +459,8 @@ int show_write_video(show *S, const cfg *c, const char *dir,
         .progress = progress ? on_progress : NULL, .progress_ud = progress,
         .cancel = cancel, .stats = &S->stats,
     };
-    ret = video_render(&vd, err);
+    const video_module *vm = video_lib_get(err);
+    ret = vm ? vm->render(&vd, err) : MR_EIO;
     if (ret < 0 && ret != MR_EINTR && err && !err->file[0]) /* e.g. a grid the frame cannot hold */
         ret = fold_err_at(err, ret, c->path, 0, "[video] ");
 fail:

@@ -10,8 +10,7 @@
 
 #include "analysis/la.h"
 #include "app/cli.h"
-#include "render/encoder.h"
-#include "render/gl.h"
+#include "app/video_lib.h"
 #include "render/text.h"
 
 /* inih has no version call: the Makefile passes pkg-config's. */
@@ -32,13 +31,22 @@ void versions_get(version_entry v[VERSIONS_N])
 {
     char b[128];
     int i = 0;
-    set(&v[i++], "OSMesa", 0, "OSMESA_*_VERSION of GL/osmesa.h", gl_osmesa_version());
-    enc_version_avcodec(b, sizeof b);
-    set(&v[i++], "libavcodec", 1, "avcodec_version(), av_version_info()", b);
-    enc_version_avformat(b, sizeof b);
-    set(&v[i++], "libavformat", 1, "avformat_version()", b);
-    enc_version_x264(b, sizeof b);
-    set(&v[i++], "libx264", 1, "the soname of the loaded libx264 (X264_BUILD)", b);
+    /* The video libraries answer only once the video module is loaded
+     * (app/video_lib.h): a run without a video or a still names none. */
+    const video_module *vm = video_lib_loaded();
+    set(&v[i++], "OSMesa", 0, "OSMESA_*_VERSION of GL/osmesa.h",
+        vm ? vm->osmesa_version() : VERSIONS_NOT_LOADED);
+    if (vm)
+        vm->avcodec_version(b, sizeof b);
+    set(&v[i++], "libavcodec", 1, "avcodec_version(), av_version_info()",
+        vm ? b : VERSIONS_NOT_LOADED);
+    if (vm)
+        vm->avformat_version(b, sizeof b);
+    set(&v[i++], "libavformat", 1, "avformat_version()", vm ? b : VERSIONS_NOT_LOADED);
+    if (vm)
+        vm->x264_version(b, sizeof b);
+    set(&v[i++], "libx264", 1, "the soname of the loaded libx264 (X264_BUILD)",
+        vm ? b : VERSIONS_NOT_LOADED);
     const char *blas = la_blas_version();
     if (!strncmp(blas, "OpenBLAS ", 9)) /* the name is in the entry's name */
         blas += 9;
@@ -56,6 +64,9 @@ void versions_get(version_entry v[VERSIONS_N])
 void versions_print(FILE *f)
 {
     version_entry v[VERSIONS_N];
+    mr_err err = {0};
+    if (!video_lib_get(&err)) /* the video module's libraries too */
+        fprintf(f, "(%s)\n", err.msg);
     versions_get(v);
     fprintf(f, "mocaprender " MR_VERSION "\nlibraries (as run, unless marked build time):\n");
     for (int i = 0; i < VERSIONS_N; i++)

@@ -5,7 +5,6 @@
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
-#include <malloc.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -130,26 +129,6 @@ static int check_room(size_t bytes, const gl_target *t, mr_err *err)
                       "out of memory: OpenGL (llvmpipe) needs about %zu MB more address space "
                       "for a %dx%d target than the limit (ulimit -v) of %zu MB leaves; raise it",
                       (bytes >> 20) + 1, t->width, t->height, limit >> 20);
-}
-
-void gl_preinit(void)
-{
-    static int done;
-    if (done) return;
-    done = 1;
-    /* llvmpipe allocates and frees megabytes per frame; without this,
-     * glibc returns them to the kernel each time (2-3.6x slower). */
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-    /* llvmpipe hands each frame's triangles to rasteriser threads of its
-     * own (one per core by default). The video's frames are a few hundred
-     * small quads in an atlas of a few tiles, and the handing over and back
-     * cost more CPU than the threads saved: on the drawing thread, rendering
-     * alone took 3.7-4.3 ms of CPU a frame against 4.4-4.8 at the same
-     * speed, and in the video pipeline, where x264's threads and the two of
-     * ours already keep both cores busy, whole against encoding alone went
-     * from 93.4, 94.6, 99.7 % to 104.7, 102.9, 99.8 % (bench_render, three
-     * interleaved pairs, medians of five rounds). A user's setting stays. */
-    setenv("LP_NUM_THREADS", "0", 0);
 }
 
 /* The room to check before making the context or framebuffers of target t

@@ -41,7 +41,7 @@ typedef struct gl_target {
 /* The process-wide settings made before the first context, once: glibc's
  * heap trim threshold (see TOOLCHAIN.md), and llvmpipe rasterising on the
  * thread that draws (LP_NUM_THREADS=0) unless the environment already sets
- * LP_NUM_THREADS (gl.c says why). It sets an environment variable, so call
+ * LP_NUM_THREADS (gl_preinit.c says why). It sets an environment variable, so call
  * it before starting threads that may read the environment or create the
  * context (video_prepare does); gl_begin calls it too. */
 void gl_preinit(void);

@@ -25,8 +25,10 @@ sed -e "s|\.\./data/|$root/data/|g" -e "s|^dir = .*|dir = $dir/out|" \
     configs/walk_study.ini > "$cfg"
 # libhwy (FFmpeg -> libjxl) runs RDTSCP in a static initializer, which
 # valgrind 3.19 cannot execute; tests/valgrind/hwy_timer.c replaces it.
+# FFmpeg comes with the video module, which the binary loads (app/video_lib.c).
 preload=
-if ldd "$bin" | grep -q libhwy; then
+module=$(dirname "$bin")/../lib/mocaprender/video.so
+if { ldd "$bin"; [ ! -f "$module" ] || ldd "$module"; } | grep -q libhwy; then
     cc -shared -fPIC -O2 -o "$dir/hwy_timer.so" tests/valgrind/hwy_timer.c
     preload=$dir/hwy_timer.so
 fi
