@@ -25,7 +25,12 @@ matplotlib, ffmpeg):
 
 Prints per-stage wall times and the total. Run from anywhere:
 
-    /usr/bin/python3 bench/baseline.py [-o OUTDIR] [--no-video]
+    /usr/bin/python3 bench/baseline.py [-o OUTDIR] [--no-video] [--fps 120]
+
+--fps 120 is the same job at the captures' rate (3,790 training poses;
+mocaprender's walk_study.ini with `[data] fps = 120`): the analysis at 120
+fps, the video still at 30 fps (every 4th pose, as mocaprender's `[video]
+fps = 30` takes them).
 
 OMP_NUM_THREADS / OPENBLAS_NUM_THREADS / MKL_NUM_THREADS default to 2 (the
 benchmark machine has 2 cores, and mocaprender uses 2 threads); set them in
@@ -60,7 +65,8 @@ REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 SUBJ = os.path.join(REPO, "data", "cmu", "subjects", "07")
 TRAIN = ["07_%02d" % i for i in range(2, 12)]
 TEST = "07_01"
-FPS = 30.0
+FPS = 30.0        # the analysis' rate (--fps)
+VIDEO_FPS = 30.0  # the video's
 AXIS = {"x": 0, "y": 1, "z": 2}
 ROT = {"rx": 0, "ry": 1, "rz": 2}
 
@@ -297,7 +303,11 @@ def main():
     ap.add_argument("-o", "--out", default=os.path.join(REPO, "out", "bench-tmp", "baseline"),
                     help="output folder (default out/bench-tmp/baseline)")
     ap.add_argument("--no-video", action="store_true", help="skip the video stage")
+    ap.add_argument("--fps", type=float, default=30.0,
+                    help="the analysis' frame rate (default 30; the captures' is 120)")
     args = ap.parse_args()
+    global FPS
+    FPS = args.fps
     os.makedirs(os.path.join(args.out, "amc"), exist_ok=True)
     times = [("import", T_IMPORTED - T_START)]
 
@@ -414,6 +424,9 @@ def main():
         panels = [("original", None, "original"), ("pca", 2, "PCA r=2"), ("pca", 5, "PCA r=5"),
                   ("pca", 10, "PCA r=10"), ("kpca", 20, "KPCA r=20"), ("isomap", 10, "Isomap r=10")]
         Ps = [P_orig if m == "original" else full[(m, r, "P")] for m, r, _ in panels]
+        if FPS != VIDEO_FPS:  # the video's frames by time, as mocaprender takes them
+            Ps = [resample(P.reshape(P.shape[0], -1), FPS, VIDEO_FPS).reshape(-1, *P.shape[1:])
+                  for P in Ps]
         bones = skel["bones"]
         segs = [(b.parent, i) for i, b in enumerate(bones) if b.parent >= 0]
         fig = plt.figure(figsize=(12.8, 7.2), dpi=100)
@@ -436,13 +449,13 @@ def main():
             lines.append(ls)
         title = fig.suptitle("")
         fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.92, wspace=0.0, hspace=0.08)
-        writer = FFMpegWriter(fps=30, codec="libx264",
+        writer = FFMpegWriter(fps=VIDEO_FPS, codec="libx264",
                               extra_args=["-preset", "veryfast", "-crf", "23",
                                           "-pix_fmt", "yuv420p", "-threads", "2"])
-        nframes = P_orig.shape[0]
+        nframes = Ps[0].shape[0]
         with writer.saving(fig, os.path.join(args.out, "comparison.mp4"), dpi=100):
             for f in range(nframes):
-                c = P_orig[f, 0]                  # camera follows the root
+                c = Ps[0][f, 0]                   # camera follows the root
                 for ax, ls, P in zip(axes, lines, Ps):
                     for ln, (a, b) in zip(ls, segs):
                         # mocap Y is up: plot (x, z, y)
@@ -451,7 +464,8 @@ def main():
                     ax.set_xlim(c[0] - half, c[0] + half)
                     ax.set_ylim(c[2] - half, c[2] + half)
                     ax.set_zlim(c[1] - half, c[1] + half)
-                title.set_text("%s   t = %.2f s   frame %d/%d" % (TEST, f / FPS, f + 1, nframes))
+                title.set_text("%s   t = %.2f s   frame %d/%d" % (TEST, f / VIDEO_FPS, f + 1,
+                                                                  nframes))
                 writer.grab_frame()
         plt.close(fig)
         t0 = stage("video", t0)
