@@ -8,6 +8,7 @@
 #                   (CI=1 make test runs check and memcheck too)
 #   make bench      build and run the benchmarks; they print their figures
 #   make bench-shards  the study whole and as 4 shards: CPU seconds, same bytes
+#   make bench-video   x264 preset x CRF: quality, size, encoding time
 #   make cmu-large  unpack ../shared/data/cmu-large into out/cmu-large (checked)
 #                   and run configs/cmu_large.ini (70,724 poses; minutes)
 #   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
@@ -110,7 +111,7 @@ FAULT_BIN := $(O)/bin/mocaprender-fault
 FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
               -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check memcheck bench bench-shards cmu-large fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench bench-shards bench-video cmu-large fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -259,6 +260,12 @@ bench-shards: $(BIN)
 	@mkdir -p $(O)/bench-tmp
 	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) MR_BENCH_ROUNDS=$${MR_BENCH_ROUNDS:-3} sh bench/shards.sh configs/study.ini 4
 
+# The video's encoder settings: x264 preset x CRF against SSIM/PSNR, size
+# and encoding time on the default example's frames (a minute or two).
+bench-video: $(BIN)
+	@mkdir -p $(O)/bench-tmp
+	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) sh bench/video_quality.sh
+
 # ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
 FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)
 fuzz: $(O)/pkg.mk
@@ -294,6 +301,6 @@ clean:
 	rm -rf $(O)
 
 help:
-	@sed -n '2,21p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,22p' Makefile | sed 's/^# \{0,1\}//'
 
 -include $(shell find $(O)/obj $(O)/pic -name '*.d' 2>/dev/null)

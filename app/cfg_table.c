@@ -418,7 +418,7 @@ const cfg_key cfg_keys[] = {
       .off = C(video.crf), .def = "23",
       .help = "x264 constant rate factor: lower is better quality and bigger." },
     { .scope = CFG_S_VIDEO, .name = "preset", .type = CFG_V_WORD_STR, .words = x264_presets,
-      .off = C(video.preset), .def = "veryfast",
+      .off = C(video.preset), .def = "superfast",
       .help = "x264 speed/size trade-off, fastest first." },
     { .scope = CFG_S_VIDEO, .name = "threads", .type = CFG_V_INT, .lo = 1, .hi = 16,
       .off = C(video.threads), .def = "2",

@@ -450,7 +450,7 @@ def main():
         title = fig.suptitle("")
         fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.92, wspace=0.0, hspace=0.08)
         writer = FFMpegWriter(fps=VIDEO_FPS, codec="libx264",
-                              extra_args=["-preset", "veryfast", "-crf", "23",
+                              extra_args=["-preset", "superfast", "-crf", "23",
                                           "-pix_fmt", "yuv420p", "-threads", "2"])
         nframes = Ps[0].shape[0]
         with writer.saving(fig, os.path.join(args.out, "comparison.mp4"), dpi=100):

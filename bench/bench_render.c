@@ -1,5 +1,5 @@
 /* bench_render: the render wing's throughput at 1280x720 with 6 panels, the
- * default x264 preset (veryfast, 2 threads) and antialiasing on, measured in
+ * default x264 preset (superfast, 2 threads) and antialiasing on, measured in
  * ONE run on the same frames:
  *
  *   render alone   video_renderer_draw: CPU floor, GL figures
@@ -47,7 +47,7 @@
 #define NPANELS 6
 /* the encoder settings of the config's defaults */
 #define CRF 23
-#define PRESET "veryfast"
+#define PRESET "superfast"
 #define THREADS 2
 
 static double now(void)

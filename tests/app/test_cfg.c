@@ -31,14 +31,14 @@ static int parse(const char *text, cfg *c, mr_err *err)
 }
 
 /* The video settings that are the defaults, and that walk_study.ini spells
- * out: 1280x720 at 30 fps, x264 veryfast crf 23 on 2 threads, antialiased. */
+ * out: 1280x720 at 30 fps, x264 superfast crf 23 on 2 threads, antialiased. */
 static void check_default_video(const cfg *c)
 {
     assert_int_equal(c->video.width, 1280);
     assert_int_equal(c->video.height, 720);
     assert_true(c->video.fps == 30);
     assert_int_equal(c->video.crf, 23);
-    assert_string_equal(c->video.preset, "veryfast");
+    assert_string_equal(c->video.preset, "superfast");
     assert_int_equal(c->video.threads, 2);
     assert_int_equal(c->video.antialias, 1);
 }

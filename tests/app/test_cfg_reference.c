@@ -254,7 +254,7 @@ static void test_defaults_from_table(void **state)
     assert_true(c.video.elevation == 12 && c.video.azimuth == 90 && c.video.distance == 0);
     assert_int_equal(c.video.crf, 23);
     assert_int_equal(c.video.threads, 2);
-    assert_string_equal(c.video.preset, "veryfast");
+    assert_string_equal(c.video.preset, "superfast");
     cfg_free(&c);
 }
 
