@@ -140,10 +140,15 @@ static int list_names(ocheck *k)
         return 0;
     if (add_name(k, 0, 1, "%s", c->video.file))
         return MR_ENOMEM;
+    int no_memory = 0;
+    char *poster = report_poster_name(c, &no_memory);
+    int ret = no_memory ? nomem(k) : poster ? add_name(k, 0, 0, "%s", poster) : 0;
+    free(poster);
+    if (ret)
+        return ret;
     char *stem = c->video.nstills ? path_stem(c->video.file) : NULL;
     if (c->video.nstills && !stem)
         return nomem(k);
-    int ret = 0;
     for (int i = 0; ret == 0 && i < c->video.nstills; i++)
         ret = add_name(k, 0, 0, "stills/%s_%d.png", stem, c->video.stills[i]);
     free(stem);

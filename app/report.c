@@ -24,6 +24,21 @@ int report_wanted(const cfg *c)
     return c->write_report && !c->study.enabled && !c->render_only;
 }
 
+char *report_poster_name(const cfg *c, int *nomem)
+{
+    *nomem = 0;
+    if (!report_wanted(c) || !c->video.enabled || c->video.nstills)
+        return NULL;
+    char *stem = path_stem(c->video.file);
+    size_t cap = stem ? strlen(stem) + sizeof "_poster.png" : 0;
+    char *s = stem ? malloc(cap) : NULL;
+    if (s)
+        snprintf(s, cap, "%s_poster.png", stem);
+    free(stem);
+    *nomem = !s;
+    return s;
+}
+
 void report_esc(sbuf *b, const char *s)
 {
     regress_xml_escape(b, s ? s : "");
@@ -206,14 +221,16 @@ static void plot_section(sbuf *b, const report_job *j)
                    "</figure>\n</section>\n");
 }
 
-/* The video, its poster the first still. */
+/* The video, its poster the first still or the poster frame. */
 static int video_section(sbuf *b, const report_job *j)
 {
     const cfg *c = j->c;
     if (!c->video.enabled)
         return 0;
-    char *poster = c->video.nstills ? still_path(c, c->video.stills[0]) : NULL;
-    if (c->video.nstills && !poster)
+    int nomem = 0;
+    char *poster = c->video.nstills ? still_path(c, c->video.stills[0])
+                                    : report_poster_name(c, &nomem);
+    if ((c->video.nstills && !poster) || nomem)
         return MR_ENOMEM;
     sbuf_printf(b, "<section id=\"video\">\n<h2>Video</h2>\n<video controls preload=\"auto\" "
                    "playsinline width=\"%d\" height=\"%d\" src=\"", c->video.width,

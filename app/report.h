@@ -53,6 +53,13 @@ typedef struct report_job {
  * in a single run with a method (not the study, not a render-only run). */
 int report_wanted(const cfg *c);
 
+/* "<video stem>_poster.png": the poster frame of report.html's video, which
+ * the video stage writes beside the MP4 (the middle frame) when the report
+ * is wanted and the config asks for no stills (else the first still is
+ * the poster). A new string; NULL when there is none (or no memory: then
+ * *nomem is set). */
+char *report_poster_name(const cfg *c, int *nomem);
+
 /* The study's dir/report.html (app/report_study.c), once its tables and
  * plots are in dir: the summary table (study.csv), the plots, every fold's
  * rows (study_folds.csv, folded away) and the provenance. 0, MR_ENOMEM or

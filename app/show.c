@@ -13,6 +13,7 @@
 #include "model/asf.h"
 #include "model/mmat.h"
 #include "model/skel.h"
+#include "app/report.h"
 #include "app/video_lib.h"
 
 int show_init(show *s, const cfg *c, const mr_motion *m, double fps, mr_err *err)
@@ -426,7 +427,7 @@ int show_write_video(show *S, const cfg *c, const char *dir,
     double *errs = malloc(sizeof(double) * (size_t)n * S->nframes * (1 + (size_t)S->njoints));
     int *stills = malloc(sizeof(int) * (size_t)(c->video.nstills + 1));
     char *path = path_join(dir, c->video.file);
-    char *stills_pattern = NULL;
+    char *stills_pattern = NULL, *poster = NULL;
     char title[256];
     if (!vp || !labels || !parent || !side || !errs || !stills || !path) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
@@ -441,6 +442,14 @@ int show_write_video(show *S, const cfg *c, const char *dir,
     video_title(S, c, title, sizeof title);
     if ((ret = stills_setup(S, c, dir, stills, &stills_pattern, err)) < 0)
         goto fail;
+    int no_memory = 0; /* report.html's poster when no still is asked for: the middle frame */
+    char *poster_name = report_poster_name(c, &no_memory);
+    poster = poster_name ? path_join(dir, poster_name) : NULL;
+    free(poster_name);
+    if (no_memory || (poster_name && !poster)) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+        goto fail;
+    }
     int head = skel_find_bone(S->skel, "head");
     if (head < 0)
         head = skel_find_bone(S->skel, "Head");
@@ -456,6 +465,7 @@ int show_write_video(show *S, const cfg *c, const char *dir,
         .no_antialias = !c->video.antialias,
         .stills = stills, .nstills = c->video.nstills, .stills_pattern = stills_pattern,
         .stills_number_base = 1,
+        .poster_path = poster, .poster_frame = video_output_frames(S->nframes, S->fps, c->video.fps) / 2,
         .progress = progress ? on_progress : NULL, .progress_ud = progress,
         .cancel = cancel, .stats = &S->stats,
     };
@@ -472,5 +482,6 @@ fail:
     free(stills);
     free(path);
     free(stills_pattern);
+    free(poster);
     return ret;
 }

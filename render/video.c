@@ -18,9 +18,14 @@
 
 /* ---- video_render: the render thread (the caller) and the encode thread */
 
-/* Saves frame k (just drawn into b) as every still asked for it. */
+/* Saves frame k (just drawn into b) as every still asked for it, and as
+ * the poster. */
 static int save_stills(const video_desc *d, int W, int H, int k, const unsigned char *b, mr_err *err)
 {
+    if (d->poster_path && d->poster_frame == k) {
+        int ret = pngw_write_bgra(d->poster_path, b, W, H, 1, err);
+        if (ret < 0) return ret;
+    }
     for (int i = 0; i < d->nstills; i++) {
         if (d->stills[i] != k) continue;
         char name[4096];

@@ -110,6 +110,12 @@ static int validate_stills(const video_desc *d, mr_err *err)
     const char *where = d->path;
     if (d->nstills < 0 || (d->nstills > 0 && !d->stills))
         return mr_err_set(err, MR_EARG, where, 0, "stills: %d requested without indices", d->nstills);
+    if (d->poster_path) {
+        int n = video_output_frames(d->nframes, d->src_fps, d->fps);
+        if (d->poster_frame < 0 || d->poster_frame >= n)
+            return mr_err_set(err, MR_ERANGE, where, 0, "poster frame %d is outside the video's %d "
+                              "frames", d->poster_frame, n);
+    }
     if (d->nstills == 0) return 0;
     if (!d->stills_pattern || !pattern_ok(d->stills_pattern))
         return mr_err_set(err, MR_EARG, where, 0, "stills pattern '%s' must hold exactly one %%d",

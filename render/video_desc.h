@@ -84,6 +84,8 @@ typedef struct video_desc {
     const int *stills; int nstills;   /* output frame indices to also save as PNG (out-of-range: MR_ERANGE) */
     const char *stills_pattern;       /* printf pattern with one %d, e.g. "out/x/still_%04d.png"; written atomically */
     int stills_number_base;           /* the %d gets index + this (0: 0-based index; 1: 1-based frame number) */
+    const char *poster_path;          /* non-NULL: output frame poster_frame also saved as this PNG */
+    int poster_frame;                 /* (a poster for a page that shows the video; out-of-range: MR_ERANGE) */
     void (*progress)(const video_progress *p, void *ud); void *progress_ud;  /* called every few frames; NULL none. Library code never prints. */
     video_stats *stats;               /* non-NULL: filled with where the time went (a successful call) */
     const volatile sig_atomic_t *cancel; /* non-NULL: read before every frame; once non-zero the video

@@ -28,7 +28,7 @@
 #include "render/video_desc.h"
 
 /* Changes whenever the table below or video_desc changes shape. */
-#define VIDEO_MODULE_ABI 1
+#define VIDEO_MODULE_ABI 2
 
 typedef struct video_module {
     int abi;                  /* VIDEO_MODULE_ABI of the module's build */

@@ -167,7 +167,7 @@ static void test_sweep_with_video(void **state)
     static const long limits[] = { 400, 600, 700, 750, 800, 850, 900, 950, 1000, 1100, 1200,
                                    4096, 0 };
     int failed = sweep("video", cfg, limits,
-                       "./../comparison.mp4/errors.csv/errors.json/errors.png/errors.svg/"
+                       "./../comparison.mp4/comparison_poster.png/errors.csv/errors.json/errors.png/errors.svg/"
                        "errors_angle.png/errors_angle.svg/manifest.json/report.html/results.xml/");
     assert_true(failed > 0);
 }
