@@ -81,9 +81,10 @@ LIB_RENDER   := $(O)/lib/libmr_render.a
 LIB_APP      := $(O)/lib/libmr_app.a
 
 LIBS_MODEL    = -lm
-LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -lm
+# libLBFGS (analysis/gplvm.c) has no pkg-config file: linked by name.
+LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -llbfgs -lm
 LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
-LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
+LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -llbfgs -lpthread -lm
 
 BIN := $(O)/bin/mocaprender
 # The same program linked with tests/fault/fault_hooks.c, whose wrappers

@@ -318,6 +318,26 @@ int la_chol_inv_upper(int n, double *A, int lda, mr_err *err)
                          "definite", (int)info, n);
 }
 
+int la_spd_inverse(int n, double *A, int lda, double *logdet, mr_err *err)
+{
+    if (n <= 0 || lda < n)
+        return mr_err_set(err, MR_EARG, NULL, 0, "la_spd_inverse: bad size n %d", n);
+    lapack_int info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'U', n, A, lda);
+    if (info == 0 && logdet) {
+        double s = 0.0;
+        for (int i = 0; i < n; i++)
+            s += log(A[i + (size_t)i * lda]);
+        *logdet = 2.0 * s;
+    }
+    if (info == 0)
+        info = LAPACKE_dpotri(LAPACK_COL_MAJOR, 'U', n, A, lda);
+    if (info == 0)
+        la_mirror_upper(n, A, lda);
+    return lapack_status(info, "dpotrf", n, err,
+                         "dpotrf/dpotri failed (info %d): matrix of order %d is not positive "
+                         "definite", (int)info, n);
+}
+
 double la_select(double *v, size_t n, size_t k)
 {
     /* Hoare partition with signed indices (no unsigned wrap-around). */

@@ -130,6 +130,12 @@ int la_solve_spd(int n, int nrhs, double *A, int lda, double *B, int ldb, mr_err
  * MR_ENUMERIC if A is not positive definite. */
 int la_chol_inv_upper(int n, double *A, int lda, mr_err *err);
 
+/* The inverse of the symmetric positive definite n x n matrix A in place
+ * (upper triangle read; the whole of A receives the symmetric inverse) and,
+ * when logdet is non-NULL, log det A. dpotrf + dpotri. MR_ENUMERIC if A is
+ * not positive definite (A is then destroyed). */
+int la_spd_inverse(int n, double *A, int lda, double *logdet, mr_err *err);
+
 /* Allocates `bytes` for a large matrix (n x n kernels, geodesics), 2 MB
  * aligned and, on Linux, advised to use transparent huge pages: on the
  * virtual machines this project runs on, first touch of 4 KB pages costs

@@ -8,7 +8,7 @@ PACKAGES="pkg-config libosmesa6-dev libavcodec-dev libavformat-dev libavutil-dev
 libswscale-dev libopenblas-dev liblapacke-dev libcmocka-dev libinih-dev
 libcairo2-dev libpng-dev libfreetype-dev libcjson-dev nettle-dev fonts-dejavu-core
 valgrind
-libflann-dev
+libflann-dev liblbfgs-dev
 chromium
 slurmctld slurmd slurm-client munge parallel"
 # chromium: for the tests only (tests/app/test_report.c opens report.html in
