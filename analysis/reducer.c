@@ -4,6 +4,7 @@
 
 #include <stdlib.h>
 
+#include "analysis/gplvm.h"
 #include "analysis/isomap.h"
 #include "analysis/kpca.h"
 #include "analysis/pca.h"
@@ -15,6 +16,7 @@ struct reducer {
     pca_model *pca;
     kpca_model *kpca;
     iso_model *iso;
+    gplvm_model *gp;
     reducer_stats st;
 };
 
@@ -24,8 +26,34 @@ const char *reducer_method_name(reducer_method m)
     case REDUCER_PCA: return "pca";
     case REDUCER_KPCA: return "kpca";
     case REDUCER_ISOMAP: return "isomap";
+    case REDUCER_GPLVM: return "gplvm";
     }
     return "?";
+}
+
+int reducer_method_nested(reducer_method m)
+{
+    return m != REDUCER_GPLVM;
+}
+
+/* The GP-LVM fit of d (defaults filled in) on X into r. */
+static int fit_gplvm(reducer *r, const reducer_desc *d, const double *X, int ldx, int n, int dim,
+                     mr_err *err)
+{
+    int m = d->inducing == 0 ? REDUCER_GPLVM_INDUCING : d->inducing < 0 ? 0 : d->inducing;
+    int q = d->r > 0 ? d->r : 2;
+    int ret = gplvm_fit(&(gplvm_desc){ .q = q, .inducing = m, .iterations = d->iterations,
+                                       .scale = d->scale },
+                        X, ldx, n, dim, &r->gp, err);
+    if (ret == 0) {
+        gplvm_stats gs;
+        gplvm_get_stats(r->gp, &gs);
+        r->st.inducing = gs.inducing;
+        r->st.iterations = gs.iterations;
+        r->st.objective = gs.objective;
+        r->st.eig_s = gs.fit_s;
+    }
+    return ret;
 }
 
 int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
@@ -88,6 +116,9 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
             r->st.landmarks = iso_landmarks(r->iso);
         }
         break;
+    case REDUCER_GPLVM:
+        ret = fit_gplvm(r, dd, X, ldx, n, dim, err);
+        break;
     default:
         ret = mr_err_set(err, MR_EARG, NULL, 0, "reducer_fit: unknown method %d", (int)dd->method);
     }
@@ -104,7 +135,7 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
 
 int reducer_landmarks(const reducer_desc *d, int n)
 {
-    if (!d || d->method == REDUCER_PCA || d->landmarks == 0)
+    if (!d || d->method == REDUCER_PCA || d->method == REDUCER_GPLVM || d->landmarks == 0)
         return 0;
     int m = d->landmarks > 0 ? d->landmarks
           : n <= REDUCER_AUTO_EXACT_MAX ? 0 : REDUCER_AUTO_LANDMARKS;
@@ -131,6 +162,8 @@ int reducer_rank(const reducer *r)
         return pca_rank(r->pca);
     if (r->kpca)
         return kpca_rank(r->kpca);
+    if (r->gp)
+        return gplvm_rank(r->gp);
     return iso_rank(r->iso);
 }
 
@@ -148,6 +181,8 @@ int reducer_project(const reducer *r, const double *X, int ldx, int n, double *Y
         return pca_project(r->pca, X, ldx, n, Y, ldy, err);
     if (r->kpca)
         return kpca_project(r->kpca, X, ldx, n, Y, ldy, err);
+    if (r->gp)
+        return gplvm_project(r->gp, X, ldx, n, Y, ldy, err);
     return iso_project(r->iso, X, ldx, n, Y, ldy, err);
 }
 
@@ -168,6 +203,8 @@ int reducer_reconstruct_pre(const reducer *r, int k, double ridge, int rr, const
         ridge = r->d.ridge;
     if (r->pca)
         return pca_reconstruct(r->pca, rr, Y, ldy, n, Xhat, ldxh, err);
+    if (r->gp)
+        return gplvm_reconstruct(r->gp, rr, Y, ldy, n, Xhat, ldxh, err);
     if (r->kpca)
         return kpca_reconstruct(r->kpca,
                                 &(kpca_preimage_opts){.method = r->d.preimage, .k = k,
@@ -185,6 +222,11 @@ int reducer_explained_variance(const reducer *r, double *ratio, int k)
         return pca_explained_variance(r->pca, ratio, k);
     if (r->kpca)
         return kpca_explained_variance(r->kpca, ratio, k);
+    if (r->gp) {
+        for (int i = 0; i < k; i++)
+            ratio[i] = 0.0;
+        return 0;
+    }
     return iso_explained_variance(r->iso, ratio, k);
 }
 
@@ -206,5 +248,6 @@ void reducer_destroy(reducer *r)
     pca_destroy(r->pca);
     kpca_destroy(r->kpca);
     iso_destroy(r->iso);
+    gplvm_destroy(r->gp);
     free(r);
 }

@@ -26,7 +26,9 @@
  * be called from several threads at once.
  *
  * A fit with r components serves every smaller rr (truncate), so a sweep fits
- * once at its largest r.
+ * once at its largest r, except for a method that is not nested
+ * (reducer_method_nested: the GP-LVM, analysis/gplvm.h), which a sweep fits
+ * once per r.
  */
 #ifndef MR_REDUCER_H
 #define MR_REDUCER_H
@@ -35,7 +37,7 @@
 #include "analysis/preimage.h" /* preimage_method */
 #include "core/err.h"
 
-typedef enum reducer_method { REDUCER_PCA, REDUCER_KPCA, REDUCER_ISOMAP } reducer_method;
+typedef enum reducer_method { REDUCER_PCA, REDUCER_KPCA, REDUCER_ISOMAP, REDUCER_GPLVM } reducer_method;
 
 /* Zero means default for every field. */
 typedef struct reducer_desc {
@@ -63,7 +65,16 @@ typedef struct reducer_desc {
                              (Nystroem) kernel PCA (analysis/kpca_nys.h) or landmark Isomap
                              (analysis/isomap.h) with min(m, n) landmarks, memory O(n m);
                              REDUCER_LANDMARKS_AUTO: see reducer_landmarks */
+    int inducing;         /* GP-LVM: 0 -> REDUCER_GPLVM_INDUCING inducing inputs (variational
+                             DTC); REDUCER_GPLVM_EXACT (or >= n): the exact model */
+    int iterations;       /* GP-LVM: L-BFGS iteration cap, 0 -> GPLVM_DEFAULT_ITERATIONS */
+    int scale;            /* GP-LVM: 1 -> features divided by their standard deviations */
 } reducer_desc;
+
+/* reducer_desc.inducing: the default count, and the value for the exact
+ * GP-LVM. */
+#define REDUCER_GPLVM_INDUCING 100
+#define REDUCER_GPLVM_EXACT (-1)
 
 /* reducer_desc.landmarks = auto: exact up to REDUCER_AUTO_EXACT_MAX training
  * poses, REDUCER_AUTO_LANDMARKS landmarks above. */
@@ -84,6 +95,12 @@ typedef struct reducer reducer; /* opaque */
 int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
                 reducer **out, mr_err *err);
 
+/* 1 when a fit of method m at r serves every rr < r as well as a fit at rr
+ * would (PCA, kernel PCA, Isomap: their coordinates are nested); 0 for the
+ * GP-LVM, whose reconstruction from rr < r coordinates sets the others to
+ * 0 (see analysis/gplvm.h), so a sweep fits it once per r. */
+int reducer_method_nested(reducer_method m);
+
 /* Components fitted (>= 1); 0 for NULL. */
 int reducer_rank(const reducer *r);
 
@@ -102,11 +119,12 @@ int reducer_reconstruct(const reducer *r, int rr, const double *Y, int ldy, int 
 /* As reducer_reconstruct, with the pre-image's neighbours k and regulariser
  * ridge given for this call instead of the fit's (k <= 0 or ridge <= 0 keep
  * the fit's value), so a parameter search over the pre-image needs one fit.
- * PCA and the linear kernel ignore both. */
+ * PCA, the GP-LVM and the linear kernel ignore both. */
 int reducer_reconstruct_pre(const reducer *r, int k, double ridge, int rr, const double *Y,
                             int ldy, int n, double *Xhat, int ldxh, mr_err *err);
 
 /* PCA: explained-variance ratio of the first k components into ratio[0..k-1];
+ * GP-LVM: 0 (no such ratio; returns 0 ratios written);
  * KPCA: share of the centred kernel's eigenvalue sum (its trace); Isomap:
  * share of the sum of the positive MDS eigenvalues (this one computes the
  * whole spectrum of the n x n MDS matrix: ~1-2 s at n = 4000). Entries past
@@ -122,6 +140,9 @@ typedef struct reducer_stats {
     double sigma;
     int neighbors;
     int landmarks;        /* landmarks of a landmark fit; 0 for an exact one */
+    int inducing;         /* GP-LVM: inducing inputs of a sparse fit, 0 for an exact one */
+    int iterations;       /* GP-LVM: L-BFGS iterations run */
+    double objective;     /* GP-LVM: the final negative log joint density (analysis/gplvm.h) */
 } reducer_stats;
 void reducer_get_stats(const reducer *r, reducer_stats *st);
 
@@ -137,7 +158,7 @@ double reducer_exact_bytes(const reducer_desc *d, int n);
 /* Frees r; NULL is a no-op. */
 void reducer_destroy(reducer *r);
 
-/* "pca", "kpca", "isomap" ("?" for an unknown value). */
+/* "pca", "kpca", "isomap", "gplvm" ("?" for an unknown value). */
 const char *reducer_method_name(reducer_method m);
 
 #endif

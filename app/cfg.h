@@ -42,7 +42,7 @@
 
 #include "core/err.h"
 
-typedef enum cfg_method_type { CFG_PCA, CFG_KPCA, CFG_ISOMAP } cfg_method_type;
+typedef enum cfg_method_type { CFG_PCA, CFG_KPCA, CFG_ISOMAP, CFG_GPLVM } cfg_method_type;
 
 /* Pre-image method. After cfg_parse a kpca method never holds
  * CFG_PRE_DEFAULT (it becomes KWOK_TSANG) and an isomap method neither (it
@@ -80,7 +80,7 @@ typedef struct cfg_file {
     cfg_skel_from skeleton_from; /* which rule gave skeleton */
 } cfg_file;
 
-/* One [pca], [kpca], [isomap] or [<type>.<suffix>] section. Fields that do
+/* One [pca], [kpca], [isomap], [gplvm] or [<type>.<suffix>] section. Fields that do
  * not apply to the type keep their defaults and are to be ignored. The
  * defaults of every field are in the table (app/cfg_table.c). */
 typedef struct cfg_method {
@@ -113,6 +113,9 @@ typedef struct cfg_method {
     int auto_neighbors;    /* isomap: neighbors = auto (neighbors_grid) */
     int auto_k;            /* kpca/isomap: preimage_k = auto (preimage_k_grid) */
     int auto_ridge;        /* kpca/isomap: ridge = auto (ridge_grid) */
+    int inducing;          /* gplvm: inducing inputs of the sparse (variational DTC) model;
+                              0 = the exact model */
+    int iterations;        /* gplvm: L-BFGS iteration cap of the fit */
 } cfg_method;
 
 /* One video panel: the original motion or a reconstruction. */

@@ -153,6 +153,9 @@ static int check_auto(cfg_pstate *p)
         if (m->auto_sigma && m->kernel_linear)
             return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: sigma = auto needs the Gaussian "
                             "kernel", m->id);
+        if (m->type == CFG_GPLVM && c->study.enabled)
+            return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: the study has no GP-LVM rows yet; "
+                            "run it in a single-run config (configs/gplvm.ini)", m->id);
         if (m->type == CFG_PCA && m->var_fraction > 0 && c->study.enabled)
             return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, m->id, "var_fraction"),
                             "[%s] var_fraction: the study needs fixed dims", m->id);

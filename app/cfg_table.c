@@ -53,6 +53,11 @@ const cfg_section cfg_sections[] = {
     { "isomap", CFG_S_ISOMAP, CFG_ISOMAP, "Isomap",
       "An Isomap method: `[isomap]` or `[isomap.<suffix>]` (method ids as for `[pca]`).",
       NULL },
+    { "gplvm", CFG_S_GPLVM, CFG_GPLVM, "Gaussian-process latent variable model",
+      "A GP-LVM method: `[gplvm]` or `[gplvm.<suffix>]` (method ids as for `[pca]`). Its "
+      "coordinates are not nested, so each of its dims is a fit of its own (see \"GP-LVM\" "
+      "in README.md).",
+      NULL },
     { "study", CFG_S_STUDY, -1, "the leave-one-motion-out study",
       "A `[study]` section switches the run to the study mode (`configs/study.ini`): with "
       "`[data] leave_one_out = true`, every training motion in turn is held out, and for "
@@ -254,6 +259,17 @@ const cfg_key cfg_keys[] = {
               "chosen from; N² with a given sigma or the linear kernel), Isomap 2 N² (the "
               "geodesic and MDS matrices). Over it the run (and the dry run) stops before "
               "fitting, exit 2, saying what it would need. Example: `memory_limit = 0.5`" },
+
+    /* ---- [gplvm] ---- */
+    { .scope = CFG_S_GPLVM, .name = "inducing", .type = CFG_V_INT, .lo = 0, .hi = 1000000,
+      .off = M(inducing), .def = "100",
+      .help = "`m > 0`: the sparse model, Titsias' variational DTC bound with m inducing "
+              "inputs (optimised with the latent points; time O(N·m²) per evaluation); `0`, "
+              "or m ≥ N: the exact model (O(N³), N² doubles twice). Example: `inducing = 0`" },
+    { .scope = CFG_S_GPLVM, .name = "iterations", .type = CFG_V_INT, .lo = 1, .hi = 1000000,
+      .off = M(iterations), .def = "300",
+      .help = "L-BFGS iteration cap of the fit (it stops earlier once the objective falls by "
+              "less than 1e-7 of itself over 5 iterations). Example: `iterations = 100`" },
 
     /* ---- [study] ---- */
     { .scope = CFG_S_STUDY, .name = "encodings", .type = CFG_V_CUSTOM,

@@ -49,7 +49,8 @@ enum cfg_scope {
     CFG_S_STUDY = 1 << 5,
     CFG_S_OUTPUT = 1 << 6,
     CFG_S_VIDEO = 1 << 7,
-    CFG_S_METHODS = CFG_S_PCA | CFG_S_KPCA | CFG_S_ISOMAP
+    CFG_S_GPLVM = 1 << 8,
+    CFG_S_METHODS = CFG_S_PCA | CFG_S_KPCA | CFG_S_ISOMAP | CFG_S_GPLVM
 };
 
 /* How a value is read and stored at `off`. */

@@ -19,7 +19,8 @@ reducer_desc fold_method_desc(const cfg_method *cm, int r)
 {
     reducer_desc d = {0};
     d.method = cm->type == CFG_PCA ? REDUCER_PCA
-             : cm->type == CFG_KPCA ? REDUCER_KPCA : REDUCER_ISOMAP;
+             : cm->type == CFG_KPCA ? REDUCER_KPCA
+             : cm->type == CFG_GPLVM ? REDUCER_GPLVM : REDUCER_ISOMAP;
     d.r = r;
     d.var_fraction = cm->var_fraction;
     d.uncentered = cm->uncentered;
@@ -39,6 +40,8 @@ reducer_desc fold_method_desc(const cfg_method *cm, int r)
     d.ridge = cm->ridge;
     d.neighbors = cm->neighbors;
     d.landmarks = cm->auto_landmarks ? REDUCER_LANDMARKS_AUTO : cm->landmarks;
+    d.inducing = cm->inducing > 0 ? cm->inducing : REDUCER_GPLVM_EXACT;
+    d.iterations = cm->iterations;
     return d;
 }
 
@@ -47,6 +50,15 @@ void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap)
     reducer_desc d = fold_method_desc(cm, 0);
     int m = reducer_landmarks(&d, n);
     buf[0] = '\0';
+    if (cm->type == CFG_GPLVM) {
+        if (cm->inducing > 0 && cm->inducing < n)
+            snprintf(buf, cap, ", %d inducing inputs (variational DTC), one fit per dim",
+                     cm->inducing);
+        else
+            snprintf(buf, cap, ", exact%s, one fit per dim",
+                     cm->inducing > 0 ? " (inducing >= training poses)" : "");
+        return;
+    }
     if (cm->type == CFG_PCA || (!cm->auto_landmarks && cm->landmarks == 0))
         return;
     if (cm->auto_landmarks && m == 0)
@@ -61,12 +73,12 @@ void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap)
 
 int fold_uses_k(const cfg_method *cm)
 {
-    return cm->type != CFG_PCA && !cm->kernel_linear && cm->preimage != CFG_PRE_LEARNED;
+    return cm->type != CFG_PCA && cm->type != CFG_GPLVM && !cm->kernel_linear && cm->preimage != CFG_PRE_LEARNED;
 }
 
 int fold_uses_ridge(const cfg_method *cm)
 {
-    return cm->type != CFG_PCA && !cm->kernel_linear &&
+    return cm->type != CFG_PCA && cm->type != CFG_GPLVM && !cm->kernel_linear &&
            (cm->preimage == CFG_PRE_LEARNED || cm->preimage == CFG_PRE_BARYCENTRIC);
 }
 
@@ -235,6 +247,7 @@ static const char *numeric_advice(cfg_method_type t)
     switch (t) {
     case CFG_KPCA: return "try sigma = median, a smaller r, or preimage = kwok_tsang";
     case CFG_ISOMAP: return "try more neighbors or a smaller r";
+    case CFG_GPLVM: return "try fewer iterations, more inducing inputs or a smaller r";
     default: return "check the input motions for extreme values";
     }
 }
@@ -373,17 +386,17 @@ int fold_check_poses(const fold_ctx *x, const mmat *mtr, mr_err *err)
                       mtr->n);
 }
 
-int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
+/* Fits j's method at r on the training poses, projects the test poses and
+ * reconstructs them at each configured dim (only at dim r when `only_r`). */
+static int eval_at(const fold_ctx *x, const fold_job *j, int r, int only_r, mr_err *err)
 {
     const cfg_method *cm = j->cm;
     const mmat *mtr = j->train, *mte = j->test;
     reducer *rd = NULL;
     double *Y = NULL, *Xh = NULL;
     int ret;
-    if ((ret = fold_check_r(x, cm, j->desc.r, mtr, err)) < 0 ||
-        (ret = fold_check_poses(x, mtr, err)) < 0)
-        return ret;
     reducer_desc d = j->desc;
+    d.r = r;
     d.threads = x->threads;
     double t0 = mr_now_s();
     if ((ret = reducer_fit(&d, mtr->X, mtr->n, mtr->n, mtr->d, &rd, err)) < 0) {
@@ -423,6 +436,8 @@ int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
             if (j->need && !j->need[p * nd + di])
                 continue;
             int dim = cm->ndims ? cm->dims[di] : rank;
+            if (only_r && dim != r)
+                continue;
             if ((ret = reconstruct(x, j, rd, p, di, dim, Y, Xh, err)) < 0)
                 goto fail;
         }
@@ -430,5 +445,26 @@ fail:
     reducer_destroy(rd);
     free(Y);
     free(Xh);
+    return ret;
+}
+
+int fold_eval(const fold_ctx *x, const fold_job *j, mr_err *err)
+{
+    const cfg_method *cm = j->cm;
+    int ret;
+    if ((ret = fold_check_r(x, cm, j->desc.r, j->train, err)) < 0 ||
+        (ret = fold_check_poses(x, j->train, err)) < 0)
+        return ret;
+    if (reducer_method_nested(j->desc.method) || !cm->ndims)
+        return eval_at(x, j, j->desc.r, 0, err);
+    /* not nested (the GP-LVM): one fit per dim */
+    int nd = cm->ndims, npre = j->npre ? j->npre : 1;
+    for (int di = 0; di < nd && ret == 0; di++) {
+        int wanted = !j->need;
+        for (int p = 0; p < npre && !wanted; p++)
+            wanted = j->need[p * nd + di];
+        if (wanted)
+            ret = eval_at(x, j, cm->dims[di], 1, err);
+    }
     return ret;
 }

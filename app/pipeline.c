@@ -238,6 +238,7 @@ static int on_fit(void *ud, const reducer *rd, double fit_s, mr_err *err)
     method_fit *u = ud;
     u->fit_s = fit_s;
     u->rank = reducer_rank(rd);
+    free(u->evr); /* a method fitted once per dim (reducer_method_nested) */
     if (!(u->evr = calloc((size_t)u->rank, sizeof *u->evr)))
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
     /* Explained variance is reported for PCA only (for Isomap it needs

@@ -99,6 +99,11 @@ void show_method_label(const cfg_method *cm, int dim, char *buf, size_t cap)
         else
             snprintf(sg, sizeof sg, "\u03c3 = %g \u00d7 median", cm->sigma_scale);
         snprintf(buf, cap, "Kernel PCA%s (%s, %s)", r, sg, preimage_words(cm->preimage));
+    } else if (cm->type == CFG_GPLVM) {
+        char m[32] = "exact";
+        if (cm->inducing > 0)
+            snprintf(m, sizeof m, "%d inducing", cm->inducing);
+        snprintf(buf, cap, "GP-LVM%s (%s)", r, m);
     } else {
         char k[32];
         if (cm->auto_neighbors)
