@@ -241,6 +241,16 @@ static int on_fit(void *ud, const reducer *rd, double fit_s, mr_err *err)
     free(u->evr); /* a method fitted once per dim (reducer_method_nested) */
     if (!(u->evr = calloc((size_t)u->rank, sizeof *u->evr)))
         return mr_err_set(err, MR_ENOMEM, NULL, 0, "out of memory");
+    if (u->R->c->methods[u->mi].type == CFG_GPLVM) { /* one fit per dim: each one's figures */
+        reducer_stats st;
+        reducer_get_stats(rd, &st);
+        char m[40] = "exact";
+        if (st.inducing)
+            snprintf(m, sizeof m, "%d inducing inputs", st.inducing);
+        pipeline_log(u->R, 1, "  %s: r = %d fitted in %.3f s (%s, %d L-BFGS iterations, "
+                     "objective %.6g)\n", u->R->c->methods[u->mi].id, u->rank, fit_s, m,
+                     st.iterations, st.objective);
+    }
     /* Explained variance is reported for PCA only (for Isomap it needs
      * the whole spectrum, which the fit never computes). */
     if (u->R->c->methods[u->mi].type == CFG_PCA) {

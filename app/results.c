@@ -68,7 +68,8 @@ static void row_cells(const cfg *c, const result *r, table_cell *v)
     table_cell row[NCOLS] = {
         table_s(cm ? cm->id : baseline_name(-1 - r->method)),
         table_s(cm ? cfg_method_type_name(cm->type) : "baseline"),
-        !cm ? none : table_s(pca ? "linear" : cfg_preimage_name(cm->preimage)),
+        !cm ? none : table_s(pca ? "linear" : cm->type == CFG_GPLVM ? "gp_mean"
+                                                 : cfg_preimage_name(cm->preimage)),
         table_n_if(cm != NULL, r->dim), table_n(r->fold), table_s(r->motion),
         table_n(r->angle_rms), table_n(r->pos_rms), table_n(r->mpjpe),
         table_n_if(cm != NULL && !c->reproducible, r->fit_s), table_n_if(pca && isfinite(r->evr), r->evr),

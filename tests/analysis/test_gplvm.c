@@ -396,6 +396,193 @@ static void test_curve(void **state)
     free(noise);
 }
 
+/* Walks 07_02 .. 07_06 at 30 fps (every 4th frame of 120) train, 07_01 is
+ * held out. */
+static double *train_walks(int *n, int *d)
+{
+    const char *names[] = { "07_02", "07_03", "07_04", "07_05", "07_06" };
+    double *parts[5];
+    int ns[5], tot = 0;
+    for (int k = 0; k < 5; k++) {
+        parts[k] = walk(names[k], 4, &ns[k], d);
+        tot += ns[k];
+    }
+    double *X = malloc(sizeof *X * (size_t)tot * *d);
+    assert_non_null(X);
+    for (int k = 0, o = 0; k < 5; o += ns[k], k++) {
+        for (int j = 0; j < *d; j++)
+            memcpy(X + o + (size_t)j * tot, parts[k] + (size_t)j * ns[k], sizeof *X * ns[k]);
+        free(parts[k]);
+    }
+    *n = tot;
+    return X;
+}
+
+/* The mean pose's RMS on X (n x d): how far the poses are from the training
+ * mean Xtr's. */
+static double mean_rms(const double *Xtr, int ntr, const double *X, int n, int d)
+{
+    double s = 0.0;
+    for (int j = 0; j < d; j++) {
+        double mu = 0.0;
+        for (int i = 0; i < ntr; i++)
+            mu += Xtr[i + (size_t)j * ntr] / ntr;
+        for (int i = 0; i < n; i++)
+            s += (X[i + (size_t)j * n] - mu) * (X[i + (size_t)j * n] - mu);
+    }
+    return sqrt(s / ((double)n * d));
+}
+
+/* A held-out walk through a q = 2 GP-LVM fitted on five others (sparse, 50
+ * inducing inputs, 100 iterations: the ~430 training poses take well under a
+ * second). Its angle RMS must beat PCA's at q = 2 by 20 %: the walk cycle is
+ * a closed loop whose two PCA coordinates leave the limbs' bends out, while
+ * the GP's mean follows the loop (on these walks the error is ~60 % of
+ * PCA's); and it must be under half the mean pose's. */
+static void test_walk(void **state)
+{
+    (void)state;
+    int n, d, nt, dt;
+    double *X = train_walks(&n, &d), *T = walk("07_01", 4, &nt, &dt);
+    assert_int_equal(d, dt);
+    gplvm_model *md = NULL;
+    mr_err err = {0};
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2, .inducing = 50, .iterations = 100 }, X, n,
+                               n, d, &md, &err), 0);
+    double eg = gplvm_rms(md, T, nt, d, 2, NULL), ep = pca_rms(X, n, T, nt, d, 2),
+           em = mean_rms(X, n, T, nt, d);
+    gplvm_stats st;
+    gplvm_get_stats(md, &st);
+    print_message("%d training poses, %d held out: GP-LVM %.3f deg (%d iterations, noise %.3g), "
+                  "PCA %.3f, mean pose %.3f\n", n, nt, eg, st.iterations, st.noise_var, ep, em);
+    assert_true(eg < 0.8 * ep);
+    assert_true(eg < 0.5 * em);
+    /* rr = 1 < q: the second coordinate taken as 0, a finite pose still */
+    double *Y = malloc(sizeof *Y * (size_t)nt * 2), *Xh = malloc(sizeof *Xh * (size_t)nt * d);
+    assert_non_null(Y);
+    assert_non_null(Xh);
+    assert_int_equal(gplvm_project(md, T, nt, nt, Y, nt, &err), 0);
+    assert_int_equal(gplvm_reconstruct(md, 1, Y, nt, nt, Xh, nt, &err), 0);
+    for (size_t i = 0; i < (size_t)nt * d; i++)
+        assert_true(isfinite(Xh[i]));
+    free(Y);
+    free(Xh);
+    gplvm_destroy(md);
+    free(X);
+    free(T);
+}
+
+/* A training pose projects near its own fitted latent point: the search
+ * starts there (its nearest training pose is itself) and the predictive
+ * density peaks close by. Exact and sparse; within 5 % of the latent
+ * points' spread for nine poses in ten. */
+static void test_project_training(void **state)
+{
+    (void)state;
+    int n, d;
+    double *X = train_walks(&n, &d);
+    for (int m = 0; m <= 60; m += 60) {
+        gplvm_model *md = NULL;
+        mr_err err = {0};
+        assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2, .inducing = m, .iterations = 60 }, X,
+                                   n, n, d, &md, &err), 0);
+        double *L = malloc(sizeof *L * (size_t)n * 2), *Y = malloc(sizeof *Y * (size_t)n * 2);
+        assert_non_null(L);
+        assert_non_null(Y);
+        assert_int_equal(gplvm_latent(md, L, n, &err), 0);
+        assert_int_equal(gplvm_project(md, X, n, n, Y, n, &err), 0);
+        double spread = 0.0;
+        for (size_t i = 0; i < (size_t)n * 2; i++)
+            spread += L[i] * L[i];
+        spread = sqrt(spread / n);
+        int near = 0;
+        for (int i = 0; i < n; i++)
+            near += hypot(Y[i] - L[i], Y[i + n] - L[i + n]) < 0.05 * spread;
+        print_message("m %d: %d of %d training poses project within 5 %% of the spread %.3f\n", m,
+                      near, n, spread);
+        assert_true(near >= 0.9 * n);
+        free(L);
+        free(Y);
+        gplvm_destroy(md);
+    }
+    free(X);
+}
+
+/* Bad arguments: MR_EARG, out-parameters untouched or NULL. */
+static void test_errors(void **state)
+{
+    (void)state;
+    int n = 20, d = 4;
+    double *X = random_poses(n, d, 3), Y[40], Xh[80], f, g[64];
+    assert_non_null(X);
+    gplvm_model *md = (gplvm_model *)X; /* must come back NULL */
+    mr_err err = {0};
+    assert_int_equal(gplvm_fit(NULL, X, n, n, d, &md, &err), MR_EARG);
+    assert_null(md);
+    gplvm_desc bad[] = { { .q = 0 }, { .q = 5 }, { .q = 2, .inducing = -1 },
+                         { .q = 2, .iterations = -1 } };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+        assert_int_equal(gplvm_fit(&bad[i], X, n, n, d, &md, &err), MR_EARG);
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2 }, X, n - 1, n, d, &md, &err), MR_EARG);
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2 }, X, 2, 2, d, &md, &err), MR_EARG); /* q >= n */
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2 }, NULL, n, n, d, &md, &err), MR_EARG);
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2, .iterations = 5 }, X, n, n, d, &md, &err), 0);
+    assert_int_equal(gplvm_project(NULL, X, n, n, Y, n, &err), MR_EARG);
+    assert_int_equal(gplvm_project(md, X, n - 1, n, Y, n, &err), MR_EARG);
+    assert_int_equal(gplvm_project(md, X, n, n, NULL, n, &err), MR_EARG);
+    assert_int_equal(gplvm_reconstruct(md, 0, Y, n, n, Xh, n, &err), MR_EARG);
+    assert_int_equal(gplvm_reconstruct(md, 3, Y, n, n, Xh, n, &err), MR_EARG);
+    assert_int_equal(gplvm_reconstruct(md, 2, Y, n, n, Xh, n - 1, &err), MR_EARG);
+    assert_int_equal(gplvm_latent(md, Y, n - 1, &err), MR_EARG);
+    assert_int_equal(gplvm_rank(NULL), 0);
+    assert_int_equal(gplvm_dim(md), d);
+    gplvm_destroy(md);
+    gplvm_destroy(NULL);
+    gplvm_obj *o = (gplvm_obj *)X;
+    assert_int_equal(gplvm_obj_new(X, n, n, d, 0, 0, &o, &err), MR_EARG);
+    assert_null(o);
+    assert_int_equal(gplvm_obj_new(X, n, n, d, 2, -1, &o, &err), MR_EARG);
+    assert_int_equal(gplvm_obj_new(X, n, n, d, 2, 0, &o, &err), 0);
+    assert_int_equal(gplvm_obj_eval(o, NULL, &f, g, &err), MR_EARG);
+    assert_int_equal(gplvm_obj_nparams(NULL), 0);
+    gplvm_obj_free(o);
+    gplvm_obj_free(NULL);
+    free(X);
+}
+
+/* Through the reducer interface: not nested, rank r, its stats. */
+static void test_reducer(void **state)
+{
+    (void)state;
+    int n, d;
+    double *X = train_walks(&n, &d);
+    assert_int_equal(reducer_method_nested(REDUCER_GPLVM), 0);
+    assert_int_equal(reducer_method_nested(REDUCER_KPCA), 1);
+    assert_string_equal(reducer_method_name(REDUCER_GPLVM), "gplvm");
+    reducer *rd = NULL;
+    mr_err err = {0};
+    reducer_desc rdd = { .method = REDUCER_GPLVM, .r = 3, .inducing = 40, .iterations = 30 };
+    assert_int_equal(reducer_fit(&rdd, X, n, n, d, &rd, &err), 0);
+    assert_int_equal(reducer_rank(rd), 3);
+    reducer_stats st;
+    reducer_get_stats(rd, &st);
+    assert_int_equal(st.inducing, 40);
+    assert_true(st.iterations >= 1 && st.iterations <= 30);
+    assert_true(isfinite(st.objective) && st.total_fit_s > 0);
+    assert_int_equal(reducer_landmarks(&rdd, n), 0);
+    double ratio[3] = { 1, 1, 1 };
+    assert_int_equal(reducer_explained_variance(rd, ratio, 3), 0);
+    reducer_destroy(rd);
+    rdd.inducing = REDUCER_GPLVM_EXACT;
+    rdd.r = 1;
+    rdd.iterations = 3;
+    assert_int_equal(reducer_fit(&rdd, X, n, n, d, &rd, &err), 0);
+    reducer_get_stats(rd, &st);
+    assert_int_equal(st.inducing, 0);
+    reducer_destroy(rd);
+    free(X);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -404,6 +591,10 @@ int main(void)
         cmocka_unit_test(test_sparse_equals_exact),
         cmocka_unit_test(test_fit_monotone),
         cmocka_unit_test(test_curve),
+        cmocka_unit_test(test_walk),
+        cmocka_unit_test(test_project_training),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_reducer),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
