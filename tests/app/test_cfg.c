@@ -226,7 +226,7 @@ static void test_examples_cover_every_key(void **state)
     static const char *const files[] = { "configs/walk_study.ini", "configs/sweep.ini",
                                          "configs/loo.ini", "configs/hop_sincos.ini",
                                          "configs/bvh.ini", "configs/study.ini",
-                                         "configs/landmarks.ini" };
+                                         "configs/landmarks.ini", "configs/gplvm.ini" };
     char *all = calloc(1, 1);
     size_t n = 0;
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
@@ -426,8 +426,8 @@ static void test_bad_configs(void **state)
     static const bad_case cases[] = {
         { "unknown section", MINIMAL "[pcaa]\ndims = 2\n", MR_ECONFIG, 7,
           "t.ini:7: error: unknown section '[pcaa]' (expected [data], [features], [study], "
-          "[output], [video] or a method: [pca], [kpca], [isomap], optionally with a '.name' "
-          "suffix)" },
+          "[output], [video] or a method: [pca], [kpca], [isomap], [gplvm], optionally with a "
+          "'.name' suffix)" },
         { "method suffix missing", MINIMAL "[kpca.]\ndims = 2\n", MR_ECONFIG, 7,
           "unknown section '[kpca.]'" },
         { "unknown key", MINIMAL "[video]\nwidht = 640\n", MR_ECONFIG, 8,
