@@ -46,20 +46,24 @@ struct gplvm_obj {
 void gplvm_rbf(const double *A, int lda, int na, const double *B, int ldb, int nb, int q,
                double sf2, const double *w, double *K, int ldk)
 {
+    int sym = A == B && lda == ldb && na == nb; /* upper triangle, then mirrored */
     for (int j = 0; j < nb; j++) {
         double *kc = K + (size_t)j * ldk;
-        memset(kc, 0, (size_t)na * sizeof *kc);
+        int ni = sym ? j + 1 : na;
+        memset(kc, 0, (size_t)ni * sizeof *kc);
         for (int c = 0; c < q; c++) {
             const double *ac = A + (size_t)c * lda;
             double b = B[j + (size_t)c * ldb], wc = w[c];
-            for (int i = 0; i < na; i++) {
+            for (int i = 0; i < ni; i++) {
                 double t = ac[i] - b;
                 kc[i] += wc * t * t;
             }
         }
-        for (int i = 0; i < na; i++)
+        for (int i = 0; i < ni; i++)
             kc[i] = sf2 * exp(-0.5 * kc[i]);
     }
+    if (sym)
+        la_mirror_upper(na, K, ldk);
 }
 
 /* With GK = G . K(A, B) (na x nb, element-wise; K = gplvm_rbf(A, B)), adds

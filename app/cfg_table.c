@@ -265,11 +265,15 @@ const cfg_key cfg_keys[] = {
       .off = M(inducing), .def = "100",
       .help = "`m > 0`: the sparse model, Titsias' variational DTC bound with m inducing "
               "inputs (optimised with the latent points; time O(N·m²) per evaluation); `0`, "
-              "or m ≥ N: the exact model (O(N³), N² doubles twice). Example: `inducing = 0`" },
+              "or m ≥ N: the exact model (O(N³), N² doubles twice). The default was measured "
+              "leave-one-out on the eleven walks (README.md, \"GP-LVM\"). Example: "
+              "`inducing = 0`" },
     { .scope = CFG_S_GPLVM, .name = "iterations", .type = CFG_V_INT, .lo = 1, .hi = 1000000,
-      .off = M(iterations), .def = "300",
+      .off = M(iterations), .def = "50",
       .help = "L-BFGS iteration cap of the fit (it stops earlier once the objective falls by "
-              "less than 1e-7 of itself over 5 iterations). Example: `iterations = 100`" },
+              "less than 1e-7 of itself over 5 iterations). The default was measured like "
+              "`inducing`'s: more iterations lower the objective but raise the held-out "
+              "error. Example: `iterations = 100`" },
 
     /* ---- [study] ---- */
     { .scope = CFG_S_STUDY, .name = "encodings", .type = CFG_V_CUSTOM,
