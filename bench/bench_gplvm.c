@@ -15,7 +15,8 @@
  * mean over folds there; one motion here). The figures are wall-clock on a
  * shared machine, so the 1-minute load average is printed with them. Run
  * from the repository root (make bench); MR_BIN names the binary,
- * MR_BENCH_TMP the scratch folder. Exit status 1 only when something fails
+ * MR_BENCH_TMP the scratch folder, MR_SHARED the shared folder (default
+ * ../shared). Exit status 1 only when something fails
  * to load or run.
  */
 #include <math.h>
@@ -218,16 +219,17 @@ int main(void)
         goto fail;
     }
     static char p14[40][64];
-    for (int t = 0; t < 40; t++) {
-        snprintf(p14[t], sizeof p14[t], "out/cmu-large/subjects/14/14_%02d.amc", t + 1);
-        pp[t] = p14[t];
-    }
     int np14 = 0;
-    while (np14 < 40 && stat(pp[np14], &sb) == 0)
-        np14++;
+    for (int t = 0; t < 40; t++) { /* the trials there are (14_01 is not) */
+        snprintf(p14[np14], sizeof p14[np14], "out/cmu-large/subjects/14/14_%02d.amc", t + 1);
+        if (stat(p14[np14], &sb) == 0)
+            pp[np14] = p14[np14], np14++;
+    }
     if (add_motions("out/cmu-large/subjects/14/14.asf", pp, np14, 4, 10000, &rows14, &n14, &d14,
-                    &err) < 0 || n14 < 10000)
+                    &err) < 0 || n14 < 10000) {
+        fprintf(stderr, "bench_gplvm: subject 14 gave %d poses (10,000 needed)\n", n14);
         goto fail;
+    }
     double ts = eval_time(rows14, n14, d14, 200, 5, &err);
     if (ts < 0)
         goto fail;
