@@ -24,6 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "analysis/gplvm.h"
 #include "analysis/la.h"
@@ -37,6 +38,14 @@ static int cmp_d(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+/* CPU seconds of the process so far, every thread. */
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 static void report(const char *what, double value, const char *unit, double target)
@@ -94,10 +103,12 @@ static double *columns(const double *rows, int n, int d)
 }
 
 /* Median seconds of `reps` evaluations of the q = 2 objective on the first
- * n rows, m inducing inputs (0: exact), from a seeded start. */
-static double eval_time(const double *rows, int n, int d, int m, int reps, mr_err *err)
+ * n rows, m inducing inputs (0: exact), from a seeded start; the median CPU
+ * seconds (both BLAS threads) into *cpu. */
+static double eval_time(const double *rows, int n, int d, int m, int reps, double *cpu,
+                        mr_err *err)
 {
-    double *Y = columns(rows, n, d), t[9], res = -1, f;
+    double *Y = columns(rows, n, d), t[9], c[9], res = -1, f;
     gplvm_obj *o = NULL;
     double *th = NULL, *g = NULL;
     if (!Y || gplvm_obj_new(Y, n, n, d, 2, m, &o, err) < 0)
@@ -117,13 +128,16 @@ static double eval_time(const double *rows, int n, int d, int m, int reps, mr_er
     hp[1] = hp[2] = 0.0;
     hp[3] = -log(0.1 * var);
     for (int r = 0; r < reps; r++) {
-        double t0 = mr_now_s();
+        double t0 = mr_now_s(), c0 = cpu_s();
         if (gplvm_obj_eval(o, th, &f, g, err) < 0)
             goto done;
         t[r] = mr_now_s() - t0;
+        c[r] = cpu_s() - c0;
     }
     qsort(t, (size_t)reps, sizeof *t, cmp_d);
+    qsort(c, (size_t)reps, sizeof *c, cmp_d);
     res = t[reps / 2];
+    *cpu = c[reps / 2];
 done:
     free(Y);
     free(th);
@@ -199,13 +213,16 @@ int main(void)
            d);
     if (getloadavg(la, 3) == 3)
         printf("(1-minute load average at start: %.2f)\n", la[0]);
-    double t2 = eval_time(rows, 2000, d, 0, 5, &err), t4 = eval_time(rows, n, d, 0, 3, &err);
+    double c2, c4, cs;
+    double t2 = eval_time(rows, 2000, d, 0, 5, &c2, &err), t4 = eval_time(rows, n, d, 0, 3, &c4, &err);
     if (t2 < 0 || t4 < 0)
         goto fail;
     report("exact, N = 2,000 (subject 07, 120 fps), median of 5", 1e3 * t2, "ms", 244);
+    printf("  %-52s %10.4f ms\n", "  its CPU time (every thread)", 1e3 * c2);
     char what[96];
     snprintf(what, sizeof what, "exact, N = %d (subject 07, 120 fps), median of 3", n);
     report(what, 1e3 * t4, "ms", 1620);
+    printf("  %-52s %10.4f ms\n", "  its CPU time (every thread)", 1e3 * c4);
 
     /* subject 14 at 30 fps for N = 10,000 */
     struct stat sb;
@@ -230,10 +247,11 @@ int main(void)
         fprintf(stderr, "bench_gplvm: subject 14 gave %d poses (10,000 needed)\n", n14);
         goto fail;
     }
-    double ts = eval_time(rows14, n14, d14, 200, 5, &err);
+    double ts = eval_time(rows14, n14, d14, 200, 5, &cs, &err);
     if (ts < 0)
         goto fail;
     report("DTC, N = 10,000, M = 200 (subject 14, 30 fps), median of 5", 1e3 * ts, "ms", 121);
+    printf("  %-52s %10.4f ms\n", "  its CPU time (every thread)", 1e3 * cs);
     if (whole_fit() < 0)
         goto fail;
     ret = 0;
