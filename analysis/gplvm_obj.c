@@ -34,7 +34,7 @@ struct gplvm_obj {
     double *Y;        /* n x dim */
     double trYY;
     /* scratch */
-    double *Knn, *K, *alpha;                   /* exact: n x n, n x n, n x dim */
+    double *K, *alpha;                         /* exact: n x n, n x dim */
     double *Knm, *Gnm;                         /* sparse: n x m */
     double *Kmm, *Ri, *Kmmi, *psi2, *Am, *T, *Si, *PPt, *Gmm, *Gp; /* m x m */
     double *C, *P, *psi2P;                     /* m x dim */
@@ -133,8 +133,7 @@ int gplvm_obj_new(const double *Y, int ldy, int n, int dim, int q, int m, gplvm_
               !(o->sb = malloc(nb * (size_t)q * sizeof(double))) ||
               !(o->rs = malloc(nn * sizeof(double))) || !(o->cs = malloc(nb * sizeof(double)));
     if (!bad && !o->m)
-        bad = !(o->Knn = la_big_alloc(nn * nn * sizeof(double))) ||
-              !(o->K = la_big_alloc(nn * nn * sizeof(double))) ||
+        bad = !(o->K = la_big_alloc(nn * nn * sizeof(double))) ||
               !(o->alpha = malloc(nn * D * sizeof(double)));
     double **mx[] = { &o->Kmm, &o->Ri, &o->Kmmi, &o->psi2, &o->Am, &o->T, &o->Si, &o->PPt,
                       &o->Gmm, &o->Gp };
@@ -177,7 +176,6 @@ void gplvm_obj_free(gplvm_obj *o)
 {
     if (!o)
         return;
-    la_big_free(o->Knn);
     la_big_free(o->K);
     double *p[] = { o->Y, o->alpha, o->Knm, o->Gnm, o->Kmm, o->Ri, o->Kmmi, o->psi2, o->Am,
                     o->T, o->Si, o->PPt, o->Gmm, o->Gp, o->C, o->P, o->psi2P, o->w, o->gw, o->sa,
@@ -203,36 +201,53 @@ static double prior(const gplvm_obj *o, const double *X, double *gX)
     return 0.5 * dot(X, X, nq) + 0.5 * (double)nq * LOG_2PI;
 }
 
+/* G (upper triangle of K) times K_nn (its strict lower triangle; diagonal
+ * sf2), element-wise, into the whole of K, symmetric. In 64 x 64 tiles, so
+ * the transposed reads stay in cache. */
+static void hadamard_sym(double *K, int n, double sf2)
+{
+    enum { T = 64 };
+    for (int jb = 0; jb < n; jb += T)
+        for (int ib = 0; ib <= jb; ib += T)
+            for (int j = jb; j < jb + T && j < n; j++)
+                for (int i = ib; i < ib + T && i < j; i++) {
+                    double p = K[i + (size_t)j * n] * K[j + (size_t)i * n];
+                    K[i + (size_t)j * n] = p;
+                    K[j + (size_t)i * n] = p;
+                }
+    for (int i = 0; i < n; i++)
+        K[i + (size_t)i * n] *= sf2;
+}
+
+/* One n x n buffer: K_nn whole, then K = K_nn + I/beta factorised and
+ * inverted in the upper triangle while the lower keeps K_nn, then G there. */
 static int eval_exact(gplvm_obj *o, const double *X, double sf2, const double *w, double beta,
                       double *f, double *grad, mr_err *err)
 {
     int n = o->n, D = o->dim, q = o->q;
-    size_t nn = (size_t)n * n;
-    double logdet;
-    gplvm_rbf(X, n, n, X, n, n, q, sf2, w, o->Knn, n);
-    memcpy(o->K, o->Knn, nn * sizeof *o->K);
+    double logdet, *K = o->K;
+    gplvm_rbf(X, n, n, X, n, n, q, sf2, w, K, n);
     for (int i = 0; i < n; i++)
-        o->K[i + (size_t)i * n] += 1.0 / beta;
-    int ret = la_spd_inverse(n, o->K, n, &logdet, err);
+        K[i + (size_t)i * n] += 1.0 / beta;
+    int ret = la_spd_inverse_upper(n, K, n, &logdet, err);
     if (ret < 0)
         return ret;
-    la_symm_upper(n, D, 1.0, o->K, n, o->Y, n, 0.0, o->alpha, n);
+    la_symm_upper(n, D, 1.0, K, n, o->Y, n, 0.0, o->alpha, n);
     double yKy = dot(o->Y, o->alpha, (size_t)n * D);
     *f = 0.5 * (double)n * D * LOG_2PI + 0.5 * D * logdet + 0.5 * yKy + prior(o, X, grad);
-    /* G = D/2 K^-1 - 1/2 alpha alpha^T, then G . K_nn */
-    for (size_t i = 0; i < nn; i++)
-        o->K[i] *= 0.5 * D;
-    la_syrk_upper('N', n, D, -0.5, o->alpha, n, 1.0, o->K, n);
-    la_mirror_upper(n, o->K, n);
+    /* G = D/2 K^-1 - 1/2 alpha alpha^T (upper), then G . K_nn */
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i <= j; i++)
+            K[i + (size_t)j * n] *= 0.5 * D;
+    la_syrk_upper('N', n, D, -0.5, o->alpha, n, 1.0, K, n);
     double trG = 0.0;
     for (int i = 0; i < n; i++)
-        trG += o->K[i + (size_t)i * n];
-    for (size_t i = 0; i < nn; i++)
-        o->K[i] *= o->Knn[i];
+        trG += K[i + (size_t)i * n];
+    hadamard_sym(K, n, sf2);
     double *gsf = grad + (size_t)n * q;
     memset(gsf, 0, (size_t)(q + 2) * sizeof *gsf);
     memset(o->gw, 0, (size_t)q * sizeof *o->gw);
-    rbf_grads(o, o->K, n, n, X, n, X, n, w, grad, grad, gsf);
+    rbf_grads(o, K, n, n, X, n, X, n, w, grad, grad, gsf);
     memcpy(gsf + 1, o->gw, (size_t)q * sizeof *gsf);
     gsf[q + 1] = -trG / beta;
     return 0;

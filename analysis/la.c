@@ -320,6 +320,14 @@ int la_chol_inv_upper(int n, double *A, int lda, mr_err *err)
 
 int la_spd_inverse(int n, double *A, int lda, double *logdet, mr_err *err)
 {
+    int ret = la_spd_inverse_upper(n, A, lda, logdet, err);
+    if (ret == 0)
+        la_mirror_upper(n, A, lda);
+    return ret;
+}
+
+int la_spd_inverse_upper(int n, double *A, int lda, double *logdet, mr_err *err)
+{
     if (n <= 0 || lda < n)
         return mr_err_set(err, MR_EARG, NULL, 0, "la_spd_inverse: bad size n %d", n);
     lapack_int info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'U', n, A, lda);
@@ -331,8 +339,6 @@ int la_spd_inverse(int n, double *A, int lda, double *logdet, mr_err *err)
     }
     if (info == 0)
         info = LAPACKE_dpotri(LAPACK_COL_MAJOR, 'U', n, A, lda);
-    if (info == 0)
-        la_mirror_upper(n, A, lda);
     return lapack_status(info, "dpotrf", n, err,
                          "dpotrf/dpotri failed (info %d): matrix of order %d is not positive "
                          "definite", (int)info, n);

@@ -136,6 +136,11 @@ int la_chol_inv_upper(int n, double *A, int lda, mr_err *err);
  * not positive definite (A is then destroyed). */
 int la_spd_inverse(int n, double *A, int lda, double *logdet, mr_err *err);
 
+/* As la_spd_inverse, but only the upper triangle receives the inverse: the
+ * strict lower triangle is neither read nor written (it may hold another
+ * matrix). */
+int la_spd_inverse_upper(int n, double *A, int lda, double *logdet, mr_err *err);
+
 /* Allocates `bytes` for a large matrix (n x n kernels, geodesics), 2 MB
  * aligned and, on Linux, advised to use transparent huge pages: on the
  * virtual machines this project runs on, first touch of 4 KB pages costs
