@@ -24,6 +24,7 @@ struct gplvm_model {
     double *alpha;  /* np x dim: posterior mean weights, mu(x) = k(x)^T alpha */
     double *Q;      /* np x np: s(x) = s_f^2 - k^T Q k + 1/beta */
     double sf2, beta, *w;
+    int project_variance; /* gplvm_desc.project_variance */
     gplvm_stats st;
 };
 
@@ -273,6 +274,7 @@ int gplvm_fit(const gplvm_desc *d, const double *X, int ldx, int n, int dim, gpl
     md->dim = dim;
     md->q = q;
     md->np = m ? m : n;
+    md->project_variance = d->project_variance;
     size_t ntheta = (size_t)(n + m) * q + q + 2;
     if ((ret = alloc_model(md, m, err)) < 0)
         goto fail;
@@ -354,8 +356,8 @@ typedef struct proj_run {
     double *k, *Qk, *mu, *r, *ar, *gk; /* np, np, dim, dim, np, np */
 } proj_run;
 
-/* -log of the predictive density of the pose at x, plus the prior, and its
- * gradient. */
+/* -log of the predictive density of the pose at x (with the variance s(x),
+ * or the noise 1/beta alone), plus the prior, and its gradient. */
 static lbfgsfloatval_t proj_eval(void *inst, const lbfgsfloatval_t *x, lbfgsfloatval_t *g,
                                  const int q, const lbfgsfloatval_t step)
 {
@@ -371,7 +373,7 @@ static lbfgsfloatval_t proj_eval(void *inst, const lbfgsfloatval_t *x, lbfgsfloa
     for (int j = 0; j < np; j++)
         kQk += pr->k[j] * pr->Qk[j];
     double v = m->sf2 - kQk, dsdk = -2.0;
-    if (v < 0) {
+    if (v < 0 || !m->project_variance) { /* s = 1/beta: the noise alone */
         v = 0;
         dsdk = 0;
     }

@@ -36,11 +36,17 @@
  * (libLBFGS) for `iterations` iterations at most.
  *
  * Out of sample (gplvm_project): each new pose's latent point is optimised
- * (L-BFGS again) against the GP's predictive density of that pose, mean
- * mu(x) = k(x)^T alpha and shared variance s(x) = s_f^2 - k(x)^T Q k(x) +
- * 1/beta, plus the prior: min_x D/2 log s + |y - mu|^2 / (2 s) + |x|^2 / 2,
+ * (L-BFGS again) against the GP's density of that pose, mean
+ * mu(x) = k(x)^T alpha, plus the prior:
+ *     min_x D/2 log s + |y - mu(x)|^2 / (2 s) + |x|^2 / 2,
  * started from the latent point of the nearest training pose (in the
- * fitted feature space).
+ * fitted feature space). By default s = 1/beta, the noise: the pose's
+ * likelihood given the posterior mean. With project_variance, s(x) =
+ * s_f^2 - k(x)^T Q k(x) + 1/beta, the full predictive variance: on the
+ * walks that pulls the points towards where the GP is sure rather than
+ * where it fits (the held-out 07_01 through 100 inducing inputs, q = 2:
+ * 3.06 degrees RMS with the noise alone, 3.68 with the predictive variance
+ * after 300 iterations; 2.33 against 2.58 at q = 5), so it is off.
  *
  * Reconstruction is the GP posterior mean mu(x) plus the mean pose. A
  * GP-LVM is not nested like PCA: the coordinates of a q = 5 fit are not those
@@ -68,6 +74,8 @@ typedef struct gplvm_desc {
     int inducing;    /* 0 (or >= n): exact model; m in 1..n-1: variational DTC, m inducing inputs */
     int iterations;  /* L-BFGS iteration cap; 0 -> GPLVM_DEFAULT_ITERATIONS */
     int scale;       /* 1: each feature divided by its training standard deviation too */
+    int project_variance; /* 1: gplvm_project weighs the pose by the predictive variance s(x)
+                             instead of the noise alone (see above) */
     /* optional: called after every accepted L-BFGS step k (1-based) with the objective */
     void (*on_iter)(void *ud, int k, double f);
     void *ud;

@@ -474,18 +474,21 @@ static void test_walk(void **state)
 
 /* A training pose projects near its own fitted latent point: the search
  * starts there (its nearest training pose is itself) and the predictive
- * density peaks close by. Exact and sparse; within 5 % of the latent
- * points' spread for nine poses in ten. */
+ * density peaks close by. Exact and sparse, the sparse one also with the
+ * predictive variance in the projection; within 5 % of the latent points'
+ * spread for nine poses in ten. */
 static void test_project_training(void **state)
 {
     (void)state;
     int n, d;
     double *X = train_walks(&n, &d);
-    for (int m = 0; m <= 60; m += 60) {
+    for (int k = 0; k < 3; k++) {
+        int m = k ? 60 : 0;
         gplvm_model *md = NULL;
         mr_err err = {0};
-        assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2, .inducing = m, .iterations = 60 }, X,
-                                   n, n, d, &md, &err), 0);
+        assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 2, .inducing = m, .iterations = 60,
+                                                  .project_variance = k == 2 },
+                                   X, n, n, d, &md, &err), 0);
         double *L = malloc(sizeof *L * (size_t)n * 2), *Y = malloc(sizeof *Y * (size_t)n * 2);
         assert_non_null(L);
         assert_non_null(Y);
@@ -498,8 +501,8 @@ static void test_project_training(void **state)
         int near = 0;
         for (int i = 0; i < n; i++)
             near += hypot(Y[i] - L[i], Y[i + n] - L[i + n]) < 0.05 * spread;
-        print_message("m %d: %d of %d training poses project within 5 %% of the spread %.3f\n", m,
-                      near, n, spread);
+        print_message("m %d%s: %d of %d training poses project within 5 %% of the spread %.3f\n",
+                      m, k == 2 ? " (predictive variance)" : "", near, n, spread);
         assert_true(near >= 0.9 * n);
         free(L);
         free(Y);
