@@ -64,7 +64,7 @@
 
 #include "core/err.h"
 
-#define GPLVM_DEFAULT_ITERATIONS 50
+#define GPLVM_DEFAULT_ITERATIONS 100
 #define GPLVM_PROJECT_ITERATIONS 100
 /* K_mm's jitter, relative to s_f^2 */
 #define GPLVM_JITTER 1e-6

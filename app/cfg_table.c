@@ -269,11 +269,10 @@ const cfg_key cfg_keys[] = {
               "leave-one-out on the eleven walks (README.md, \"GP-LVM\"). Example: "
               "`inducing = 0`" },
     { .scope = CFG_S_GPLVM, .name = "iterations", .type = CFG_V_INT, .lo = 1, .hi = 1000000,
-      .off = M(iterations), .def = "50",
+      .off = M(iterations), .def = "100",
       .help = "L-BFGS iteration cap of the fit (it stops earlier once the objective falls by "
               "less than 1e-7 of itself over 5 iterations). The default was measured like "
-              "`inducing`'s: more iterations lower the objective but raise the held-out "
-              "error. Example: `iterations = 100`" },
+              "`inducing`'s. Example: `iterations = 300`" },
 
     /* ---- [study] ---- */
     { .scope = CFG_S_STUDY, .name = "encodings", .type = CFG_V_CUSTOM,

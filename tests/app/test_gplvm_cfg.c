@@ -47,7 +47,7 @@ static void test_example(void **state)
     for (int i = 0; i < 4; i++)
         assert_int_equal(g->dims[i], dims[i]);
     assert_int_equal(g->inducing, 100);
-    assert_int_equal(g->iterations, 50);
+    assert_int_equal(g->iterations, 100);
     int gp = 0;
     for (int p = 0; p < c.video.npanels; p++)
         gp += c.video.panels[p].method == 1;
@@ -67,7 +67,7 @@ static void test_defaults_and_suffix(void **state)
         fail_msg("%s", err.msg);
     assert_int_equal(c.nmethods, 2);
     assert_int_equal(c.methods[0].inducing, 100);
-    assert_int_equal(c.methods[0].iterations, 50);
+    assert_int_equal(c.methods[0].iterations, 100);
     assert_string_equal(c.methods[1].id, "gplvm.exact");
     assert_int_equal(c.methods[1].type, CFG_GPLVM);
     assert_int_equal(c.methods[1].inducing, 0);
