@@ -9,7 +9,8 @@
  *   below PCA's at q = 1;
  * - a real walk (subject 07) fitted, a held-out walk projected and
  *   reconstructed: below the mean pose's error and below PCA's at q = 2;
- * - a training pose projects near its own latent point;
+ * - a training pose projects near its own latent point; two threads
+ *   projecting through one model at once get the serial result;
  * - bad arguments: MR_EARG.
  * Runs from the repository root. */
 #include <stdarg.h>
@@ -19,6 +20,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -511,6 +513,55 @@ static void test_project_training(void **state)
     free(X);
 }
 
+typedef struct proj_job {
+    const gplvm_model *md;
+    const double *T;
+    int nt, d;
+    double *Y;
+    int ret;
+} proj_job;
+
+static void *proj_thread(void *arg)
+{
+    proj_job *j = arg;
+    mr_err err = {0};
+    j->ret = gplvm_project(j->md, j->T, j->nt, j->nt, j->Y, j->nt, &err);
+    return NULL;
+}
+
+/* One fitted model projected from two threads at once gives each the
+ * serial result, bit for bit (no shared scratch). */
+static void test_project_threads(void **state)
+{
+    (void)state;
+    int n, d, nt, dt;
+    double *X = train_walks(&n, &d), *T = walk("07_01", 4, &nt, &dt);
+    gplvm_model *md = NULL;
+    mr_err err = {0};
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 3, .inducing = 40, .iterations = 30 }, X, n,
+                               n, d, &md, &err), 0);
+    double *Ys = malloc(sizeof *Ys * (size_t)nt * 3);
+    assert_non_null(Ys);
+    assert_int_equal(gplvm_project(md, T, nt, nt, Ys, nt, &err), 0);
+    proj_job j[2];
+    pthread_t th[2];
+    for (int k = 0; k < 2; k++) {
+        j[k] = (proj_job){ .md = md, .T = T, .nt = nt, .d = d, .ret = -1 };
+        assert_non_null(j[k].Y = malloc(sizeof *Ys * (size_t)nt * 3));
+        assert_int_equal(pthread_create(&th[k], NULL, proj_thread, &j[k]), 0);
+    }
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(pthread_join(th[k], NULL), 0);
+        assert_int_equal(j[k].ret, 0);
+        assert_memory_equal(j[k].Y, Ys, sizeof *Ys * (size_t)nt * 3);
+        free(j[k].Y);
+    }
+    free(Ys);
+    gplvm_destroy(md);
+    free(X);
+    free(T);
+}
+
 /* Bad arguments: MR_EARG, out-parameters untouched or NULL. */
 static void test_errors(void **state)
 {
@@ -596,6 +647,7 @@ int main(void)
         cmocka_unit_test(test_curve),
         cmocka_unit_test(test_walk),
         cmocka_unit_test(test_project_training),
+        cmocka_unit_test(test_project_threads),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_reducer),
     };
