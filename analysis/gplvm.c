@@ -120,7 +120,8 @@ static int center(gplvm_model *md, const double *X, int ldx, int scale)
 
 /* theta's start: PCA latent points (unit variance each), inducing inputs at
  * evenly spaced latent points, s_f^2 = mean feature variance, w = 1, 1/beta =
- * the mean variance PCA at q leaves. */
+ * the mean variance PCA at q leaves. (PCA keeps min(q, n, dim) = q
+ * components, so every latent coordinate has its scores.) */
 static int init_theta(const gplvm_model *md, int m, double *theta, mr_err *err)
 {
     int n = md->n, D = md->dim, q = md->q, ret;

@@ -562,6 +562,38 @@ static void test_project_threads(void **state)
     free(T);
 }
 
+/* Poses with one component only (a line in 5-D): a q = 3 fit still works
+ * (the PCA scores past the first are rounding noise, scaled to unit
+ * variance like the rest) and reconstructs the line. */
+static void test_fewer_components(void **state)
+{
+    (void)state;
+    int n = 40, d = 5;
+    double *X = malloc(sizeof *X * (size_t)n * d), *Y = malloc(sizeof *Y * (size_t)n * 3);
+    double *Xh = malloc(sizeof *Xh * (size_t)n * d);
+    assert_non_null(X);
+    assert_non_null(Y);
+    assert_non_null(Xh);
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < d; j++)
+            X[i + (size_t)j * n] = (j + 1) * (i - n / 2) / 10.0;
+    gplvm_model *md = NULL;
+    mr_err err = {0};
+    assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = 3, .inducing = 0, .iterations = 30 }, X, n,
+                               n, d, &md, &err), 0);
+    assert_int_equal(gplvm_latent(md, Y, n, &err), 0);
+    for (size_t i = 0; i < (size_t)n * 3; i++)
+        assert_true(isfinite(Y[i]));
+    assert_int_equal(gplvm_reconstruct(md, 3, Y, n, n, Xh, n, &err), 0);
+    print_message("a line through a q = 3 model: rms %.4g (spread %.3g)\n", rms_diff(X, Xh, n, d),
+                  mean_rms(X, n, X, n, d));
+    assert_true(rms_diff(X, Xh, n, d) < 0.1 * mean_rms(X, n, X, n, d));
+    gplvm_destroy(md);
+    free(X);
+    free(Y);
+    free(Xh);
+}
+
 /* Bad arguments: MR_EARG, out-parameters untouched or NULL. */
 static void test_errors(void **state)
 {
@@ -648,6 +680,7 @@ int main(void)
         cmocka_unit_test(test_walk),
         cmocka_unit_test(test_project_training),
         cmocka_unit_test(test_project_threads),
+        cmocka_unit_test(test_fewer_components),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_reducer),
     };
