@@ -85,13 +85,14 @@ LIB_RENDER   := $(O)/lib/libmr_render.a
 LIB_APP      := $(O)/lib/libmr_app.a
 
 LIBS_MODEL    = -lm
-LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -lm
+# libLBFGS (analysis/gplvm.c) has no pkg-config file: linked by name.
+LIBS_ANALYSIS = $(PC_LIBS_ANALYSIS) -llbfgs -lm
 LIBS_RENDER   = $(PC_LIBS_RENDER) -lpthread -lm
-LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -lpthread -lm
+LIBS_ALL      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_RENDER) -llbfgs -lpthread -lm
 # The program links render/ without OSMesa and FFmpeg (the plots need
 # cairo and libpng only): it loads the video module when a run draws a
 # video (render/video_module.h, app/video_lib.c).
-LIBS_BIN      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_PLOT) -ldl -lpthread -lm
+LIBS_BIN      = $(PC_LIBS_APP) $(PC_LIBS_ANALYSIS) $(PC_LIBS_PLOT) -llbfgs -ldl -lpthread -lm
 # Everything else that links app/ (the tests, the fault-injection binary,
 # the benchmarks) takes the video part in statically instead: this pulls
 # render/video_module.o, and app/video_lib.c then uses it and loads nothing.
