@@ -69,6 +69,14 @@ void la_syrk_upper(char trans, int n, int k, double alpha, const double *A, int 
     cblas_dsyrk(CblasColMajor, CblasUpper, tr(trans), n, k, alpha, A, lda, beta, C, ldc);
 }
 
+void la_trmm_right_upper(int m, int n, const double *A, int lda, double *B, int ldb)
+{
+    if (m <= 0 || n <= 0)
+        return;
+    cblas_dtrmm(CblasColMajor, CblasRight, CblasUpper, CblasNoTrans, CblasNonUnit, m, n, 1.0, A,
+                lda, B, ldb);
+}
+
 void la_symm_upper(int m, int n, double alpha, const double *A, int lda,
                    const double *B, int ldb, double beta, double *C, int ldc)
 {

@@ -30,6 +30,10 @@ void la_gemm(char transa, char transb, int m, int n, int k, double alpha,
 void la_syrk_upper(char trans, int n, int k, double alpha, const double *A, int lda,
                    double beta, double *C, int ldc);
 
+/* B (m x n) = B A in place, A (n x n) upper triangular (its upper
+ * triangle is read, the rest ignored): half the work of la_gemm. */
+void la_trmm_right_upper(int m, int n, const double *A, int lda, double *B, int ldb);
+
 /* C = alpha * A B + beta * C with A (m x m) symmetric, upper triangle used;
  * B, C: m x n. */
 void la_symm_upper(int m, int n, double alpha, const double *A, int lda,

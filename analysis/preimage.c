@@ -82,12 +82,99 @@ fail:
     return ret;
 }
 
+/* One query's pre-image from its k nearest training poses nb and their
+ * feature-space squared distances d2 (overwritten): Gaussian,
+ * |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the input-space distance is
+ * -2 sigma^2 ln(1 - d~^2 / 2); then the local linear solve into row q of Xhat. */
+static int kt_finish(const double *X, int ldx, int dim, const int *nb, double *d2, int k,
+                     double s2, double *x, double *Xhat, int ldxh, int q, mr_err *err)
+{
+    for (int j = 0; j < k; j++) {
+        double kv = 1.0 - 0.5 * d2[j];
+        if (kv > 1.0)
+            kv = 1.0;
+        if (kv < 1e-300)
+            kv = 1e-300;
+        d2[j] = -s2 * log(kv);
+    }
+    int ret = preimage_local_linear(X, ldx, dim, nb, d2, k, x, err);
+    for (int c2 = 0; ret == 0 && c2 < dim; c2++)
+        Xhat[q + (size_t)c2 * ldxh] = x[c2];
+    return ret;
+}
+
+/* The indexed search: |y|^2 + kcdiag_i - 2 y . y_i = |z - z_i|^2 with z_i =
+ * (y_i, sqrt(kcdiag_i - |y_i|^2)) and z = (y, 0), so the k nearest in
+ * feature space are the k nearest of n points in rr + 1 dimensions
+ * (knn_query's kd-tree, exact); their distances are then computed by the
+ * brute-force formula. */
+static int kt_indexed(const double *X, int ldx, int n, int dim, const double *Ytr, int ldyt,
+                      const double *kcdiag, double s2, int k, int rr, const double *Y, int ldy,
+                      int m, double *Xhat, int ldxh, mr_err *err)
+{
+    int e = rr + 1, ret = 0;
+    double *Z = malloc((size_t)n * e * sizeof *Z);
+    double *Q = calloc((size_t)m * e, sizeof *Q);
+    int *nb = malloc((size_t)m * k * sizeof *nb);
+    double *d2 = malloc((size_t)k * sizeof *d2);
+    double *x = malloc((size_t)dim * sizeof *x);
+    if (!Z || !Q || !nb || !d2 || !x) {
+        ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kwok_tsang: out of memory");
+        goto fail;
+    }
+    la_row_sqnorms(Ytr, ldyt, n, rr, Z + (size_t)rr * n);
+    for (int i = 0; i < n; i++) {
+        double t = kcdiag[i] - Z[i + (size_t)rr * n];
+        Z[i + (size_t)rr * n] = t > 0.0 ? sqrt(t) : 0.0;
+    }
+    for (int c = 0; c < rr; c++) {
+        memcpy(Z + (size_t)c * n, Ytr + (size_t)c * ldyt, (size_t)n * sizeof *Z);
+        memcpy(Q + (size_t)c * m, Y + (size_t)c * ldy, (size_t)m * sizeof *Q);
+    }
+    if ((ret = knn_query_desc(&(knn_desc){ .mode = KNN_TREE }, Z, n, n, e, Q, m, m, k, nb, NULL,
+                              err)) < 0)
+        goto fail;
+    for (int q = 0; q < m && ret == 0; q++) {
+        const int *nq = nb + (size_t)q * k;
+        double yq = 0.0;
+        for (int c = 0; c < rr; c++)
+            yq += Q[q + (size_t)c * m] * Q[q + (size_t)c * m];
+        for (int j = 0; j < k; j++) {
+            double dot = 0.0;
+            for (int c = 0; c < rr; c++)
+                dot += Q[q + (size_t)c * m] * Ytr[nq[j] + (size_t)c * ldyt];
+            d2[j] = yq + kcdiag[nq[j]] - 2.0 * dot;
+        }
+        ret = kt_finish(X, ldx, dim, nq, d2, k, s2, x, Xhat, ldxh, q, err);
+    }
+fail:
+    free(Z);
+    free(Q);
+    free(nb);
+    free(d2);
+    free(x);
+    return ret;
+}
+
 int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const double *Ytr,
                               int ldyt, const double *kcdiag, double sigma, int k, int rr,
                               const double *Y, int ldy, int m, double *Xhat, int ldxh,
                               mr_err *err)
 {
+    return preimage_kwok_tsang_gauss_search(KNN_AUTO, X, ldx, n, dim, Ytr, ldyt, kcdiag, sigma,
+                                            k, rr, Y, ldy, m, Xhat, ldxh, err);
+}
+
+int preimage_kwok_tsang_gauss_search(int search, const double *X, int ldx, int n, int dim,
+                                     const double *Ytr, int ldyt, const double *kcdiag,
+                                     double sigma, int k, int rr, const double *Y, int ldy,
+                                     int m, double *Xhat, int ldxh, mr_err *err)
+{
     int ret = 0;
+    double s2 = 2.0 * sigma * sigma;
+    if (search == KNN_AUTO ? knn_uses_index(NULL, n, m) : search != KNN_EXACT)
+        return kt_indexed(X, ldx, n, dim, Ytr, ldyt, kcdiag, s2, k, rr, Y, ldy, m, Xhat, ldxh,
+                          err);
     /* Blocks of queries: at most 256, and at most 2^22 / n so the scratch
      * stays near 32 MB whatever n is. */
     int cap = n > (1 << 14) ? (1 << 22) / n : 256;
@@ -101,7 +188,6 @@ int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const do
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "kwok_tsang: out of memory");
         goto fail;
     }
-    double s2 = 2.0 * sigma * sigma;
     for (int b0 = 0; b0 < m; b0 += bs) {
         int cnt = m - b0 < bs ? m - b0 : bs;
         /* S = Yq Ytr^T over the first rr coordinates. */
@@ -114,20 +200,8 @@ int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const do
                 S[q + (size_t)i * cnt] = yq[q] + kcdiag[i] - 2.0 * S[q + (size_t)i * cnt];
         for (int q = 0; q < cnt; q++) {
             knn_select(S + q, cnt, n, k, -1, nb, d2); /* the k nearest */
-            /* Gaussian: |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i), so the
-             * input-space distance is -2 sigma^2 ln(1 - d~^2 / 2). */
-            for (int j = 0; j < k; j++) {
-                double kv = 1.0 - 0.5 * d2[j];
-                if (kv > 1.0)
-                    kv = 1.0;
-                if (kv < 1e-300)
-                    kv = 1e-300;
-                d2[j] = -s2 * log(kv);
-            }
-            if ((ret = preimage_local_linear(X, ldx, dim, nb, d2, k, x, err)) < 0)
+            if ((ret = kt_finish(X, ldx, dim, nb, d2, k, s2, x, Xhat, ldxh, b0 + q, err)) < 0)
                 goto fail;
-            for (int c2 = 0; c2 < dim; c2++)
-                Xhat[b0 + q + (size_t)c2 * ldxh] = x[c2];
         }
     }
 fail:

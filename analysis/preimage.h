@@ -40,11 +40,26 @@ int preimage_local_linear(const double *X, int ldx, int dim, const int *nb, cons
  * n x >= rr, kcdiag: their centred kernel diagonal), the k nearest turned
  * into input-space distances (-2 sigma^2 ln(1 - d^2/2), the Gaussian's
  * |phi(x) - phi(x_i)|^2 = 2 - 2 k(x, x_i)) and preimage_local_linear over
- * those rows of X (n x dim): Xhat (m x dim). Scratch O(n) whatever m is. */
+ * those rows of X (n x dim): Xhat (m x dim). Scratch O(n) whatever m is.
+ * The search is brute force (blocks of queries against all n) where
+ * knn_uses_index(NULL, n, m) is 0 (below 10,000 poses or 1,000 queries);
+ * above, the same k nearest come from knn_query's exact kd-tree over the
+ * points (y_i, sqrt(kcdiag_i - |y_i|^2)) in rr + 1 dimensions, whose
+ * Euclidean distance to (y, 0) is that feature-space distance; scratch
+ * O((n + m) rr). */
 int preimage_kwok_tsang_gauss(const double *X, int ldx, int n, int dim, const double *Ytr,
                               int ldyt, const double *kcdiag, double sigma, int k, int rr,
                               const double *Y, int ldy, int m, double *Xhat, int ldxh,
                               mr_err *err);
+
+/* preimage_kwok_tsang_gauss with its search chosen (enum knn_mode of
+ * analysis/knn.h): KNN_AUTO as above, KNN_EXACT brute force, KNN_TREE (or
+ * KNN_FOREST) the kd-tree at any size. Both searches find the same
+ * neighbours (up to ties); tests compare them. */
+int preimage_kwok_tsang_gauss_search(int search, const double *X, int ldx, int n, int dim,
+                                     const double *Ytr, int ldyt, const double *kcdiag,
+                                     double sigma, int k, int rr, const double *Y, int ldy,
+                                     int m, double *Xhat, int ldxh, mr_err *err);
 
 /* Mika et al. fixed point for a Gaussian kernel of width sigma: iterates
  * z <- sum_i g_i k(z, x_i) x_i / sum_i g_i k(z, x_i) over the n training rows
