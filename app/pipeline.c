@@ -26,6 +26,7 @@
 #include "core/path.h"
 #include "app/baseline.h"
 #include "app/cfg.h"
+#include "app/dump.h"
 #include "app/fold.h"
 #include "app/load.h"
 #include "app/manifest.h"
@@ -337,6 +338,8 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
     if (ret < 0)
         return ret;
     R->nfeatures = mtr.d;
+    if (fold == 0 && (ret = dump_matrices(&mtr, &mte, err)) < 0)
+        goto done;
     pipeline_log(R, 1, "  matrices: %d training and %d test poses x %d features, %.3f s\n",
                  mtr.n, mte.n, mtr.d, mr_now_s() - t0);
     t0 = mr_now_s();
@@ -355,6 +358,7 @@ static int run_fold(run *R, int fold, const mr_motion *const *tr, int ntr,
         if (pipeline_wanted(R, fold, mi))
             ret = fit_method(R, mi, fold, &mtr, &mte, te, pos, err);
     fold_fk_free(pos, nte);
+done:
     mmat_free(&mte);
     mmat_free(&mtr);
     return ret;
