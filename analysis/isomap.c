@@ -199,7 +199,8 @@ int iso_fit(const iso_desc *d, const double *X, int ldx, int n, int dim, iso_mod
     m->X = malloc((size_t)n * dim * sizeof *m->X);
     m->c = calloc((size_t)m->nc, sizeof *m->c);
     if (m->lm && (!(m->lidx = malloc((size_t)m->lm * sizeof *m->lidx)) ||
-                  landmarks_pick(n, m->lm, m->lidx) < 0))
+                  landmarks_choose(dd.landmark_choice, X, ldx, n, dim, m->lm,
+                                   m->lidx) < 0))
         goto nomem;
     if (!m->X || !m->c)
         goto nomem;

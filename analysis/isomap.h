@@ -46,6 +46,7 @@ typedef struct iso_desc {  /* zero means default */
     double eig_tol;        /* 0 -> 1e-8 (see la_eig_opts) */
     int threads;           /* Dijkstra threads; 0 -> 2 */
     int landmarks;         /* 0: exact; m > 0: landmark Isomap with min(m, n) landmarks */
+    int landmark_choice;   /* which (enum landmarks_choice, analysis/landmarks.h); 0 -> random */
 } iso_desc;
 
 /* Fits on X: n x dim (ldx >= n), n >= 3. Components with non-positive

@@ -41,6 +41,7 @@ typedef struct kpca_desc {  /* zero means default */
     int threads;            /* kernel build threads; 0 -> 2 */
     int landmarks;          /* 0: exact (n x n kernel); m > 0: Nystroem with min(m, n)
                                landmarks, memory O(n m) (analysis/kpca_nys.h) */
+    int landmark_choice;    /* which (enum landmarks_choice, analysis/landmarks.h); 0 -> random */
 } kpca_desc;
 
 typedef struct kpca_preimage_opts { /* zero means default */

@@ -71,7 +71,7 @@ static int kernel_block(const kpca_nys *md, const double *Xb, int ldx, int nb, d
 
 /* The model with copies of X, the landmarks and the mean pose. */
 static int model_new(const double *X, int ldx, int n, int dim, int m, kernel_type kernel,
-                     kpca_nys **out)
+                     int choice, kpca_nys **out)
 {
     kpca_nys *md = calloc(1, sizeof *md);
     if (!md)
@@ -88,7 +88,7 @@ static int model_new(const double *X, int ldx, int n, int dim, int m, kernel_typ
     md->mu = calloc((size_t)dim, sizeof *md->mu);
     md->kcdiag = malloc((size_t)n * sizeof *md->kcdiag);
     if (!md->lidx || !md->X || !md->XL || !md->xxL || !md->mu || !md->kcdiag ||
-        landmarks_pick(n, m, md->lidx) < 0)
+        landmarks_choose(choice, X, ldx, n, dim, m, md->lidx) < 0)
         return MR_ENOMEM;
     for (int j = 0; j < dim; j++) {
         const double *src = X + (size_t)j * ldx;
@@ -293,7 +293,10 @@ static int pass_embed(kpca_nys *md, mr_err *err)
 {
     int n = md->n, m = md->m, mk = md->mk, rank = md->rank, bs = block_rows(n, m), ret = 0;
     double *Kb = la_big_alloc((size_t)bs * m * sizeof *Kb);
-    double *Fb = la_big_alloc((size_t)bs * mk * sizeof *Fb);
+    /* The linear kernel's T (m x mk) is a full matrix: F = Kb T in Fb; the
+     * Gaussian's T = R^-1 is upper triangular (feature_map): F = Kb T in place. */
+    int lin = md->kernel == KERNEL_LINEAR;
+    double *Fb = lin ? la_big_alloc((size_t)bs * mk * sizeof *Fb) : Kb;
     md->Ytr = malloc((size_t)n * rank * sizeof *md->Ytr);
     md->YL = malloc((size_t)m * rank * sizeof *md->YL);
     if (!Kb || !Fb || !md->Ytr || !md->YL) {
@@ -305,7 +308,10 @@ static int pass_embed(kpca_nys *md, mr_err *err)
         int nb = n - b0 < bs ? n - b0 : bs;
         if ((ret = kernel_block(md, md->X + b0, n, nb, Kb, err)) < 0)
             goto done;
-        la_gemm('N', 'N', nb, mk, m, 1.0, Kb, nb, md->T, m, 0.0, Fb, nb);
+        if (lin)
+            la_gemm('N', 'N', nb, mk, m, 1.0, Kb, nb, md->T, m, 0.0, Fb, nb);
+        else
+            la_trmm_right_upper(nb, m, md->T, m, Kb, nb);
         for (int k = 0; k < mk; k++)
             for (int i = 0; i < nb; i++)
                 Fb[i + (size_t)k * nb] -= md->fbar[k];
@@ -318,8 +324,9 @@ static int pass_embed(kpca_nys *md, mr_err *err)
         for (int l = 0; l < m; l++)
             md->YL[l + (size_t)k * m] = md->Ytr[md->lidx[l] + (size_t)k * n];
 done:
+    if (Fb != Kb)
+        la_big_free(Fb);
     la_big_free(Kb);
-    la_big_free(Fb);
     return ret;
 }
 
@@ -340,7 +347,7 @@ int kpca_nys_fit(const kpca_desc *d, int m, const double *X, int ldx, int n, int
     int r = dd.r ? dd.r : 20, ret;
     if (r > n - 1)
         r = n - 1;
-    if ((ret = model_new(X, ldx, n, dim, m, dd.kernel, &md)) < 0) {
+    if ((ret = model_new(X, ldx, n, dim, m, dd.kernel, dd.landmark_choice, &md)) < 0) {
         ret = nomem("kpca_fit", n, m, err);
         goto fail;
     }

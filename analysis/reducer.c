@@ -68,7 +68,8 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         ret = kpca_fit(&(kpca_desc){.kernel = dd->kernel, .r = dd->r, .sigma = dd->sigma,
                                     .sigma_scale = dd->sigma_scale, .eig_tol = dd->eig_tol,
                                     .threads = dd->threads,
-                                    .landmarks = reducer_landmarks(dd, n)},
+                                    .landmarks = reducer_landmarks(dd, n),
+                                    .landmark_choice = dd->landmark_choice},
                        X, ldx, n, dim, &r->kpca, err);
         if (ret == 0) {
             kpca_timings(r->kpca, &r->st.build_s, &r->st.eig_s);
@@ -80,7 +81,8 @@ int reducer_fit(const reducer_desc *d, const double *X, int ldx, int n, int dim,
         if ((ret = iso_check_preimage(dd->preimage, err)) < 0)
             break;
         ret = iso_fit(&(iso_desc){.r = dd->r, .neighbors = dd->neighbors, .eig_tol = dd->eig_tol,
-                                  .threads = dd->threads, .landmarks = reducer_landmarks(dd, n)},
+                                  .threads = dd->threads, .landmarks = reducer_landmarks(dd, n),
+                                  .landmark_choice = dd->landmark_choice},
                       X, ldx, n, dim, &r->iso, err);
         if (ret == 0) {
             iso_timings(r->iso, &r->st.build_s, &r->st.eig_s);

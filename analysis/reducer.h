@@ -63,6 +63,8 @@ typedef struct reducer_desc {
                              (Nystroem) kernel PCA (analysis/kpca_nys.h) or landmark Isomap
                              (analysis/isomap.h) with min(m, n) landmarks, memory O(n m);
                              REDUCER_LANDMARKS_AUTO: see reducer_landmarks */
+    int landmark_choice;  /* KPCA, Isomap with landmarks: enum landmarks_choice
+                             (analysis/landmarks.h); 0 -> random */
 } reducer_desc;
 
 /* reducer_desc.landmarks = auto: exact up to REDUCER_AUTO_EXACT_MAX training

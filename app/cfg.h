@@ -105,6 +105,7 @@ typedef struct cfg_method {
     int landmarks;         /* kpca/isomap: 0 exact, m > 0 landmark (Nystroem) kernel PCA or
                               landmark Isomap */
     int auto_landmarks;    /* kpca/isomap: landmarks = auto (exact up to 5,000 poses, else 2,000) */
+    int landmark_choice;   /* kpca/isomap: enum landmarks_choice (analysis/landmarks.h) */
     double memory_limit;   /* kpca/isomap: GB (1e9 bytes) the exact method's n x n
                               matrices may take; over it the run stops before fitting */
     /* `auto` values (study mode only): chosen per fold and dimension by inner

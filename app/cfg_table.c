@@ -24,6 +24,8 @@ static const char *const w_kpca_pre[] = { "kwok_tsang", "fixed_point", "learned"
 static const int v_kpca_pre[] = { CFG_PRE_KWOK_TSANG, CFG_PRE_FIXED_POINT, CFG_PRE_LEARNED };
 static const char *const w_iso_pre[] = { "barycentric", "learned", NULL };
 static const int v_iso_pre[] = { CFG_PRE_BARYCENTRIC, CFG_PRE_LEARNED };
+/* in analysis/landmarks.h's enum landmarks_choice order */
+static const char *const w_landmark_choice[] = { "random", "kmeans++", "farthest", NULL };
 static const char *const w_camera[] = { "follow", "fixed", NULL };
 /* in model/bvh.h's bvh_unit order, stored as 1 + the unit (0: not given) */
 static const char *const w_bvh_units[] = { "cgspeed", "cm", "mm", "m", "inch", NULL };
@@ -247,6 +249,15 @@ const cfg_key cfg_keys[] = {
               "pose and gives the exact result. `auto` (any mode): exact up to 5,000 training "
               "poses, 2,000 landmarks above; the plan says which. See \"Methods and "
               "conventions\" in README.md. Example: `landmarks = 2000`" },
+    { .scope = CFG_S_KPCA | CFG_S_ISOMAP, .name = "landmark_choice", .type = CFG_V_WORD,
+      .words = w_landmark_choice, .off = M(landmark_choice), .def = "random",
+      .help = "which training poses are the landmarks (with `landmarks` > 0; fixed seeds, so "
+              "the same data give the same landmarks): `random` (uniform without "
+              "replacement), `kmeans++` (k-means++ seeding: each next landmark drawn with "
+              "probability proportional to its squared distance to the nearest so far) or "
+              "`farthest` (farthest-point sampling from the pose farthest from the mean). The "
+              "last two search at most 16 m poses drawn at random. Measured in "
+              "bench/README.md, \"Scale\". Example: `landmark_choice = kmeans++`" },
     { .scope = CFG_S_KPCA | CFG_S_ISOMAP, .name = "memory_limit", .type = CFG_V_NUM,
       .flags = CFG_F_LO_OPEN, .lo = 0, .hi = 1e6, .off = M(memory_limit), .def = "4",
       .help = "gigabytes (10^9 bytes) the exact method's N × N matrices may take: kernel "

@@ -39,6 +39,7 @@ reducer_desc fold_method_desc(const cfg_method *cm, int r)
     d.ridge = cm->ridge;
     d.neighbors = cm->neighbors;
     d.landmarks = cm->auto_landmarks ? REDUCER_LANDMARKS_AUTO : cm->landmarks;
+    d.landmark_choice = cm->landmark_choice;
     return d;
 }
 
