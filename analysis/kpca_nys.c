@@ -11,6 +11,7 @@
 #include "analysis/landmarks.h"
 #include "analysis/preimage.h"
 #include "core/clock.h"
+#include "core/par.h"
 
 /* Added to K_mm's diagonal, relative to its largest entry, before the
  * Cholesky factor (the Gaussian kernel of close poses is near singular). */
@@ -22,7 +23,7 @@
 #define NYS_BLOCK_DOUBLES ((size_t)1 << 22)
 
 struct kpca_nys {
-    int n, dim, m, mk, rank;
+    int n, dim, m, mk, rank, threads;
     kernel_type kernel;
     double sigma;
     int *lidx;       /* m landmark indices into the training rows, ascending */
@@ -52,6 +53,21 @@ static int nomem(const char *where, int n, int m, mr_err *err)
                       "for the m x m matrices)", where, n, m, 4.0 * m * m * 8 / 1e6);
 }
 
+/* v[i] = exp(f v[i]) for i < len, split over threads (part t of nt). */
+typedef struct exp_block {
+    double *v;
+    size_t len;
+    double f;
+} exp_block;
+
+static void exp_part(void *arg, int t, int nt)
+{
+    const exp_block *e = arg;
+    size_t lo = e->len * t / nt, hi = e->len * (t + 1) / nt;
+    for (size_t i = lo; i < hi; i++)
+        e->v[i] = exp(e->v[i] * e->f);
+}
+
 /* The kernel between the nb rows of Xb (ldx) and the landmarks: out (nb x m, ld nb). */
 static int kernel_block(const kpca_nys *md, const double *Xb, int ldx, int nb, double *out,
                         mr_err *err)
@@ -63,15 +79,14 @@ static int kernel_block(const kpca_nys *md, const double *Xb, int ldx, int nb, d
     }
     if ((ret = la_sqdist(Xb, ldx, nb, md->XL, m, m, md->dim, NULL, md->xxL, out, nb, err)) < 0)
         return ret;
-    double inv = 1.0 / (2.0 * md->sigma * md->sigma);
-    for (size_t i = 0; i < (size_t)nb * m; i++)
-        out[i] = exp(-out[i] * inv);
+    exp_block ex = { out, (size_t)nb * m, -1.0 / (2.0 * md->sigma * md->sigma) };
+    par_run(md->threads, exp_part, &ex);
     return 0;
 }
 
 /* The model with copies of X, the landmarks and the mean pose. */
 static int model_new(const double *X, int ldx, int n, int dim, int m, kernel_type kernel,
-                     int choice, kpca_nys **out)
+                     int choice, int threads, kpca_nys **out)
 {
     kpca_nys *md = calloc(1, sizeof *md);
     if (!md)
@@ -81,6 +96,7 @@ static int model_new(const double *X, int ldx, int n, int dim, int m, kernel_typ
     md->dim = dim;
     md->m = m;
     md->kernel = kernel;
+    md->threads = threads > 0 ? threads : 2;
     md->lidx = malloc((size_t)m * sizeof *md->lidx);
     md->X = malloc((size_t)n * dim * sizeof *md->X);
     md->XL = malloc((size_t)m * dim * sizeof *md->XL);
@@ -347,7 +363,7 @@ int kpca_nys_fit(const kpca_desc *d, int m, const double *X, int ldx, int n, int
     int r = dd.r ? dd.r : 20, ret;
     if (r > n - 1)
         r = n - 1;
-    if ((ret = model_new(X, ldx, n, dim, m, dd.kernel, dd.landmark_choice, &md)) < 0) {
+    if ((ret = model_new(X, ldx, n, dim, m, dd.kernel, dd.landmark_choice, dd.threads, &md)) < 0) {
         ret = nomem("kpca_fit", n, m, err);
         goto fail;
     }
