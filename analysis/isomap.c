@@ -265,9 +265,11 @@ static void b_row(const iso_model *md, double *g, double *Bq, int ldb)
 
 /* The geodesics g (nc) of a pose whose k nearest training poses are nb at
  * distances dn: g_j = min_a (dn_a + D(nb_a, j)); nb NULL: of training pose
- * `row` itself (landmark Isomap's triangulation of the training poses). */
-static void pose_geodesics(const iso_model *md, const int *nb, const double *dn, int k, int row,
-                           double *g)
+ * `row` itself (landmark Isomap's triangulation of the training poses).
+ * DT: NULL, or D transposed (nc x n: row i's geodesics to the landmarks
+ * contiguous), the same values read without a stride of n. */
+static void pose_geodesics(const iso_model *md, const double *DT, const int *nb,
+                           const double *dn, int k, int row, double *g)
 {
     int n = md->n, nc = md->nc;
     if (!nb) {
@@ -279,6 +281,15 @@ static void pose_geodesics(const iso_model *md, const int *nb, const double *dn,
         g[j] = INFINITY;
     for (int a = 0; a < k; a++) {
         double e = dn[a];
+        if (md->lm && DT) {
+            const double *r = DT + (size_t)nb[a] * nc;
+            for (int j = 0; j < nc; j++) {
+                double v = e + r[j];
+                if (v < g[j])
+                    g[j] = v;
+            }
+            continue;
+        }
         if (md->lm) { /* column j is from landmark j: row nb[a] of every column */
             for (int j = 0; j < nc; j++) {
                 double v = e + md->D[nb[a] + (size_t)j * n];
@@ -308,10 +319,16 @@ static int oos_embed(const iso_model *md, const int *idx, const double *dist, in
     double *Bq = la_big_alloc((size_t)bs * nc * sizeof *Bq);
     double *Vs = malloc((size_t)nc * md->rank * sizeof *Vs);
     double *g = malloc((size_t)nc * sizeof *g);
-    if (!Bq || !Vs || !g) {
+    /* landmarks, new poses: D transposed once, so each neighbour's row is
+     * read contiguously (a stride of n per value costs a cache miss each) */
+    double *DT = md->lm && idx ? la_big_alloc((size_t)md->n * nc * sizeof *DT) : NULL;
+    if (!Bq || !Vs || !g || (md->lm && idx && !DT)) {
         ret = mr_err_set(err, MR_ENOMEM, NULL, 0, "iso_project: out of memory");
         goto fail;
     }
+    for (int j = 0; DT && j < nc; j++)
+        for (int i = 0; i < md->n; i++)
+            DT[(size_t)i * nc + j] = md->D[i + (size_t)j * md->n];
     for (int q = 0; q < md->rank; q++) {
         double s = 1.0 / sqrt(md->lam[q]);
         for (int i = 0; i < nc; i++)
@@ -321,12 +338,13 @@ static int oos_embed(const iso_model *md, const int *idx, const double *dist, in
         int cnt = m - b0 < bs ? m - b0 : bs;
         for (int q = 0; q < cnt; q++) {
             size_t o = (size_t)(b0 + q) * k;
-            pose_geodesics(md, idx ? idx + o : NULL, dist ? dist + o : NULL, k, b0 + q, g);
+            pose_geodesics(md, DT, idx ? idx + o : NULL, dist ? dist + o : NULL, k, b0 + q, g);
             b_row(md, g, Bq + q, cnt);
         }
         la_gemm('N', 'N', cnt, md->rank, nc, 1.0, Bq, cnt, Vs, nc, 0.0, Y + b0, ldy);
     }
 fail:
+    la_big_free(DT);
     la_big_free(Bq);
     free(Vs);
     free(g);
