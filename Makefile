@@ -9,6 +9,8 @@
 #   make bench      build and run the benchmarks; they print their figures
 #   make bench-shards  the study whole and as 4 shards: CPU seconds, same bytes
 #   make cmu-large  unpack ../shared/data/cmu-large into out/cmu-large (checked)
+#   make bench-scale   issue 15's scale benchmark, N = 4k ... 275,886 at 120 fps, and
+#                   scikit-learn on the same data (bench/scale_big.sh; ~40 min)
 #                   and run configs/cmu_large.ini (70,724 poses; minutes)
 #   make fuzz       fuzz the ASF, AMC, BVH and config parsers (clang + libFuzzer),
 #                   FUZZ_SECONDS each
@@ -92,7 +94,7 @@ FAULT_BIN := $(O)/bin/mocaprender-fault
 FAULT_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=strndup \
               -Wl,--wrap=aligned_alloc,--wrap=metrics_positions,--wrap=reducer_reconstruct
 
-.PHONY: all test check memcheck bench bench-shards cmu-large fuzz demo deps install clean help headers
+.PHONY: all test check memcheck bench bench-shards bench-scale cmu-large fuzz demo deps install clean help headers
 all: $(BIN)
 
 $(O)/obj/%.o: %.c $(O)/pkg.mk
@@ -233,6 +235,12 @@ bench: $(BENCHES) $(BIN)
 bench-shards: $(BIN)
 	@mkdir -p $(O)/bench-tmp
 	@MR_BENCH_TMP=$(O)/bench-tmp MR_BIN=$(BIN) MR_BENCH_ROUNDS=$${MR_BENCH_ROUNDS:-3} sh bench/shards.sh configs/study.ini 4
+
+# Scale (issue 15): PCA, landmark kernel PCA and landmark Isomap from 4,000
+# to 275,886 training poses, scikit-learn beside them, a log-log plot
+# (bench/scale_big.sh; out/bench-scale/; about 40 minutes on 2 cores).
+bench-scale: $(BIN)
+	@MR_BIN=$(BIN) sh bench/scale.sh big
 
 # ---- fuzzing: tests/fuzz/fuzz_*.c, libFuzzer entry points -----------------
 FUZZ_C := $(wildcard tests/fuzz/fuzz_*.c)

@@ -5,6 +5,8 @@
 #   sh bench/scale.sh            # the vendored walks at 120 fps (N = 3,790)
 #   sh bench/scale.sh large      # also subject 14 of ../shared/data/cmu-large
 #                                # at 30 fps (N = 23,3xx; unpacked into out/)
+#   sh bench/scale.sh big        # issue 15's benchmark instead (make
+#                                # bench-scale): bench/scale_big.sh
 #
 # Prints one line per run: the case, N, the method's landmarks, its fit
 # seconds (errors.csv's fit_s), the process's peak RSS (GNU time's %M) and
@@ -12,6 +14,7 @@
 # its message instead. Uses out/bench-scale/. $MR_BIN: the binary
 # (default out/bin/mocaprender). Not part of `make test`.
 set -eu
+[ "${1:-}" != big ] || exec sh bench/scale_big.sh
 BIN=${MR_BIN:-out/bin/mocaprender}
 T=out/bench-scale
 mkdir -p "$T"
