@@ -140,7 +140,14 @@ for size in $SIZES; do
     cjob "pca-$size" "$size" pca 0 - || true
     DUMP=
     cjob "kpca-$size" "$size" kpca $KPCA_M - || true
-    isojob "iso-$size" "$size" "$ISO_M" "$(kfirst "$size")"
+    if [ "$size" = all ] && [ -z "${MR_SCALE_K:-}" ]; then
+        # not run: see "Scale" in bench/README.md
+        msg="not run: the k-NN graph of every pose connects only above k = 128 (set MR_SCALE_K to try one)"
+        printf 'C\tisomap\tall\t%s\t-\t-\t-\t-\t-\t-\t-\t-\t%s\n' "$ISO_M" "$msg" >> "$R"
+        echo "  isomap  N    all  $msg"
+    else
+        isojob "iso-$size" "$size" "$ISO_M" "$(kfirst "$size")"
+    fi
     k=$(lastk)
     skjob pca "$size" "$k"
     skjob kpca "$size" "$k"
