@@ -243,7 +243,8 @@ const cfg_key cfg_keys[] = {
       .flags = CFG_F_AUTO, .lo = 0, .hi = 10000000, .off = M(landmarks),
       .off_auto = M(auto_landmarks), .def = "0",
       .help = "`0`: the exact method (an N × N kernel or geodesic matrix). `m`: m training "
-              "poses drawn at random (fixed seed) are landmarks: Nyström kernel PCA (memory "
+              "poses (drawn at random with a fixed seed, or as `landmark_choice` says) are "
+              "landmarks: Nyström kernel PCA (memory "
               "O(N·m), time O(N·m²)) or landmark Isomap (Dijkstra from the m landmarks only, "
               "MDS on them, the other poses triangulated; memory O(N·m)); `m` ≥ N takes every "
               "pose and gives the exact result. `auto` (any mode): exact up to 5,000 training "
