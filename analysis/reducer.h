@@ -69,6 +69,8 @@ typedef struct reducer_desc {
                              DTC); REDUCER_GPLVM_EXACT (or >= n): the exact model */
     int iterations;       /* GP-LVM: L-BFGS iteration cap, 0 -> GPLVM_DEFAULT_ITERATIONS */
     int scale;            /* GP-LVM: 1 -> features divided by their standard deviations */
+    int landmark_choice;  /* KPCA, Isomap with landmarks: enum landmarks_choice
+                             (analysis/landmarks.h); 0 -> random */
 } reducer_desc;
 
 /* reducer_desc.inducing: the default count, and the value for the exact

@@ -42,6 +42,7 @@ reducer_desc fold_method_desc(const cfg_method *cm, int r)
     d.landmarks = cm->auto_landmarks ? REDUCER_LANDMARKS_AUTO : cm->landmarks;
     d.inducing = cm->inducing > 0 ? cm->inducing : REDUCER_GPLVM_EXACT;
     d.iterations = cm->iterations;
+    d.landmark_choice = cm->landmark_choice;
     return d;
 }
 
