@@ -83,6 +83,8 @@ void cfg_free(cfg *c)
     free(c->study.neighbors_grid);
     free(c->study.k_grid);
     free(c->study.ridge_grid);
+    free(c->study.inducing_grid);
+    free(c->study.iterations_grid);
     free(c->out_dir);
     free(c->video.file);
     free(c->video.motion);

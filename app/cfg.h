@@ -113,6 +113,8 @@ typedef struct cfg_method {
     int auto_neighbors;    /* isomap: neighbors = auto (neighbors_grid) */
     int auto_k;            /* kpca/isomap: preimage_k = auto (preimage_k_grid) */
     int auto_ridge;        /* kpca/isomap: ridge = auto (ridge_grid) */
+    int auto_inducing;     /* gplvm: inducing = auto (inducing_grid) */
+    int auto_iterations;   /* gplvm: iterations = auto (iterations_grid) */
     int inducing;          /* gplvm: inducing inputs of the sparse (variational DTC) model;
                               0 = the exact model */
     int iterations;        /* gplvm: L-BFGS iteration cap of the fit */
@@ -189,6 +191,8 @@ typedef struct cfg {
         int *neighbors_grid; int nneighbors;
         int *k_grid; int nk;               /* pre-image neighbours */
         double *ridge_grid; int nridge;    /* pre-image regularisers */
+        int *inducing_grid; int ninducing; /* GP-LVM inducing inputs (0: exact) */
+        int *iterations_grid; int niterations; /* GP-LVM L-BFGS iteration caps */
         int root_joint;           /* 1: the root counts as a joint in position errors */
         int baselines;            /* 1: mean pose, nearest training poses */
         int threads;              /* folds run at once on their own threads (BLAS

@@ -147,15 +147,13 @@ static int check_auto(cfg_pstate *p)
     cfg *c = p->c;
     for (int i = 0; i < c->nmethods; i++) {
         cfg_method *m = &c->methods[i];
-        if (!c->study.enabled && (m->auto_sigma || m->auto_neighbors || m->auto_k || m->auto_ridge))
+        if (!c->study.enabled && (m->auto_sigma || m->auto_neighbors || m->auto_k || m->auto_ridge ||
+                                  m->auto_inducing || m->auto_iterations))
             return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: 'auto' values are chosen by the "
                             "study's inner cross-validation; add a [study] section", m->id);
         if (m->auto_sigma && m->kernel_linear)
             return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: sigma = auto needs the Gaussian "
                             "kernel", m->id);
-        if (m->type == CFG_GPLVM && c->study.enabled)
-            return cfg_perr(p, MR_ECONFIG, m->line, "[%s]: the study has no GP-LVM rows yet; "
-                            "run it in a single-run config (configs/gplvm.ini)", m->id);
         if (m->type == CFG_PCA && m->var_fraction > 0 && c->study.enabled)
             return cfg_perr(p, MR_ECONFIG, cfg_seen_line(p, m->id, "var_fraction"),
                             "[%s] var_fraction: the study needs fixed dims", m->id);

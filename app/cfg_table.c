@@ -261,18 +261,20 @@ const cfg_key cfg_keys[] = {
               "fitting, exit 2, saying what it would need. Example: `memory_limit = 0.5`" },
 
     /* ---- [gplvm] ---- */
-    { .scope = CFG_S_GPLVM, .name = "inducing", .type = CFG_V_INT, .lo = 0, .hi = 1000000,
-      .off = M(inducing), .def = "100",
+    { .scope = CFG_S_GPLVM, .name = "inducing", .type = CFG_V_INT, .flags = CFG_F_AUTO,
+      .lo = 0, .hi = 1000000, .off = M(inducing), .off_auto = M(auto_inducing), .def = "100",
       .help = "`m > 0`: the sparse model, Titsias' variational DTC bound with m inducing "
               "inputs (optimised with the latent points; time O(N·m²) per evaluation); `0`, "
               "or m ≥ N: the exact model (O(N³), N² doubles twice). The default was measured "
               "leave-one-out on the eleven walks (README.md, \"GP-LVM\"). Example: "
-              "`inducing = 0`" },
-    { .scope = CFG_S_GPLVM, .name = "iterations", .type = CFG_V_INT, .lo = 1, .hi = 1000000,
-      .off = M(iterations), .def = "100",
+              "`inducing = 0`; `auto` (with `[study]`): chosen from `[study] inducing_grid`." },
+    { .scope = CFG_S_GPLVM, .name = "iterations", .type = CFG_V_INT, .flags = CFG_F_AUTO,
+      .lo = 1, .hi = 1000000, .off = M(iterations), .off_auto = M(auto_iterations),
+      .def = "100",
       .help = "L-BFGS iteration cap of the fit (it stops earlier once the objective falls by "
               "less than 1e-7 of itself over 5 iterations). The default was measured like "
-              "`inducing`'s. Example: `iterations = 300`" },
+              "`inducing`'s. Example: `iterations = 300`; `auto` (with `[study]`): chosen from "
+              "`[study] iterations_grid`." },
 
     /* ---- [study] ---- */
     { .scope = CFG_S_STUDY, .name = "encodings", .type = CFG_V_CUSTOM,
@@ -306,6 +308,15 @@ const cfg_key cfg_keys[] = {
     { .scope = CFG_S_STUDY, .name = "ridge_grid", .type = CFG_V_NUM_LIST, .hi = 1e6,
       .off = C(study.ridge_grid), .off_n = C(study.nridge), .def = "1e-4 1e-3 1e-2",
       .help = "pre-image regularisers tried for `ridge = auto` (learned, barycentric)." },
+    { .scope = CFG_S_STUDY, .name = "inducing_grid", .type = CFG_V_INT_LIST, .lo = 0,
+      .hi = 1000000, .off = C(study.inducing_grid), .off_n = C(study.ninducing),
+      .def = "50 100 200",
+      .help = "GP-LVM inducing inputs tried for `inducing = auto` (`0`: the exact model); "
+              "each value is a fit of its own per dim and inner fold." },
+    { .scope = CFG_S_STUDY, .name = "iterations_grid", .type = CFG_V_INT_LIST, .lo = 1,
+      .hi = 1000000, .off = C(study.iterations_grid), .off_n = C(study.niterations),
+      .def = "50 100 200",
+      .help = "GP-LVM L-BFGS iteration caps tried for `iterations = auto`." },
     { .scope = CFG_S_STUDY, .name = "root_joint", .type = CFG_V_BOOL,
       .off = C(study.root_joint), .def = "true",
       .help = "`false`: the root joint is left out of the position errors (with the root "

@@ -51,7 +51,11 @@ void fold_method_note(const cfg_method *cm, int n, char *buf, size_t cap)
     int m = reducer_landmarks(&d, n);
     buf[0] = '\0';
     if (cm->type == CFG_GPLVM) {
-        if (cm->inducing > 0 && cm->inducing < n)
+        if (cm->auto_inducing || cm->auto_iterations)
+            snprintf(buf, cap, ", inducing inputs %s, iterations %s (the study's inner "
+                     "cross-validation), one fit per dim", cm->auto_inducing ? "auto" : "fixed",
+                     cm->auto_iterations ? "auto" : "fixed");
+        else if (cm->inducing > 0 && cm->inducing < n)
             snprintf(buf, cap, ", %d inducing inputs (variational DTC), one fit per dim",
                      cm->inducing);
         else

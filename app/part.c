@@ -13,7 +13,7 @@
 #include "app/sbuf.h"
 #include "app/units.h"
 
-#define FORMAT "mocaprender-part-1"
+#define FORMAT "mocaprender-part-2"
 #define G "\t%.17g"
 
 int part_write(const char *dir, const cfg *c, const part *p, mr_err *err)
@@ -25,10 +25,11 @@ int part_write(const char *dir, const cfg *c, const part *p, mr_err *err)
     sbuf_printf(&b, "\nseconds" G "\n", p->seconds);
     for (int i = 0; i < p->study.n; i++) {
         const study_row *r = &p->study.rows[i];
-        sbuf_printf(&b, "study\t%d\t%d\t%d\t%d\t%s\t%d" G G G G G "\t%d\t%d" G G G "\n",
-                    r->enc, r->method, r->dim, r->fold, r->motion, r->frames, r->m.ang,
-                    r->m.pos, r->m.mpjpe, r->fk.sigma, r->fk.sigma_scale, r->fk.neighbors,
-                    r->pk.k, r->pk.ridge, r->sigma_used, r->time_s);
+        sbuf_printf(&b, "study\t%d\t%d\t%d\t%d\t%s\t%d" G G G G G "\t%d\t%d" G G G
+                    "\t%d\t%d\n", r->enc, r->method, r->dim, r->fold, r->motion, r->frames,
+                    r->m.ang, r->m.pos, r->m.mpjpe, r->fk.sigma, r->fk.sigma_scale,
+                    r->fk.neighbors, r->pk.k, r->pk.ridge, r->sigma_used, r->time_s,
+                    r->fk.inducing, r->fk.iterations);
     }
     for (int i = 0; i < p->res.n; i++) {
         const result *r = &p->res.v[i];
@@ -107,7 +108,7 @@ static int read_study(const line *L, part *p, mr_err *err)
 {
     const cfg *c = L->c;
     study_row r = {0};
-    int ok = L->n == 17 && integer(L, 1, 0, c->study.nencodings - 1, &r.enc) == 0 &&
+    int ok = L->n == 19 && integer(L, 1, 0, c->study.nencodings - 1, &r.enc) == 0 &&
              integer(L, 2, -STUDY_NBASE, c->nmethods - 1, &r.method) == 0 &&
              integer(L, 3, 0, 1 << 20, &r.dim) == 0 &&
              integer(L, 4, 1, c->ntrain, &r.fold) == 0 && (r.motion = motion(c, L->f[5])) &&
@@ -116,7 +117,9 @@ static int read_study(const line *L, part *p, mr_err *err)
              num(L, 10, &r.fk.sigma) == 0 && num(L, 11, &r.fk.sigma_scale) == 0 &&
              integer(L, 12, 0, 1 << 30, &r.fk.neighbors) == 0 &&
              integer(L, 13, 0, 1 << 30, &r.pk.k) == 0 && num(L, 14, &r.pk.ridge) == 0 &&
-             num(L, 15, &r.sigma_used) == 0 && num(L, 16, &r.time_s) == 0;
+             num(L, 15, &r.sigma_used) == 0 && num(L, 16, &r.time_s) == 0 &&
+             integer(L, 17, 0, 1 << 30, &r.fk.inducing) == 0 &&
+             integer(L, 18, 0, 1 << 30, &r.fk.iterations) == 0;
     return ok ? study_table_add(&p->study, &r, err) : bad(L, err, "a study row");
 }
 

@@ -56,6 +56,9 @@ static int make_grid(const cfg *c, const cfg_method *cm, grid *g, mr_err *err)
         nf = c->study.nsigma;
     if (cm->type == CFG_ISOMAP && cm->auto_neighbors)
         nf = c->study.nneighbors;
+    int nit = cm->type == CFG_GPLVM && cm->auto_iterations ? c->study.niterations : 1;
+    if (cm->type == CFG_GPLVM)
+        nf = (cm->auto_inducing ? c->study.ninducing : 1) * nit;
     if (cm->auto_k && fold_uses_k(cm))
         nk = c->study.nk;
     if (cm->auto_ridge && fold_uses_ridge(cm))
@@ -74,6 +77,11 @@ static int make_grid(const cfg *c, const cfg_method *cm, grid *g, mr_err *err)
             f->sigma = f->sigma_scale = 0;
         if (cm->type != CFG_ISOMAP)
             f->neighbors = 0;
+        if (cm->type == CFG_GPLVM) { /* inducing-major: i = inducing index * nit + iterations index */
+            f->inducing = cm->auto_inducing ? c->study.inducing_grid[i / nit] : cm->inducing;
+            f->iterations = cm->auto_iterations ? c->study.iterations_grid[i % nit]
+                                                : cm->iterations;
+        }
     }
     for (int a = 0; a < nk; a++)
         for (int b = 0; b < nr; b++) {
@@ -134,6 +142,10 @@ static int eval_fit(const fold_ctx *x, const cfg_method *cm, const study_fit *fk
     j.desc.sigma = fk->sigma;
     j.desc.sigma_scale = fk->sigma_scale;
     j.desc.neighbors = fk->neighbors;
+    if (cm->type == CFG_GPLVM) {
+        j.desc.inducing = fk->inducing > 0 ? fk->inducing : REDUCER_GPLVM_EXACT;
+        j.desc.iterations = fk->iterations;
+    }
     ret = fold_eval(x, &j, err);
     if (ret == 0)
         *sigma_used = k.sigma_used;

@@ -80,6 +80,19 @@ static void row_label(const cfg *c, int method, char *buf, size_t cap)
         ADD("PCA%s", m->uncentered ? " (uncentred)" : "");
         return;
     }
+    if (m->type == CFG_GPLVM) {
+        if (m->auto_inducing)
+            ADD("GP-LVM (inducing auto");
+        else if (m->inducing > 0)
+            ADD("GP-LVM (inducing %d", m->inducing);
+        else
+            ADD("GP-LVM (exact");
+        if (m->auto_iterations)
+            ADD(", iterations auto)");
+        else
+            ADD(", iterations %d)", m->iterations);
+        return;
+    }
     if (m->type == CFG_KPCA) {
         if (m->kernel_linear) {
             ADD("kernel PCA (linear)");
@@ -115,12 +128,28 @@ static void row_label(const cfg *c, int method, char *buf, size_t cap)
 }
 
 /* The value row r chose for parameter `what` (0: sigma multiple or Isomap
- * k, 1: pre-image k, 2: ridge) of method m. */
+ * k, 1: pre-image k, 2: ridge, 3: GP-LVM inducing inputs, 4: its iteration
+ * cap) of method m. */
 static double chosen_value(const cfg_method *m, int what, const study_row *r)
 {
     if (what == 0)
         return m->type == CFG_KPCA ? r->fk.sigma_scale : r->fk.neighbors;
+    if (what >= 3)
+        return what == 3 ? r->fk.inducing : r->fk.iterations;
     return what == 1 ? r->pk.k : r->pk.ridge;
+}
+
+/* Whether method m's parameter `what` (as in chosen_value) is auto. */
+static int chosen_on(const cfg_method *m, int what)
+{
+    switch (what) {
+    case 0: return (m->type == CFG_KPCA && m->auto_sigma) ||
+                   (m->type == CFG_ISOMAP && m->auto_neighbors);
+    case 1: return m->auto_k && fold_uses_k(m);
+    case 2: return m->auto_ridge && fold_uses_ridge(m);
+    case 3: return m->type == CFG_GPLVM && m->auto_inducing;
+    default: return m->type == CFG_GPLVM && m->auto_iterations;
+    }
 }
 
 /* The values chosen over the folds of one summary cell, as text:
@@ -132,14 +161,12 @@ static void chosen_text(const cfg *c, const study_row *const *rs, int n, char *b
         return;
     const cfg_method *m = &c->methods[rs[0]->method];
     size_t o = 0;
-    for (int what = 0; what < 3; what++) {
-        int on = what == 0 ? (m->type == CFG_KPCA && m->auto_sigma) ||
-                             (m->type == CFG_ISOMAP && m->auto_neighbors)
-               : what == 1 ? m->auto_k && fold_uses_k(m) : m->auto_ridge && fold_uses_ridge(m);
-        if (!on)
+    static const char *const names[5] = { "k", "preimage_k", "ridge", "inducing",
+                                          "iterations" };
+    for (int what = 0; what < 5; what++) {
+        if (!chosen_on(m, what))
             continue;
-        const char *name = what == 0 ? (m->type == CFG_KPCA ? "sigma" : "k")
-                         : what == 1 ? "preimage_k" : "ridge";
+        const char *name = what == 0 && m->type == CFG_KPCA ? "sigma" : names[what];
         o += (size_t)snprintf(buf + o, o < cap ? cap - o : 0, "%s%s", o ? "; " : "", name);
         double seen[64];
         int nseen = 0;

@@ -35,6 +35,8 @@ typedef struct study_fit {
     double sigma;        /* kpca: > 0 a fixed width */
     double sigma_scale;  /* kpca: multiple of the median (when sigma == 0) */
     int neighbors;       /* isomap: k of the graph */
+    int inducing;        /* gplvm: inducing inputs (0: the exact model) */
+    int iterations;      /* gplvm: L-BFGS iteration cap */
 } study_fit;
 
 typedef struct study_row {

@@ -98,9 +98,8 @@ static void test_bad_values(void **state)
         { DATA "[pca]\ndims = 2\ninducing = 10\n", MR_ECONFIG, 7,
           "t.ini:7: error: unknown key 'inducing' in [pca]" },
         { DATA "[gplvm]\ninducing = 10\n", MR_ECONFIG, 5, "t.ini:5: error: [gplvm]" },
-        { "[data]\nskeleton = subjects/07/07.asf\ntrain = a.amc b.amc c.amc\n"
-          "leave_one_out = true\n[gplvm]\ndims = 2\n[study]\n[output]\namc = false\n",
-          MR_ECONFIG, 5, "t.ini:5: error: [gplvm]: the study has no GP-LVM rows yet" },
+        { DATA "[gplvm]\ndims = 2\niterations = auto\n", MR_ECONFIG, 5,
+          "t.ini:5: error: [gplvm]: 'auto' values are chosen by the study's inner" },
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         cfg c;
