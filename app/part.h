@@ -6,12 +6,13 @@
  *
  * part.tsv is text, one record a line, fields separated by tabs:
  *
- *     mocaprender-part-1
+ *     mocaprender-part-2
  *     shard   K  N                       this folder is shard K of N
  *     units   TOTAL  i j ...             the config's unit count, this part's units
  *     seconds S                          the shard's analysis time
  *     study   enc method dim fold motion frames ang pos mpjpe sigma
- *             sigma_scale neighbors k ridge sigma_used time_s     (a study row)
+ *             sigma_scale neighbors k ridge sigma_used time_s
+ *             inducing iterations                                 (a study row)
  *     result  method dim fold motion ang pos mpjpe fit_s evr      (a single run's row)
  *     features D                         a single run's feature count
  *     panel   p src dim err ang          a video panel this part reconstructed: its

@@ -27,7 +27,16 @@
 
 #include "tests/common/testutil.h"
 
-static char tmp[512], bin[600], data[700];
+static char tmp[512], bin[600], data[700], out_txt[700], err_txt[700];
+
+/* The binary with the argument line in tmp (stdout, stderr into
+ * out_txt, err_txt): its exit status. */
+static int run(const char *argline)
+{
+    spawn_desc d = { .prog = bin, .argline = argline, .out = out_txt, .err = err_txt,
+                     .cwd = tmp };
+    return spawn_wait(&d, 900);
+}
 
 /* The small study with `study_extra` added to [study] and `gplvm` as the
  * [gplvm] section's keys. */
@@ -37,8 +46,7 @@ static void make_config(const char *name, const char *study_extra, const char *g
     snprintf(path, sizeof path, "%s/%s", tmp, name);
     snprintf(text, sizeof text,
              "; a small GP-LVM study\n"
-             "[data]\n"
-             "skeleton = %s/07.asf\n"
+             "[data]\nskeleton = %s/07.asf\n"
              "train = %s/07_01.amc %s/07_02.amc %s/07_03.amc\n"
              "fps = 30\nleave_one_out = true\n"
              "[features]\nroot_y = false\n"
@@ -46,19 +54,9 @@ static void make_config(const char *name, const char *study_extra, const char *g
              "root_joint = false\nbaselines = true\n%s"
              "[pca]\ndims = 2 3\n"
              "[gplvm]\ndims = 2 3\n%s"
-             "[output]\ndir = single\namc = false\nreproducible = true\n"
-             "[video]\nenabled = false\n",
+             "[output]\ndir = single\namc = false\nreproducible = true\n[video]\nenabled = false\n",
              data, data, data, data, study_extra, gplvm);
     write_file(path, text);
-}
-
-static int run(const char *argline)
-{
-    char out[700], err[700];
-    snprintf(out, sizeof out, "%s/out.txt", tmp);
-    snprintf(err, sizeof err, "%s/err.txt", tmp);
-    return spawn_wait(&(spawn_desc){ .prog = bin, .argline = argline, .out = out, .err = err,
-                                     .cwd = tmp }, 900);
 }
 
 static char *slurp_tmp(const char *name)
@@ -77,10 +75,12 @@ static const char *const GOOD_GPLVM = "inducing = auto\niterations = auto\n";
 static int setup(void **state)
 {
     (void)state;
-    if (!scratch_dir("study_gplvm", tmp, sizeof tmp))
+    if (!scratch_dir("study_gplvm", tmp, sizeof tmp) ||
+        !env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin) ||
+        !abs_path("data/cmu/subjects/07", data, sizeof data))
         return -1;
-    env_path("MR_TEST_BIN", "out/bin/mocaprender", bin, sizeof bin);
-    abs_path("data/cmu/subjects/07", data, sizeof data);
+    snprintf(out_txt, sizeof out_txt, "%s/out.txt", tmp);
+    snprintf(err_txt, sizeof err_txt, "%s/err.txt", tmp);
     make_config("small.ini", GOOD_GRIDS, GOOD_GPLVM);
     return run("-q small.ini") == 0 ? 0 : -1;
 }
@@ -117,21 +117,16 @@ static void test_csv_rows(void **state)
     free(csv);
 }
 
-static double num(const cJSON *o, const char *k)
+/* Field k of o, a number (or a string when is_str). */
+static const cJSON *field(const cJSON *o, const char *k, int is_str)
 {
     const cJSON *v = cJSON_GetObjectItem(o, k);
-    if (!cJSON_IsNumber(v))
-        fail_msg("no number '%s'", k);
-    return v->valuedouble;
+    if (is_str ? !cJSON_IsString(v) : !cJSON_IsNumber(v))
+        fail_msg("no %s '%s'", is_str ? "string" : "number", k);
+    return v;
 }
-
-static const char *str(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItem(o, k);
-    if (!cJSON_IsString(v))
-        fail_msg("no string '%s'", k);
-    return v->valuestring;
-}
+#define num(o, k) (field((o), (k), 0)->valuedouble)
+#define str(o, k) (field((o), (k), 1)->valuestring)
 
 /* study.json's fold rows: one GP-LVM row per (fold, dim), each beating the
  * mean training pose of its fold. */
