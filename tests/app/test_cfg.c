@@ -226,7 +226,8 @@ static void test_examples_cover_every_key(void **state)
     static const char *const files[] = { "configs/walk_study.ini", "configs/sweep.ini",
                                          "configs/loo.ini", "configs/hop_sincos.ini",
                                          "configs/bvh.ini", "configs/study.ini",
-                                         "configs/landmarks.ini", "configs/gplvm.ini" };
+                                         "configs/landmarks.ini", "configs/gplvm.ini",
+                                         "configs/study_gplvm.ini" };
     char *all = calloc(1, 1);
     size_t n = 0;
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
