@@ -119,7 +119,10 @@ static int center(gplvm_model *md, const double *X, int ldx, int scale)
 }
 
 /* theta's start: PCA latent points (unit variance each), inducing inputs at
- * evenly spaced latent points, s_f^2 = mean feature variance, w = 1, 1/beta =
+ * evenly spaced latent points, s_f^2 = mean feature variance, w = 1 (10 / q
+ * above q = 10: the typical squared distance of two unit-variance latent
+ * points is 2q, and at w = 1 and q = 20 every kernel value started near
+ * exp(-20), from which the fit fell to the prior mean), 1/beta =
  * the mean variance PCA at q leaves. (PCA keeps min(q, n, dim) = q
  * components, so every latent coordinate has its scores.) */
 static int init_theta(const gplvm_model *md, int m, double *theta, mr_err *err)
@@ -155,7 +158,7 @@ static int init_theta(const gplvm_model *md, int m, double *theta, mr_err *err)
         noise = 1e-4 * sf2;
     hp[0] = log(sf2 > 0 ? sf2 : 1.0);
     for (int c = 0; c < q; c++)
-        hp[1 + c] = 0.0;
+        hp[1 + c] = q > 10 ? log(10.0 / q) : 0.0;
     hp[q + 1] = -log(noise > 0 ? noise : 1.0);
 fail:
     pca_destroy(pca);

@@ -474,6 +474,38 @@ static void test_walk(void **state)
     free(T);
 }
 
+/* A q = 20 GP-LVM on the same walks must not collapse to the mean pose.
+ * With unit lengthscales and unit-variance PCA latent points the typical
+ * squared latent distance is 2q, so at q = 20 every kernel value between
+ * two poses started near exp(-20): the optimiser then drove the model to
+ * the GP's prior mean (07_01 reconstructed as the mean training pose, 18.15
+ * cm). gplvm.c starts the ARD weights at 10 / q above q = 10. The held-out
+ * error must stay under half the mean pose's and not be worse than q = 10's
+ * by more than 10 %. */
+static void test_high_q(void **state)
+{
+    (void)state;
+    int n, d, nt, dt;
+    double *X = train_walks(&n, &d), *T = walk("07_01", 4, &nt, &dt);
+    assert_int_equal(d, dt);
+    double e[2];
+    const int qs[2] = { 10, 20 };
+    for (int k = 0; k < 2; k++) {
+        gplvm_model *md = NULL;
+        mr_err err = {0};
+        assert_int_equal(gplvm_fit(&(gplvm_desc){ .q = qs[k], .inducing = 50, .iterations = 100 },
+                                   X, n, n, d, &md, &err), 0);
+        e[k] = gplvm_rms(md, T, nt, d, qs[k], NULL);
+        gplvm_destroy(md);
+    }
+    double em = mean_rms(X, n, T, nt, d);
+    print_message("held out 07_01: q = 10 %.3f deg, q = 20 %.3f, mean pose %.3f\n", e[0], e[1], em);
+    assert_true(e[1] < 0.5 * em);
+    assert_true(e[1] < 1.1 * e[0]);
+    free(X);
+    free(T);
+}
+
 /* A training pose projects near its own fitted latent point: the search
  * starts there (its nearest training pose is itself) and the predictive
  * density peaks close by. Exact and sparse, the sparse one also with the
@@ -678,6 +710,7 @@ int main(void)
         cmocka_unit_test(test_fit_monotone),
         cmocka_unit_test(test_curve),
         cmocka_unit_test(test_walk),
+        cmocka_unit_test(test_high_q),
         cmocka_unit_test(test_project_training),
         cmocka_unit_test(test_project_threads),
         cmocka_unit_test(test_fewer_components),
