@@ -4,7 +4,6 @@
 #include <dlfcn.h>
 #include <limits.h>
 #include <pthread.h>
-#include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -25,7 +24,6 @@ static struct {
     int tried;                   /* load() ran */
     int width, height;           /* for the module's GL start-up; 0: none */
     const video_module *mod;     /* loaded */
-    _Atomic(const video_module *) ready; /* mod, once no thread is left to join */
     mr_err err;                  /* why it could not be loaded */
 } L;
 
@@ -125,8 +123,6 @@ static void join(void)
         return;
     pthread_join(L.th, NULL);
     L.started = 0;
-    if (L.mod)
-        atomic_store(&L.ready, L.mod);
 }
 
 const video_module *video_lib_get(mr_err *err)
@@ -134,15 +130,15 @@ const video_module *video_lib_get(mr_err *err)
     join();
     if (!L.tried) {
         gl_preinit();
-        if (load(&L.err) == 0)
-            atomic_store(&L.ready, L.mod);
+        load(&L.err);
     }
     if (!L.mod && err)
         *err = L.err;
     return L.mod;
 }
 
-const video_module *video_lib_loaded(void) { return atomic_load(&L.ready); }
+/* While the loading thread runs, L.mod is its to write. */
+const video_module *video_lib_loaded(void) { return L.started ? NULL : L.mod; }
 
 void video_lib_finish(void)
 {

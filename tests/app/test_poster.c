@@ -50,6 +50,14 @@ static void run_case(const char *name, const char *video, const char *output, ch
     }
 }
 
+/* 1 when out/name exists. */
+static int has(const char *out, const char *name)
+{
+    char p[CAP + 64];
+    snprintf(p, sizeof p, "%s/%s", out, name);
+    return file_exists(p);
+}
+
 static char *read_in(const char *out, const char *name)
 {
     char p[CAP + 64];
@@ -93,10 +101,9 @@ static void test_poster_without_stills(void **state)
 static void test_first_still_is_the_poster(void **state)
 {
     (void)state;
-    char out[CAP], p[CAP + 32];
+    char out[CAP];
     run_case("stills", "stills = 3 5", "report = true", out);
-    snprintf(p, sizeof p, "%s/comparison_poster.png", out);
-    assert_false(file_exists(p));
+    assert_false(has(out, "comparison_poster.png"));
     char *html = read_in(out, "report.html");
     assert_non_null(strstr(html, " poster=\"stills/comparison_3.png\""));
     free(html);
@@ -105,12 +112,10 @@ static void test_first_still_is_the_poster(void **state)
 static void test_no_report_no_poster(void **state)
 {
     (void)state;
-    char out[CAP], p[CAP + 32];
+    char out[CAP];
     run_case("noreport", "", "report = false", out);
-    snprintf(p, sizeof p, "%s/comparison_poster.png", out);
-    assert_false(file_exists(p));
-    snprintf(p, sizeof p, "%s/comparison.mp4", out);
-    assert_true(file_exists(p));
+    assert_false(has(out, "comparison_poster.png"));
+    assert_true(has(out, "comparison.mp4"));
 }
 
 static int setup(void **state)
